@@ -125,6 +125,22 @@ def _solve_in_python(problems) -> tuple[float, float, float]:
     return total, cpu, gap
 
 
+def _baseline_run(scene, grid, ins, pose, base, base_cpu, gaps, base_search, base_search_cpu) -> None:
+    """One baseline run: our plan with every search it solves timed again in pure Python."""
+    from skills.planning import plan_instruction
+
+    with _recording() as searches:
+        c, t = time.process_time(), time.perf_counter()
+        plan_instruction(scene, grid, ins, robot_pose=pose)
+        total, total_cpu = time.perf_counter() - t, time.process_time() - c
+    py_s, py_cpu, gap = _solve_in_python(searches)
+    base.append(total - sum(s["seconds"] for s in searches) + py_s)
+    base_cpu.append(total_cpu - sum(s["cpu"] for s in searches) + py_cpu)
+    base_search.append(py_s)
+    base_search_cpu.append(py_cpu)
+    gaps.append(gap)
+
+
 def run(args) -> list[dict]:
     from skills.grid import Grid
     from skills.planning import plan_instruction, prepare, search
@@ -141,7 +157,11 @@ def run(args) -> list[dict]:
     for name, ins in _tasks().items():
         plan_instruction(scene, grid, ins, robot_pose=pose)  # warm the grid's cached distance fields
         ours, cpu, search_s, search_cpu = [], [], [], []
-        for _ in range(repeat):
+        base, base_cpu, gaps, base_search, base_search_cpu = [], [], [], [], []
+        # Interleaved: the baseline runs spread among ours, so both see the same machine (a shared
+        # machine's speed drifts by 2x within seconds; blocks of one then the other skew the ratio).
+        base_after = [min(repeat - 1, (2 * k + 1) * repeat // (2 * base_repeat)) for k in range(base_repeat)]
+        for k in range(repeat):
             with _recording() as searches:
                 c, t = time.process_time(), time.perf_counter()
                 plan = plan_instruction(scene, grid, ins, robot_pose=pose)
@@ -149,18 +169,8 @@ def run(args) -> list[dict]:
                 cpu.append(time.process_time() - c)
             search_s.append(sum(s["seconds"] for s in searches))
             search_cpu.append(sum(s["cpu"] for s in searches))
-        base, base_cpu, gaps, base_search, base_search_cpu = [], [], [], [], []
-        for k in range(base_repeat):
-            with _recording() as searches:
-                c, t = time.process_time(), time.perf_counter()
-                plan_instruction(scene, grid, ins, robot_pose=pose)
-                total, total_cpu = time.perf_counter() - t, time.process_time() - c
-            py_s, py_cpu, gap = _solve_in_python(searches)
-            base.append(total - sum(s["seconds"] for s in searches) + py_s)
-            base_cpu.append(total_cpu - sum(s["cpu"] for s in searches) + py_cpu)
-            base_search.append(py_s)
-            base_search_cpu.append(py_cpu)
-            gaps.append(gap)
+            for _ in range(base_after.count(k)):
+                _baseline_run(scene, grid, ins, pose, base, base_cpu, gaps, base_search, base_search_cpu)
         med = lambda xs: statistics.median(xs) * 1e3  # noqa: E731  (ms)
         common = dict(searches=len(searches), steps=[s.kind for s in plan.steps], variants=list(plan.variants),
                       max_cost_gap=round(max(gaps), 9), grid=list(grid.shape), resolution_m=grid.resolution,
