@@ -8,6 +8,8 @@ exact vectorised geometry and cached.
 """
 from __future__ import annotations
 
+import math
+
 import cv2
 import numpy as np
 from scipy import ndimage
@@ -17,6 +19,16 @@ from skills.geometry import _geom_key, entity_depth, entity_distance, tangent_of
 from skills.scene import DOOR_TYPE, WALL_ID, Entity, Scene, SceneError
 
 WALL_THICKNESS_M = 0.10
+
+
+def _clipped_floor(v: float, n: int) -> int:
+    """``int(clip(floor(v), 0, n - 1))`` in plain floats (a planner computes a few per plan; numpy's
+    scalar calls cost microseconds each). ±inf clip to the ends; NaN raises as before."""
+    if v != v:
+        raise ValueError("cannot convert float NaN to integer")
+    if v >= n:
+        return n - 1
+    return max(math.floor(v), 0) if v > -math.inf else 0
 
 
 class Grid:
@@ -50,9 +62,7 @@ class Grid:
     def cell_of(self, point) -> tuple[int, int]:
         """(row, col) of the cell containing a point, clipped to the grid."""
         x, y = float(point[0]), float(point[1])
-        j = int(np.clip(np.floor(x / self.resolution), 0, self.width - 1))
-        i = int(np.clip(np.floor(y / self.resolution), 0, self.height - 1))
-        return i, j
+        return _clipped_floor(y / self.resolution, self.height), _clipped_floor(x / self.resolution, self.width)
 
     def point_of(self, cell) -> tuple[float, float]:
         i, j = int(cell[0]), int(cell[1])

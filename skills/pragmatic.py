@@ -10,6 +10,8 @@ All grid functions return (H, W) arrays in [0, 1].
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy import ndimage
 
@@ -43,7 +45,7 @@ def robot_safety(grid: Grid, dist_obstacle: np.ndarray | None = None) -> np.ndar
 def person_safety(grid: Grid, people_positions, threshold: float = PERSON_SAFETY_M) -> np.ndarray:
     """Product of the person-safety fields of every person (1 far from everyone)."""
     out = np.ones(grid.shape)
-    span = int(np.ceil(threshold / grid.resolution)) + 1
+    span = math.ceil(threshold / grid.resolution) + 1
     for x, y in people_positions:
         i, j = grid.cell_of((x, y))
         sl = (slice(max(0, i - span), i + span + 1), slice(max(0, j - span), j + span + 1))

@@ -8,7 +8,6 @@
 """
 from __future__ import annotations
 
-import math
 
 import cv2
 import numpy as np
@@ -77,7 +76,7 @@ def _away_from_objects_in(grid: Grid, positions, box, clearance: float = pragmat
     out = np.ones((box[0].stop - i0, box[1].stop - j0))
     span = int(np.ceil((clearance + OBJECT_RADIUS_M) / grid.resolution)) + 1
     for x, y in positions:
-        i, j = _cell_of(grid, x, y)
+        i, j = grid.cell_of((x, y))
         r0, r1 = max(box[0].start, i - span), min(box[0].stop, i + span + 1)
         c0, c1 = max(box[1].start, j - span), min(box[1].stop, j + span + 1)
         if r0 >= r1 or c0 >= c1:
@@ -86,16 +85,6 @@ def _away_from_objects_in(grid: Grid, positions, box, clearance: float = pragmat
         d = np.hypot(grid.xs[sl] - x, grid.ys[sl] - y) - OBJECT_RADIUS_M
         out[r0 - i0:r1 - i0, c0 - j0:c1 - j0] *= np.clip(d / clearance, 0.0, 1.0)
     return out
-
-
-def _cell_of(grid: Grid, x: float, y: float) -> tuple[int, int]:
-    """``grid.cell_of((x, y))`` in plain Python floats (same floor and clip, a few µs less)."""
-    x, y = float(x), float(y)
-    if not (math.isfinite(x) and math.isfinite(y)):
-        return grid.cell_of((x, y))
-    j = min(max(math.floor(x / grid.resolution), 0), grid.width - 1)
-    i = min(max(math.floor(y / grid.resolution), 0), grid.height - 1)
-    return int(i), int(j)
 
 
 def furniture_at(scene: Scene, point, grid: Grid | None = None) -> str | None:

@@ -17,8 +17,9 @@
  *   nearest(width, nbr, edge_of, step, closed, cost, edge_w, goals, start, landmarks, active, node_of, scale)
  *       -> None | (cost, [(row, col) of the cells from start to the nearest goal])
  *       A* run backwards from every goal cell to the start, with h(v) = scale * max(octile(v, start),
- *       max_{k in active} |L[k, v] - L[k, start]|) (ALT over the landmarks chosen for this query;
- *       L is (K, nodes), landmark-major, nodes indexed by node_of); landmarks may be None (octile).
+ *       max_{k in active} |L[v, k] - L[start, k]|) (ALT over the landmarks chosen for this query;
+ *       L is (nodes, K), node-major so that one cell's distances share a cache line or two, nodes
+ *       indexed by node_of); landmarks may be None (octile).
  *   component(width, mask, start, out) -> cell count
  *       The 8-connected component of ``start`` within ``mask`` (written as 0/1 into out).
  *
@@ -404,16 +405,16 @@ static PyObject *py_nearest(PyObject *self, PyObject *args) {
         if (goal[i] < 0 || goal[i] >= G.ncells) err = "a goal cell is outside the grid";
     if (!err && lm) {
         if (!node_of || buf_len(&extra[2]) != G.ncells || extra[1].view.ndim != 2 || !act) {
-            err = "landmarks must be (K, nodes) with active landmark indices and a node_of map over the grid";
+            err = "landmarks must be (nodes, K) with active landmark indices and a node_of map over the grid";
         } else {
-            K = extra[1].view.shape[0];
-            nodes = extra[1].view.shape[1];
+            nodes = extra[1].view.shape[0];
+            K = extra[1].view.shape[1];
             A = buf_len(&extra[3]);
             if (A < 1 || A > 64) err = "between 1 and 64 active landmarks";
             for (Py_ssize_t a = 0; a < A && !err; a++)
                 if (act[a] < 0 || act[a] >= K) err = "an active landmark index is out of range";
             if (!err && (node_of[start] < 0 || node_of[start] >= nodes)) err = "the start cell is not a landmark node";
-            for (Py_ssize_t a = 0; a < A && !err; a++) ls[a] = lm[act[a] * nodes + node_of[start]];
+            for (Py_ssize_t a = 0; a < A && !err; a++) ls[a] = lm[node_of[start] * K + act[a]];
         }
     }
     if (!err && !(scale > 0.0 && scale <= 1.0)) err = "scale must be in (0, 1]";
@@ -450,7 +451,7 @@ static PyObject *py_nearest(PyObject *self, PyObject *args) {
             int64_t nv_ = node_of[v];                                                     \
             if (nv_ >= 0 && nv_ < nodes) {                                                \
                 for (Py_ssize_t a_ = 0; a_ < A; a_++) {                                   \
-                    double d_ = lm[act[a_] * nodes + nv_] - ls[a_];                        \
+                    double d_ = lm[nv_ * K + act[a_]] - ls[a_];                        \
                     if (d_ < 0) d_ = -d_;                                                 \
                     if (d_ > b_) b_ = d_;                                                 \
                 }                                                                         \
@@ -570,59 +571,81 @@ static PyObject *py_component(PyObject *self, PyObject *args) {
     Py_ssize_t count = 0;
     int nomem = 0;
     Py_BEGIN_ALLOW_THREADS
-    /* Scanline fill: each seed grows into its whole row span; the rows above and below are scanned
-       one cell wider on each side (8-connectivity) for runs still to fill, one seed per run. */
+    /* Runs and union-find: cut every row into runs of mask cells, join each run with the runs of the
+       row above that touch it (8-connectivity: overlapping once widened by one cell), then fill the
+       runs whose root is the start's. About one pass over the bytes plus work per run, where a
+       cell-by-cell fill revisits every cell from three rows. */
     memset(out, 0, (size_t)n);
-    Py_ssize_t *stack = NULL, top = 0, cap = 0;
+    int32_t *x0 = NULL, *x1 = NULL, *parent = NULL, *first = NULL;
     if (mask[start]) {
-        cap = 256;
-        stack = (Py_ssize_t *)malloc((size_t)cap * 2 * sizeof(Py_ssize_t));
-        if (!stack) nomem = 1;
-        else {
-            stack[0] = start / width;
-            stack[1] = start % width;
-            top = 1;
-        }
-    }
-    while (top && !nomem) {
-        top--;
-        Py_ssize_t y = stack[2 * top], x = stack[2 * top + 1];
-        const Py_ssize_t row = y * width;
-        if (out[row + x]) continue;
-        Py_ssize_t xl = x, xr = x;
-        while (xl > 0 && mask[row + xl - 1] && !out[row + xl - 1]) xl--;
-        while (xr + 1 < width && mask[row + xr + 1] && !out[row + xr + 1]) xr++;
-        memset(out + row + xl, 1, (size_t)(xr - xl + 1));
-        count += xr - xl + 1;
-        for (int side = -1; side <= 1 && !nomem; side += 2) {
-            Py_ssize_t ny = y + side;
-            if (ny < 0 || ny >= height) continue;
-            const Py_ssize_t nrow = ny * width;
-            Py_ssize_t a = xl > 0 ? xl - 1 : 0, z = xr + 1 < width ? xr + 1 : width - 1;
-            int in_run = 0;
-            for (Py_ssize_t nx = a; nx <= z; nx++) {
-                if (mask[nrow + nx] && !out[nrow + nx]) {
-                    if (in_run) continue;
-                    in_run = 1;
-                    if (top == cap) {
-                        Py_ssize_t *grown = (Py_ssize_t *)realloc(stack, (size_t)cap * 4 * sizeof(Py_ssize_t));
-                        if (!grown) {
-                            nomem = 1;
-                            break;
-                        }
-                        stack = grown;
-                        cap *= 2;
+        Py_ssize_t cap = 64 + n / 8;
+        x0 = (int32_t *)malloc((size_t)cap * sizeof(int32_t));
+        x1 = (int32_t *)malloc((size_t)cap * sizeof(int32_t));
+        parent = (int32_t *)malloc((size_t)cap * sizeof(int32_t));
+        first = (int32_t *)malloc((size_t)(height + 1) * sizeof(int32_t)); /* runs of row y: first[y]..first[y+1]-1 */
+        if (!x0 || !x1 || !parent || !first) nomem = 1;
+        Py_ssize_t nr = 0, start_run = -1;
+        for (Py_ssize_t y = 0; y < height && !nomem; y++) {
+            first[y] = (int32_t)nr;
+            const uint8_t *row = mask + y * width;
+            Py_ssize_t x = 0;
+            while (x < width) {
+                while (x < width && !row[x]) x++;
+                if (x == width) break;
+                Py_ssize_t a = x;
+                while (x < width && row[x]) x++;
+                if (nr == cap) {
+                    cap *= 2;
+                    int32_t *g0 = (int32_t *)realloc(x0, (size_t)cap * sizeof(int32_t));
+                    if (g0) x0 = g0;
+                    int32_t *g1 = (int32_t *)realloc(x1, (size_t)cap * sizeof(int32_t));
+                    if (g1) x1 = g1;
+                    int32_t *gp = (int32_t *)realloc(parent, (size_t)cap * sizeof(int32_t));
+                    if (gp) parent = gp;
+                    if (!g0 || !g1 || !gp) {
+                        nomem = 1;
+                        break;
                     }
-                    stack[2 * top] = ny;
-                    stack[2 * top + 1] = nx;
-                    top++;
-                } else {
-                    in_run = 0;
+                }
+                x0[nr] = (int32_t)a;
+                x1[nr] = (int32_t)(x - 1);
+                parent[nr] = (int32_t)nr;
+                if (y * width + a <= start && start < y * width + x) start_run = nr;
+                nr++;
+            }
+        }
+        if (!nomem) {
+            first[height] = (int32_t)nr;
+            for (Py_ssize_t y = 1; y < height; y++) {
+                Py_ssize_t p = first[y - 1], pe = first[y];
+                for (Py_ssize_t r = first[y]; r < first[y + 1]; r++) {
+                    while (p < pe && x1[p] < x0[r] - 1) p++; /* runs above ending left of r's reach */
+                    for (Py_ssize_t q = p; q < pe && x0[q] <= x1[r] + 1; q++) {
+                        int32_t ra = (int32_t)r, rb = (int32_t)q; /* union by smaller index */
+                        while (parent[ra] != ra) ra = parent[ra] = parent[parent[ra]];
+                        while (parent[rb] != rb) rb = parent[rb] = parent[parent[rb]];
+                        if (ra < rb) parent[rb] = ra;
+                        else if (rb < ra) parent[ra] = rb;
+                    }
+                }
+            }
+            int32_t root = (int32_t)start_run;
+            while (parent[root] != root) root = parent[root];
+            for (Py_ssize_t y = 0; y < height; y++) {
+                for (Py_ssize_t r = first[y]; r < first[y + 1]; r++) {
+                    int32_t t = (int32_t)r;
+                    while (parent[t] != t) t = parent[t] = parent[parent[t]];
+                    if (t != root) continue;
+                    memset(out + y * width + x0[r], 1, (size_t)(x1[r] - x0[r] + 1));
+                    count += x1[r] - x0[r] + 1;
                 }
             }
         }
     }
-    free(stack);
+    free(x0);
+    free(x1);
+    free(parent);
+    free(first);
     Py_END_ALLOW_THREADS
     release_all(b, 2);
     if (nomem) return PyErr_NoMemory();
@@ -848,6 +871,48 @@ static PyObject *py_path_to(PyObject *self, PyObject *args) {
     return out;
 }
 
+/* points_of(cells, res) -> (((x, y), ...), length)
+ *
+ * PlanContext._append_drive's conversion of a path's (row, col) cells to cell centres, compiled:
+ * x = (col + 0.5) * res, y = (row + 0.5) * res (the very floats Grid.point_of computes), and the
+ * polyline's length, summed from the start. */
+static PyObject *py_points_of(PyObject *self, PyObject *args) {
+    PyObject *cells;
+    double res;
+    if (!PyArg_ParseTuple(args, "Od:points_of", &cells, &res)) return NULL;
+    PyObject *seq = PySequence_Fast(cells, "cells must be a sequence of (row, col) pairs");
+    if (!seq) return NULL;
+    Py_ssize_t n = PySequence_Fast_GET_SIZE(seq);
+    PyObject **items = PySequence_Fast_ITEMS(seq);
+    PyObject *pts = PyTuple_New(n);
+    if (!pts) {
+        Py_DECREF(seq);
+        return NULL;
+    }
+    double length = 0.0, px = 0.0, py = 0.0;
+    for (Py_ssize_t k = 0; k < n; k++) {
+        Py_ssize_t i, j;
+        if (!PyArg_ParseTuple(items[k], "nn:points_of", &i, &j)) {
+            Py_DECREF(pts);
+            Py_DECREF(seq);
+            return NULL;
+        }
+        double x = ((double)j + 0.5) * res, y = ((double)i + 0.5) * res;
+        if (k) length += hypot(x - px, y - py);
+        px = x;
+        py = y;
+        PyObject *pt = Py_BuildValue("(dd)", x, y);
+        if (!pt) {
+            Py_DECREF(pts);
+            Py_DECREF(seq);
+            return NULL;
+        }
+        PyTuple_SET_ITEM(pts, k, pt);
+    }
+    Py_DECREF(seq);
+    return Py_BuildValue("(Nd)", pts, length);
+}
+
 /* ---------------------------------------------------------------- module */
 
 static PyMethodDef methods[] = {
@@ -860,6 +925,8 @@ static PyMethodDef methods[] = {
     {"tree_angle", py_tree_angle, METH_VARARGS,
      "tree_angle(width, dist, pred, i0, j0, bh, bw, theta, out) -> reached cells (around's accumulated angle)"},
     {"path_to", py_path_to, METH_VARARGS, "path_to(width, pred, cell) -> [(row, col) from the source to cell]"},
+    {"points_of", py_points_of, METH_VARARGS,
+     "points_of(cells, res) -> (((x, y) cell centres), polyline length)"},
     {"meet_points", py_meet_points, METH_VARARGS,
      "meet_points(width, acc, diff, side, out) -> marked cells (around's meet points)"},
     {NULL, NULL, 0, NULL},

@@ -10,6 +10,8 @@ Also the goal-selection pragmatics of §7.4.1 (seed-spatial §4.2, rules P1 and 
 from __future__ import annotations
 
 import math
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass, field as dc_field
 
 import numpy as np
@@ -17,9 +19,12 @@ import cv2
 
 from skills.grid import Grid
 from skills.planning.costs import CostModel
-from skills.planning.search import EdgeWeights, SearchGraph, SearchResult, nearest
+from skills.planning.search import EdgeWeights, SearchGraph, SearchResult, load_extension, nearest
 from skills.planning.types import PlanningError, Step
 from skills.scene import Scene
+
+_ext = load_extension()
+_HAS_POINTS_OF = _ext is not None and hasattr(_ext, "points_of")  # (an extension built before it was added)
 
 EMPTY_FIELD = 1e-6  # a goal field whose maximum over free space is below this is empty
 SEQUENCE_FRACTION = 0.8  # §7.4.1: "80 % of the maximum weight value"
@@ -40,6 +45,7 @@ class PlanContext:
     variants: list[str] = dc_field(default_factory=list)
     goal_field: np.ndarray | None = None
     people: dict = dc_field(default_factory=dict)  # id -> (x, y) of people now
+    drive_length: float = 0.0  # m, every drive so far
     _weights: dict = dc_field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -108,8 +114,7 @@ class PlanContext:
         return self.go_to_mask(mask, variant, what=what, restrict=restrict, key=key, face=face)
 
     def _append_drive(self, cells, variant: str, face) -> Step:
-        cx, cy = _centres(self.grid)
-        path = tuple([(cx[j], cy[i]) for i, j in cells])  # = grid.point_of of every cell
+        path, length = _points_of(self.grid, cells)  # the cells' centres, = grid.point_of of each
         if face is not None:
             heading = math.atan2(face[1] - path[-1][1], face[0] - path[-1][0])
         elif len(path) >= 2:
@@ -118,6 +123,7 @@ class PlanContext:
             heading = self.heading
         step = Step("drive", path=path, goal=(path[-1][0], path[-1][1], float(heading)), variant=variant)
         self.steps.append(step)
+        self.drive_length += length
         self.cell = (int(cells[-1][0]), int(cells[-1][1]))
         self.heading = float(heading)
         return step
@@ -135,11 +141,12 @@ class PlanContext:
                   depth: np.ndarray | None = None) -> np.ndarray:
         """The goal cells of a leg (the nearest by path cost is taken); see the module docstring."""
         free = self.free
-        best_all = _masked_max(values, free)  # fields are >= 0
+        best_all, at = _masked_max_at(values, free)  # fields are >= 0
         if best_all < EMPTY_FIELD:  # (also when nothing is free)
             raise PlanningError(f"There is nowhere {what}.")
         valid = free & reach
-        best = _masked_max(values, valid)
+        # The first cell holding the best free value is usually reachable; then so is the best.
+        best = best_all if valid.flat[at] else _masked_max_at(values, valid)[0]
         if best < EMPTY_FIELD or best < UNREACHABLE_FRACTION * best_all:
             raise PlanningError(f"I can't get {what} from here.")
         if (self.in_sequence and policy != "exact") or policy == "sequence":
@@ -160,17 +167,27 @@ class PlanContext:
         return valid & (values >= (1.0 - 1e-3) * best)
 
 
-def _masked_max(values: np.ndarray, mask: np.ndarray) -> float:
-    """``max(values[mask], initial=0)`` without gathering the masked values (the same float)."""
-    return float(np.where(mask, values, 0.0).max(initial=0.0))
+def _masked_max_at(values: np.ndarray, mask: np.ndarray) -> tuple[float, int]:
+    """``max(values[mask], initial=0)`` and the flat index of its first cell, in one pass.
+
+    ``values`` is a field (finite, >= 0), so ``values * mask`` is the value on the mask and 0 off
+    it, and its maximum is the masked one, the same float.
+    """
+    prod = np.multiply(values, mask)
+    k = int(np.argmax(prod))
+    return max(float(prod.flat[k]), 0.0), k
 
 
-def _centres(grid: Grid) -> tuple[list[float], list[float]]:
-    """Cell-centre x of every column and y of every row, as ``grid.point_of`` computes them (per grid)."""
-    def build():
-        res = grid.resolution
-        return [(j + 0.5) * res for j in range(grid.width)], [(i + 0.5) * res for i in range(grid.height)]
-    return grid.cached(("cell_centres",), build)
+def _points_of(grid: Grid, cells) -> tuple[tuple[tuple[float, float], ...], float]:
+    """The centres of a path's cells (as ``grid.point_of`` computes them) and the path's length."""
+    if _HAS_POINTS_OF:
+        return _ext.points_of(cells, grid.resolution)
+    res = grid.resolution
+    path = tuple([((j + 0.5) * res, (i + 0.5) * res) for i, j in cells])
+    return path, sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(path, path[1:]))
+
+
+MOST_CENTRAL_MEMO = 64  # plateaus remembered per grid (a room's plateau recurs until people enter it)
 
 
 def _most_central(plateau: np.ndarray) -> tuple[int, int]:
@@ -178,8 +195,16 @@ def _most_central(plateau: np.ndarray) -> tuple[int, int]:
 
     The exact distance transform runs on the plateau's bounding box with a one-cell ring of zeros:
     every cell's nearest non-plateau cell lies in that box or on its ring, so the distances are
-    those of the whole grid (with the grid's border counting as an edge).
+    those of the whole grid (with the grid's border counting as an edge). The answer is a pure
+    function of the plateau, remembered by its content: the plateau of "go to the kitchen" is the
+    same plan after plan while nobody stands in the kitchen.
     """
+    key = (plateau.shape, np.packbits(plateau).tobytes())
+    memo = _MOST_CENTRAL
+    with _MEMO_LOCK:  # (plans may run in threads)
+        if key in memo:
+            memo.move_to_end(key)
+            return memo[key]
     rows = np.flatnonzero(plateau.any(axis=1))
     cols = np.flatnonzero(plateau.any(axis=0))
     i0, j0 = int(rows[0]), int(cols[0])
@@ -188,7 +213,16 @@ def _most_central(plateau: np.ndarray) -> tuple[int, int]:
     ring[1:-1, 1:-1] = box
     central = cv2.distanceTransform(ring, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)[1:-1, 1:-1]
     i, j = _argmax(central, box)
-    return i0 + i, j0 + j
+    out = (i0 + i, j0 + j)
+    with _MEMO_LOCK:
+        memo[key] = out
+        if len(memo) > MOST_CENTRAL_MEMO:
+            memo.popitem(last=False)
+    return out
+
+
+_MOST_CENTRAL: OrderedDict = OrderedDict()  # keyed by shape and content: valid on any grid
+_MEMO_LOCK = threading.Lock()
 
 
 def _argmin(values: np.ndarray, mask: np.ndarray) -> tuple[int, int]:

@@ -46,6 +46,7 @@ class CostModel:
     extra: np.ndarray | None = None
     goal_constraints: list = dc_field(default_factory=list)  # (Constraint, Field) to reach
     goal_pragmatic: np.ndarray | None = None  # robot safety × person safety, for goal fields
+    floor_holds: bool | None = None  # cell_cost ≥ static_cost everywhere, when known by construction
 
     @property
     def dist_obstacle(self) -> np.ndarray:
@@ -56,7 +57,8 @@ class CostModel:
     def weights(self, graph: SearchGraph, restrict: np.ndarray | None = None) -> EdgeWeights:
         """Edge weights; ``restrict`` (H, W bool) keeps the search inside a region."""
         blocked = self.blocked if restrict is None else (self.blocked | ~restrict)
-        return graph.weights(self.cell_cost, self.extra, blocked, floor=static_cost(graph.grid))
+        return graph.weights(self.cell_cost, self.extra, blocked, floor=static_cost(graph.grid),
+                             floor_holds=self.floor_holds)
 
     @property
     def free(self) -> np.ndarray:
@@ -79,8 +81,8 @@ def _disc_distance(grid: Grid, discs, box=None) -> np.ndarray:
     i0, j0 = box[0].start, box[1].start
     d = np.full((box[0].stop - i0, box[1].stop - j0), np.inf)
     for x, y, r in discs:
-        span = int(np.ceil((r + DISC_WINDOW_M) / grid.resolution)) + 1
-        i, j = _cell_of(grid, x, y)
+        span = math.ceil((r + DISC_WINDOW_M) / grid.resolution) + 1
+        i, j = grid.cell_of((x, y))
         sl = (slice(max(0, i - span), i + span + 1), slice(max(0, j - span), j + span + 1))
         sub = (slice(sl[0].start - i0, sl[0].stop - i0), slice(sl[1].start - j0, sl[1].stop - j0))
         d[sub] = np.minimum(d[sub], np.hypot(grid.xs[sl] - x, grid.ys[sl] - y) - r)
@@ -141,7 +143,10 @@ def build_costs(scene: Scene, grid: Grid, graph: SearchGraph, constraints: Seque
         whole_dist_obs = None
     if not constraints:
         cell_cost, goal_pragmatic = _safety_costs(grid, dist_box, box, positions)
-        return CostModel(cell_cost, blocked, whole_dist_obs or grid.dist_obstacle, goal_pragmatic=goal_pragmatic)
+        # Beyond the box the cost is the static one itself, so the floor needs checking in it only.
+        floor_holds = box is None or bool(np.all(cell_cost[box] >= static_cost(grid)[box]))
+        return CostModel(cell_cost, blocked, whole_dist_obs or grid.dist_obstacle, goal_pragmatic=goal_pragmatic,
+                         floor_holds=floor_holds)
     dist_obs = whole_dist_obs() if whole_dist_obs is not None else grid.dist_obstacle
     robot_safe = pragmatic.robot_safety(grid, dist_obs)
     pen = LAMBDA_SAFETY * (1.0 - robot_safe)
@@ -215,9 +220,9 @@ def _person_safety_in(grid: Grid, positions, box) -> np.ndarray:
     threshold = pragmatic.PERSON_SAFETY_M
     i0, j0 = box[0].start, box[1].start
     out = np.ones((box[0].stop - i0, box[1].stop - j0))
-    span = int(np.ceil(threshold / grid.resolution)) + 1
+    span = math.ceil(threshold / grid.resolution) + 1
     for x, y in positions:
-        i, j = _cell_of(grid, x, y)
+        i, j = grid.cell_of((x, y))
         sl = (slice(max(0, i - span), i + span + 1), slice(max(0, j - span), j + span + 1))
         d = np.hypot(grid.xs[sl] - x, grid.ys[sl] - y)
         sub = (slice(sl[0].start - i0, sl[0].stop - i0), slice(sl[1].start - j0, sl[1].stop - j0))
@@ -225,26 +230,17 @@ def _person_safety_in(grid: Grid, positions, box) -> np.ndarray:
     return out
 
 
-def _cell_of(grid: Grid, x: float, y: float) -> tuple[int, int]:
-    """``grid.cell_of((x, y))`` in plain Python floats (same floor and clip, a few µs less)."""
-    if not (math.isfinite(x) and math.isfinite(y)):
-        return grid.cell_of((x, y))
-    j = min(max(math.floor(float(x) / grid.resolution), 0), grid.width - 1)
-    i = min(max(math.floor(float(y) / grid.resolution), 0), grid.height - 1)
-    return int(i), int(j)
-
-
 def _window_box(grid: Grid, discs, positions):
     """Row/column slices covering every cell whose obstacle distance or person safety a disc or a
     person changes (the windows of :func:`_disc_distance` and ``pragmatic.person_safety``)."""
-    spans = [((x, y), int(np.ceil((r + DISC_WINDOW_M) / grid.resolution)) + 1) for x, y, r in discs]
-    person_span = int(np.ceil(pragmatic.PERSON_SAFETY_M / grid.resolution)) + 1
+    spans = [((x, y), math.ceil((r + DISC_WINDOW_M) / grid.resolution) + 1) for x, y, r in discs]
+    person_span = math.ceil(pragmatic.PERSON_SAFETY_M / grid.resolution) + 1
     spans += [(p, person_span) for p in positions.values()]
     if not spans:
         return None
     i0, i1, j0, j1 = grid.height, 0, grid.width, 0
     for p, span in spans:
-        i, j = _cell_of(grid, p[0], p[1])
+        i, j = grid.cell_of(p)
         i0, i1 = min(i0, max(0, i - span)), max(i1, i + span + 1)
         j0, j1 = min(j0, max(0, j - span)), max(j1, j + span + 1)
     return (slice(i0, min(i1, grid.height)), slice(j0, min(j1, grid.width)))

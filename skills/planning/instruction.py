@@ -9,7 +9,6 @@ can say.
 from __future__ import annotations
 
 import math
-from itertools import chain
 
 import numpy as np
 
@@ -198,11 +197,6 @@ def _orient(ctx: PlanContext, ins: Instruction, refs) -> None:
 
 
 def _summary(ctx: PlanContext, ins: Instruction) -> str:
-    length = 0.0
-    for s in ctx.steps:
-        if len(s.path) > 1:
-            p = np.fromiter(chain.from_iterable(s.path), float, 2 * len(s.path)).reshape(-1, 2)
-            length += float(np.hypot(*np.diff(p, axis=0).T).sum())
     kinds = [s.kind for s in ctx.steps]
     return f"{ins.command} {ins.dsr or ''} {' '.join(ins.reference)}: {' → '.join(ctx.variants)}; " \
-           f"{len(kinds)} steps ({', '.join(kinds)}), drive {length:.1f} m".replace("  ", " ")
+           f"{len(kinds)} steps ({', '.join(kinds)}), drive {ctx.drive_length:.1f} m".replace("  ", " ")

@@ -47,6 +47,7 @@ class Landmarks:
         self._finite = np.isfinite(self.dist)
         self.dist = np.where(self._finite, self.dist, 0.0)
         self.dist32 = self.dist.astype(np.float32)
+        self.by_node = np.ascontiguousarray(self.dist.T)  # (n, K): what the compiled A* reads
 
     def active(self, node: int, goal_nodes: np.ndarray, count: int = ACTIVE_LANDMARKS) -> np.ndarray:
         """The ``count`` landmarks whose bound between ``node`` and the goals is largest on average

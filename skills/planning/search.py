@@ -123,13 +123,15 @@ class SearchGraph:
         return self.unit_dirs[self.direction]
 
     def weights(self, cell_cost: np.ndarray, extra: np.ndarray | None = None,
-                blocked: np.ndarray | None = None, floor: np.ndarray | None = None) -> "EdgeWeights":
+                blocked: np.ndarray | None = None, floor: np.ndarray | None = None,
+                floor_holds: bool | None = None) -> "EdgeWeights":
         """A plan's weights: length × cost of the entered cell (+ per-edge extra); blocked cells closed.
 
         ``floor``: a per-grid (H, W) cell cost believed ≤ ``cell_cost`` everywhere (checked before
-        use), whose landmarks then give the A* a tighter bound.
+        use, unless ``floor_holds`` says the caller has checked), whose landmarks then give the A* a
+        tighter bound.
         """
-        return EdgeWeights(self, cell_cost, extra, blocked, floor)
+        return EdgeWeights(self, cell_cost, extra, blocked, floor, floor_holds)
 
     def edge_weights(self, cell_cost: np.ndarray, extra: np.ndarray | None = None,
                      blocked: np.ndarray | None = None) -> np.ndarray:
@@ -209,7 +211,8 @@ class EdgeWeights:
     __array_ufunc__ = None  # ndarray + EdgeWeights defers to __radd__
 
     def __init__(self, graph: SearchGraph, cell_cost: np.ndarray, extra: np.ndarray | None = None,
-                 closed: np.ndarray | None = None, floor: np.ndarray | None = None) -> None:
+                 closed: np.ndarray | None = None, floor: np.ndarray | None = None,
+                 floor_holds: bool | None = None) -> None:
         self.graph = graph
         self.cell_cost = np.ascontiguousarray(cell_cost, dtype=float).ravel()
         if self.cell_cost.size != graph.grid.shape[0] * graph.grid.width:
@@ -219,12 +222,13 @@ class EdgeWeights:
             raise ValueError(f"extra must hold one value per edge ({graph.edges}), got {self.extra.shape}")
         self.closed = None if closed is None else np.ascontiguousarray(closed, dtype=bool).ravel()
         self.floor = floor
-        self._floor_holds: bool | None = None
+        self._floor_holds = None if floor is None or floor_holds is None else bool(floor_holds)
         self._array: np.ndarray | None = None
         self._reversed: np.ndarray | None = None
 
     def floor_holds(self) -> bool:
-        """True when ``floor`` is given, cell_cost ≥ floor in every cell and every extra is ≥ 0."""
+        """True when ``floor`` is given, cell_cost ≥ floor in every cell and every extra is ≥ 0
+        (checked on first use unless the builder of the costs knew it)."""
         if self._floor_holds is None:
             f = self.floor
             self._floor_holds = bool(
@@ -264,7 +268,7 @@ class EdgeWeights:
         extra = np.broadcast_to(extra, self.shape) if extra.ndim == 0 else extra
         if self.extra is not None:
             extra = self.extra + extra
-        return EdgeWeights(self.graph, self.cell_cost, extra, self.closed, self.floor)
+        return EdgeWeights(self.graph, self.cell_cost, extra, self.closed, self.floor)  # (extras: re-check)
 
     __radd__ = __add__
 
@@ -351,13 +355,15 @@ def nearest(graph: SearchGraph, start, goal_mask: np.ndarray, weights,
     s = int(graph.node_of[s_cell])
     if s < 0:
         raise ValueError("the search start is not in free space")
-    goal_cells = np.flatnonzero(np.asarray(goal_mask, dtype=bool).ravel())
+    flat_goals = np.asarray(goal_mask, dtype=bool).ravel()
+    goal_cells = np.flatnonzero(flat_goals)
     goal_nodes = graph.node_of[goal_cells]
     keep = goal_nodes >= 0
-    goal_cells, goal_nodes = goal_cells[keep], goal_nodes[keep]
+    if not keep.all():
+        goal_cells, goal_nodes = goal_cells[keep], goal_nodes[keep]
     if len(goal_nodes) == 0:
         return None
-    if np.any(goal_nodes == s):
+    if flat_goals[s_cell]:  # (the start is free: it is among the goal nodes)
         cell = divmod(s_cell, w)
         return Leg(cell, 0.0, (cell,))
     if _astar is not None:
@@ -365,7 +371,7 @@ def nearest(graph: SearchGraph, start, goal_mask: np.ndarray, weights,
         tight = isinstance(weights, EdgeWeights) and weights.floor_holds()
         lm = landmarks_of(graph, weights.floor) if tight else landmarks_of(graph)
         found = _astar.nearest(w, graph.nbr, graph.edge_of, graph.step, closed, cost, edge_w, goal_cells, s_cell,
-                               lm.dist, lm.active(s, goal_nodes), graph.node_of, HEURISTIC_SCALE)
+                               lm.by_node, lm.active(s, goal_nodes), graph.node_of, HEURISTIC_SCALE)
         if found is None or found[0] >= UNREACHABLE:
             return None
         cells = tuple(found[1])

@@ -259,7 +259,9 @@ def test_active_landmarks_are_the_strongest_for_the_query():
     assert len(act) == 4 and len(set(act.tolist())) == 4 and np.all(np.diff(act) > 0)
     score = np.abs(lm.dist[:, goals] - lm.dist[:, 5:6]).mean(axis=1)
     assert score[act].min() >= np.delete(score, act).max()
-    assert lm.dist.flags.c_contiguous and lm.dist.dtype == np.float64  # what the C search reads
+    # What the C search reads: node-major (one cell's distances side by side), the same values.
+    assert lm.by_node.flags.c_contiguous and lm.by_node.dtype == np.float64
+    assert np.array_equal(lm.by_node, lm.dist.T)
 
 
 # ----- exact shortcuts in the cost model and goal selection ------------------------------------
@@ -306,6 +308,10 @@ def test_windowed_safety_costs_equal_the_whole_grid_formula(small_scene, small_g
     assert np.array_equal(model.dist_obstacle, dist_obs)
     assert np.array_equal(model.goal_pragmatic, goal)
     assert np.array_equal(model.free, ~blocked)
+    # The floor the builder vouches for is the one a whole-grid check finds.
+    weights = model.weights(graph_of(small_grid))
+    assert model.floor_holds is not None
+    assert model.floor_holds == bool(np.all(model.cell_cost >= weights.floor))
 
 
 @settings(max_examples=60, deadline=None)
@@ -321,3 +327,50 @@ def test_cropped_plateau_transform_equals_the_whole_grid(seed, h, w, density):
     full = cv2.distanceTransform(np.pad(plateau, 1).astype(np.uint8), cv2.DIST_L2,
                                  cv2.DIST_MASK_PRECISE)[1:-1, 1:-1]
     assert _most_central(plateau) == _argmax(full, plateau)
+
+
+def test_most_central_memo_answers_by_content():
+    """A remembered plateau answers again; a changed plateau of the same shape is computed afresh."""
+    from skills.planning.context import _argmax, _most_central
+
+    def reference(plateau):
+        full = cv2.distanceTransform(np.pad(plateau, 1).astype(np.uint8), cv2.DIST_L2,
+                                     cv2.DIST_MASK_PRECISE)[1:-1, 1:-1]
+        return _argmax(full, plateau)
+
+    a = np.zeros((30, 40), bool)
+    a[5:20, 5:30] = True
+    b = a.copy()
+    b[5:20, 5:12] = False  # same shape, the centre moves right
+    for plateau in (a, b, a, b):
+        assert _most_central(plateau) == reference(plateau)
+    assert _most_central(a) != _most_central(b)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2 ** 32 - 1), density=st.sampled_from([0.0, 0.01, 0.5, 1.0]))
+def test_masked_max_at_is_the_masked_maximum_and_its_first_cell(seed, density):
+    from skills.planning.context import _masked_max_at
+
+    rng = np.random.default_rng(seed)
+    values = np.round(rng.random((17, 23)), 1)  # (ties on purpose)
+    mask = rng.random(values.shape) < density
+    best, at = _masked_max_at(values, mask)
+    assert best == float(np.max(values[mask], initial=0.0))
+    if mask.any() and best > 0:
+        assert mask.flat[at] and values.flat[at] == best
+        assert at == int(np.flatnonzero(mask.ravel() & (values.ravel() == best))[0])
+
+
+@compiled
+def test_points_of_gives_grid_cell_centres_and_length(monkeypatch, small_grid):
+    """The compiled cell-centre conversion equals Grid.point_of and the Python fallback."""
+    from skills.planning import context
+
+    cells = [(0, 0), (0, 1), (1, 2), (2, 2), (small_grid.height - 1, small_grid.width - 1)]
+    path, length = context._points_of(small_grid, cells)
+    assert path == tuple(small_grid.point_of(c) for c in cells)
+    monkeypatch.setattr(context, "_HAS_POINTS_OF", False)
+    path2, length2 = context._points_of(small_grid, cells)
+    assert path2 == path and length2 == pytest.approx(length, rel=1e-12)
+    assert context._points_of(small_grid, [(3, 4)])[1] == 0.0
