@@ -58,9 +58,9 @@ def _recording():
     problems: list[dict] = []
     orig_solve, orig_nearest = SearchGraph.solve, context.nearest
 
-    def solve(self, sources, weights):
+    def solve(self, sources, weights, theta=None):
         c, t = time.process_time(), time.perf_counter()
-        res = orig_solve(self, sources, weights)
+        res = orig_solve(self, sources, weights, theta=theta)
         problems.append({"kind": "full", "seconds": time.perf_counter() - t, "cpu": time.process_time() - c,
                          "graph": self, "weights": weights, "start": tuple(sources[0]), "answer": res.dist})
         return res

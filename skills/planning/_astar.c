@@ -12,8 +12,10 @@
  * >= UNREACHABLE are never taken (the Python side gives them the weight BLOCKED). Exactly the cost
  * model of SearchGraph.edge_weights, read per cell, so no per-edge array is built per plan.
  *
- *   dijkstra(width, nbr, edge_of, step, closed, cost, edge_w, sources, dist, pred) -> settled count
+ *   dijkstra(width, nbr, edge_of, step, closed, cost, edge_w, sources, dist, pred[, theta, acc]) -> settled count
  *       Multi-source Dijkstra; fills dist (inf unreached) and pred (-9999 at sources / unreached).
+ *       With theta (one angle per cell) it also fills acc with around's signed accumulated angle,
+ *       the sum of wrap(theta[child] - theta[parent]) along the search tree (NaN unreached).
  *   nearest(width, nbr, edge_of, step, closed, cost, edge_w, goals, start, landmarks, active, node_of, scale)
  *       -> None | (cost, [(row, col) of the cells from start to the nearest goal])
  *       A* run backwards from every goal cell to the start, with h(v) = scale * max(octile(v, start),
@@ -141,6 +143,45 @@ static Entry heap_pop(Heap *h) {
     return top;
 }
 
+/* The same binary heap ordered by f alone, for Dijkstra, where f = g and so the tie never decides
+   (entry_less's second clause needs equal f and unequal tie = (float)g): the same sift steps as
+   heap_push / heap_pop, so the same order, with one comparison less per step. */
+static int heap_push_f(Heap *h, double f, int64_t cell) {
+    if (h->n == h->cap) {
+        size_t cap = h->cap ? h->cap * 2 : 1024;
+        Entry *a = (Entry *)realloc(h->a, cap * sizeof(Entry));
+        if (!a) return -1;
+        h->a = a;
+        h->cap = cap;
+    }
+    size_t i = h->n++;
+    Entry e = {f, (float)f, (int32_t)cell};
+    while (i > 0) {
+        size_t p = (i - 1) / 2;
+        if (!(f < h->a[p].f)) break;
+        h->a[i] = h->a[p];
+        i = p;
+    }
+    h->a[i] = e;
+    return 0;
+}
+
+static Entry heap_pop_f(Heap *h) {
+    Entry top = h->a[0];
+    Entry last = h->a[--h->n];
+    size_t i = 0, n = h->n;
+    for (;;) {
+        size_t c = 2 * i + 1;
+        if (c >= n) break;
+        if (c + 1 < n && h->a[c + 1].f < h->a[c].f) c++;
+        if (!(h->a[c].f < last.f)) break;
+        h->a[i] = h->a[c];
+        i = c;
+    }
+    if (n) h->a[i] = last;
+    return top;
+}
+
 /* ---------------------------------------------------------------- the graph of one call */
 
 typedef struct {
@@ -233,38 +274,51 @@ static void release_all(Buf *bufs, int n) {
 
 /* ---------------------------------------------------------------- dijkstra */
 
+/* around's wrap of a difference of two angles in [-pi, pi] (path_around._wrap_difference) */
+static inline double wrap_difference(double a) {
+    const double pi = 3.141592653589793, two_pi = 2.0 * 3.141592653589793;
+    double x = pi - a;
+    return pi - (x < 0.0 ? x + two_pi : (x >= two_pi ? x - two_pi : x));
+}
+
 static PyObject *py_dijkstra(PyObject *self, PyObject *args) {
     Py_ssize_t width;
     PyObject *nbr, *edge_of, *step, *closed, *cost, *edge_w, *sources, *dist_o, *pred_o;
-    if (!PyArg_ParseTuple(args, "nOOOOOOOOO:dijkstra", &width, &nbr, &edge_of, &step, &closed, &cost, &edge_w,
-                          &sources, &dist_o, &pred_o))
+    PyObject *theta_o = Py_None, *acc_o = Py_None;
+    if (!PyArg_ParseTuple(args, "nOOOOOOOOO|OO:dijkstra", &width, &nbr, &edge_of, &step, &closed, &cost, &edge_w,
+                          &sources, &dist_o, &pred_o, &theta_o, &acc_o))
         return NULL;
     Graph G;
-    Buf bufs[NBUF + 3];
+    Buf bufs[NBUF + 5];
     if (graph_from(&G, width, nbr, edge_of, step, closed, cost, edge_w, bufs) < 0) return NULL;
     Buf *extra = bufs + NBUF;
-    for (int i = 0; i < 3; i++) extra[i].held = 0;
+    for (int i = 0; i < 5; i++) extra[i].held = 0;
     if (buf_get(sources, &extra[0], 'q', "sources", 0, 0) < 0 || buf_get(dist_o, &extra[1], 'd', "dist", 1, 0) < 0 ||
-        buf_get(pred_o, &extra[2], 'q', "pred", 1, 0) < 0) {
-        release_all(bufs, NBUF + 3);
+        buf_get(pred_o, &extra[2], 'q', "pred", 1, 0) < 0 || buf_get(theta_o, &extra[3], 'd', "theta", 0, 1) < 0 ||
+        buf_get(acc_o, &extra[4], 'd', "acc", 1, 1) < 0) {
+        release_all(bufs, NBUF + 5);
         return NULL;
     }
-    if (buf_len(&extra[1]) != G.ncells || buf_len(&extra[2]) != G.ncells) {
-        release_all(bufs, NBUF + 3);
-        PyErr_SetString(PyExc_ValueError, "dist and pred must hold one value per grid cell");
+    if (buf_len(&extra[1]) != G.ncells || buf_len(&extra[2]) != G.ncells ||
+        extra[3].held != extra[4].held || (extra[3].held && (buf_len(&extra[3]) != G.ncells ||
+                                                             buf_len(&extra[4]) != G.ncells))) {
+        release_all(bufs, NBUF + 5);
+        PyErr_SetString(PyExc_ValueError, "dist, pred (and theta with acc, given together) must hold one value per grid cell");
         return NULL;
     }
     const int64_t *src = (const int64_t *)extra[0].view.buf;
     Py_ssize_t nsrc = buf_len(&extra[0]);
     for (Py_ssize_t i = 0; i < nsrc; i++) {
         if (src[i] < 0 || src[i] >= G.ncells) {
-            release_all(bufs, NBUF + 3);
+            release_all(bufs, NBUF + 5);
             PyErr_Format(PyExc_ValueError, "source cell %lld is outside the grid", (long long)src[i]);
             return NULL;
         }
     }
     double *dist = (double *)extra[1].view.buf;
     int64_t *pred = (int64_t *)extra[2].view.buf;
+    const double *theta = extra[3].held ? (const double *)extra[3].view.buf : NULL;
+    double *acc = extra[4].held ? (double *)extra[4].view.buf : NULL;
     Py_ssize_t settled = 0;
     int nomem = 0;
     uint8_t *done = NULL;
@@ -276,27 +330,44 @@ static PyObject *py_dijkstra(PyObject *self, PyObject *args) {
         dist[i] = INFINITY;
         pred[i] = NO_PRED;
     }
+    if (acc)
+        for (Py_ssize_t i = 0; i < G.ncells; i++) acc[i] = NAN;
     for (Py_ssize_t i = 0; i < nsrc && !nomem; i++) {
         if (dist[src[i]] != 0.0) {
             dist[src[i]] = 0.0;
-            if (heap_push(&h, 0.0, 0.0, src[i]) < 0) nomem = 1;
+            if (heap_push_f(&h, 0.0, src[i]) < 0) nomem = 1;
         }
     }
     while (h.n && !nomem) {
-        Entry e = heap_pop(&h);
+        Entry e = heap_pop_f(&h);
         int64_t u = e.cell;
         if (done[u] || e.f > dist[u]) continue; /* stale: a cheaper entry settled u (f = g here) */
         done[u] = 1;
         settled++;
+        /* Around's signed angle: pred[u] is final once u is settled, and was settled before u. */
+        if (acc) acc[u] = pred[u] < 0 ? 0.0 : acc[pred[u]] + wrap_difference(theta[u] - theta[pred[u]]);
+        const double du = dist[u];
+        const unsigned bits = G.nbr[u]; /* (u is in the grid: only in-grid cells are pushed) */
         for (int k = 0; k < 8; k++) {
-            int64_t v = u + G.off[k];
-            double w = edge_weight(&G, u, k, v);
-            if (w < 0.0 || done[v]) continue; /* (w >= 0: v is inside the grid) */
-            double ng = dist[u] + w;
+            if (!((bits >> k) & 1)) continue;
+            const int64_t v = u + G.off[k];
+            /* The weight of edge_weight(), with the tests in an order that skips settled cells first. */
+            if (v < 0 || v >= G.ncells || done[v] || (G.closed && G.closed[v])) continue;
+            double w = G.cost ? G.step[k] * G.cost[v] : 0.0;
+            if (G.edge_w) {
+                int32_t ei = G.edge_of[u * 8 + k];
+                if (ei < 0 || ei >= G.nedges) {
+                    G.bad_edge = 1;
+                    continue;
+                }
+                w = G.cost ? w + G.edge_w[ei] : G.edge_w[ei];
+            }
+            if (!(w < UNREACHABLE)) continue; /* also NaN */
+            double ng = du + w;
             if (ng < dist[v] && ng <= UNREACHABLE) {
                 dist[v] = ng;
                 pred[v] = u;
-                if (heap_push(&h, ng, ng, v) < 0) {
+                if (heap_push_f(&h, ng, v) < 0) {
                     nomem = 1;
                     break;
                 }
@@ -307,7 +378,7 @@ static PyObject *py_dijkstra(PyObject *self, PyObject *args) {
     free(done);
     Py_END_ALLOW_THREADS
     int bad = G.bad_edge;
-    release_all(bufs, NBUF + 3);
+    release_all(bufs, NBUF + 5);
     if (nomem) return PyErr_NoMemory();
     if (bad) {
         PyErr_SetString(PyExc_ValueError, "edge_of names an edge beyond edge_w");
@@ -654,126 +725,6 @@ static PyObject *py_component(PyObject *self, PyObject *args) {
 
 /* ---------------------------------------------------------------- around's angle fields */
 
-/* tree_angle(width, dist, pred, i0, j0, bh, bw, theta, out) -> reached count
- *
- * path_around.accumulated_angle_in, compiled: over the box of rows i0..i0+bh-1, columns
- * j0..j0+bw-1 of a full search's result (dist, pred over the whole grid), the signed sum of
- * wrap(theta_child - theta_parent) along the search tree from its root to every reached cell,
- * NaN where unreached. theta is the box's (bh * bw) angles. The sums are formed by the very
- * pointer doubling of path_around._sum_along_tree (same additions in the same order), so every
- * value is the numpy code's bit for bit. Every reached cell's predecessor must lie in the box. */
-static PyObject *py_tree_angle(PyObject *self, PyObject *args) {
-    Py_ssize_t width, i0, j0, bh, bw;
-    PyObject *dist_o, *pred_o, *theta_o, *out_o;
-    if (!PyArg_ParseTuple(args, "nOOnnnnOO:tree_angle", &width, &dist_o, &pred_o, &i0, &j0, &bh, &bw, &theta_o,
-                          &out_o))
-        return NULL;
-    Buf b[4];
-    for (int i = 0; i < 4; i++) b[i].held = 0;
-    if (buf_get(dist_o, &b[0], 'd', "dist", 0, 0) < 0 || buf_get(pred_o, &b[1], 'q', "pred", 0, 0) < 0 ||
-        buf_get(theta_o, &b[2], 'd', "theta", 0, 0) < 0 || buf_get(out_o, &b[3], 'd', "out", 1, 0) < 0) {
-        release_all(b, 4);
-        return NULL;
-    }
-    Py_ssize_t n = buf_len(&b[0]);
-    const char *err = NULL;
-    if (width <= 0 || n % width || buf_len(&b[1]) != n) err = "dist and pred must cover the same grid of the given width";
-    else if (bh < 0 || bw < 0 || i0 < 0 || j0 < 0 || j0 + bw > width || (i0 + bh) * width > n)
-        err = "the box must lie inside the grid";
-    else if (buf_len(&b[2]) != bh * bw || buf_len(&b[3]) != bh * bw) err = "theta and out must hold one value per box cell";
-    if (err) {
-        release_all(b, 4);
-        PyErr_SetString(PyExc_ValueError, err);
-        return NULL;
-    }
-    const double *dist = (const double *)b[0].view.buf, *theta = (const double *)b[2].view.buf;
-    const int64_t *pred = (const int64_t *)b[1].view.buf;
-    double *out = (double *)b[3].view.buf;
-    const Py_ssize_t m = bh * bw;
-    Py_ssize_t nr = 0;
-    int nomem = 0, outside = 0;
-    Py_BEGIN_ALLOW_THREADS
-    int32_t *local = (int32_t *)malloc((size_t)(m ? m : 1) * sizeof(int32_t));
-    int32_t *at = (int32_t *)malloc((size_t)(m ? m : 1) * sizeof(int32_t)); /* reached -> box index */
-    int32_t *p = (int32_t *)malloc((size_t)(m ? m : 1) * sizeof(int32_t));
-    int32_t *p2 = (int32_t *)malloc((size_t)(m ? m : 1) * sizeof(int32_t));
-    double *acc = (double *)malloc((size_t)(m ? m : 1) * sizeof(double));
-    double *acc2 = (double *)malloc((size_t)(m ? m : 1) * sizeof(double));
-    if (!local || !at || !p || !p2 || !acc || !acc2) nomem = 1;
-    if (!nomem) {
-        for (Py_ssize_t bi = 0; bi < bh; bi++) {
-            const Py_ssize_t row = (i0 + bi) * width + j0;
-            for (Py_ssize_t bj = 0; bj < bw; bj++) {
-                Py_ssize_t k = bi * bw + bj;
-                if (isfinite(dist[row + bj])) {
-                    local[k] = (int32_t)nr;
-                    at[nr++] = (int32_t)k;
-                } else {
-                    local[k] = -1;
-                }
-                out[k] = NAN;
-            }
-        }
-        for (Py_ssize_t r = 0; r < nr && !outside; r++) {
-            Py_ssize_t k = at[r];
-            int64_t q = pred[(i0 + k / bw) * width + j0 + k % bw];
-            if (q < 0) {
-                p[r] = (int32_t)r;
-                continue;
-            }
-            int64_t qi = q / width - i0, qj = q % width - j0;
-            if (q >= n || qi < 0 || qi >= bh || qj < 0 || qj >= bw || local[qi * bw + qj] < 0) {
-                outside = 1;
-                break;
-            }
-            p[r] = local[qi * bw + qj];
-        }
-    }
-    if (!nomem && !outside && nr) {
-        const double pi = 3.141592653589793, two_pi = 2.0 * 3.141592653589793;
-        for (Py_ssize_t r = 0; r < nr; r++) {
-            if (p[r] == r) {
-                acc[r] = 0.0;
-            } else { /* path_around._wrap_difference */
-                double x = pi - (theta[at[r]] - theta[at[p[r]]]);
-                acc[r] = pi - (x < 0.0 ? x + two_pi : (x >= two_pi ? x - two_pi : x));
-            }
-        }
-        int rounds = 1; /* ceil(log2(max(nr, 2))) + 1 */
-        while (((Py_ssize_t)1 << (rounds - 1)) < (nr > 2 ? nr : 2)) rounds++;
-        for (int it = 0; it < rounds; it++) {
-            for (Py_ssize_t r = 0; r < nr; r++) acc2[r] = acc[r] + (p[r] == r ? 0.0 : acc[p[r]]);
-            double *t = acc;
-            acc = acc2;
-            acc2 = t;
-            int same = 1;
-            for (Py_ssize_t r = 0; r < nr; r++) {
-                p2[r] = p[p[r]];
-                if (p2[r] != p[r]) same = 0;
-            }
-            if (same) break;
-            int32_t *tp = p;
-            p = p2;
-            p2 = tp;
-        }
-        for (Py_ssize_t r = 0; r < nr; r++) out[at[r]] = acc[r];
-    }
-    free(local);
-    free(at);
-    free(p);
-    free(p2);
-    free(acc);
-    free(acc2);
-    Py_END_ALLOW_THREADS
-    release_all(b, 4);
-    if (nomem) return PyErr_NoMemory();
-    if (outside) {
-        PyErr_SetString(PyExc_ValueError, "a reached cell's predecessor lies outside the box");
-        return NULL;
-    }
-    return PyLong_FromSsize_t(nr);
-}
-
 /* meet_points(width, acc, diff, side, out) -> marked count
  *
  * path_around.meet_points, compiled: mark (0/1 into out) every cell whose value is on ``side``
@@ -917,13 +868,11 @@ static PyObject *py_points_of(PyObject *self, PyObject *args) {
 
 static PyMethodDef methods[] = {
     {"dijkstra", py_dijkstra, METH_VARARGS,
-     "dijkstra(width, nbr, edge_of, step, closed, cost, edge_w, sources, dist, pred) -> settled cells"},
+     "dijkstra(width, nbr, edge_of, step, closed, cost, edge_w, sources, dist, pred[, theta, acc]) -> settled cells"},
     {"nearest", py_nearest, METH_VARARGS,
      "nearest(width, nbr, edge_of, step, closed, cost, edge_w, goals, start, landmarks, active, node_of, scale)"
      " -> None | (cost, [(row, col) from start to goal])"},
     {"component", py_component, METH_VARARGS, "component(width, mask, start, out) -> cells"},
-    {"tree_angle", py_tree_angle, METH_VARARGS,
-     "tree_angle(width, dist, pred, i0, j0, bh, bw, theta, out) -> reached cells (around's accumulated angle)"},
     {"path_to", py_path_to, METH_VARARGS, "path_to(width, pred, cell) -> [(row, col) from the source to cell]"},
     {"points_of", py_points_of, METH_VARARGS,
      "points_of(cells, res) -> (((x, y) cell centres), polyline length)"},

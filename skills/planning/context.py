@@ -73,10 +73,11 @@ class PlanContext:
         """The weights in reversed-edge order (what the scipy fallback of ``nearest`` reads; cached)."""
         return self.weights(restrict, key).reversed_array()
 
-    def search(self, start=None, restrict: np.ndarray | None = None, key=None) -> SearchResult:
-        """Full Dijkstra from ``start`` (default: the robot's cell), optionally inside a region."""
+    def search(self, start=None, restrict: np.ndarray | None = None, key=None, theta=None) -> SearchResult:
+        """Full Dijkstra from ``start`` (default: the robot's cell), optionally inside a region
+        (``theta``: also sum these angles along the tree, see ``SearchGraph.solve``)."""
         start = self.cell if start is None else start
-        return self.graph.solve([start], self.weights(restrict, key))
+        return self.graph.solve([start], self.weights(restrict, key), theta=theta)
 
     def reach(self, restrict: np.ndarray | None = None, key=None) -> np.ndarray:
         """Free cells connected to the robot's cell (inside ``restrict`` when given)."""

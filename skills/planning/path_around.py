@@ -21,7 +21,7 @@ import numpy as np
 
 from skills import pragmatic
 from skills.fields import reference_entity
-from skills.geometry import _geom_key, wrap_angle
+from skills.geometry import _geom_key
 from skills.planning.context import PlanContext, _argmax, _argmin
 from skills.planning.path_to import goal_leg, pragmatic_goal
 from skills.planning.search import SearchResult, load_extension
@@ -33,50 +33,25 @@ MEET_DIFF = math.radians(270.0)  # neighbouring cells this far apart in signed a
 
 _TWO_PI = 2.0 * np.pi
 _ext = load_extension()
-_compiled = _ext is not None and hasattr(_ext, "tree_angle")  # (an extension built before these were added)
+_compiled = _ext is not None and hasattr(_ext, "points_of")  # (an extension built before the angle sums)
 
 
-def accumulated_angle(result: SearchResult, theta: np.ndarray) -> np.ndarray:
-    """Signed Σ Δθ_rel along the search tree to every reached cell (pointer doubling, vectorised)."""
-    flat = theta.ravel()
-    reached = np.flatnonzero(np.isfinite(result.dist.ravel()))
-    out = np.full(flat.size, np.nan)
-    if len(reached) == 0:
-        return out.reshape(theta.shape)
-    local = np.full(flat.size, -1, dtype=np.int64)
-    local[reached] = np.arange(len(reached))
-    pred = result.pred[reached]
-    p = np.where(pred >= 0, local[np.maximum(pred, 0)], -1)
-    out[reached] = _sum_along_tree(p, flat[reached], wrap_angle)  # any θ, not only [-π, π]
-    return out.reshape(theta.shape)
+def accumulated_angle_in(result: SearchResult, box, xs: np.ndarray, ys: np.ndarray, centre) -> np.ndarray:
+    """The signed Σ Δθ about ``centre`` along the search tree, over the cells of ``box`` only.
 
-
-def accumulated_angle_in(result: SearchResult, box, xs: np.ndarray, ys: np.ndarray, centre, *,
-                         theta: np.ndarray | None = None) -> np.ndarray:
-    """:func:`accumulated_angle` of the angle about ``centre`` over the cells of ``box`` only.
-
-    ``box`` (row, column slices) must hold every reached cell (the band and the search's source):
-    the reached cells keep their row-major order, so every sum is the one of the whole grid, bit
-    for bit. Returns the (box-shaped) values, NaN where unreached. With the extension the compiled
-    ``tree_angle`` does the same pointer doubling (same additions in the same order: the same
-    floats) without numpy's per-call overhead; ``theta``, the (H, W) angles about ``centre``
-    (``arctan2(ys - cy, xs - cx)``, elementwise the same floats), may be passed when cached.
+    ``box`` (row, column slices) must hold every reached cell (the band and the search's source).
+    Each cell's value is its parent's plus wrap(θ_cell − θ_parent), summed from the root down; a
+    search run with ``theta`` (the compiled Dijkstra) has already formed exactly these sums while
+    settling cells, and they are read from it. Returns the (box-shaped) values, NaN where unreached.
     """
-    i0, j0 = box[0].start, box[1].start
-    if _compiled:
-        if theta is None:
-            theta = np.arctan2(ys[box] - centre[1], xs[box] - centre[0])
-        else:
-            theta = np.ascontiguousarray(theta[box], dtype=float)
-        out = np.empty(theta.shape)
-        _ext.tree_angle(result.width, result.dist.ravel(), result.pred, i0, j0, theta.shape[0], theta.shape[1],
-                        theta, out)
-        return out
+    if result.acc is not None:
+        return np.ascontiguousarray(result.acc[box])
     return _accumulated_angle_in_numpy(result, box, xs, ys, centre)
 
 
 def _accumulated_angle_in_numpy(result: SearchResult, box, xs: np.ndarray, ys: np.ndarray, centre) -> np.ndarray:
-    """:func:`accumulated_angle_in` in numpy (the fallback without the extension, the tests' reference)."""
+    """:func:`accumulated_angle_in` in numpy (the fallback without the extension, the tests' reference):
+    the same additions as the compiled search, one tree level at a time, so the same floats."""
     i0, j0 = box[0].start, box[1].start
     sub = result.dist[box]
     bh, bw = sub.shape
@@ -99,19 +74,19 @@ def _accumulated_angle_in_numpy(result: SearchResult, box, xs: np.ndarray, ys: n
     return out.reshape(bh, bw)
 
 
-def _sum_along_tree(p: np.ndarray, th: np.ndarray, wrap=None) -> np.ndarray:
-    """Σ wrap(θ_child − θ_parent) from the root to every node; ``p`` the parent's index (< 0: root).
-    ``wrap`` defaults to :func:`_wrap_difference` (θ in [-π, π], as arctan2 gives)."""
-    wrap = wrap or _wrap_difference
-    idx = np.arange(len(p))
-    p = np.where(p < 0, idx, p)
-    acc = np.where(p == idx, 0.0, wrap(th - th[p]))
-    for _ in range(int(math.ceil(math.log2(max(len(p), 2)))) + 1):
-        acc = acc + np.where(p == idx, 0.0, acc[p])
-        p2 = p[p]
-        if np.array_equal(p2, p):
-            break
-        p = p2
+def _sum_along_tree(p: np.ndarray, th: np.ndarray) -> np.ndarray:
+    """acc[v] = acc[parent] + wrap(θ_v − θ_parent) from the roots (``p`` < 0) down, level by level."""
+    root = p < 0
+    parent = np.where(root, 0, p)
+    step = _wrap_difference(th - th[parent])
+    acc = np.where(root, 0.0, np.nan)
+    done = root.copy()
+    while not done.all():
+        ready = ~done & done[parent]
+        if not ready.any():
+            raise ValueError("the predecessors do not form a tree")
+        acc[ready] = acc[parent[ready]] + step[ready]
+        done |= ready
     return acc
 
 
@@ -151,16 +126,20 @@ def _meet_points_numpy(acc: np.ndarray) -> np.ndarray:
     return meet
 
 
-def around_band(ctx: PlanContext, x, *, visibility: bool | None = None) -> tuple[np.ndarray, bool]:
-    """Free band around x, with the visibility constraint when the user shares the robot's room."""
+def around_band(ctx: PlanContext, x, visibility: bool | None = None):
+    """(band, visibility used, box): the free band around x, with the visibility constraint when the
+    user shares the robot's room, and row/column slices of a box holding it (None: not known)."""
     d = ctx.grid.distance_to(x)
-    band = _band_in_box(ctx, x, d)
-    if band is None:
+    found = _band_in_box(ctx, x, d)
+    if found is None:
         ring = ctx.free & (d > 0)
         if not np.any(ring):
             raise PlanningError(f"There is no room to go around the {x.name}.")
         dmin = float(np.min(d[ring]))
         band = ring & (d <= dmin + BAND_M)
+        box = None
+    else:
+        band, box = found
     speaker = ctx.scene.speaker()
     user = ctx.people.get(speaker.id) if speaker is not None else None
     robot_room = ctx.grid.room_of(ctx.position)
@@ -169,37 +148,40 @@ def around_band(ctx: PlanContext, x, *, visibility: bool | None = None) -> tuple
                  and ref_room == robot_room)
     use_vis = same_room if visibility is None else (visibility and user is not None)
     if use_vis:
-        band = pragmatic.visible_from(ctx.grid, user, band)
-    return band, bool(use_vis)
+        band = pragmatic.visible_from(ctx.grid, user, band)  # (a subset: the box still holds it)
+    return band, bool(use_vis), box
 
 
-def _band_in_box(ctx: PlanContext, x, d: np.ndarray) -> np.ndarray | None:
-    """The band computed on the box of the walls-and-furniture band of x (cached per grid), or None.
+def _band_in_box(ctx: PlanContext, x, d: np.ndarray):
+    """(band, box): the band from the walls-and-furniture band of x (cached per grid), or None.
 
     The plan's free space lies inside the grid's, so its closest free distance to x is at least
-    the grid's; when the box holds a cell at the grid's distance, the two are equal and the whole
-    band lies in the box. Otherwise (people block all of x's closest ring) None: the caller
-    computes it on the whole grid.
+    the grid's, and equal when one of the grid's closest cells is still free; then the band is the
+    grid's band within the plan's free space, inside the box of the grid's band. Otherwise (people
+    block all of x's closest ring) None: the caller computes it on the whole grid.
     """
     def build():
         ring = ctx.grid.free & (d > 0)
         if not np.any(ring):
             return None
         dmin = float(np.min(d[ring]))
-        rows = np.flatnonzero((ring & (d <= dmin + BAND_M)).any(axis=1))
-        cols = np.flatnonzero((ring & (d <= dmin + BAND_M)).any(axis=0))
-        return dmin, (slice(int(rows[0]), int(rows[-1]) + 1), slice(int(cols[0]), int(cols[-1]) + 1))
-    static = ctx.grid.cached(("around_band_box", _geom_key(x)), build)
+        static_band = ring & (d <= dmin + BAND_M)
+        rows = np.flatnonzero(static_band.any(axis=1))
+        cols = np.flatnonzero(static_band.any(axis=0))
+        box = (slice(int(rows[0]), int(rows[-1]) + 1), slice(int(cols[0]), int(cols[-1]) + 1))
+        closest = np.flatnonzero((ring & (d == dmin)).ravel())  # all inside the box
+        in_box = static_band[box].copy()
+        in_box.setflags(write=False)
+        return closest, box, in_box
+    static = ctx.grid.cached(("around_band_static", _geom_key(x)), build)
     if static is None:
         return None
-    dmin_static, box = static
-    db = d[box]
-    ring = ctx.free[box] & (db > 0)
-    if not np.any(ring) or float(np.min(db[ring])) != dmin_static:
+    closest, box, in_box = static
+    if not ctx.free.ravel()[closest].any():
         return None
     band = np.zeros(d.shape, bool)
-    band[box] = ring & (db <= dmin_static + BAND_M)
-    return band
+    band[box] = ctx.free[box] & in_box
+    return band, box
 
 
 def plan_around(ctx: PlanContext, reference_ids, *, ssr=None, variant: str | None = None,
@@ -214,31 +196,32 @@ def plan_around(ctx: PlanContext, reference_ids, *, ssr=None, variant: str | Non
                               turn=angle, variant=variant or "around_3"))
         ctx.variants.append(variant or "around_3")
         return
-    band, vis = around_band(ctx, x, visibility=visibility)
+    band, vis, band_box = around_band(ctx, x, visibility)
     ctx.goal_field = band  # (made float by the planner when asked for)
     if not band[ctx.cell]:
         goal_leg(ctx, band * pragmatic_goal(ctx), what=f"next to the {x.name}", variant="to", policy="sequence")
     key = ("around", x.id, vis)
-    result = ctx.search(restrict=band, key=key)
-    # Every reached cell lies in the band or is the source: work in their bounding box.
-    box = _box_of(band, ctx.cell)
-    i0, j0 = box[0].start, box[1].start
     theta = _angles_about(ctx, x)
-    c = x.centroid if theta is None else None  # (with the angles cached, the centre is not needed)
-    acc = accumulated_angle_in(result, box, ctx.grid.xs, ctx.grid.ys, c, theta=theta)
+    result = ctx.search(restrict=band, key=key, theta=theta)
+    # Every reached cell lies in the band or is the source: work in a box holding them (any such
+    # box gives the same answers: row-major order within it is the grid's).
+    box = _box_of(band, ctx.cell) if band_box is None else _box_with(band_box, ctx.cell)
+    i0, j0 = box[0].start, box[1].start
+    c = x.centroid if result.acc is None else None  # (the angle sums are in the result already)
+    acc = accumulated_angle_in(result, box, ctx.grid.xs, ctx.grid.ys, c)
     meets = meet_points(acc)
     want_full = variant in (None, "around_2")
     if want_full and np.any(meets):
         m1 = _argmin(result.dist[box], meets)
         ctx.drive(result, (i0 + m1[0], j0 + m1[1]), "around_2")
-        sign = 1.0 if acc[m1] > 0 else -1.0
-        second = ctx.search(restrict=band, key=key)
-        acc2 = accumulated_angle_in(second, box, ctx.grid.xs, ctx.grid.ys, c, theta=theta)
-        meets2 = meet_points(acc2) if sign > 0 else _negative_meets(acc2)
+        positive = acc[m1] > 0  # (meet points lie on the positive side: always)
+        second = ctx.search(restrict=band, key=key, theta=theta)
+        acc2 = accumulated_angle_in(second, box, ctx.grid.xs, ctx.grid.ys, c)
+        # Meet points on the side m1 was reached from: the same way round.
+        meets2 = meet_points(acc2) if positive else _negative_meets(acc2)
         if not np.any(meets2):
             raise PlanningError(f"I couldn't find a way all the way around the {x.name}.")
-        same_way = meets2 & (np.sign(np.nan_to_num(acc2)) == sign)
-        m2 = _argmin(second.dist[box], same_way if np.any(same_way) else meets2)
+        m2 = _argmin(second.dist[box], meets2)
         ctx.drive(second, (i0 + m2[0], j0 + m2[1]), "around_2")
         ctx.variants.append("around_2")
         return
@@ -251,9 +234,9 @@ def plan_around(ctx: PlanContext, reference_ids, *, ssr=None, variant: str | Non
 
 
 def _angles_about(ctx: PlanContext, x) -> np.ndarray | None:
-    """The grid's angles about x's centroid (cached per grid and x's geometry, which fixes the
-    centroid), or None without the extension (the numpy fallback computes them over the reached
-    cells only)."""
+    """The grid's angles about x's centroid for the compiled search to sum (cached per grid and x's
+    geometry, which fixes the centroid), or None without the extension (the numpy fallback computes
+    them over the reached cells only)."""
     if not _compiled:
         return None
 
@@ -271,6 +254,12 @@ def _box_of(mask: np.ndarray, cell) -> tuple[slice, slice]:
     i0, i1 = (min(i, int(rows[0])), max(i, int(rows[-1]))) if len(rows) else (i, i)
     j0, j1 = (min(j, int(cols[0])), max(j, int(cols[-1]))) if len(cols) else (j, j)
     return slice(i0, i1 + 1), slice(j0, j1 + 1)
+
+
+def _box_with(box, cell) -> tuple[slice, slice]:
+    """``box`` grown to hold ``cell``."""
+    i, j = int(cell[0]), int(cell[1])
+    return (slice(min(box[0].start, i), max(box[0].stop, i + 1)), slice(min(box[1].start, j), max(box[1].stop, j + 1)))
 
 
 def _negative_meets(acc: np.ndarray) -> np.ndarray:

@@ -144,10 +144,12 @@ class SearchGraph:
             w[np.asarray(blocked).ravel()[self.dst_cell]] = BLOCKED
         return w
 
-    def solve(self, sources, weights) -> "SearchResult":
+    def solve(self, sources, weights, theta: np.ndarray | None = None) -> "SearchResult":
         """Single- (or multi-) source Dijkstra from (row, col) cells; closed cells are never entered.
 
-        ``weights``: :class:`EdgeWeights` or a per-edge array in CSR order.
+        ``weights``: :class:`EdgeWeights` or a per-edge array in CSR order. ``theta`` ((H, W)
+        angles, compiled searches only): the result's ``acc`` then holds around's signed sum of
+        wrapped angle differences along the search tree (``path_around.accumulated_angle_in``).
         """
         width = self.grid.width
         cells = [int(c[0]) * width + int(c[1]) for c in sources]
@@ -159,9 +161,15 @@ class SearchGraph:
             cost, closed, edge_w = _c_weights(weights)
             dist = np.empty(size)
             pred = np.empty(size, dtype=np.int64)
+            if theta is None:
+                _astar.dijkstra(width, self.nbr, self.edge_of, self.step, closed, cost, edge_w,
+                                np.asarray(cells, dtype=np.int64), dist, pred)
+                return SearchResult(dist.reshape(self.grid.shape), pred, width)
+            acc = np.empty(size)
             _astar.dijkstra(width, self.nbr, self.edge_of, self.step, closed, cost, edge_w,
-                            np.asarray(cells, dtype=np.int64), dist, pred)
-            return SearchResult(dist.reshape(self.grid.shape), pred, width)
+                            np.asarray(cells, dtype=np.int64), dist, pred,
+                            np.ascontiguousarray(theta, dtype=float).ravel(), acc)
+            return SearchResult(dist.reshape(self.grid.shape), pred, width, acc.reshape(self.grid.shape))
         g = csr_matrix((_array(weights), self.indices, self.indptr), shape=(self.n, self.n))
         if len(nodes) == 1:
             dist, pred = dijkstra(g, directed=True, indices=nodes[0], return_predecessors=True,
@@ -289,6 +297,7 @@ class SearchResult:
     dist: np.ndarray  # (H, W) path cost from the source(s), inf where unreachable
     pred: np.ndarray  # (H*W,) predecessor index, -9999 at sources/unreached
     width: int
+    acc: np.ndarray | None = None  # (H, W) around's angle sums along the tree, when asked for
 
     @property
     def reachable(self) -> np.ndarray:

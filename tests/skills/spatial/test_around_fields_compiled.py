@@ -1,5 +1,5 @@
-"""The compiled around fields (accumulated angle along the search tree, meet points) equal the
-numpy versions bit for bit on random band searches over the shipped maps (Algorithm 7.1)."""
+"""The compiled around fields (accumulated angle summed by the Dijkstra along its tree, meet points)
+equal the numpy versions bit for bit on random band searches over the shipped maps (Algorithm 7.1)."""
 from __future__ import annotations
 
 import numpy as np
@@ -33,13 +33,33 @@ def test_compiled_angle_and_meet_points_equal_numpy(map_name):
         band = ((ii - c[0]) ** 2 + (jj - c[1]) ** 2 <= rad * rad) & grid.free
         band[tuple(src)] = True
         cost = np.ones(grid.shape) + rng.random(grid.shape) * (rng.random() < 0.5)
-        res = graph.solve([tuple(src)], graph.weights(cost, blocked=~band))
-        box = pa._box_of(band, src)
         centre = (float(grid.xs[tuple(c)]) + rng.normal() * 0.3, float(grid.ys[tuple(c)]))
-        compiled = pa.accumulated_angle_in(res, box, grid.xs, grid.ys, centre)
-        reference = pa._accumulated_angle_in_numpy(res, box, grid.xs, grid.ys, centre)
         theta = np.arctan2(grid.ys - centre[1], grid.xs - centre[0])
-        cached = pa.accumulated_angle_in(res, box, grid.xs, grid.ys, centre, theta=theta)
-        assert _same(compiled, reference) and _same(compiled, cached)
+        weights = graph.weights(cost, blocked=~band)
+        res = graph.solve([tuple(src)], weights, theta=theta)
+        plain = graph.solve([tuple(src)], weights)
+        assert res.acc is not None and plain.acc is None
+        assert np.array_equal(res.dist, plain.dist) and np.array_equal(res.pred, plain.pred)
+        box = pa._box_of(band, src)
+        compiled = pa.accumulated_angle_in(res, box, grid.xs, grid.ys, centre)
+        reference = pa.accumulated_angle_in(plain, box, grid.xs, grid.ys, centre)  # the numpy fallback
+        assert _same(compiled, reference)
+        assert np.all(np.isnan(res.acc[~np.isfinite(res.dist)]))  # unreached: NaN, also beyond the box
         assert np.array_equal(pa.meet_points(compiled), pa._meet_points_numpy(reference))
         assert np.array_equal(pa._negative_meets(compiled), pa._meet_points_numpy(-reference))
+
+
+def test_angle_sums_follow_the_tree_from_the_root():
+    """A hand-built tree: each value is the parent's plus the wrapped step (crossing ±π unwraps)."""
+    p = np.array([-1, 0, 1, 2, 0])
+    th = np.array([3.0, -3.0, -2.5, 2.9, 2.0])
+    acc = pa._sum_along_tree(p, th)
+    two_pi = 2 * np.pi
+    step = lambda a, b: (b - a + np.pi) % two_pi - np.pi  # noqa: E731
+    expected = [0.0, step(3.0, -3.0)]
+    expected.append(expected[1] + step(-3.0, -2.5))
+    expected.append(expected[2] + step(-2.5, 2.9))
+    expected.append(step(3.0, 2.0))
+    assert np.allclose(acc, expected, atol=1e-12)
+    with pytest.raises(ValueError):
+        pa._sum_along_tree(np.array([1, 0]), np.zeros(2))  # a cycle, no root
