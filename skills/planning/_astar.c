@@ -389,7 +389,7 @@ static PyObject *py_dijkstra(PyObject *self, PyObject *args) {
 
 /* ---------------------------------------------------------------- nearest (backward A*) */
 
-enum { UNSEEN = 0, OPEN = 1, CLOSED = 2 };
+enum { UNSEEN = 0, OPEN = 1, CLOSED = 2, GOAL = 3, OPEN_GOAL = 4 }; /* OPEN_GOAL: open, a goal */
 
 /* Per-search arrays over the grid. One spare set is kept between calls so that repeated searches
    reuse warm memory; it is taken and given back only while holding the GIL, and a search running
@@ -532,13 +532,27 @@ static PyObject *py_nearest(PyObject *self, PyObject *args) {
         }                                                                                 \
         (out) = b_ * scale;                                                               \
     } while (0)
+    /* Seeds: the goal cells on the goal set's rim only. The nearest goal is entered from a cell
+       outside the set (with positive weights a goal before it would be nearer), so a goal whose
+       neighbours are all goals never ends a shortest path; it stays open at g = 0 without being
+       queued, which also keeps the search out of the set's inside. */
+    for (Py_ssize_t i = 0; i < ngoal; i++) state[goal[i]] = GOAL;
     for (Py_ssize_t i = 0; i < ngoal && !nomem; i++) {
         int64_t t = goal[i];
-        if (state[t] != UNSEEN) continue;
-        HEUR(t, t / width, t % width, hc[t]);
-        state[t] = OPEN;
+        if (state[t] != GOAL) continue; /* (listed twice) */
+        state[t] = OPEN_GOAL;
         g[t] = 0.0;
         pred[t] = -1;
+        const int64_t ty = t / width, tx = t - ty * width;
+        int rim = 0;
+        for (int k = 0; k < 8 && !rim; k++) {
+            const int64_t ny = ty + DY[k], nx = tx + DX[k];
+            if (ny < 0 || nx < 0 || nx >= width || (ny * width + nx) >= G.ncells) continue;
+            const uint8_t st = state[ny * width + nx];
+            rim = st != GOAL && st != OPEN_GOAL;
+        }
+        if (!rim) continue;
+        HEUR(t, ty, tx, hc[t]);
         if (heap_push(&hp, hc[t], 0.0, t) < 0) nomem = 1;
     }
     while (hp.n && !nomem) {
@@ -559,8 +573,9 @@ static PyObject *py_nearest(PyObject *self, PyObject *args) {
         for (int j = 0; j < 8; j++) {
             if (!((bits >> j) & 1)) continue;
             int64_t u = v + G.off[j];
+            if (u < 0 || u >= G.ncells || state[u] == CLOSED) continue; /* (settled: no weight needed) */
             double w = edge_weight(&G, u, 7 - j, v); /* the forward edge u -> v */
-            if (w < 0.0 || state[u] == CLOSED) continue; /* (w >= 0: u is inside the grid) */
+            if (w < 0.0) continue;
             double ng = g[v] + w;
             if (ng > UNREACHABLE) continue;
             if (state[u] == UNSEEN) {

@@ -2,7 +2,7 @@
 
 Random grids (hypothesis): free cells, per-cell costs ≥ 1 drawn from a continuous distribution (so
 the optimal path is unique and both searches must return the very same cells), closed cells,
-per-edge extras ≥ 0, goal sets. Also: the fallback is used when the extension cannot be imported,
+per-edge extras ≥ 0, goal sets (single cells and blobs). Also: the fallback is used when the extension cannot be imported,
 and the cost-model shortcuts (windowed safety fields, cropped plateau transform) are exact.
 """
 from __future__ import annotations
@@ -55,7 +55,13 @@ def problems(draw):
     start = tuple(int(v) for v in cells[rng.integers(len(cells))])
     goals = np.zeros((h, w), bool)
     for k in rng.integers(len(cells), size=draw(st.integers(1, 4))):
-        goals[tuple(cells[k])] = True
+        if draw(st.booleans()):  # a blob, with cells inside it (the compiled A* seeds its rim only)
+            r = draw(st.integers(1, 5))
+            i, j = cells[k]
+            goals[max(0, i - r):i + r + 1, max(0, j - r):j + r + 1] = True
+        else:
+            goals[tuple(cells[k])] = True
+    goals &= free
     with_extra = draw(st.booleans())
     # a per-grid cost floor for the tighter landmarks: below the costs, or (wrongly) above some
     floor_kind = draw(st.sampled_from(["none", "holds", "violated"]))
