@@ -102,12 +102,15 @@ typedef struct {
     size_t n, cap;
 } Heap;
 
-static int entry_less(const Entry *x, const Entry *y) {
-    /* lower f first; on equal f the deeper entry (larger g), as A* usually breaks ties */
-    return x->f < y->f || (x->f == y->f && x->tie > y->tie);
+/* Lower f first; on equal f the deeper entry (larger g), as A* usually breaks ties. With f_only
+   (Dijkstra, where f = g and so tie = (float)f never decides: the second clause needs equal f and
+   unequal tie) the comparison is on f alone: the same order, one comparison less per sift step.
+   The heap functions take f_only as a constant, so each caller gets its own specialised code. */
+static inline int entry_less(const Entry *x, const Entry *y, int f_only) {
+    return x->f < y->f || (!f_only && x->f == y->f && x->tie > y->tie);
 }
 
-static int heap_push(Heap *h, double f, double g, int64_t cell) {
+static inline int heap_push_by(Heap *h, double f, double g, int64_t cell, int f_only) {
     if (h->n == h->cap) {
         size_t cap = h->cap ? h->cap * 2 : 1024;
         Entry *a = (Entry *)realloc(h->a, cap * sizeof(Entry));
@@ -119,7 +122,7 @@ static int heap_push(Heap *h, double f, double g, int64_t cell) {
     Entry e = {f, (float)g, (int32_t)cell};
     while (i > 0) {
         size_t p = (i - 1) / 2;
-        if (!entry_less(&e, &h->a[p])) break;
+        if (!entry_less(&e, &h->a[p], f_only)) break;
         h->a[i] = h->a[p];
         i = p;
     }
@@ -127,15 +130,15 @@ static int heap_push(Heap *h, double f, double g, int64_t cell) {
     return 0;
 }
 
-static Entry heap_pop(Heap *h) {
+static inline Entry heap_pop_by(Heap *h, int f_only) {
     Entry top = h->a[0];
     Entry last = h->a[--h->n];
     size_t i = 0, n = h->n;
     for (;;) {
         size_t c = 2 * i + 1;
         if (c >= n) break;
-        if (c + 1 < n && entry_less(&h->a[c + 1], &h->a[c])) c++;
-        if (!entry_less(&h->a[c], &last)) break;
+        if (c + 1 < n && entry_less(&h->a[c + 1], &h->a[c], f_only)) c++;
+        if (!entry_less(&h->a[c], &last, f_only)) break;
         h->a[i] = h->a[c];
         i = c;
     }
@@ -143,44 +146,10 @@ static Entry heap_pop(Heap *h) {
     return top;
 }
 
-/* The same binary heap ordered by f alone, for Dijkstra, where f = g and so the tie never decides
-   (entry_less's second clause needs equal f and unequal tie = (float)g): the same sift steps as
-   heap_push / heap_pop, so the same order, with one comparison less per step. */
-static int heap_push_f(Heap *h, double f, int64_t cell) {
-    if (h->n == h->cap) {
-        size_t cap = h->cap ? h->cap * 2 : 1024;
-        Entry *a = (Entry *)realloc(h->a, cap * sizeof(Entry));
-        if (!a) return -1;
-        h->a = a;
-        h->cap = cap;
-    }
-    size_t i = h->n++;
-    Entry e = {f, (float)f, (int32_t)cell};
-    while (i > 0) {
-        size_t p = (i - 1) / 2;
-        if (!(f < h->a[p].f)) break;
-        h->a[i] = h->a[p];
-        i = p;
-    }
-    h->a[i] = e;
-    return 0;
-}
-
-static Entry heap_pop_f(Heap *h) {
-    Entry top = h->a[0];
-    Entry last = h->a[--h->n];
-    size_t i = 0, n = h->n;
-    for (;;) {
-        size_t c = 2 * i + 1;
-        if (c >= n) break;
-        if (c + 1 < n && h->a[c + 1].f < h->a[c].f) c++;
-        if (!(h->a[c].f < last.f)) break;
-        h->a[i] = h->a[c];
-        i = c;
-    }
-    if (n) h->a[i] = last;
-    return top;
-}
+static int heap_push(Heap *h, double f, double g, int64_t cell) { return heap_push_by(h, f, g, cell, 0); }
+static Entry heap_pop(Heap *h) { return heap_pop_by(h, 0); }
+static int heap_push_f(Heap *h, double f, int64_t cell) { return heap_push_by(h, f, f, cell, 1); }
+static Entry heap_pop_f(Heap *h) { return heap_pop_by(h, 1); }
 
 /* ---------------------------------------------------------------- the graph of one call */
 
