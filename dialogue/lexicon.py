@@ -162,6 +162,20 @@ STATIC_SSR: dict[str, str] = {
     "to the right of": "right_of", "on the right of": "right_of", "right of": "right_of",
     "on the other side of": "behind",
 }
+# Spelling and elliptical variants of one root preposition, folded into one Naive Bayes observation
+# (seed §7.2.3 observation 5 is "the preposition used"): "towards"/"toward", "thru"/"through",
+# "left of"/"on the left of"/"to the left of", "go over to"/"go up to" = "go to". Only the observation
+# folds; the tokens keep their surface text. Synonyms that are different words ("by", "next to",
+# "beside") stay apart: the model learns them.
+PREPOSITION_VARIANTS: dict[str, str] = {
+    "towards": "toward", "toward's": "toward", "thru": "through", "round": "around",
+    "all the way around": "around", "forwards": "forward", "backwards": "backward",
+    "over to": "to", "up to": "to",
+    "left of": "to the left of", "on the left of": "to the left of",
+    "right of": "to the right of", "on the right of": "to the right of",
+    "front of": "in front of", "inside of": "inside", "outside of": "outside", "off of": "off",
+    "near to": "near", "in between": "between",
+}
 COLORS: frozenset[str] = frozenset(
     "blue red green pink yellow white black brown orange purple grey gray silver".split())
 WALL_NOUNS: frozenset[str] = frozenset({"wall", "walls"})

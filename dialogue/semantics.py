@@ -16,6 +16,7 @@ from dialogue.grammar import NP, Sentence
 from dialogue.grounding import (LOW_PROBABLE, MULTIPLE, NO_GROUND, PARAM_COUNT, PARAM_TYPE, Ground,
                                 GroundingContext, ground_np, prefer_context)
 from dialogue.kb import ROBOT
+from dialogue.lexicon import PREPOSITION_VARIANTS
 from dialogue.naive_bayes import NONE, Inference, Label, NaiveBayesModel, Observation
 
 COMMANDS = {"RM": "robot_movement", "RO": "robot_orientation", "OM": "object_movement",
@@ -88,6 +89,11 @@ def lemma(word: str) -> str:
     return word
 
 
+def root_preposition(word: str) -> str:
+    """The observed form of a root preposition: variants of one preposition fold together."""
+    return PREPOSITION_VARIANTS.get(word, word)
+
+
 def _obs_kind(g: Ground) -> str:
     if g.kind == "wall":
         return "static"
@@ -96,7 +102,7 @@ def _obs_kind(g: Ground) -> str:
 
 def observation(s: Sentence, grounds: Sequence[Ground], ctx: GroundingContext) -> Observation:
     verb = lemma(ctx.tokens[s.verb].text)
-    prep = ctx.tokens[s.root_prep].text if s.root_prep is not None else NONE
+    prep = root_preposition(ctx.tokens[s.root_prep].text) if s.root_prep is not None else NONE
     if len(grounds) == 2:
         fig, ref = _obs_kind(grounds[0]), _obs_kind(grounds[1])
     elif len(grounds) == 1:

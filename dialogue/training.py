@@ -17,7 +17,7 @@ from pathlib import Path
 from dialogue.chart_parser import parse
 from dialogue.naive_bayes import NaiveBayesModel, Observation, Label
 from dialogue.pos_tagger import tag_assignments, tokenize
-from dialogue.semantics import COMMANDS, lemma
+from dialogue.semantics import COMMANDS, lemma, root_preposition
 
 
 class TrainingDataError(ValueError):
@@ -52,7 +52,7 @@ def extract_observation(text: str, kinds: Sequence[str]) -> Observation | None:
                     best = (key, s)
         if best is not None:
             s = best[1]
-            prep = toks[s.root_prep].text if s.root_prep is not None else "none"
+            prep = root_preposition(toks[s.root_prep].text) if s.root_prep is not None else "none"
             if want == 2:
                 fig, ref = kinds
             elif want == 1:
