@@ -87,9 +87,12 @@ def encode_image(frame) -> bytes:
 
 def encode(codec: str, msg) -> bytes:
     """The recorded bytes of one decoded message under ``codec`` (not for ``msgpack``)."""
-    if codec == IMAGE:
-        return encode_image(msg)
-    return _JSON.encode(msg)
+    return encoder(codec)(msg)
+
+
+def encoder(codec: str):
+    """``encode(codec, ·)`` as one callable, for a writer to keep per channel (``json``, ``image``)."""
+    return encode_image if codec == IMAGE else _JSON.encode
 
 
 # -- decode ----------------------------------------------------------------------------------------

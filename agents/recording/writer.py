@@ -12,8 +12,10 @@ payload) and appends one MCAP message:
 - sequence: ``header.seq``.
 
 A payload on a registered key that does not decode is dropped and counted, like on the bus.
-Chunks are zstd-compressed (lz4, then none, if that library is missing) and CRC-checked, so
-the reader can tell a damaged chunk from a good one; the file is flushed after every chunk.
+Chunks are zstd-compressed at level 1 (lz4, then none, if that library is missing) and
+CRC-checked, so the reader can tell a damaged chunk from a good one; the file is flushed after
+every chunk. The MCAP framing is ``mcap_writer.McapWriter``: the layout of the ``mcap`` library's
+writer, byte for byte, with a message path a few times cheaper (the library's cost ~8 µs a message).
 """
 from __future__ import annotations
 
@@ -23,11 +25,13 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO
+from typing import IO, Callable
 
 import msgspec
 from mcap.well_known import MessageEncoding, SchemaEncoding
-from mcap.writer import CompressionType, Writer
+from mcap.writer import CompressionType
+
+from agents.recording import mcap_writer
 
 from bus_schemas._base import EMPTY_HEADER
 from bus_schemas.keys import topic_for_key
@@ -39,21 +43,30 @@ PROFILE = ""  # no ROS profile: JSON + JSON Schema channels are self-describing
 LIBRARY = "hearth-recorder/1"
 METADATA_NAME = "hearth"
 DEFAULT_CHUNK_BYTES = 256 * 1024  # what a killed recorder can lose at most (the open chunk)
+ZSTD_LEVEL = 1  # on our JSON as small as zstd's default level 3, and 2-3x faster (see mcap_writer)
 
 
-def default_compression() -> CompressionType:
+def default_compression() -> str:
+    """zstd (level ``ZSTD_LEVEL``), else lz4, else none, as the installed libraries allow."""
     try:
         import zstandard  # noqa: F401
 
-        return CompressionType.ZSTD
+        return mcap_writer.ZSTD
     except ImportError:
         pass
     try:
         import lz4.frame  # noqa: F401
 
-        return CompressionType.LZ4
+        return mcap_writer.LZ4
     except ImportError:
-        return CompressionType.NONE
+        return mcap_writer.NONE
+
+
+_COMPRESSION_NAMES = {CompressionType.ZSTD: mcap_writer.ZSTD, CompressionType.LZ4: mcap_writer.LZ4,
+                      CompressionType.NONE: mcap_writer.NONE}
+
+
+_PLAIN_SECONDS = 1.8e10  # below this (and above 0), round(t * 1e9) fits a uint64 as it is
 
 
 def seconds_to_ns(t: float) -> int:
@@ -75,13 +88,14 @@ class _Channel:
     id: int
     codec: str
     decoder: msgspec.msgpack.Decoder | None
+    encode: Callable[[object], bytes] | None
 
 
 class BusWriter:
     """Synchronous MCAP writer for bus samples; ``close()`` writes the summary and footer."""
 
     def __init__(self, output: str | Path | IO[bytes], *, metadata: dict[str, str] | None = None,
-                 chunk_bytes: int = DEFAULT_CHUNK_BYTES, compression: CompressionType | None = None):
+                 chunk_bytes: int = DEFAULT_CHUNK_BYTES, compression: CompressionType | str | None = None):
         if isinstance(output, (str, Path)):
             self.path: Path | None = Path(output)
             self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -89,10 +103,13 @@ class BusWriter:
             self._owns_stream = True
         else:
             self.path, self._stream, self._owns_stream = None, output, False
-        self._mcap = Writer(self._stream, chunk_size=chunk_bytes,
-                            compression=compression if compression is not None else default_compression(),
-                            enable_crcs=True)
+        if compression is None:
+            compression = default_compression()
+        self._mcap = mcap_writer.McapWriter(self._stream, chunk_size=chunk_bytes,
+                                            compression=_COMPRESSION_NAMES.get(compression, compression),
+                                            zstd_level=ZSTD_LEVEL)
         self._mcap.start(profile=PROFILE, library=LIBRARY)
+        self._add_message = self._mcap.add_message
         meta = {"created_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
         meta.update(metadata or {})
         self._mcap.add_metadata(METADATA_NAME, {k: str(v) for k, v in meta.items()})
@@ -115,7 +132,7 @@ class BusWriter:
         topic = topic_for_key(key)
         if topic is None:
             cid = self._mcap.register_channel(key, MessageEncoding.MessagePack, 0, {"hearth.codec": codecs.MSGPACK})
-            ch = _Channel(cid, codecs.MSGPACK, None)
+            ch = _Channel(cid, codecs.MSGPACK, None, None)
         else:
             name, data = channel_schema(topic.type)
             sid = self._schemas.get(name)
@@ -124,7 +141,7 @@ class BusWriter:
             codec = codecs.codec_for(topic.type)
             cid = self._mcap.register_channel(key, MessageEncoding.JSON, sid, {
                 "hearth.codec": codec, "hearth.type": type_name(topic.type), "hearth.qos": topic.qos.value})
-            ch = _Channel(cid, codec, decoder_for(topic.type))
+            ch = _Channel(cid, codec, decoder_for(topic.type), codecs.encoder(codec))
         self._channels[key] = ch
         return ch
 
@@ -132,7 +149,7 @@ class BusWriter:
         """Append one delivered sample; False when its payload does not decode (dropped, counted)."""
         if self._closed:
             raise ValueError("recording already closed")
-        ch = self._channel(key)
+        ch = self._channels.get(key) or self._channel(key)
         if ch.decoder is None:
             data, stamp_ns, seq = bytes(payload), seconds_to_ns(recv_time), 0
         else:
@@ -142,14 +159,17 @@ class BusWriter:
                 self.stats.decode_errors[key] += 1
                 return False
             header = getattr(msg, "header", EMPTY_HEADER)
-            stamped = header.source != "" or header.stamp != 0.0 or header.seq != 0
-            stamp_ns = seconds_to_ns(header.stamp if stamped else recv_time)
-            seq = header.seq & 0xFFFFFFFF
-            data = codecs.encode(ch.codec, msg)
-        self._mcap.add_message(ch.id, log_time=stamp_ns, data=data, publish_time=stamp_ns, sequence=seq)
-        self.stats.messages += 1
-        self.stats.bytes += len(data)
-        self.stats.per_key[key] += 1
+            seq = header.seq
+            # stamped by an agent (any of source, stamp, seq set), else the time of delivery
+            t = header.stamp if (header.source or header.stamp or seq) else recv_time
+            stamp_ns = round(t * 1e9) if 0.0 < t < _PLAIN_SECONDS else seconds_to_ns(t)
+            seq &= 0xFFFFFFFF
+            data = ch.encode(msg)
+        self._add_message(ch.id, stamp_ns, data, stamp_ns, seq)
+        stats = self.stats
+        stats.messages += 1
+        stats.bytes += len(data)
+        stats.per_key[key] += 1
         return True
 
     def flush(self) -> None:
