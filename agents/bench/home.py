@@ -265,7 +265,10 @@ def _pct(xs, q: float) -> float:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scenarios", default=",".join(DEFAULT_SCENARIOS),
                         help="comma-separated scenario ids from world2d/scenarios/index.toml")
-    parser.add_argument("--speed", type=float, default=20.0, help="Zenoh runs: clock speed factor (default 20)")
+    # 30, not 20: on wall time x speed a script can never run faster than `speed` times real time,
+    # so at 20 the 20x target could only be met with zero overhead (measured 19.8x). At 30 every
+    # task of the default scripts still succeeds across processes (20/20, 28.9x real time).
+    parser.add_argument("--speed", type=float, default=30.0, help="Zenoh runs: clock speed factor (default 30)")
     parser.add_argument("--no-zenoh", action="store_true", help="only the in-memory runs")
     parser.add_argument("--settle", type=float, default=3.0,
                         help="Zenoh runs: wall seconds to let agents finish setup after their liveliness "
