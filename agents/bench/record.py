@@ -17,15 +17,21 @@ Workloads (``--workload``, default ``all`` = home + camera):
 
 Runs alternate (plain, recorded, recorded, plain, …) and the best of each kind is compared (on a
 shared machine the fastest run is the least disturbed one; every run's time is in the row); the
-wall time of a recorded run includes finishing the file. The recorder does its heavy work (JSON,
-PNG, zstd) in a writer thread, so the process CPU ratio (all threads) is reported beside the
-wall ratio: it is the robust figure when other processes share the cores.
+wall time of a recorded run includes finishing the file. The process CPU ratio (all threads: the
+coach's writer thread and OpenCV's too) is reported beside the wall ratio. Two figures that a
+shared, busy machine disturbs less (``_paired``, ``_writer_share``, home workload):
+
+- the median over rounds of recorded/plain CPU time, the two runs of a round back to back (a
+  lucky fastest run of one kind cannot make the ratio on its own);
+- 1 + the time spent inside the recorder's ``BusWriter`` (timed in extra recorded runs, best of
+  ``--repeat``) over the plain run's CPU time: the recorder's own cost, without subtracting two
+  noisy runs (it leaves out the tap's delivery call and cache effects).
 """
 from __future__ import annotations
 
-import gc
-
 import contextlib
+import gc
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -234,19 +240,75 @@ def measure(workload, tmp: Path, tag: str, repeat: int, warm_up: bool = True) ->
             path.unlink(missing_ok=True)  # camera recordings are tens of MB
     out = {"wall_plain_s": min(walls[False]), "wall_recorded_s": min(walls[True]),
            "wall_plain_all_s": walls[False], "wall_recorded_all_s": walls[True],
+           # each round ran one of each kind back to back: their ratio sees (nearly) the same load
+           "wall_ratio_pairs": [r / p for p, r in zip(walls[False], walls[True])],
            **{k: v for k, v in last.items() if k not in ("wall_s", "cpu_s")}}
     if cpus[False]:
-        out.update(cpu_plain_s=min(cpus[False]), cpu_recorded_s=min(cpus[True]))
+        out.update(cpu_plain_s=min(cpus[False]), cpu_recorded_s=min(cpus[True]),
+                   cpu_ratio_pairs=[r / p for p, r in zip(cpus[False], cpus[True])])
     return out
 
 
-def _rows(name: str, m: dict, target: float | None, **extra) -> list[dict]:
+def writer_cost(workload, tmp: Path, tag: str, repeat: int) -> dict:
+    """Recorded runs with the recorder's ``BusWriter`` timed from the inside: seconds spent opening,
+    writing (decode, JSON, MCAP framing, chunk compression) and closing, the least of ``repeat``
+    runs. This is the recorder's own cost without the noise of a second run to subtract; it leaves
+    out the tap's delivery call (~0.1 µs a message) and cache effects on the rest of the run."""
+    from agents.recording import recorder as recorder_mod
+
+    base = recorder_mod.BusWriter
+    spent = [0.0]
+
+    class TimedWriter(base):
+        def __init__(self, *a, **kw):
+            t = time.perf_counter()
+            super().__init__(*a, **kw)
+            spent[0] += time.perf_counter() - t
+
+        def write(self, key, payload, recv_time):
+            t = time.perf_counter()
+            ok = super().write(key, payload, recv_time)
+            spent[0] += time.perf_counter() - t
+            return ok
+
+        def close(self):
+            t = time.perf_counter()
+            super().close()
+            spent[0] += time.perf_counter() - t
+
+    best, messages = None, 0
+    recorder_mod.BusWriter = TimedWriter
+    try:
+        for i in range(max(1, repeat)):
+            path = tmp / f"{tag}-timed{i}.mcap"
+            spent[0] = 0.0
+            gc.collect()
+            r = workload(path)
+            path.unlink(missing_ok=True)
+            if best is None or spent[0] < best:
+                best, messages = spent[0], r.get("messages", 0)
+    finally:
+        recorder_mod.BusWriter = base
+    return {"writer_s": best, "messages": messages}
+
+
+def _rows(name: str, m: dict, target: float | None, cost: dict | None = None, **extra) -> list[dict]:
     base = "same run without recording (ratio 1.0)"
     rows = [result(name, "wall_ratio", m["wall_recorded_s"] / m["wall_plain_s"], 1.0, base, "lower", target,
                    **extra, **m)]
     if "cpu_plain_s" in m:
         rows.append(result(f"{name}_cpu", "cpu_ratio", m["cpu_recorded_s"] / m["cpu_plain_s"], 1.0, base, "lower",
                            target, note="process CPU time, all threads (the writer's and OpenCV's too)"))
+    pairs = m.get("cpu_ratio_pairs") or m["wall_ratio_pairs"]
+    rows.append(result(f"{name}_paired", "cpu_ratio_median" if m.get("cpu_ratio_pairs") else "wall_ratio_median",
+                       statistics.median(pairs), 1.0, base, "lower", target, pairs=pairs,
+                       note="median over rounds of recorded/plain, the two runs of a round back to back"))
+    if cost is not None and cost.get("writer_s") is not None:
+        plain = m.get("cpu_plain_s", m["wall_plain_s"])
+        rows.append(result(f"{name}_writer_share", "writer_s_over_plain_run", 1.0 + cost["writer_s"] / plain, 1.0, base,
+                           "lower", target, writer_s=cost["writer_s"], plain_s=plain,
+                           writer_us_per_message=cost["writer_s"] / cost["messages"] * 1e6 if cost["messages"] else None,
+                           note="1 + the recorder's writer time (timed inside, best of the runs) / the plain run"))
     return rows
 
 
@@ -260,7 +322,8 @@ def run(args) -> list[dict]:
             return _rows("demo_recording_slowdown", m, TARGET_SLOWDOWN, workload="hearth demo")
         if args.workload in ("all", "home"):
             m = measure(run_home_script, tmp, "home", args.repeat)
-            rows += _rows("home_recording_slowdown", m, TARGET_SLOWDOWN, workload="agents.home.run_home",
+            cost = writer_cost(run_home_script, tmp, "home", args.repeat)
+            rows += _rows("home_recording_slowdown", m, TARGET_SLOWDOWN, cost, workload="agents.home.run_home",
                           script=list(HOME_SCRIPT))
         if args.workload in ("all", "camera"):
             encodings = [args.camera_encoding] if args.camera_encoding else ["png", "mono8"]

@@ -153,8 +153,9 @@ class Recorder:
                 sub = self.bus.subscribe(expr, raw=True, maxsize=0)
                 self._tasks.append(loop.create_task(self._pump(i, sub), name=f"recorder:{sub.expr}"))
             else:  # written as it is delivered: no queue, no task to wake per message
-                sub = self.bus.subscribe(expr, raw=True, maxsize=0,
-                                         sink=lambda key, payload, i=i: self._hand_over(i, [(key, payload)]))
+                sink = self._write_one if i == 0 and not self.exclude else \
+                    lambda key, payload, i=i: self._hand_over(i, [(key, payload)])
+                sub = self.bus.subscribe(expr, raw=True, maxsize=0, sink=sink)
             self._subs.append(sub)
         self.started = True
         log.info("recorder.started", path=str(self.path), exprs=[s.expr for s in self._subs])
@@ -214,6 +215,16 @@ class Recorder:
             try:
                 for key, payload in batch:
                     self._writer.write(key, payload, now)
+            except OSError as exc:  # a full disk: stop writing, say so when the recording stops
+                self._write_error = exc
+                _log_quietly("recorder.write_failed", path=str(self.path), error=str(exc))
+
+    def _write_one(self, key: str, payload: bytes) -> None:
+        """``_hand_over(0, [(key, payload)])`` without exclusions, on the loop: the tap's sink."""
+        self.received += 1
+        if self._write_error is None:
+            try:
+                self._writer.write(key, payload, self.clock.now())
             except OSError as exc:  # a full disk: stop writing, say so when the recording stops
                 self._write_error = exc
                 _log_quietly("recorder.write_failed", path=str(self.path), error=str(exc))
