@@ -37,6 +37,7 @@
 #include <string.h>
 
 #define UNREACHABLE 5e8
+#define ABI 2 /* search.EXTENSION_ABI: bump both when a function's arguments or buffer layouts change */
 #define NO_PRED (-9999)
 
 /* ---------------------------------------------------------------- buffers */
@@ -876,6 +877,10 @@ PyMODINIT_FUNC PyInit__astar(void) {
     PyObject *u = PyFloat_FromDouble(UNREACHABLE);
     if (!u || PyModule_AddObject(m, "UNREACHABLE", u) < 0) {
         Py_XDECREF(u);
+        Py_DECREF(m);
+        return NULL;
+    }
+    if (PyModule_AddIntConstant(m, "ABI", ABI) < 0) {
         Py_DECREF(m);
         return NULL;
     }

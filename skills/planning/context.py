@@ -24,7 +24,7 @@ from skills.planning.types import PlanningError, Step
 from skills.scene import Scene
 
 _ext = load_extension()
-_HAS_POINTS_OF = _ext is not None and hasattr(_ext, "points_of")  # (an extension built before it was added)
+_HAS_POINTS_OF = _ext is not None
 
 EMPTY_FIELD = 1e-6  # a goal field whose maximum over free space is below this is empty
 SEQUENCE_FRACTION = 0.8  # §7.4.1: "80 % of the maximum weight value"

@@ -33,7 +33,7 @@ MEET_DIFF = math.radians(270.0)  # neighbouring cells this far apart in signed a
 
 _TWO_PI = 2.0 * np.pi
 _ext = load_extension()
-_compiled = _ext is not None and hasattr(_ext, "points_of")  # (an extension built before the angle sums)
+_compiled = _ext is not None
 
 
 def accumulated_angle_in(result: SearchResult, box, xs: np.ndarray, ys: np.ndarray, centre) -> np.ndarray:

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import importlib
 import math
+import warnings
 from dataclasses import dataclass
 
 import cv2
@@ -51,16 +52,26 @@ HEURISTIC_SCALE = 1.0 - 1e-9  # keeps the float bound strictly below the true di
 _OFFSETS = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
 
 
+EXTENSION_ABI = 2  # what this Python side expects of _astar.c (its ABI constant); bump both together
+
+
 def load_extension():
-    """The compiled searches (``skills.planning._astar``), or None when the module was not built."""
+    """The compiled searches (``skills.planning._astar``), or None when the module was not built
+    or was built from another version of ``_astar.c`` (a checkout updated without ``pip install
+    -e .``: its buffers' layouts may differ, so it is not used, and a warning says how to rebuild)."""
     try:
-        return importlib.import_module("skills.planning._astar")
+        ext = importlib.import_module("skills.planning._astar")
     except ImportError:
         return None
+    if getattr(ext, "ABI", None) != EXTENSION_ABI:
+        warnings.warn(f"skills.planning._astar was built from another version (ABI {getattr(ext, 'ABI', None)}, "
+                      f"expected {EXTENSION_ABI}); using the slower scipy searches. Rebuild it with "
+                      f"`pip install -e .` (or `python setup.py build_ext --inplace`).", RuntimeWarning, stacklevel=2)
+        return None
+    return ext
 
 
 _astar = load_extension()
-_HAS_PATH_TO = _astar is not None and hasattr(_astar, "path_to")  # (an extension built before it was added)
 
 
 def backend() -> str:
@@ -308,7 +319,7 @@ class SearchResult:
         k = int(cell[0]) * self.width + int(cell[1])
         if not np.isfinite(self.dist.ravel()[k]):
             raise ValueError(f"cell {tuple(cell)} is unreachable")
-        if _HAS_PATH_TO and self.pred.dtype == np.int64 and self.pred.flags.c_contiguous:
+        if _astar is not None and self.pred.dtype == np.int64 and self.pred.flags.c_contiguous:
             return _astar.path_to(self.width, self.pred, k)
         out = [k]
         pred = self.pred

@@ -199,6 +199,22 @@ def test_uniform_costs_tie_paths_have_the_optimal_cost(monkeypatch):
     assert ours.cells[0] == (15, 3) and ours.goal == (15, 35)
 
 
+def test_extension_of_another_version_is_not_used(monkeypatch):
+    """A stale build (another ABI) would read today's buffers wrongly: warned about and skipped."""
+    import types
+
+    stale = types.ModuleType("skills.planning._astar")
+    stale.ABI = search.EXTENSION_ABI - 1
+    monkeypatch.setitem(sys.modules, "skills.planning._astar", stale)
+    with pytest.warns(RuntimeWarning, match="pip install -e"):
+        assert search.load_extension() is None
+
+
+@compiled
+def test_the_built_extension_is_this_version():
+    assert search._astar.ABI == search.EXTENSION_ABI
+
+
 def test_extension_missing_means_scipy_fallback(monkeypatch):
     monkeypatch.setitem(sys.modules, "skills.planning._astar", None)  # import raises ImportError
     assert search.load_extension() is None
