@@ -32,8 +32,8 @@ TARGET_SPEEDUP = 10.0
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--map", default="home", help="shipped map name or TOML path (default home)")
     parser.add_argument("--resolution", type=float, default=0.05, help="grid cell, m (default 0.05)")
-    parser.add_argument("--repeat", type=int, default=15, help="timed runs of our planner (default 15)")
-    parser.add_argument("--baseline-repeat", type=int, default=3, help="timed baseline runs (default 3)")
+    parser.add_argument("--repeat", type=int, default=41, help="timed runs of our planner (default 41)")
+    parser.add_argument("--baseline-repeat", type=int, default=9, help="timed baseline runs (default 9; medians of 3 swung by 30 %% on a busy machine)")
 
 
 def _tasks():
@@ -151,8 +151,8 @@ def run(args) -> list[dict]:
     grid = Grid(scene, getattr(args, "resolution", 0.05))
     prepare(grid)  # what the planning agent does at start-up: per-grid caches, not per-plan work
     pose = scene.robot_pose
-    repeat = max(1, int(getattr(args, "repeat", 15)))
-    base_repeat = max(1, int(getattr(args, "baseline_repeat", 3)))
+    repeat = max(1, int(getattr(args, "repeat", 41)))
+    base_repeat = max(1, int(getattr(args, "baseline_repeat", 9)))
     rows = []
     for name, ins in _tasks().items():
         plan_instruction(scene, grid, ins, robot_pose=pose)  # warm the grid's cached distance fields
