@@ -1,12 +1,14 @@
 """Record a live bus into an MCAP file, in process: ``async with record_bus(bus, path, clock): ...``.
 
 The recorder taps the home (``**`` by default, or the key expressions given) with raw
-subscriptions, so on the event loop it only moves ``(key, payload)`` pairs into a bounded queue;
-a writer thread decodes, converts to JSON, PNG-compresses camera frames and writes the MCAP
-(OpenCV and zstd release the GIL, so most of that work runs beside the loop, not on it). When the
-writer falls behind by ``max_pending_bytes`` of payload the loop waits for it: a recording never silently
-loses messages. With the in-memory bus, declare the recorder before starting the agents (the
-context manager does so on entry) and every message from then on is recorded.
+subscriptions. By default it writes each delivery at once, on the event loop, through the tap's
+sink (decode, JSON, MCAP framing; ~5-10 µs a small message, most of it msgspec's decode and JSON
+encode). With ``threaded=True`` the loop only moves ``(key, payload)`` batches into a bounded
+queue and a writer thread does that work (OpenCV and zstd release the GIL, so PNG-compressing raw
+camera frames runs beside the loop); when the thread falls behind by ``max_pending_bytes`` of
+payload the loop waits for it: a recording never silently loses messages. With the in-memory bus,
+declare the recorder before starting the agents (the context manager does so on entry) and every
+message from then on is recorded.
 
 On a virtual clock the thread does not disturb "idle" detection: it never touches the loop.
 What is recorded is published messages; queries (request/reply) and liveliness tokens are not.
@@ -99,9 +101,10 @@ class Recorder:
     (``"hearth/**"``); keys matching one of ``exclude`` are left out (``exclude=["world/camera"]``
     records a coaching session without its frames).
 
-    ``threaded``: by default the recorder writes on the event loop. Encoding a small message costs
-    ~20 µs either way, and a writer thread competing for the GIL with the loop cost more than it
-    saved (home scenario: +20 % CPU threaded, +7 % on the loop, ``hearth bench record``). A thread
+    ``threaded``: by default the recorder writes on the event loop. A small message costs a few µs
+    either way, and a writer thread competing for the GIL with the loop cost more than it saved
+    (home scenario: +20 % CPU threaded, +7 % on the loop with the ``mcap`` library's writer, ~+4 %
+    with ``mcap_writer``; ``hearth bench record``). A thread
     pays off only for raw camera frames, whose PNG compression releases the GIL: the coach passes
     ``threaded=True``.
     """

@@ -147,9 +147,11 @@ class BusWriter:
 
     def write(self, key: str, payload: bytes, recv_time: float) -> bool:
         """Append one delivered sample; False when its payload does not decode (dropped, counted)."""
-        if self._closed:
-            raise ValueError("recording already closed")
-        ch = self._channels.get(key) or self._channel(key)
+        ch = self._channels.get(key)
+        if ch is None:  # a new key, or the writer is closed (close() forgets the channels)
+            if self._closed:
+                raise ValueError("recording already closed")
+            ch = self._channel(key)
         if ch.decoder is None:
             data, stamp_ns, seq = bytes(payload), seconds_to_ns(recv_time), 0
         else:
@@ -183,6 +185,7 @@ class BusWriter:
         if self._closed:
             return
         self._closed = True
+        self._channels.clear()
         try:
             self._mcap.finish()
             self._stream.flush()

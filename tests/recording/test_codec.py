@@ -90,3 +90,29 @@ def test_int_in_a_float_field_comes_back_as_the_message_the_receiver_saw(tmp_pat
     (m,) = Recording(path).messages()
     seen = msgspec.msgpack.decode(encode(msg), type=WorldState)
     assert m.decode() == seen and m.decode().robot.pose == (1.0, 2.0, 0.0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(stamps=st.lists(st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.floats(1.7e10, 1.9e10),
+                                 st.sampled_from([0.0, -0.0, 5e-10, 1.5e-9, 1.8e10, 2**64 / 1e9])), min_size=1, max_size=8),
+       recv=st.floats(0, 1e6, allow_nan=False))
+def test_log_and_publish_times_are_the_stamp_in_ns_or_the_delivery_time(tmp_path_factory, stamps, recv):
+    import io
+
+    from mcap.reader import make_reader
+
+    from agents.recording.writer import seconds_to_ns
+
+    buf = io.BytesIO()
+    w = BusWriter(buf)
+    key = "hearth/h/system/ping"
+    for n, t in enumerate(stamps):
+        w.write(key, encode(Ping(n=n, header=Header(stamp=t, source="s", seq=n + 1))), recv)
+    w.write(key, encode(Ping(n=99)), recv)  # never stamped: the delivery time
+    w.close()
+    got = [(m.log_time, m.publish_time, m.sequence) for _, _, m in
+           make_reader(io.BytesIO(buf.getvalue())).iter_messages(log_time_order=False)]
+    want = [(seconds_to_ns(t), seconds_to_ns(t), n + 1) for n, t in enumerate(stamps)]
+    assert got == want + [(seconds_to_ns(recv), seconds_to_ns(recv), 0)]
+    with pytest.raises(ValueError, match="closed"):
+        w.write(key, encode(Ping(n=1)), recv)
