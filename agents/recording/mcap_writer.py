@@ -31,6 +31,7 @@ from mcap.records import (Channel, Chunk, ChunkIndex, DataEnd, Footer, Header, M
 MAGIC = b"\x89MCAP0\r\n"
 ZSTD, LZ4, NONE = "zstd", "lz4", ""
 _MESSAGE_HEAD = struct.Struct("<BQHIQQ")  # opcode, record length, channel, sequence, log time, publish time
+_OP_MESSAGE, _OP_MESSAGE_INDEX = int(Opcode.MESSAGE), int(Opcode.MESSAGE_INDEX)  # plain ints: no enum lookups
 _MESSAGE_FIXED = 2 + 4 + 8 + 8  # record length of a message without its data
 _INDEX_HEAD = struct.Struct("<BQHI")  # opcode, record length, channel, records length (bytes)
 _FOOTER_HEAD = struct.Struct("<BQQQ")
@@ -121,7 +122,7 @@ class McapWriter:
         """Append one message to the open chunk (``sequence`` is a uint32, times uint64 ns)."""
         size = self._size
         parts = self._parts
-        parts.append(_MESSAGE_HEAD.pack(Opcode.MESSAGE, _MESSAGE_FIXED + len(data), channel_id, sequence,
+        parts.append(_MESSAGE_HEAD.pack(_OP_MESSAGE, _MESSAGE_FIXED + len(data), channel_id, sequence,
                                         log_time, publish_time))
         parts.append(data)
         index = self._index.get(channel_id)
@@ -151,7 +152,7 @@ class McapWriter:
         offsets, records, index_length = {}, [], 0
         for cid, idx in self._index.items():  # MessageIndex records, packed in one call each
             offsets[cid] = index_start + index_length
-            records.append(_INDEX_HEAD.pack(Opcode.MESSAGE_INDEX, 2 + 4 + 8 * len(idx), cid, 8 * len(idx)))
+            records.append(_INDEX_HEAD.pack(_OP_MESSAGE_INDEX, 2 + 4 + 8 * len(idx), cid, 8 * len(idx)))
             records.append(struct.pack(f"<{len(idx)}Q", *idx))
             index_length += _INDEX_HEAD.size + 8 * len(idx)
         self._stream.write(b"".join(records))
