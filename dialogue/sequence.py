@@ -3,7 +3,27 @@
 Per tag array: scan word indices left to right; at each index test every S of maximum length,
 keep the valid one of highest probability, skip the words it covers; else move on ("Invalid S").
 Each tag array carries its own recent-references list, updated by the sentences it accepts
-(§9.1.2). The winner has the most sentences, then the highest product of probabilities.
+(§9.1.2).
+
+Step 5, ranking the tag arrays' candidates (``Candidate.score``, compared lexicographically):
+1. the most sentences to act on or ask about (the seed: "instruction sequences of greater length
+   are favored"; only equal lengths are compared further), then the most explained ones;
+2. then the most instruction content accounted for: the tokens inside accepted sentences, not
+   counting words the lexicon lets stand as fillers (``content``: "please", "can", "that"...),
+   which §9.1.1 exists to skip. Tokens no candidate parses (chatter, "thank you") count for none;
+   so this is the same as ranking by how many tokens that a competing reading parses into an
+   instruction this one leaves unparsed. "Put it back" with "back" as a particle beats "put it"
+   with "back" read as a verb that starts no S; "put the book on top of the coffee table"
+   (ambiguous: ask) beats "book on top of the coffee table" (valid, but "put the" dropped);
+3. then the most valid sentences: a pending one (below) is our addition, kept so the robot can ask;
+   in the seed only valid sentences form candidates, so where another tag array reads the same
+   words validly ("the main/N area" = the hallway, not an unknown "main/A area"), that one wins;
+4. then the highest product of the sentences' probabilities, as the seed says.
+Expert choice for 2 (the seed ranks equal-length candidates by probability alone): its tag arrays
+differ only where the lexicon disagrees with the default tags, so a reading that loses words does
+so because a tag made them unparseable, not because they were chatter; ranking that by
+probability made the choice hinge on third-decimal posterior differences (0.624 vs 0.618 for
+"put it back") that any change of the training data or of its smoothing flips.
 
 Beyond the seed (its ch. 11 names this the main cause of failure): each accepted sentence moves
 the robot's *expected* room, and later sentences ground against it ("go to the bathroom and pick
@@ -50,17 +70,20 @@ class Candidate:
     steps: list[Step] = field(default_factory=list)
     final_room: str | None = None
     final_held: str | None = None
+    covered: int = 0  # instruction-content tokens inside the accepted sentences (see ``content``)
 
     @property
-    def score(self) -> tuple[int, int, float]:
-        """Most sentences to act on or ask about, then most explained ones, then most probable."""
+    def score(self) -> tuple[int, int, int, int, float]:
+        """Most sentences to act on or ask about, then most explained ones, then the most
+        instruction content accounted for, then the most valid sentences, then the most probable
+        (the module docstring says why)."""
         p = 1.0
         n = 0
         for r in self.readings:
             if not r.explanation:
                 p *= r.probability
                 n += 1
-        return (n, len(self.readings) - n, p)
+        return (n, len(self.readings) - n, self.covered, sum(r.valid for r in self.readings), p)
 
 
 @dataclass
@@ -97,6 +120,12 @@ def _room_after(r: Reading, kb: KnowledgeBase, room: str | None) -> str | None:
         except KeyError:
             return room
     return room
+
+
+def content(token: Token) -> bool:
+    """Whether a token is instruction content: not a word the lexicon lets stand as a filler,
+    politeness or non-spatial word ("please", "can", "that", "over"), which §9.1.1 skips."""
+    return "FIL" not in token.tags
 
 
 def _clarifiable(r: Reading, model: NaiveBayesModel) -> bool:
@@ -162,6 +191,7 @@ def _run(tokens: Sequence[Token], tags: tuple[str, ...], ctx: SequenceContext, m
             i += 1
             continue
         cand.readings.append(chosen)
+        cand.covered += sum(1 for k in range(chosen.sentence.start, chosen.sentence.end) if content(tokens[k]))
         cand.steps.append(Step(i, outcome, chosen.sentence.length))
         cand.steps.extend(Step(k, "skip") for k in range(i + 1, chosen.sentence.end))
         cand.refs = cand.refs.add(ctx.utterance, chosen.mentioned)

@@ -1,0 +1,31 @@
+"""Ranking the instruction-sequence candidates of different tag arrays (seed §9.1.1 step 5)."""
+from __future__ import annotations
+
+import copy
+
+from dialogue import Dialogue
+from dialogue.naive_bayes import Label, Observation
+
+
+def test_a_reading_that_leaves_instruction_words_unparsed_loses_whatever_its_probability(home_kb, model):
+    # "back" is a particle (put it back: to where it was) or a verb; as a verb it starts no S, and
+    # the tag array then reads only "put it" (put down). Teach the model to like that partial
+    # reading more than the full one: the full reading must still win, because it accounts for a
+    # word the other leaves unparsed.
+    m = copy.deepcopy(model)
+    partial = Observation("put", 1, "none", "mobile", "none")
+    full = Observation("put", 1, "none", "mobile", "back")
+    for _ in range(30):
+        m.learn(partial, Label("object_action", "down", "none"))
+    assert m.infer(partial).probability > m.infer(full).probability
+    d = Dialogue(home_kb, m)
+    d.interpret("Pick up the remote")
+    ins, = d.interpret("Put it back").instructions
+    assert ins.text.lower() == "put it back" and ins.figure == "R1"
+
+
+def test_fillers_do_not_count_as_unparsed_content(home_kb, talk):
+    # "can" is a filler or a noun; neither tag array parses it, and the request is the same.
+    out, = talk(home_kb, "Can you pick up the remote please")
+    ins, = out.instructions
+    assert (ins.command, ins.figure) == ("object_action", "R1")
