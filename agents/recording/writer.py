@@ -23,7 +23,6 @@ import collections
 import io
 import math
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Callable
 
@@ -75,20 +74,35 @@ def seconds_to_ns(t: float) -> int:
     return min(round(t * 1e9), 2**64 - 1)
 
 
-@dataclass
-class WriterStats:
-    messages: int = 0
-    bytes: int = 0  # recorded message data, before chunk compression
-    per_key: collections.Counter = field(default_factory=collections.Counter)
-    decode_errors: collections.Counter = field(default_factory=collections.Counter)  # per key
-
-
-@dataclass(frozen=True)
 class _Channel:
-    id: int
-    codec: str
-    decoder: msgspec.msgpack.Decoder | None
-    encode: Callable[[object], bytes] | None
+    """One recorded key: its MCAP channel, how it is converted, and how many messages it holds."""
+
+    __slots__ = ("id", "codec", "decoder", "encode", "count")
+
+    def __init__(self, id: int, codec: str, decoder: msgspec.msgpack.Decoder | None,
+                 encode: Callable[[object], bytes] | None):
+        self.id, self.codec, self.decoder, self.encode = id, codec, decoder, encode
+        self.count = 0
+
+
+class WriterStats:
+    """What a writer has recorded so far: ``messages``, ``bytes`` (message data before chunk
+    compression), ``per_key`` (a Counter, built on access from the channels' counts) and
+    ``decode_errors`` (per key)."""
+
+    def __init__(self, channels: dict[str, _Channel] | None = None):
+        self.messages = 0
+        self.bytes = 0
+        self.decode_errors: collections.Counter = collections.Counter()
+        self._channels = channels if channels is not None else {}
+
+    @property
+    def per_key(self) -> collections.Counter:
+        return collections.Counter({key: ch.count for key, ch in self._channels.items() if ch.count})
+
+    def __repr__(self) -> str:
+        return (f"WriterStats(messages={self.messages}, bytes={self.bytes}, per_key={dict(self.per_key)}, "
+                f"decode_errors={dict(self.decode_errors)})")
 
 
 class BusWriter:
@@ -116,7 +130,7 @@ class BusWriter:
         self._channels: dict[str, _Channel] = {}
         self._schemas: dict[str, int] = {}
         self._flushed_at = self._tell()
-        self.stats = WriterStats()
+        self.stats = WriterStats(self._channels)
         self._closed = False
 
     def _tell(self) -> int:
@@ -148,7 +162,7 @@ class BusWriter:
     def write(self, key: str, payload: bytes, recv_time: float) -> bool:
         """Append one delivered sample; False when its payload does not decode (dropped, counted)."""
         ch = self._channels.get(key)
-        if ch is None:  # a new key, or the writer is closed (close() forgets the channels)
+        if ch is None:  # a new key, or the writer is closed (close() lets go of the channels)
             if self._closed:
                 raise ValueError("recording already closed")
             ch = self._channel(key)
@@ -168,10 +182,10 @@ class BusWriter:
             seq &= 0xFFFFFFFF
             data = ch.encode(msg)
         self._add_message(ch.id, stamp_ns, data, stamp_ns, seq)
+        ch.count += 1
         stats = self.stats
         stats.messages += 1
         stats.bytes += len(data)
-        stats.per_key[key] += 1
         return True
 
     def flush(self) -> None:
@@ -185,7 +199,7 @@ class BusWriter:
         if self._closed:
             return
         self._closed = True
-        self._channels.clear()
+        self._channels = {}  # the stats keep the recorded ones
         try:
             self._mcap.finish()
             self._stream.flush()

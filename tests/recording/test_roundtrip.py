@@ -81,6 +81,15 @@ def test_undecodable_payload_is_dropped_and_counted(scenario):
     assert scenario.stats.decode_errors == {scenario.bad_key: 1}
 
 
+def test_writer_counts_match_the_file_after_it_is_closed(scenario):
+    import collections
+
+    _, msgs = _plain_read(scenario.path)
+    in_file = collections.Counter(c.topic for _, c, _ in msgs)
+    assert scenario.stats.per_key == in_file and scenario.stats.messages == len(msgs)
+    assert scenario.stats.bytes == sum(len(m.data) for _, _, m in msgs)
+
+
 def test_camera_frames_are_png_images_foxglove_can_show_and_restore_bit_exact(scenario):
     _, msgs = _plain_read(scenario.path)
     frames = [(c, m) for _, c, m in msgs if c.topic.endswith("/world/camera")]
