@@ -48,6 +48,8 @@ from dialogue.pos_tagger import Token, tag_assignments
 from dialogue.semantics import Reading, evaluate
 
 MIN_CLARIFY_COMMAND_P = 0.5  # a pending No/Low Probable Ground needs a command inferred this surely
+_GROUND_RANK = {"": 0, MULTIPLE: 1, NO_GROUND: 2, LOW_PROBABLE: 3}  # how badly a reading's words ground
+_GROUND_FLAGS = frozenset(_GROUND_RANK) - {""}
 TIE_TOLERANCE = 0.01  # parses within 1 % of each other are "equally likely" (§7.5.2; seed-spatial §18.7)
 
 
@@ -183,8 +185,7 @@ def _run(tokens: Sequence[Token], tags: tuple[str, ...], ctx: SequenceContext, m
             outcome = "explain"
         elif pending:
             # An ambiguous reading beats one whose description fails (Multiple < No < Low Probable).
-            rank = {frozenset({MULTIPLE}): 0, frozenset({NO_GROUND}): 1, frozenset({LOW_PROBABLE}): 2}
-            chosen = min(pending, key=lambda r: (rank[r.flags], -r.probability))
+            chosen = min(pending, key=lambda r: (_GROUND_RANK[next(iter(r.flags))], -r.probability))
             outcome = "pending"
         else:
             cand.steps.append(Step(i, "invalid", longest))
@@ -206,19 +207,24 @@ def _run(tokens: Sequence[Token], tags: tuple[str, ...], ctx: SequenceContext, m
 
 
 def _explained(readings: Sequence[Reading], pending: Sequence[Reading], ctx: SequenceContext) -> Reading | None:
-    """The most probable reading whose figure cannot be moved (``dialogue.explain``), unless a
-    Multiple Ground question is open — then asking is still the better move."""
+    """The reading whose figure cannot be moved (``dialogue.explain``), unless a Multiple Ground
+    question is open — then asking is still the better move. Among several, the one whose words
+    ground best (as for pending readings: grounded, then ambiguous, then no / low probable
+    ground), then the most probable: "put [the kitchen] on [the table]" (the room cannot be
+    moved), not "put [the kitchen on the table]" (down), whose NP describes nothing."""
     if any(r.flags == {MULTIPLE} for r in pending):
         return None
     best: Reading | None = None
+    best_key: tuple[int, float] | None = None
     for r in readings:
         if r.observation is None or not ctx.model.known_verb(r.observation.verb):
             continue
-        if best is not None and r.probability <= best.probability:
+        key = (_GROUND_RANK[max(r.flags & _GROUND_FLAGS, key=_GROUND_RANK.get, default="")], -r.probability)
+        if best_key is not None and key >= best_key:
             continue
         text = explanation(r, ctx.kb)
         if text:
-            best = replace(r, explanation=text)
+            best, best_key = replace(r, explanation=text), key
     return best
 
 

@@ -29,3 +29,18 @@ def test_fillers_do_not_count_as_unparsed_content(home_kb, talk):
     out, = talk(home_kb, "Can you pick up the remote please")
     ins, = out.instructions
     assert (ins.command, ins.figure) == ("object_action", "R1")
+
+
+def test_an_impossible_request_is_explained_by_the_reading_whose_words_ground(home_kb, model):
+    # "put [the kitchen] on [the table]": the room cannot be moved. "put [the kitchen on the
+    # table]" (down) has an NP that describes nothing (no kitchen is on a table); it must not be
+    # the one explained even when the model finds it the more probable.
+    m = copy.deepcopy(model)
+    one_np = Observation("put", 1, "none", "room", "none")
+    two_np = Observation("put", 2, "room", "static", "on")
+    for _ in range(30):
+        m.learn(one_np, Label("object_action", "down", "none"))
+    assert m.infer(one_np).probability > m.infer(two_np).probability
+    out = Dialogue(home_kb, m).interpret("Put the kitchen on the table")
+    assert out.instructions == () and out.clarification is None
+    assert "can't move the kitchen" in out.reply, out.reply
