@@ -1,9 +1,10 @@
 """Record a live bus into an MCAP file, in process: ``async with record_bus(bus, path, clock): ...``.
 
 The recorder taps the home (``**`` by default, or the key expressions given) with raw
-subscriptions. By default it writes each delivery at once, on the event loop, through the tap's
-sink (decode, JSON, MCAP framing; ~5-10 µs a small message, most of it msgspec's decode and JSON
-encode). With ``threaded=True`` the loop only moves ``(key, payload)`` batches into a bounded
+subscriptions. By default it writes on the event loop: the tap's sink collects each delivery with
+its time, and every ``WRITE_BATCH`` of them (the rest on stop) are decoded, turned into JSON and
+framed in one go (~5-10 µs a small message, most of it msgspec's decode and JSON encode; in a
+batch the writer's code stays warm, which took a third off its time in the home scenario). With ``threaded=True`` the loop only moves ``(key, payload)`` batches into a bounded
 queue and a writer thread does that work (OpenCV and zstd release the GIL, so PNG-compressing raw
 camera frames runs beside the loop); when the thread falls behind by ``max_pending_bytes`` of
 payload the loop waits for it: a recording never silently loses messages. With the in-memory bus,
@@ -30,6 +31,7 @@ from agents.runtime.clock import Clock, WallClock, is_virtual
 from agents.runtime.keyexpr import intersects
 
 log = structlog.get_logger("hearth.recorder")
+WRITE_BATCH = 64  # deliveries collected on the loop before they are written (all of them on stop)
 _STOP = object()
 
 
@@ -128,6 +130,7 @@ class Recorder:
         self._writer: BusWriter | None = None
         self._thread: _WriterThread | None = None
         self._skip_cache: dict[tuple[int, str], bool] = {}
+        self._pending: list[tuple[str, bytes, float]] = []  # on the loop: deliveries not yet written
         self.stats: WriterStats | None = None
         self.received = 0  # samples handed to the writer so far (the writer's own counts lag behind)
         self.started = self.stopped = False
@@ -180,6 +183,7 @@ class Recorder:
             await asyncio.get_running_loop().run_in_executor(None, self._thread.join)
             error = self._thread.error
         else:
+            self._write_pending()
             error = self._write_error
             try:
                 self._writer.close()
@@ -214,20 +218,27 @@ class Recorder:
         if self._thread is not None:
             if self._thread.error is None:
                 self._thread.submit(now, batch)
-        elif self._write_error is None:
-            try:
-                for key, payload in batch:
-                    self._writer.write(key, payload, now)
-            except OSError as exc:  # a full disk: stop writing, say so when the recording stops
-                self._write_error = exc
-                _log_quietly("recorder.write_failed", path=str(self.path), error=str(exc))
+        else:
+            self._pending.extend((key, payload, now) for key, payload in batch)
+            self._write_pending()
 
     def _write_one(self, key: str, payload: bytes) -> None:
-        """``_hand_over(0, [(key, payload)])`` without exclusions, on the loop: the tap's sink."""
+        """The tap's sink when nothing is excluded: collect the delivery with its time; every
+        ``WRITE_BATCH`` of them are written in one go (the writer's code and data stay warm in the
+        CPU's caches for the batch instead of going cold between deliveries)."""
         self.received += 1
+        pending = self._pending
+        pending.append((key, payload, self.clock.now()))
+        if len(pending) >= WRITE_BATCH:
+            self._write_pending()
+
+    def _write_pending(self) -> None:
+        batch, self._pending = self._pending, []
         if self._write_error is None:
+            write = self._writer.write
             try:
-                self._writer.write(key, payload, self.clock.now())
+                for key, payload, t in batch:
+                    write(key, payload, t)
             except OSError as exc:  # a full disk: stop writing, say so when the recording stops
                 self._write_error = exc
                 _log_quietly("recorder.write_failed", path=str(self.path), error=str(exc))

@@ -137,6 +137,38 @@ def test_recorder_exclude_and_overlapping_expressions(tmp_path, home):
     assert keys == ["system/ping", "system/status"] * 3
 
 
+@pytest.mark.parametrize("count", [1, 63, 64, 65, 200])
+def test_batched_deliveries_are_written_in_publish_order(tmp_path, home, count):
+    """The first expression's deliveries are collected in batches, the second's written at once:
+    the file still holds every message in the order published, the last partial batch too."""
+    from agents.recording import Recorder
+    from bus_schemas import world
+    from bus_schemas.world import Clock
+
+    path = tmp_path / "order.mcap"
+
+    async def main(clock):
+        bus = MemoryBus(home)
+        async with Recorder(bus, path, ["system/*", "world/*"], clock=clock) as rec:
+            for n in range(count):
+                bus.publish(system.PING, Ping(n=n))
+                if n % 3 == 0:
+                    bus.publish(world.CLOCK, Clock(sim_time=n))
+                await clock.sleep(0.01)
+        await bus.close()
+        return rec.received
+
+    received = run_virtual(main)
+    got = [(m.channel.relative_key, m.decode()) for m in Recording(path).messages()]
+    want = []
+    for n in range(count):
+        want.append(("system/ping", n))
+        if n % 3 == 0:
+            want.append(("world/clock", float(n)))
+    assert [(k, msg.n if k == "system/ping" else msg.sim_time) for k, msg in got] == want
+    assert received == len(want)
+
+
 from bus_schemas._base import Service  # noqa: E402
 from agents.runtime.agent import serves  # noqa: E402
 
