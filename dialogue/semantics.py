@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 from bus_schemas.dialogue import Constraint
 from dialogue.grammar import NP, Sentence
 from dialogue.grounding import (LOW_PROBABLE, MULTIPLE, NO_GROUND, PARAM_COUNT, PARAM_TYPE, Ground,
-                                GroundingContext, ground_np, prefer_context)
+                                GroundingContext, ground_nbar, ground_np, prefer_context)
 from dialogue.kb import ROBOT
 from dialogue.lexicon import PREPOSITION_VARIANTS
 from dialogue.naive_bayes import NONE, Inference, Label, NaiveBayesModel, Observation
@@ -48,6 +48,8 @@ class Reading:
     previous_room: str | None = None
     tied: bool = False  # another parse was equally likely with a different meaning
     explanation: str = ""  # why it cannot be done, said instead of a question (dialogue.explain)
+    resolved: tuple[int, ...] = ()  # NP slots that were anaphors, resolved from the recent references
+    loose: int = 0  # root NPs whose PP restricts nothing (``loose_modifiers``)
 
     @property
     def valid(self) -> bool:
@@ -94,6 +96,21 @@ def root_preposition(word: str) -> str:
     return PREPOSITION_VARIANTS.get(word, word)
 
 
+def loose_modifiers(s: Sentence, ctx: GroundingContext) -> int:
+    """Root NPs whose PP modifier restricts nothing: the head is a pronoun, or picks out one entity
+    on its own ("[the remote next to the tv]" with one remote in the home). Such a PP is what the
+    speaker wants, not which one they mean, so a parse that makes it the instruction's reference
+    ("put [the remote] next to [the tv]") is the likelier one (``dialogue.sequence``)."""
+    n = 0
+    for np in s.nps:
+        if np.child is None or np.head is None:
+            continue
+        g = ground_nbar(np.head, ctx)
+        if g.kind != "direction" and (g.anaphor is not None or (len(g.ids) == 1 and not g.flags)):
+            n += 1
+    return n
+
+
 def _obs_kind(g: Ground) -> str:
     if g.kind == "wall":
         return "static"
@@ -124,21 +141,23 @@ def mention_order(np: NP, ctx: GroundingContext) -> list[str]:
 
 
 def evaluate(s: Sentence, ctx: GroundingContext, model: NaiveBayesModel, *, previous_room: str | None = None,
-             origins: dict[str, str] | None = None) -> Reading:
-    """Ground, interpret and validate one sentence; anaphors resolved greedily (§9.1.2)."""
+             origins: dict[str, str] | None = None, named_later: frozenset[str] = frozenset()) -> Reading:
+    """Ground, interpret and validate one sentence; anaphors resolved greedily (§9.1.2), most
+    recent candidate first — except that ids in ``named_later`` (what the rest of the utterance
+    names with a full noun phrase, ``dialogue.sequence``) are tried only after all others."""
     grounds = [prefer_context(ground_np(np, ctx), ctx) for np in s.nps]
     slots = [i for i, g in enumerate(grounds) if g.anaphor is not None and g.candidates]
     if not slots:
         return _interpret(s, tuple(grounds), ctx, model, previous_room, origins)
     first: Reading | None = None
-    combos = itertools.product(*(grounds[i].candidates for i in slots))
+    combos = itertools.product(*(sorted(grounds[i].candidates, key=lambda c: c in named_later) for i in slots))
     for combo in itertools.islice(combos, MAX_ANAPHOR_TRIES):
         if len(set(combo)) < len(combo):
             continue
         trial = list(grounds)
         for i, gid in zip(slots, combo):
             trial[i] = replace(grounds[i], ids=(gid,), kind=ctx.kind_of(gid), anaphor=None)
-        r = _interpret(s, tuple(trial), ctx, model, previous_room, origins)
+        r = replace(_interpret(s, tuple(trial), ctx, model, previous_room, origins), resolved=tuple(slots))
         if r.valid:
             return r
         first = first or r
@@ -252,7 +271,8 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
     if flags - {MULTIPLE}:
         pending = None
     return Reading(s, inf, figure, tuple(reference), recipient, frozenset(flags), inf.probability * conf,
-                   grounds, tuple(mentioned), text, constraints, ssr_override, pending, obs, ctx, previous_room)
+                   grounds, tuple(mentioned), text, constraints, ssr_override, pending, obs, ctx, previous_room,
+                   loose=loose_modifiers(s, ctx))
 
 
 def reinterpret(r: Reading, slot: int | None, gid: str | None, ctx: GroundingContext | None,

@@ -5,6 +5,22 @@ keep the valid one of highest probability, skip the words it covers; else move o
 Each tag array carries its own recent-references list, updated by the sentences it accepts
 (§9.1.2).
 
+Two choices of ours inside that scan, both so that no decision rests on comparing the confidences
+of readings with different observations (each is its own normalised posterior, and two confident
+ones differ by noise):
+* Step 3, among the valid parses at one index, a parse with fewer *loose* PPs wins before the
+  probabilities are compared: a PP attached to an NP whose head is a pronoun or already picks out
+  one entity restricts nothing ("put [the remote next to the tv]", one remote), so it is where
+  the thing should go ("put [the remote] next to [the tv]"). Only parses with as many loose PPs
+  can tie (§18.7). Where the head is ambiguous the PP may be what identifies it, and the seed's
+  rule (flags, then probability) decides alone.
+* Anaphors (§9.1.2, greedy, most recent first) try last what the rest of the utterance names with
+  a full noun phrase: in "pick it up and put it between the cereal and the milk" the milk, just
+  mentioned, is not "it" (Table 10.3: both are the bottle). The seed's own Fig. 9.1 has this
+  within a sentence ("toss it in the sink": the sink is not a candidate); we extend it to the
+  utterance, by a second pass over a tag array when its first pass resolved an anaphor to such
+  an id.
+
 Step 5, ranking the tag arrays' candidates (``Candidate.score``, compared lexicographically):
 1. the most sentences to act on or ask about (the seed: "instruction sequences of greater length
    are favored"; only equal lengths are compared further), then the most explained ones;
@@ -143,13 +159,30 @@ def extract_segment(tokens: Sequence[Token], ctx: SequenceContext) -> Candidate:
     memo: dict = {}  # NP groundings, shared by the tag arrays (keys include the tags they read)
     for tags in tag_assignments(tokens):
         cand = _run(tokens, tags, ctx, memo)
+        named = _named(cand.readings)
+        if any(_resolved_ids(r) & _later(named, r.sentence.start) for r in cand.readings):
+            cand = _run(tokens, tags, ctx, memo, named)  # an anaphor took what the utterance names later
         if best is None or cand.score > best.score:
             best = cand
     assert best is not None
     return best
 
 
-def _run(tokens: Sequence[Token], tags: tuple[str, ...], ctx: SequenceContext, memo: dict) -> Candidate:
+def _resolved_ids(r: Reading) -> set[str]:
+    return {gid for k in r.resolved for gid in r.grounds[k].ids}
+
+
+def _named(readings: Sequence[Reading]) -> list[tuple[int, frozenset[str]]]:
+    """Per accepted sentence, where it starts and what it names with full noun phrases."""
+    return [(r.sentence.start, frozenset(set(r.mentioned) - _resolved_ids(r))) for r in readings]
+
+
+def _later(named: Sequence[tuple[int, frozenset[str]]], index: int) -> frozenset[str]:
+    return frozenset().union(*(ids for start, ids in named if start >= index))
+
+
+def _run(tokens: Sequence[Token], tags: tuple[str, ...], ctx: SequenceContext, memo: dict,
+         named: Sequence[tuple[int, frozenset[str]]] = ()) -> Candidate:
     chart = parse.__wrapped__(tags) if ctx.exhaustive else parse(tags)
     cand = Candidate(tags, refs=ctx.refs, final_room=ctx.robot_room)
     room = ctx.robot_room
@@ -164,21 +197,22 @@ def _run(tokens: Sequence[Token], tags: tuple[str, ...], ctx: SequenceContext, m
         longest = sents[0].length
         gctx = GroundingContext(ctx.kb, tokens, tags, cand.refs, ctx.utterance, room, ctx.focus, memo=memo,
                                 held=held, held_known=held_known)
+        later = _later(named, i)
         if ctx.exhaustive:
             gctx.memo = {}
-            every = [evaluate(s, gctx, ctx.model, previous_room=ctx.previous_room, origins=ctx.origins)
-                     for s in sents]
+            every = [evaluate(s, gctx, ctx.model, previous_room=ctx.previous_room, origins=ctx.origins,
+                              named_later=later) for s in sents]
             readings = [r for r in every if r.sentence.length == longest]
         else:
-            readings = [evaluate(s, gctx, ctx.model, previous_room=ctx.previous_room, origins=ctx.origins)
-                        for s in sents if s.length == longest]
+            readings = [evaluate(s, gctx, ctx.model, previous_room=ctx.previous_room, origins=ctx.origins,
+                                 named_later=later) for s in sents if s.length == longest]
         valid = [r for r in readings if r.valid]
         pending = [r for r in readings if not r.valid and _clarifiable(r, ctx.model)]
         if valid:
-            chosen = max(valid, key=lambda r: r.probability)
+            chosen = max(valid, key=lambda r: (-r.loose, r.probability))
             outcome = "valid"
-            if any(_meaning(r) != _meaning(chosen) and r.probability >= (1 - TIE_TOLERANCE) * chosen.probability
-                   for r in valid):
+            if any(_meaning(r) != _meaning(chosen) and r.loose == chosen.loose
+                   and r.probability >= (1 - TIE_TOLERANCE) * chosen.probability for r in valid):
                 chosen = replace(chosen, tied=True)  # equally likely parses: ask before acting
         elif (explained := _explained(readings, pending, ctx)) is not None:
             chosen = explained

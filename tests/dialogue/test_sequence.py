@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import copy
 
+import pytest
+
 from dialogue import Dialogue
 from dialogue.naive_bayes import Label, Observation
 
@@ -44,3 +46,28 @@ def test_an_impossible_request_is_explained_by_the_reading_whose_words_ground(ho
     out = Dialogue(home_kb, m).interpret("Put the kitchen on the table")
     assert out.instructions == () and out.clarification is None
     assert "can't move the kitchen" in out.reply, out.reply
+
+
+def test_an_anaphor_does_not_take_what_the_utterance_goes_on_to_name(study, talk):
+    # After "put the bottle next to the cereal" the cereal is the most recent reference, but
+    # "pick it up and put it next to the cereal" names the cereal itself: both "it" are the bottle
+    # (as in Table 10.3, "pick it up and put it between the cereal and the milk").
+    first, second = talk(study, "Put the bottle next to the cereal", "Pick it up and put it next to the cereal")
+    assert [(i.command, i.figure, i.reference) for i in first.instructions] == [
+        ("object_movement", "bottle", ("cereal",))]
+    assert [(i.command, i.figure) for i in second.instructions] == [
+        ("object_action", "bottle"), ("object_movement", "bottle")]
+
+
+@pytest.mark.parametrize("kb,utterance,figure,ssr,reference", [
+    ("home", "Put the remote next to the tv", "R1", "near", ("F-tv",)),
+    ("home", "Put the oil near the stove", "OIL", "near", ("F-stove",)),
+    ("study", "Put the bottle on the dinner table", "bottle", "on", ("T2",)),  # where it already is
+])
+def test_a_pp_that_restricts_nothing_is_the_destination(kb, utterance, figure, ssr, reference, world, talk):
+    # "put [the remote next to the tv]" (put down) parses too, but with one remote in the home the
+    # PP identifies nothing: it says where the remote should go.
+    out, = talk(world(kb), utterance)
+    assert out.clarification is None
+    assert [(i.command, i.figure, i.ssr, i.reference) for i in out.instructions] == [
+        ("object_movement", figure, ssr, reference)]
