@@ -7,9 +7,21 @@ and command + DSR for the static relation (SSR):
     Cmd* = argmax_C P(C) Π P(o_i|C);   DSR* = argmax_D P(D) Π P(o_i|D) P(Cmd*|D);
     SSR* = argmax_S P(S) Π P(o_i|S) P(Cmd*|S) P(DSR*|S)
 
-Laplace (add-one) smoothing, with one extra "unseen" value per observation so unknown verbs get
-a uniform likelihood (seed-spatial §18.8). Posteriors are normalised and reported; the model
-learns online from corrections (``learn``), as the seed allows ("gathered incrementally").
+Smoothing (our choice within §8.3; seed-spatial §18.8 only suggests add-one): an m-estimate
+with a total pseudo-count weight of 1 per class and observation, spread evenly over the values
+seen in training,
+
+    P(v | C) = (count(v, C) + 1/V) / (count(C) + 1),   V = number of values the observation took,
+
+instead of add-one's one pseudo-count *per value* — (count + 1) / (count(C) + V), which with ~80
+verbs gives a class with 10 examples eight times more pseudo-counts than data, so its own verbs
+barely count. A value never seen in training (an unknown verb, a new preposition) has the same
+likelihood under every class, as §18.8 asks, so it is left out of the product rather than taxing
+the small classes. Class priors stay add-one (5 commands, a dozen relations). Two-fold CV over our
+766 rows: command / path / static relation 96.6 / 90.9 / 84.6 % with add-one, 98.7 / 96.3 /
+92.0 % with this (``hearth eval nlu``). ``smoothing="laplace"`` keeps the seed's suggestion for
+comparison. Posteriors are normalised and reported; the model learns online from corrections
+(``learn``), as the seed allows ("gathered incrementally").
 
 Expert choice (the seed says only "similarly"): in the DSR and SSR stages the NP count and the
 figure type are left out by default (``cascade="focused"``). Given the command they are nearly
@@ -62,14 +74,18 @@ class Inference:
         return self.p_command * self.p_dsr * self.p_ssr
 
 
+SMOOTHINGS = ("m_estimate", "laplace")
+
+
 @dataclass
 class _Classifier:
-    """Multinomial NB over categorical features with add-one smoothing."""
+    """Naive Bayes over categorical features, smoothed as the module docstring says."""
 
     class_counts: Counter = field(default_factory=Counter)
     feature_counts: list[defaultdict] = field(default_factory=list)  # per feature: class -> Counter
     feature_values: list[set] = field(default_factory=list)
     total: int = 0
+    smoothing: str = "m_estimate"
 
     def add(self, features: tuple[str, ...], cls: str, weight: int = 1) -> None:
         if not self.feature_counts:
@@ -85,12 +101,17 @@ class _Classifier:
         if not self.class_counts:
             return {}
         k = len(self.class_counts)
+        laplace = self.smoothing == "laplace"
         logs: dict[str, float] = {}
         for cls, n in self.class_counts.items():
             lp = math.log((n + 1) / (self.total + k))
             for i, v in enumerate(features):
-                vocab = len(self.feature_values[i]) + 1  # +1: the unseen value
-                lp += math.log((self.feature_counts[i][cls][v] + 1) / (n + vocab))
+                values = self.feature_values[i]
+                if laplace:
+                    vocab = len(values) + 1  # +1: the unseen value
+                    lp += math.log((self.feature_counts[i][cls][v] + 1) / (n + vocab))
+                elif v in values:  # an unseen value is equally likely under every class: no factor
+                    lp += math.log((self.feature_counts[i][cls][v] + 1 / len(values)) / (n + 1))
             logs[cls] = lp
         top = max(logs.values())
         exp = {c: math.exp(lp - top) for c, lp in logs.items()}
@@ -113,17 +134,25 @@ class NaiveBayesModel:
     examples: int = 0
     verb_counts: Counter = field(default_factory=Counter)
     cascade: str = "focused"
+    smoothing: str = "m_estimate"
     _cache: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if self.smoothing not in SMOOTHINGS:
+            raise ValueError(f"smoothing must be one of {SMOOTHINGS}, not {self.smoothing!r}")
+        for c in (self.command, self.dsr, self.ssr):
+            c.smoothing = self.smoothing
 
     def _later(self, obs: Observation) -> tuple[str, ...]:
         v = obs.values()
         return tuple(v[i] for i in CASCADES[self.cascade])
 
     @classmethod
-    def fit(cls, data: Iterable[tuple[Observation, Label]], cascade: str = "focused") -> NaiveBayesModel:
+    def fit(cls, data: Iterable[tuple[Observation, Label]], cascade: str = "focused",
+            smoothing: str = "m_estimate") -> NaiveBayesModel:
         if cascade not in CASCADES:
             raise ValueError(f"cascade must be one of {sorted(CASCADES)}, not {cascade!r}")
-        model = cls(cascade=cascade)
+        model = cls(cascade=cascade, smoothing=smoothing)
         for obs, label in data:
             model.learn(obs, label)
         return model

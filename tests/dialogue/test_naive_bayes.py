@@ -34,18 +34,43 @@ def test_two_fold_cross_validation_accuracy(examples):
     assert cv.command >= 0.90 and cv.dsr >= 0.80 and cv.ssr >= 0.60
 
 
-def test_laplace_smoothing_and_normalised_posteriors():
-    m = NaiveBayesModel.fit([
-        (Observation("go", 1, "none", "room", "to"), Label("robot_movement", "to", "at")),
-        (Observation("put", 2, "mobile", "static", "on"), Label("object_movement", "to", "on")),
-    ])
+_TWO = [
+    (Observation("go", 1, "none", "room", "to"), Label("robot_movement", "to", "at")),
+    (Observation("put", 2, "mobile", "static", "on"), Label("object_movement", "to", "on")),
+]
+
+
+def test_m_estimate_smoothing_and_normalised_posteriors():
+    m = NaiveBayesModel.fit(_TWO)
     inf = m.infer(Observation("go", 1, "none", "room", "to"))
     post = inf.command_posterior
     assert math.isclose(sum(post.values()), 1.0)
-    # Hand-computed Eq. (2): priors (1+1)/(2+2); each feature (1+1)/(1+3) vs (0+1)/(1+3) (vocab 2+1).
-    ratio = (0.5 * (2 / 4) ** 5) / (0.5 * (1 / 4) ** 5)
+    # Hand-computed Eq. (2): priors (1+1)/(2+2); each feature (1 + 1/2)/(1+1) vs (0 + 1/2)/(1+1)
+    # (one pseudo-count per class and feature, spread over the 2 values seen).
+    ratio = (0.5 * (1.5 / 2) ** 5) / (0.5 * (0.5 / 2) ** 5)
     assert math.isclose(post["robot_movement"], ratio / (ratio + 1))
     assert inf.label == Label("robot_movement", "to", "at")
+
+
+def test_laplace_smoothing_is_kept_for_comparison():
+    m = NaiveBayesModel.fit(_TWO, smoothing="laplace")
+    post = m.infer(Observation("go", 1, "none", "room", "to")).command_posterior
+    # Each feature (1+1)/(1+3) vs (0+1)/(1+3) (vocab 2 + the unseen value).
+    ratio = (0.5 * (2 / 4) ** 5) / (0.5 * (1 / 4) ** 5)
+    assert math.isclose(post["robot_movement"], ratio / (ratio + 1))
+
+
+def test_an_unseen_value_is_equally_likely_under_every_class():
+    # Classes of different sizes: add-one would give the unseen verb 1/(n + V), favouring the
+    # small class; §18.8 asks for a uniform likelihood, so only the known observations decide.
+    data = [(Observation("go", 1, "none", "room", "to"), Label("robot_movement", "to", "at"))] * 9 + [
+        (Observation("put", 1, "none", "room", "to"), Label("object_movement", "to", "at"))]
+    m = NaiveBayesModel.fit(data)
+    unknown = m.infer(Observation("zorch", 1, "none", "room", "to")).command_posterior
+    prior = {"robot_movement": 10 / 12, "object_movement": 2 / 12}  # add-one priors
+    # The other four observations have the same counts per class relative to the class size.
+    assert math.isclose(unknown["robot_movement"] / unknown["object_movement"],
+                        prior["robot_movement"] / prior["object_movement"])
 
 
 def test_unknown_verb_gets_a_uniform_likelihood():
