@@ -31,6 +31,9 @@ Step 5, ranking the tag arrays' candidates (``Candidate.score``, compared lexico
    instruction this one leaves unparsed. "Put it back" with "back" as a particle beats "put it"
    with "back" read as a verb that starts no S; "put the book on top of the coffee table"
    (ambiguous: ask) beats "book on top of the coffee table" (valid, but "put the" dropped);
+   a sentence pending on a No or Low Probable Ground accounts for no words, since they describe
+   nothing we know: "go stand by the coffee table" is "stand by the coffee table" ("go" left
+   over), not "go to [stand by the coffee table]" with "stand" a noun;
 3. then the most valid sentences: a pending one (below) is our addition, kept so the robot can ask;
    in the seed only valid sentences form candidates, so where another tag array reads the same
    words validly ("the main/N area" = the hallway, not an unknown "main/A area"), that one wins;
@@ -226,7 +229,8 @@ def _run(tokens: Sequence[Token], tags: tuple[str, ...], ctx: SequenceContext, m
             i += 1
             continue
         cand.readings.append(chosen)
-        cand.covered += sum(1 for k in range(chosen.sentence.start, chosen.sentence.end) if content(tokens[k]))
+        if outcome != "pending" or chosen.flags == {MULTIPLE}:  # words that ground nothing account for nothing
+            cand.covered += sum(1 for k in range(chosen.sentence.start, chosen.sentence.end) if content(tokens[k]))
         cand.steps.append(Step(i, outcome, chosen.sentence.length))
         cand.steps.extend(Step(k, "skip") for k in range(i + 1, chosen.sentence.end))
         cand.refs = cand.refs.add(ctx.utterance, chosen.mentioned)

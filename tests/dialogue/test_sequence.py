@@ -71,3 +71,14 @@ def test_a_pp_that_restricts_nothing_is_the_destination(kb, utterance, figure, s
     assert out.clarification is None
     assert [(i.command, i.figure, i.ssr, i.reference) for i in out.instructions] == [
         ("object_movement", figure, ssr, reference)]
+
+
+@pytest.mark.parametrize("utterance,command,ssr", [
+    ("Go stand by the coffee table", "robot_movement", "near"),  # not "go to [stand by the ...]"
+    ("Turn to face me", "robot_orientation", None),  # not "turn to [face me]"
+])
+def test_words_that_ground_nothing_are_not_accounted_for(home_kb, talk, utterance, command, ssr):
+    out, = talk(home_kb, utterance)
+    assert out.clarification is None, out.reply
+    ins, = out.instructions
+    assert ins.command == command and (ssr is None or ins.ssr == ssr)
