@@ -9,17 +9,22 @@ from dialogue import Dialogue
 from dialogue.naive_bayes import Label, Observation
 
 
+def _taught(model, preferred: Observation, label: Label, rival: Observation):
+    """A copy of the model taught (online, 30 times) to like ``preferred`` as ``label`` more than ``rival``."""
+    m = copy.deepcopy(model)
+    for _ in range(30):
+        m.learn(preferred, label)
+    assert m.infer(preferred).probability > m.infer(rival).probability
+    return m
+
+
 def test_a_reading_that_leaves_instruction_words_unparsed_loses_whatever_its_probability(home_kb, model):
     # "back" is a particle (put it back: to where it was) or a verb; as a verb it starts no S, and
     # the tag array then reads only "put it" (put down). Teach the model to like that partial
     # reading more than the full one: the full reading must still win, because it accounts for a
     # word the other leaves unparsed.
-    m = copy.deepcopy(model)
-    partial = Observation("put", 1, "none", "mobile", "none")
-    full = Observation("put", 1, "none", "mobile", "back")
-    for _ in range(30):
-        m.learn(partial, Label("object_action", "down", "none"))
-    assert m.infer(partial).probability > m.infer(full).probability
+    m = _taught(model, Observation("put", 1, "none", "mobile", "none"), Label("object_action", "down", "none"),
+                rival=Observation("put", 1, "none", "mobile", "back"))
     d = Dialogue(home_kb, m)
     d.interpret("Pick up the remote")
     ins, = d.interpret("Put it back").instructions
@@ -37,12 +42,8 @@ def test_an_impossible_request_is_explained_by_the_reading_whose_words_ground(ho
     # "put [the kitchen] on [the table]": the room cannot be moved. "put [the kitchen on the
     # table]" (down) has an NP that describes nothing (no kitchen is on a table); it must not be
     # the one explained even when the model finds it the more probable.
-    m = copy.deepcopy(model)
-    one_np = Observation("put", 1, "none", "room", "none")
-    two_np = Observation("put", 2, "room", "static", "on")
-    for _ in range(30):
-        m.learn(one_np, Label("object_action", "down", "none"))
-    assert m.infer(one_np).probability > m.infer(two_np).probability
+    m = _taught(model, Observation("put", 1, "none", "room", "none"), Label("object_action", "down", "none"),
+                rival=Observation("put", 2, "room", "static", "on"))
     out = Dialogue(home_kb, m).interpret("Put the kitchen on the table")
     assert out.instructions == () and out.clarification is None
     assert "can't move the kitchen" in out.reply, out.reply
