@@ -58,11 +58,12 @@ def _recording():
     problems: list[dict] = []
     orig_solve, orig_nearest = SearchGraph.solve, context.nearest
 
-    def solve(self, sources, weights, theta=None):
+    def solve(self, sources, weights, theta=None, box=None):
         c, t = time.process_time(), time.perf_counter()
-        res = orig_solve(self, sources, weights, theta=theta)
+        res = orig_solve(self, sources, weights, theta=theta, box=box)
         problems.append({"kind": "full", "seconds": time.perf_counter() - t, "cpu": time.process_time() - c,
-                         "graph": self, "weights": weights, "start": tuple(sources[0]), "answer": res.dist})
+                         "graph": self, "weights": weights, "start": tuple(sources[0]), "answer": res.dist,
+                         "box": box})
         return res
 
     def nearest(graph, start, goal_mask, weights, reversed_weights=None):
@@ -104,9 +105,12 @@ def _solve_in_python(problems) -> tuple[float, float, float]:
             dist = dijkstra_python(indptr, indices, weights, start)
             total += time.perf_counter() - t
             cpu += time.process_time() - c
-            ours = p["answer"].ravel()
+            ours, box = p["answer"], p["box"]
             for node, d in list(dist.items())[:: max(1, len(dist) // 200)]:
-                gap = max(gap, abs(d - ours[graph.cells[node]]) / max(d, 1e-9))
+                i, j = divmod(int(graph.cells[node]), w)
+                if box is not None:  # (a box search's answer is over its box)
+                    i, j = i - box[0].start, j - box[1].start
+                gap = max(gap, abs(d - ours[i, j]) / max(d, 1e-9))
             continue
         goals_flat = np.flatnonzero(p["goals"].ravel())
         goal_nodes = graph.node_of[goals_flat]

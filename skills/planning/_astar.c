@@ -12,10 +12,14 @@
  * >= UNREACHABLE are never taken (the Python side gives them the weight BLOCKED). Exactly the cost
  * model of SearchGraph.edge_weights, read per cell, so no per-edge array is built per plan.
  *
- *   dijkstra(width, nbr, edge_of, step, closed, cost, edge_w, sources, dist, pred[, theta, acc]) -> settled count
+ *   dijkstra(width, nbr, edge_of, step, closed, cost, edge_w, sources, dist, pred[, theta, acc[, i0, j0, bh, bw]])
+ *       -> settled count
  *       Multi-source Dijkstra; fills dist (inf unreached) and pred (-9999 at sources / unreached).
  *       With theta (one angle per cell) it also fills acc with around's signed accumulated angle,
  *       the sum of wrap(theta[child] - theta[parent]) along the search tree (NaN unreached).
+ *       With a box (rows i0..i0+bh-1, columns j0..j0+bw-1) holding every cell the search can
+ *       reach, dist, pred, theta and acc are over the box only (pred: box-local indices), so a
+ *       search in a small region touches small arrays; an open cell bordering the box raises.
  *   nearest(width, nbr, edge_of, step, closed, cost, edge_w, goals, start, landmarks, active, node_of, scale)
  *       -> None | (cost, [(row, col) of the cells from start to the nearest goal])
  *       A* run backwards from every goal cell to the start, with h(v) = scale * max(octile(v, start),
@@ -37,7 +41,7 @@
 #include <string.h>
 
 #define UNREACHABLE 5e8
-#define ABI 2 /* search.EXTENSION_ABI: bump both when a function's arguments or buffer layouts change */
+#define ABI 3 /* search.EXTENSION_ABI: bump both when a function's arguments or buffer layouts change */
 #define NO_PRED (-9999)
 
 /* ---------------------------------------------------------------- buffers */
@@ -252,11 +256,11 @@ static inline double wrap_difference(double a) {
 }
 
 static PyObject *py_dijkstra(PyObject *self, PyObject *args) {
-    Py_ssize_t width;
+    Py_ssize_t width, i0 = 0, j0 = 0, bh = -1, bw = -1;
     PyObject *nbr, *edge_of, *step, *closed, *cost, *edge_w, *sources, *dist_o, *pred_o;
     PyObject *theta_o = Py_None, *acc_o = Py_None;
-    if (!PyArg_ParseTuple(args, "nOOOOOOOOO|OO:dijkstra", &width, &nbr, &edge_of, &step, &closed, &cost, &edge_w,
-                          &sources, &dist_o, &pred_o, &theta_o, &acc_o))
+    if (!PyArg_ParseTuple(args, "nOOOOOOOOO|OOnnnn:dijkstra", &width, &nbr, &edge_of, &step, &closed, &cost,
+                          &edge_w, &sources, &dist_o, &pred_o, &theta_o, &acc_o, &i0, &j0, &bh, &bw))
         return NULL;
     Graph G;
     Buf bufs[NBUF + 5];
@@ -269,60 +273,83 @@ static PyObject *py_dijkstra(PyObject *self, PyObject *args) {
         release_all(bufs, NBUF + 5);
         return NULL;
     }
-    if (buf_len(&extra[1]) != G.ncells || buf_len(&extra[2]) != G.ncells ||
-        extra[3].held != extra[4].held || (extra[3].held && (buf_len(&extra[3]) != G.ncells ||
-                                                             buf_len(&extra[4]) != G.ncells))) {
-        release_all(bufs, NBUF + 5);
-        PyErr_SetString(PyExc_ValueError, "dist, pred (and theta with acc, given together) must hold one value per grid cell");
-        return NULL;
+    const Py_ssize_t height = G.ncells / width;
+    if (bh < 0 && bw < 0) { /* no box: the whole grid */
+        i0 = j0 = 0;
+        bh = height;
+        bw = width;
     }
+    const char *err = NULL;
+    if (i0 < 0 || j0 < 0 || bh < 1 || bw < 1 || i0 + bh > height || j0 + bw > width)
+        err = "the box must lie inside the grid";
+    const Py_ssize_t m = bh * bw; /* the search's own arrays are over the box */
+    if (!err && (buf_len(&extra[1]) != m || buf_len(&extra[2]) != m || extra[3].held != extra[4].held ||
+                 (extra[3].held && (buf_len(&extra[3]) != m || buf_len(&extra[4]) != m))))
+        err = "dist, pred (and theta with acc, given together) must hold one value per cell of the box";
     const int64_t *src = (const int64_t *)extra[0].view.buf;
     Py_ssize_t nsrc = buf_len(&extra[0]);
-    for (Py_ssize_t i = 0; i < nsrc; i++) {
-        if (src[i] < 0 || src[i] >= G.ncells) {
-            release_all(bufs, NBUF + 5);
-            PyErr_Format(PyExc_ValueError, "source cell %lld is outside the grid", (long long)src[i]);
-            return NULL;
-        }
+    for (Py_ssize_t i = 0; i < nsrc && !err; i++) {
+        if (src[i] < 0 || src[i] >= G.ncells || src[i] / width < i0 || src[i] / width >= i0 + bh ||
+            src[i] % width < j0 || src[i] % width >= j0 + bw)
+            err = "a source cell is outside the grid or the box";
+    }
+    if (err) {
+        release_all(bufs, NBUF + 5);
+        PyErr_SetString(PyExc_ValueError, err);
+        return NULL;
     }
     double *dist = (double *)extra[1].view.buf;
     int64_t *pred = (int64_t *)extra[2].view.buf;
     const double *theta = extra[3].held ? (const double *)extra[3].view.buf : NULL;
     double *acc = extra[4].held ? (double *)extra[4].view.buf : NULL;
+    int64_t loff[8];
+    for (int k = 0; k < 8; k++) loff[k] = (int64_t)DY[k] * bw + DX[k];
     Py_ssize_t settled = 0;
-    int nomem = 0;
+    int nomem = 0, escaped = 0;
     uint8_t *done = NULL;
     Heap h = {NULL, 0, 0};
     Py_BEGIN_ALLOW_THREADS
-    done = (uint8_t *)calloc((size_t)G.ncells, 1);
+    /* Cells are box-local below (l = (i - i0) * bw + (j - j0)); the graph's arrays are read at the
+       grid index. With the whole grid as the box the two are the same. */
+    done = (uint8_t *)calloc((size_t)m, 1);
     if (!done) nomem = 1;
-    for (Py_ssize_t i = 0; i < G.ncells; i++) {
+    for (Py_ssize_t i = 0; i < m; i++) {
         dist[i] = INFINITY;
         pred[i] = NO_PRED;
     }
     if (acc)
-        for (Py_ssize_t i = 0; i < G.ncells; i++) acc[i] = NAN;
+        for (Py_ssize_t i = 0; i < m; i++) acc[i] = NAN;
     for (Py_ssize_t i = 0; i < nsrc && !nomem; i++) {
-        if (dist[src[i]] != 0.0) {
-            dist[src[i]] = 0.0;
-            if (heap_push_f(&h, 0.0, src[i]) < 0) nomem = 1;
+        int64_t l = (src[i] / width - i0) * bw + (src[i] % width - j0);
+        if (dist[l] != 0.0) {
+            dist[l] = 0.0;
+            if (heap_push_f(&h, 0.0, l) < 0) nomem = 1;
         }
     }
     while (h.n && !nomem) {
         Entry e = heap_pop_f(&h);
-        int64_t u = e.cell;
-        if (done[u] || e.f > dist[u]) continue; /* stale: a cheaper entry settled u (f = g here) */
-        done[u] = 1;
+        int64_t lu = e.cell;
+        if (done[lu] || e.f > dist[lu]) continue; /* stale: a cheaper entry settled u (f = g here) */
+        done[lu] = 1;
         settled++;
         /* Around's signed angle: pred[u] is final once u is settled, and was settled before u. */
-        if (acc) acc[u] = pred[u] < 0 ? 0.0 : acc[pred[u]] + wrap_difference(theta[u] - theta[pred[u]]);
-        const double du = dist[u];
+        if (acc) acc[lu] = pred[lu] < 0 ? 0.0 : acc[pred[lu]] + wrap_difference(theta[lu] - theta[pred[lu]]);
+        const double du = dist[lu];
+        const int64_t li = lu / bw, lj = lu - li * bw;
+        const int64_t u = (i0 + li) * width + (j0 + lj);
         const unsigned bits = G.nbr[u]; /* (u is in the grid: only in-grid cells are pushed) */
         for (int k = 0; k < 8; k++) {
             if (!((bits >> k) & 1)) continue;
             const int64_t v = u + G.off[k];
+            if (v < 0 || v >= G.ncells) continue;
+            const int64_t vi = li + DY[k], vj = lj + DX[k];
+            if (vi < 0 || vi >= bh || vj < 0 || vj >= bw) { /* beyond the box: must be closed */
+                if (!(G.closed && G.closed[v])) escaped = 1;
+                continue;
+            }
+            const int64_t lv = lu + loff[k];
             /* The weight of edge_weight(), with the tests in an order that skips settled cells first. */
-            if (v < 0 || v >= G.ncells || done[v] || (G.closed && G.closed[v])) continue;
+            if (done[lv] || (G.closed && G.closed[v])) continue;
             double w = G.cost ? G.step[k] * G.cost[v] : 0.0;
             if (G.edge_w) {
                 int32_t ei = G.edge_of[u * 8 + k];
@@ -334,10 +361,10 @@ static PyObject *py_dijkstra(PyObject *self, PyObject *args) {
             }
             if (!(w < UNREACHABLE)) continue; /* also NaN */
             double ng = du + w;
-            if (ng < dist[v] && ng <= UNREACHABLE) {
-                dist[v] = ng;
-                pred[v] = u;
-                if (heap_push_f(&h, ng, v) < 0) {
+            if (ng < dist[lv] && ng <= UNREACHABLE) {
+                dist[lv] = ng;
+                pred[lv] = lu;
+                if (heap_push_f(&h, ng, lv) < 0) {
                     nomem = 1;
                     break;
                 }
@@ -352,6 +379,10 @@ static PyObject *py_dijkstra(PyObject *self, PyObject *args) {
     if (nomem) return PyErr_NoMemory();
     if (bad) {
         PyErr_SetString(PyExc_ValueError, "edge_of names an edge beyond edge_w");
+        return NULL;
+    }
+    if (escaped) {
+        PyErr_SetString(PyExc_ValueError, "the search can leave the box: an open cell borders it");
         return NULL;
     }
     return PyLong_FromSsize_t(settled);
@@ -760,14 +791,15 @@ static PyObject *py_meet_points(PyObject *self, PyObject *args) {
     return PyLong_FromSsize_t(count);
 }
 
-/* path_to(width, pred, cell) -> [(row, col) from the search's source to cell]
+/* path_to(width, pred, cell[, i0, j0]) -> [(row, col) from the search's source to cell]
  *
- * SearchResult.path_to's walk up the predecessor array (pred < 0 ends it), compiled. */
+ * SearchResult.path_to's walk up the predecessor array (pred < 0 ends it), compiled; the cells
+ * come out shifted by (i0, j0) (a box search's pred is over its box of the given width). */
 static PyObject *py_path_to(PyObject *self, PyObject *args) {
-    Py_ssize_t width;
+    Py_ssize_t width, i0 = 0, j0 = 0;
     long long cell;
     PyObject *pred_o;
-    if (!PyArg_ParseTuple(args, "nOL:path_to", &width, &pred_o, &cell)) return NULL;
+    if (!PyArg_ParseTuple(args, "nOL|nn:path_to", &width, &pred_o, &cell, &i0, &j0)) return NULL;
     Buf b;
     if (buf_get(pred_o, &b, 'q', "pred", 0, 0) < 0) return NULL;
     const Py_ssize_t n = buf_len(&b);
@@ -794,7 +826,7 @@ static PyObject *py_path_to(PyObject *self, PyObject *args) {
     }
     k = cell;
     for (Py_ssize_t i = len - 1; i >= 0; i--) {
-        PyObject *item = Py_BuildValue("(nn)", (Py_ssize_t)(k / width), (Py_ssize_t)(k % width));
+        PyObject *item = Py_BuildValue("(nn)", (Py_ssize_t)(k / width) + i0, (Py_ssize_t)(k % width) + j0);
         if (!item) {
             Py_DECREF(out);
             buf_release(&b);
@@ -853,12 +885,14 @@ static PyObject *py_points_of(PyObject *self, PyObject *args) {
 
 static PyMethodDef methods[] = {
     {"dijkstra", py_dijkstra, METH_VARARGS,
-     "dijkstra(width, nbr, edge_of, step, closed, cost, edge_w, sources, dist, pred[, theta, acc]) -> settled cells"},
+     "dijkstra(width, nbr, edge_of, step, closed, cost, edge_w, sources, dist, pred[, theta, acc[, i0, j0, bh, bw]])"
+     " -> settled cells"},
     {"nearest", py_nearest, METH_VARARGS,
      "nearest(width, nbr, edge_of, step, closed, cost, edge_w, goals, start, landmarks, active, node_of, scale)"
      " -> None | (cost, [(row, col) from start to goal])"},
     {"component", py_component, METH_VARARGS, "component(width, mask, start, out) -> cells"},
-    {"path_to", py_path_to, METH_VARARGS, "path_to(width, pred, cell) -> [(row, col) from the source to cell]"},
+    {"path_to", py_path_to, METH_VARARGS,
+     "path_to(width, pred, cell[, i0, j0]) -> [(row, col) from the source to cell, shifted by (i0, j0)]"},
     {"points_of", py_points_of, METH_VARARGS,
      "points_of(cells, res) -> (((x, y) cell centres), polyline length)"},
     {"meet_points", py_meet_points, METH_VARARGS,

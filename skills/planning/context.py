@@ -73,11 +73,12 @@ class PlanContext:
         """The weights in reversed-edge order (what the scipy fallback of ``nearest`` reads; cached)."""
         return self.weights(restrict, key).reversed_array()
 
-    def search(self, start=None, restrict: np.ndarray | None = None, key=None, theta=None) -> SearchResult:
+    def search(self, start=None, restrict: np.ndarray | None = None, key=None, theta=None, box=None):
         """Full Dijkstra from ``start`` (default: the robot's cell), optionally inside a region
-        (``theta``: also sum these angles along the tree, see ``SearchGraph.solve``)."""
+        (``theta``: also sum these angles along the tree; ``box``: a box holding the region and the
+        start, to search over it only; see ``SearchGraph.solve``)."""
         start = self.cell if start is None else start
-        return self.graph.solve([start], self.weights(restrict, key), theta=theta)
+        return self.graph.solve([start], self.weights(restrict, key), theta=theta, box=box)
 
     def reach(self, restrict: np.ndarray | None = None, key=None) -> np.ndarray:
         """Free cells connected to the robot's cell (inside ``restrict`` when given)."""

@@ -202,35 +202,45 @@ def plan_around(ctx: PlanContext, reference_ids, *, ssr=None, variant: str | Non
         goal_leg(ctx, band * pragmatic_goal(ctx), what=f"next to the {x.name}", variant="to", policy="sequence")
     key = ("around", x.id, vis)
     theta = _angles_about(ctx, x)
-    result = ctx.search(restrict=band, key=key, theta=theta)
     # Every reached cell lies in the band or is the source: work in a box holding them (any such
     # box gives the same answers: row-major order within it is the grid's).
     box = _box_of(band, ctx.cell) if band_box is None else _box_with(band_box, ctx.cell)
     i0, j0 = box[0].start, box[1].start
-    c = x.centroid if result.acc is None else None  # (the angle sums are in the result already)
-    acc = accumulated_angle_in(result, box, ctx.grid.xs, ctx.grid.ys, c)
+    result, dist, acc = _band_search(ctx, x, band, key, theta, box)
     meets = meet_points(acc)
     want_full = variant in (None, "around_2")
     if want_full and np.any(meets):
-        m1 = _argmin(result.dist[box], meets)
+        m1 = _argmin(dist, meets)
         ctx.drive(result, (i0 + m1[0], j0 + m1[1]), "around_2")
         positive = acc[m1] > 0  # (meet points lie on the positive side: always)
-        second = ctx.search(restrict=band, key=key, theta=theta)
-        acc2 = accumulated_angle_in(second, box, ctx.grid.xs, ctx.grid.ys, c)
+        second, dist2, acc2 = _band_search(ctx, x, band, key, theta, box)
         # Meet points on the side m1 was reached from: the same way round.
         meets2 = meet_points(acc2) if positive else _negative_meets(acc2)
         if not np.any(meets2):
             raise PlanningError(f"I couldn't find a way all the way around the {x.name}.")
-        m2 = _argmin(second.dist[box], meets2)
+        m2 = _argmin(dist2, meets2)
         ctx.drive(second, (i0 + m2[0], j0 + m2[1]), "around_2")
         ctx.variants.append("around_2")
         return
     mag = np.abs(np.nan_to_num(acc, nan=0.0))
     reach = np.isfinite(acc) & band[box]
     half = reach & (mag >= math.pi - 1e-6)
-    goal = _argmin(result.dist[box], half) if np.any(half) else _argmax(mag, reach)
+    goal = _argmin(dist, half) if np.any(half) else _argmax(mag, reach)
     ctx.drive(result, (i0 + goal[0], j0 + goal[1]), "around_1")
     ctx.variants.append("around_1")
+
+
+def _band_search(ctx: PlanContext, x, band, key, theta, box):
+    """Dijkstra from the robot inside the band: (result, dist over the box, signed angle over the box).
+
+    Compiled, the search itself runs over the box (its arrays a tenth of the grid's) and sums the
+    angles as it settles cells; the fallback searches the grid and sums them in numpy.
+    """
+    if theta is not None:
+        result = ctx.search(restrict=band, key=key, theta=theta, box=box)
+        return result, result.dist, result.acc
+    result = ctx.search(restrict=band, key=key)
+    return result, result.dist[box], accumulated_angle_in(result, box, ctx.grid.xs, ctx.grid.ys, x.centroid)
 
 
 def _angles_about(ctx: PlanContext, x) -> np.ndarray | None:

@@ -42,7 +42,7 @@ from skills.grid import Grid
 from skills.planning.baseline import astar_python, dijkstra_python, octile_to
 from skills.planning.landmarks import ACTIVE_LANDMARKS, Landmarks, landmarks_of
 
-__all__ = ["ACTIVE_LANDMARKS", "BLOCKED", "UNREACHABLE", "EdgeWeights", "Landmarks", "Leg", "SearchGraph", "SearchResult",
+__all__ = ["ACTIVE_LANDMARKS", "BLOCKED", "UNREACHABLE", "BoxSearchResult", "EdgeWeights", "Landmarks", "Leg", "SearchGraph", "SearchResult",
            "astar_python", "backend", "dijkstra_python", "graph_of", "landmarks_of", "nearest", "octile_to"]
 
 BLOCKED = 1e9  # weight of an edge into a cell closed for this plan
@@ -52,7 +52,7 @@ HEURISTIC_SCALE = 1.0 - 1e-9  # keeps the float bound strictly below the true di
 _OFFSETS = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
 
 
-EXTENSION_ABI = 2  # what this Python side expects of _astar.c (its ABI constant); bump both together
+EXTENSION_ABI = 3  # what this Python side expects of _astar.c (its ABI constant); bump both together
 
 
 def load_extension():
@@ -155,12 +155,15 @@ class SearchGraph:
             w[np.asarray(blocked).ravel()[self.dst_cell]] = BLOCKED
         return w
 
-    def solve(self, sources, weights, theta: np.ndarray | None = None) -> "SearchResult":
+    def solve(self, sources, weights, theta: np.ndarray | None = None, box=None):
         """Single- (or multi-) source Dijkstra from (row, col) cells; closed cells are never entered.
 
         ``weights``: :class:`EdgeWeights` or a per-edge array in CSR order. ``theta`` ((H, W)
         angles, compiled searches only): the result's ``acc`` then holds around's signed sum of
         wrapped angle differences along the search tree (``path_around.accumulated_angle_in``).
+        ``box`` (row, column slices; compiled searches only) holding the sources and every cell
+        the search can reach (everything bordering it closed, else ValueError): the search runs
+        over the box alone and returns a :class:`BoxSearchResult` (arrays over the box).
         """
         width = self.grid.width
         cells = [int(c[0]) * width + int(c[1]) for c in sources]
@@ -168,6 +171,19 @@ class SearchGraph:
         if not nodes or any(k < 0 for k in nodes):
             raise ValueError("a search source is not in free space")
         size = self.grid.shape[0] * width
+        if _astar is not None and box is not None:
+            cost, closed, edge_w = _c_weights(weights)
+            i0, j0 = box[0].start, box[1].start
+            bh, bw = box[0].stop - i0, box[1].stop - j0
+            dist = np.empty(bh * bw)
+            pred = np.empty(bh * bw, dtype=np.int64)
+            th = None if theta is None else np.ascontiguousarray(theta[box], dtype=float).ravel()
+            acc = None if theta is None else np.empty(bh * bw)
+            _astar.dijkstra(width, self.nbr, self.edge_of, self.step, closed, cost, edge_w,
+                            np.asarray(cells, dtype=np.int64), dist, pred, th, acc, i0, j0, bh, bw)
+            return BoxSearchResult(box, dist.reshape(bh, bw), pred, None if acc is None else acc.reshape(bh, bw))
+        if box is not None:
+            raise ValueError("a box search needs the compiled extension")
         if _astar is not None:
             cost, closed, edge_w = _c_weights(weights)
             dist = np.empty(size)
@@ -329,6 +345,25 @@ class SearchResult:
         out.reverse()
         w = self.width
         return [(i // w, i % w) for i in out]
+
+
+@dataclass(frozen=True)
+class BoxSearchResult:
+    """A search over a box of the grid that held every cell it reached: its arrays over the box."""
+
+    box: tuple[slice, slice]
+    dist: np.ndarray  # (bh, bw) path cost from the source(s), inf where unreachable
+    pred: np.ndarray  # (bh*bw,) box-local predecessor index, -9999 at sources/unreached
+    acc: np.ndarray | None = None  # (bh, bw) around's angle sums along the tree, when asked for
+
+    def path_to(self, cell) -> list[tuple[int, int]]:
+        """Cells (grid rows and columns) from the source to ``cell`` (inclusive)."""
+        i0, j0 = self.box[0].start, self.box[1].start
+        bh, bw = self.dist.shape
+        i, j = int(cell[0]) - i0, int(cell[1]) - j0
+        if not (0 <= i < bh and 0 <= j < bw) or not np.isfinite(self.dist[i, j]):
+            raise ValueError(f"cell {tuple(cell)} is unreachable")
+        return _astar.path_to(bw, self.pred, i * bw + j, i0, j0)
 
 
 class ReversedGraph:

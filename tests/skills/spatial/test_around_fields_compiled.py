@@ -45,6 +45,18 @@ def test_compiled_angle_and_meet_points_equal_numpy(map_name):
         reference = pa.accumulated_angle_in(plain, box, grid.xs, grid.ys, centre)  # the numpy fallback
         assert _same(compiled, reference)
         assert np.all(np.isnan(res.acc[~np.isfinite(res.dist)]))  # unreached: NaN, also beyond the box
+        # The same search over the box alone: the same numbers, the same tree, the same paths.
+        boxed = graph.solve([tuple(src)], weights, theta=theta, box=box)
+        assert np.array_equal(boxed.dist, res.dist[box]) and _same(boxed.acc, compiled)
+        i0, j0 = box[0].start, box[1].start
+        bh, bw = boxed.dist.shape
+        full_pred = res.pred.reshape(grid.shape)[box].ravel()
+        local = np.where(boxed.pred >= 0, boxed.pred, -1)
+        as_grid = np.where(local >= 0, (local // bw + i0) * grid.width + local % bw + j0, full_pred)
+        assert np.array_equal(as_grid, full_pred)
+        far = np.unravel_index(int(np.argmax(np.where(np.isfinite(boxed.dist), boxed.dist, -1))), boxed.dist.shape)
+        cell = (i0 + int(far[0]), j0 + int(far[1]))
+        assert boxed.path_to(cell) == res.path_to(cell)
         assert np.array_equal(pa.meet_points(compiled), pa._meet_points_numpy(reference))
         assert np.array_equal(pa._negative_meets(compiled), pa._meet_points_numpy(-reference))
 
@@ -63,3 +75,18 @@ def test_angle_sums_follow_the_tree_from_the_root():
     assert np.allclose(acc, expected, atol=1e-12)
     with pytest.raises(ValueError):
         pa._sum_along_tree(np.array([1, 0]), np.zeros(2))  # a cycle, no root
+
+
+def test_a_box_search_refuses_a_box_it_could_leave():
+    """The box must hold every cell the search can reach: an open cell on its border raises."""
+    scene = Scene.from_layout(load_map("home"))
+    grid = Grid(scene, 0.05)
+    graph = graph_of(grid)
+    free = np.argwhere(grid.free)
+    src, elsewhere = tuple(free[len(free) // 2]), tuple(free[0])
+    weights = graph.weights(np.ones(grid.shape), blocked=~grid.free)  # the whole free space is open
+    box = (slice(src[0] - 3, src[0] + 4), slice(src[1] - 3, src[1] + 4))
+    with pytest.raises(ValueError, match="leave the box"):
+        graph.solve([src], weights, box=box)
+    with pytest.raises(ValueError, match="outside the grid or the box"):
+        graph.solve([elsewhere], weights, box=box)
