@@ -7,11 +7,34 @@ for it ("the kitchen on the counter by the stove"), the PP is passed up as a pre
 attachment (PPA) that further constrains the parent ("the bottle") and, at the root, is kept as a
 constraint for the planner. Table 7.5 flags are raised, never exceptions.
 
-Expert choices where the seed is silent (seed-spatial §18.7): a field value below ``LOW_EPS``
-is a Low Probable Ground; a runner-up within ``TIE_RATIO`` of the best is a Multiple Ground.
+Expert choices where the seed is silent (seed-spatial §18.7):
+
+- A prepositional phrase of the utterance holds for a candidate when its field value is at least
+  ``PP_HOLDS_MIN`` = exp(-4²/2) ≈ 3.4e-4: for the Gaussian near/at fields exp(-d²/2σ²) that is
+  d ≤ 4σ, i.e. 4.0 m for the default σ = 2.5 × robot width = 2.5 × 0.40 m (Fig. 7.6 caption,
+  ``skills.fields.default_sigma``). Below it the best candidate is a Low Probable Ground
+  (Table 7.5): "the bottle next to the cereal" with the bottle 4.8 m away (4.8σ, 1e-5) does not
+  hold, so the reading is flagged and the user is asked or told, as §7.5.2 says for flagged
+  parses. Bound from below by the seed: Table 7.1's winner, ln value -5.92 (the natural-log
+  reading of seed-spatial §6.2, d = 3.44σ), must stay grounded — so the limit sits past 3.44σ;
+  4σ leaves a margin and is where a Gaussian has fallen to 0.03 % of its peak. (Under a log10
+  reading the winner would be 1.2e-6 = 5.22σ, and no limit could reject 4.8σ while keeping it;
+  we take the natural log, as the digest's §6.2 and Fig. 7.6 derivations do.) The crisp in/on
+  fields (0 or 1) are unaffected. The former ε = 1e-8 (the §18.7 suggestion) meant d ≤ 6.07σ,
+  which let phrases 5-6 m off stand.
+- No separate "confirm" band: the seed's flow has none for field values (a flagged reading is
+  clarified, an unflagged one is executed), and a band below 4σ would have to contain 3.44σ,
+  where the seed goes straight on with Table 7.1's winner. A Low Probable Ground on a unique
+  candidate is already asked as a confirmation ("I couldn't find X. Do you mean Y?").
+- Rankings that are not a PP of the utterance — "a bottle" taken nearest the robot, "my"
+  (near the owner), a modifier noun ("kitchen sink"), the side of the robot's own frame in
+  "the one on the left" (a choice among candidates already named, whose distance from the robot
+  is no part of the meaning) — only order candidates and keep the floor ``LOW_EPS`` = 1e-8.
+- A runner-up within ``TIE_RATIO`` of the best is a Multiple Ground.
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
@@ -27,7 +50,9 @@ MULTIPLE = "multiple_ground"
 PARAM_COUNT = "parameter_count"
 PARAM_TYPE = "parameter_type"
 
-LOW_EPS = 1e-8  # seed-spatial §18.7: must not reject Table 7.1's winner (ln -5.92)
+PP_HOLDS_SIGMAS = 4.0  # a PP holds up to 4σ (4.0 m for the default σ = 1.0 m); see the module docstring
+PP_HOLDS_MIN = math.exp(-PP_HOLDS_SIGMAS ** 2 / 2)  # ≈ 3.35e-4; Table 7.1's winner (ln -5.92 = 2.7e-3) passes
+LOW_EPS = 1e-8  # floor for rankings that are not a PP of the utterance (seed-spatial §18.7's ε)
 TIE_RATIO = 0.5  # runner-up ≥ 0.5 × best: the field does not tell them apart
 MAX_JOINT = 8  # child candidates tried jointly with the parent's
 
@@ -111,15 +136,18 @@ def _rank(ctx: GroundingContext, cands: Sequence[str], relations: Sequence[tuple
     return sorted(scores.items(), key=lambda kv: -kv[1])
 
 
-def _decide(base: Ground, ranked: list[tuple[str, float]]) -> Ground:
-    """Pick the argmax of a ranked list, raising Low Probable / Multiple Ground as Table 7.5 says."""
+def _decide(base: Ground, ranked: list[tuple[str, float]], floor: float = PP_HOLDS_MIN) -> Ground:
+    """Pick the argmax of a ranked list, raising Low Probable / Multiple Ground as Table 7.5 says.
+
+    ``floor``: the least field value for which the relation holds (``PP_HOLDS_MIN`` for a PP of
+    the utterance, ``LOW_EPS`` for pragmatic preferences)."""
     if not ranked:
         return replace(base, flags=base.flags | {NO_GROUND})
     best_id, best = ranked[0]
     second = ranked[1][1] if len(ranked) > 1 else 0.0
     total = sum(s for _, s in ranked) or 1.0
     cands = tuple(c for c, _ in ranked)
-    if best < LOW_EPS:
+    if best < floor:
         return replace(base, candidates=cands, flags=base.flags | {LOW_PROBABLE}, confidence=0.0)
     if second >= TIE_RATIO * best and not base.indefinite:
         tied = tuple(c for c, s in ranked if s >= TIE_RATIO * best)
@@ -165,7 +193,7 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
     if child.kind == "direction" and not child.ids and head.candidates:
         # "the one on the left": a side of the robot's own frame (as "in front of you")
         relations = ((child.region or "near", (ROBOT,)),)
-        return _decide(replace(head, flags=head.flags - {MULTIPLE}), _rank(ctx, head.candidates, relations))
+        return _decide(replace(head, flags=head.flags - {MULTIPLE}), _rank(ctx, head.candidates, relations), LOW_EPS)
     if child.anaphor is not None or not child.ids:
         if child.flags & {NO_GROUND} or child.anaphor is not None:
             return replace(head, flags=head.flags | (child.flags or {NO_GROUND}), candidates=head.candidates)
@@ -176,7 +204,7 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
     if head.ids and len(head.ids) == 1 and not head.flags:
         # Greedy (§10.4.3): unique before the PP; if the PP fails for it, hand it up as a PPA.
         score = _rank(ctx, head.ids, relations)[0][1]
-        if score >= LOW_EPS and not _implausible(head, ssr, child, ctx):
+        if score >= PP_HOLDS_MIN and not _implausible(head, ssr, child, ctx):
             return replace(head, ppas=head.ppas + child.ppas)
         return replace(head, ppas=head.ppas + relations)
     if not head.candidates:
@@ -261,7 +289,7 @@ def _resolve(base: Ground, cands: list[str], relations, ctx: GroundingContext) -
             relations = [("near", (ROBOT,))]
         else:
             return replace(base, candidates=tuple(cands), flags=base.flags | {MULTIPLE}, confidence=1 / len(cands))
-    return _decide(base, _rank(ctx, cands, relations))
+    return _decide(base, _rank(ctx, cands, relations), LOW_EPS)  # modifiers, owners, nearest: not PPs
 
 
 def prefer_context(g: Ground, ctx: GroundingContext) -> Ground:

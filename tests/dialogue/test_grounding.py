@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import math
 
+import pytest
+
 from dialogue.chart_parser import parse
 from dialogue.grounding import LOW_PROBABLE, MULTIPLE, NO_GROUND, GroundingContext, ground_np
 from dialogue.pos_tagger import tag_assignments, tokenize
@@ -78,3 +80,74 @@ def test_colour_and_possessive_filters(home_kb):
     assert ground_np(sents[0][0].nps[0], ctx).ids == ("C1",)
     sents, ctx = _sentences(home_kb, "Go to my room")
     assert ground_np(sents[0][0].nps[0], ctx).ids == ("bedroom",)
+
+
+# --------------------------------------------------------------------------- does a PP hold? (Table 7.5)
+
+
+def _kitchen(bottles: dict[str, float], robot=(1.0, 3.0, 0.0)):
+    """A 10 m room: the cereal at (1, 1) and bottles at the given distances east of it.
+
+    The fake KB's near field is exp(-d²/2σ²) with σ = 1.0 m, the default σ of the shipped maps
+    (2.5 × the 0.40 m robot width, Fig. 7.6)."""
+    from dialogue import FakeEntity, FakeKnowledgeBase
+
+    return FakeKnowledgeBase([
+        FakeEntity("room", "room", ("room",), box=(0, 0, 10, 4)),
+        FakeEntity("cereal", "mobile", ("cereal",), position=(1.0, 1.0), type="cereal"),
+        *(FakeEntity(b, "mobile", ("bottle",), position=(1.0 + d, 1.0), type="bottle") for b, d in bottles.items()),
+        FakeEntity("u", "person", ("me",), position=(5.0, 3.5), gender="female"),
+    ], robot=robot)
+
+
+def test_pp_holds_up_to_four_sigma_and_keeps_table_7_1():
+    from dialogue.grounding import PP_HOLDS_MIN
+    from skills.scene import DEFAULT_ROBOT_RADIUS_M
+
+    sigma = 2.5 * 2 * DEFAULT_ROBOT_RADIUS_M
+    assert sigma == 1.0 and _kitchen({}).sigma_near_m == sigma
+    assert math.isclose(PP_HOLDS_MIN, math.exp(-(4.0 * sigma) ** 2 / (2 * sigma ** 2)))  # near at 4σ = 4.0 m
+    assert math.exp(-5.92) > PP_HOLDS_MIN  # Table 7.1's winner (ln -5.92) still grounds
+
+
+def test_the_bottle_next_to_the_cereal_holds_at_0_3_m(talk):
+    out, = talk(_kitchen({"B": 0.3}), "Pick up the bottle next to the cereal")
+    assert out.clarification is None
+    assert [(i.command, i.figure) for i in out.instructions] == [("object_action", "B")]
+
+
+def test_the_bottle_next_to_the_cereal_does_not_hold_at_4_8_m(talk):
+    # 4.8σ: near = exp(-11.5) ≈ 1e-5, above the old ε = 1e-8 but below exp(-8): a Low Probable
+    # Ground, and with one bottle the question is a confirmation (§7.5.2: a flagged parse is clarified).
+    kb = _kitchen({"B": 4.8})
+    assert kb.relation_scores("near", ["B"], ["cereal"])["B"] < math.exp(-8)
+    q, yes = talk(kb, "Pick up the bottle next to the cereal", "yes")
+    assert q.instructions == () and q.clarification is not None
+    assert (q.clarification.kind, q.clarification.candidates) == ("confirm", ("B",))
+    assert q.clarification.text == "I couldn't find the bottle next to the cereal. Do you mean the bottle?"
+    assert [(i.command, i.figure) for i in yes.instructions] == [("object_action", "B")]
+    q, no = talk(kb, "Pick up the bottle next to the cereal", "no")
+    assert no.instructions == () and no.clarification is None
+
+
+@pytest.mark.parametrize("d,holds", [(3.7, True), (4.2, False)])  # either side of 4σ = 4.0 m
+def test_the_line_is_four_sigma(talk, d, holds):
+    out, = talk(_kitchen({"B": d}), "Bring me the bottle next to the cereal")
+    assert (out.clarification is None) == holds
+    assert [i.figure for i in out.instructions] == (["B"] if holds else [])
+
+
+def test_several_bottles_none_next_to_the_cereal_asks_which(talk):
+    q, = talk(_kitchen({"B1": 4.8, "B2": 6.5}), "Pick up the bottle next to the cereal")
+    assert q.clarification.kind == "which" and set(q.clarification.candidates) == {"B1", "B2"}
+    assert q.clarification.text.startswith("I couldn't find the bottle next to the cereal.")
+    out, = talk(_kitchen({"B1": 0.3, "B2": 4.8}), "Pick up the bottle next to the cereal")
+    assert out.clarification is None and out.instructions[0].figure == "B1"
+
+
+def test_nearest_to_the_robot_is_a_preference_not_a_pp(talk):
+    # "a bottle": any will do, taken nearest the robot; 5.4 m (5.4σ) away is no reason to ask.
+    kb = _kitchen({"B": 5.0, "B2": 7.0}, robot=(1.0, 3.0, 0.0))
+    assert kb.relation_scores("near", ["B"], ["robot"])["B"] < math.exp(-8)
+    out, = talk(kb, "Pick up a bottle")
+    assert out.clarification is None and [i.figure for i in out.instructions] == ["B"]
