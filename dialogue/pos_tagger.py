@@ -4,6 +4,13 @@ Every token carries all plausible tags, default first ("place" → N, V). ``tag_
 expands them into the tag arrays the seed's sequence extraction iterates over, ordered by the
 number of non-default choices and capped (the seed saw 1–4 arrays per input in practice).
 Unknown words never fail: suffix rules guess a tag, else noun.
+
+The seed forks only where its domain lexicon disagrees with a context-sensitive default tagger;
+our lexicon lists a word's tags out of context, so one context the default tagger settles is
+settled here too: a particle right after its verb's object (V NP Prt: "put the remote back on
+the couch", "put it back") is not a verb ("back away from the couch" keeps both readings). Else
+the verb reading splits one instruction into two ("put the remote" + "back on the couch"), and
+§9.1.1 step 5 favours the longer sequence.
 """
 from __future__ import annotations
 
@@ -141,7 +148,19 @@ def tokenize(text: str, known_nouns: Iterable[str] = ()) -> list[Token]:
             tags = ("FIL",) if w in {"'s", "'d", "'ll", "'re", "'ve"} else _word_tags(w, nouns)
             out.append(Token(w, s, e, tags, owner if tags == ("POSS",) else None))
             i += 1
-    return _imperative_guess(out, nouns)
+    return _imperative_guess(_particles_after_objects(out), nouns)
+
+
+def _particles_after_objects(tokens: list[Token]) -> list[Token]:
+    """A word that is a particle by default and also a verb ("back") is only the particle right
+    after a noun or pronoun: there it ends its verb's object (V NP Prt), it starts no sentence."""
+    out = list(tokens)
+    for k in range(1, len(out)):
+        t, prev = out[k], out[k - 1]
+        if ("V" in t.tags and t.tags[0] in ("Ppt", "Pspt") and prev.tags[0] in ("N", "PRO")
+                and prev.text not in ("you", "u")):
+            out[k] = Token(t.text, t.start, t.end, tuple(x for x in t.tags if x != "V"), t.owner, t.amount)
+    return out
 
 
 def _imperative_guess(tokens: list[Token], nouns: frozenset[str]) -> list[Token]:

@@ -302,3 +302,30 @@ def test_colour_narrows_and_a_side_of_the_robot_chooses(home_kb, talk):
     q, narrowed, chosen = talk(home_kb, "Go to the table", "the brown one", "the one on the left")
     assert set(narrowed.clarification.candidates) == {"F-etable", "F-ctable", "F-dtable"}
     assert chosen.instructions[0].reference == ("F-dtable",)
+
+
+def _remote_on_the_coffee_table():
+    from msgspec.structs import replace as sreplace
+
+    from dialogue.scene_kb import SceneKnowledgeBase
+    from world2d.layout import load_map
+
+    layout = load_map("home")
+    objects = tuple(sreplace(o, position=(2.0, 2.3), on="F-ctable") if o.id == "R1" else o for o in layout.objects)
+    return SceneKnowledgeBase.from_layout(sreplace(layout, objects=objects))
+
+
+@pytest.mark.parametrize("where", ["held", "on the coffee table"])
+def test_put_it_back_on_a_named_place_is_one_object_movement(home_kb, talk, where):
+    # "back" is a particle here (to where it belongs); the destination is named, so "back" adds
+    # nothing, but it must not split the instruction into "put the remote" (down) + "back on the
+    # couch" (a robot movement away from the couch).
+    if where == "held":
+        outs = talk(home_kb, "Pick up the remote", "Put the remote back on the couch")
+    else:
+        outs = talk(_remote_on_the_coffee_table(), "Put the remote back on the couch")
+    out = outs[-1]
+    assert out.clarification is None
+    ins, = out.instructions
+    assert (ins.command, ins.figure, ins.dsr, ins.ssr, ins.reference) == (
+        "object_movement", "R1", "to", "on", ("F-couch",))

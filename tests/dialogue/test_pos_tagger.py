@@ -70,3 +70,16 @@ def test_tokenize_never_fails(text):
     toks = tokenize(text)
     assert all(t.tags for t in toks)
     assert tag_assignments(toks)[0] == tuple(t.tags[0] for t in toks)
+
+
+def test_a_particle_right_after_an_object_is_no_verb():
+    # "back" is a particle or a verb ("back away from the couch"); right after its verb's object
+    # (V NP Prt: "put the remote back", "put it back on") it is the particle, as a default tagger
+    # has it. Where a sentence can start, both readings stay.
+    toks = tokenize("Put the remote back on the couch")
+    assert toks[3].text == "back" and toks[3].tags == ("Ppt",)
+    assert tokenize("put it back")[2].tags == ("Ppt",)
+    assert tokenize("Back away from the couch")[0].tags == ("Ppt", "V")
+    assert tokenize("pick up the cup and back away from the table")[5].tags == ("Ppt", "V")
+    assert tokenize("go back")[1].tags == ("Ppt", "V")
+    assert tokenize("can you back up")[2].tags == ("Ppt", "V")  # the addressee is no object
