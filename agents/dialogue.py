@@ -3,7 +3,9 @@ publishes interpreted instruction sequences and spoken replies (seed §7.2, §9.
 
 Each utterance costs one round trip to ``grounding`` (its live world model, sent only when it
 changed); grounding scores then run here over that snapshot. "Stop" cancels what the robot is
-doing. Task failures come back from ``planning`` and are said aloud.
+doing. Task failures come back from ``planning`` and are said aloud. When every task of a turn has
+ended — or the planner or the body died, so that no report will come — ``dialogue/turn`` says how the
+turn ended, once.
 """
 from __future__ import annotations
 
@@ -35,6 +37,16 @@ EXECUTOR_LOST = {
 }
 
 
+def _turn_outcome(finals: list[P.TaskStatus]) -> tuple[str, str]:
+    """(status, reason) of a turn from its tasks' final reports: failed if one failed, else
+    canceled if one was canceled, else succeeded; the reason is the first such report's."""
+    for status in ("failed", "canceled"):
+        first = next((f for f in finals if f.status == status), None)
+        if first is not None:
+            return status, first.reason or ""
+    return "succeeded", ""
+
+
 class DialogueConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     grounding_timeout_s: float = 2.0
     speak_reports: bool = True  # say why a task failed
@@ -42,7 +54,7 @@ class DialogueConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
 
 class DialogueAgent(Agent):
     name = "dialogue"
-    publishes = (D.INTERPRETATION, D.REPLY, P.INSTRUCTIONS, P.CANCEL)
+    publishes = (D.INTERPRETATION, D.REPLY, D.TURN_STATUS, P.INSTRUCTIONS, P.CANCEL)
     Config = DialogueConfig
 
     def __init__(self, bus, clock=None, config: DialogueConfig | None = None, *, model=None):
@@ -53,6 +65,7 @@ class DialogueAgent(Agent):
         self._scenes = _SCENES  # map text hash -> Scene, shared by the dialogue agents of a process
         self._turn_sizes: dict[int, int] = {}
         self._turn_done: dict[int, int] = {}
+        self._turn_finals: dict[int, list[P.TaskStatus]] = {}  # open turns' final task reports so far
 
     async def setup(self) -> None:
         if self._model is None:
@@ -91,6 +104,7 @@ class DialogueAgent(Agent):
         for t in turns:
             self._turn_done[t] = self._turn_sizes[t]
             self.publish(D.REPLY, D.SpokenReply(turn=t, kind="report", text=EXECUTOR_LOST[agent]))
+            self._close_turn(t, "failed", f"the {agent} agent stopped before the turn ended")
 
     async def _scene(self) -> SceneSnapshot:
         known = self._snapshot.revision if self._snapshot is not None else -1
@@ -150,6 +164,7 @@ class DialogueAgent(Agent):
         self._emit(interp)
         if interp.instructions and interp.clarification is None:
             self._turn_sizes[interp.turn] = len(interp.instructions)
+            self._turn_finals[interp.turn] = []
             self.publish(P.INSTRUCTIONS, P.InstructionSequence(turn=interp.turn, utterance=text,
                                                                instructions=interp.instructions))
 
@@ -161,10 +176,24 @@ class DialogueAgent(Agent):
 
     @on(P.TASK_STATUS)
     async def on_task_status(self, msg: P.TaskStatus) -> None:
-        if not msg.final or not self.config.speak_reports:
+        if not msg.final:
             return
-        if msg.status == "failed" and msg.reason and not msg.reason.startswith("I did not do this"):
-            self.publish(D.REPLY, D.SpokenReply(turn=msg.turn, text=msg.reason, kind="report"))
+        finals = self._turn_finals.get(msg.turn)
+        if finals is not None:
+            finals.append(msg)
+        if self.config.speak_reports:
+            if msg.status == "failed" and msg.reason and not msg.reason.startswith("I did not do this"):
+                self.publish(D.REPLY, D.SpokenReply(turn=msg.turn, text=msg.reason, kind="report"))
         done = self._turn_done[msg.turn] = self._turn_done.get(msg.turn, 0) + 1
-        if done == self._turn_sizes.get(msg.turn) and msg.status == "succeeded":
-            self.publish(D.REPLY, D.SpokenReply(turn=msg.turn, text="Done.", kind="report"))
+        if done == self._turn_sizes.get(msg.turn):
+            if self.config.speak_reports and msg.status == "succeeded":
+                self.publish(D.REPLY, D.SpokenReply(turn=msg.turn, text="Done.", kind="report"))
+            if finals is not None:
+                self._close_turn(msg.turn, *_turn_outcome(finals))
+
+    def _close_turn(self, turn: int, status: str, reason: str) -> None:
+        """Say once how a turn ended (a report arriving after the turn was given up changes nothing)."""
+        if self._turn_finals.pop(turn, None) is None:
+            return
+        self.publish(D.TURN_STATUS, D.TurnStatus(turn=turn, status=status, reason=reason,
+                                                 tasks=self._turn_sizes.get(turn, 0)))

@@ -73,6 +73,17 @@ class SpokenReply(Message, frozen=True):
     kind: str = "reply"  # "reply" | "question" | "report"
 
 
+class TurnStatus(Message, frozen=True):
+    """How the work one utterance asked for ended, all of it (the dialogue's account: it issued the
+    turn's instructions, so it also closes turns whose planner or body died and cannot report)."""
+
+    turn: int
+    status: Literal["succeeded", "failed", "canceled"]
+    reason: str = ""  # the first failure's reason, or why the turn was given up
+    tasks: int = 0  # instructions in the turn
+
+
 UTTERANCE = Topic("dialogue", "utterance", UtteranceEvent, QoS.EVENT, "user words; many senders")
 INTERPRETATION = Topic("dialogue", "interpretation", Interpretation, QoS.EVENT)
 REPLY = Topic("dialogue", "reply", SpokenReply, QoS.EVENT)
+TURN_STATUS = Topic("dialogue", "turn", TurnStatus, QoS.EVENT)

@@ -121,20 +121,22 @@ class SayOutcome:
     interpretation: D.Interpretation
     replies: tuple[D.SpokenReply, ...] = ()  # the answer (reply or question), then reports
     tasks: tuple[P.TaskStatus, ...] = ()  # final status of each instruction, when followed
-    complete: bool = True  # False when following stopped before every task ended
+    complete: bool = True  # False when following stopped before the turn ended
+    turn: D.TurnStatus | None = None  # how the turn ended (the dialogue's account), when followed
 
 
 async def say(bus: Bus, text: str, *, timeout: float = 5.0, follow_s: float = 0.0,
               speaker: str = "user") -> SayOutcome:
     """Send ``text`` as the user's words and return the robot's interpretation and reply.
 
-    With ``follow_s > 0`` also wait (up to that long) for every instruction of the turn to end
-    and for the robot's spoken report ("Done.", or why it failed).
+    With ``follow_s > 0`` also wait (up to that long) for the turn to end — every instruction's
+    final status, or the dialogue's turn status, which also comes when the planner died and no
+    task report will — and for the robot's spoken report ("Done.", or why it failed).
     """
     text = " ".join(text.split())
     if not text:
         raise OperatorError("nothing to say: the utterance is empty")
-    exprs = [D.INTERPRETATION, D.REPLY] + ([P.TASK_STATUS] if follow_s > 0 else [])
+    exprs = [D.INTERPRETATION, D.REPLY] + ([P.TASK_STATUS, D.TURN_STATUS] if follow_s > 0 else [])
     async with Inbox(bus, exprs) as inbox:
         await _wait_heard(bus, D.UTTERANCE, "dialogue agent", timeout)
         bus.publish(D.UTTERANCE, D.UtteranceEvent(header=operator_header(), text=text, speaker=speaker))
@@ -142,6 +144,7 @@ async def say(bus: Bus, text: str, *, timeout: float = 5.0, follow_s: float = 0.
         interp: D.Interpretation | None = None
         replies: list[D.SpokenReply] = []
         statuses: list[P.TaskStatus] = []
+        turns: list[D.TurnStatus] = []
         answered = False
         reports_before_end: int | None = None  # the turn's spoken reports when its last task ended
         while True:
@@ -155,6 +158,8 @@ async def say(bus: Bus, text: str, *, timeout: float = 5.0, follow_s: float = 0.
                 replies.append(msg)
             elif isinstance(msg, P.TaskStatus) and msg.final:
                 statuses.append(msg)
+            elif isinstance(msg, D.TurnStatus):
+                turns.append(msg)
             if interp is None:
                 continue
             mine = [r for r in replies if r.turn == interp.turn]
@@ -165,7 +170,9 @@ async def say(bus: Bus, text: str, *, timeout: float = 5.0, follow_s: float = 0.
                 deadline = _now() + follow_s
             reports = sum(1 for r in mine if r.kind == "report")
             if reports_before_end is None:
-                if answered and len({s.index for s in statuses if s.turn == interp.turn}) >= len(interp.instructions):
+                ended = any(t.turn == interp.turn for t in turns) or len(
+                    {s.index for s in statuses if s.turn == interp.turn}) >= len(interp.instructions)
+                if answered and ended:
                     reports_before_end = reports
                     deadline = min(deadline, _now() + REPORT_GRACE_S)
             elif reports > reports_before_end:
@@ -175,9 +182,10 @@ async def say(bus: Bus, text: str, *, timeout: float = 5.0, follow_s: float = 0.
     turn = interp.turn
     mine = tuple(r for r in replies if r.turn == turn)
     tasks = tuple(sorted((s for s in statuses if s.turn == turn), key=lambda s: s.index))
-    complete = follow_s <= 0 or interp.clarification is not None or len({s.index for s in tasks}) >= len(
-        interp.instructions)
-    return SayOutcome(text, interp, mine, tasks, complete)
+    ended = next((t for t in turns if t.turn == turn), None)
+    complete = follow_s <= 0 or interp.clarification is not None or ended is not None or len(
+        {s.index for s in tasks}) >= len(interp.instructions)
+    return SayOutcome(text, interp, mine, tasks, complete, ended)
 
 
 # -- press -----------------------------------------------------------------------------------------

@@ -24,15 +24,17 @@ def say_text(out: SayOutcome) -> str:
     for t in out.tasks:
         lines.append(f"  task {t.index}: {t.status}" + (f" ({t.reason})" if t.reason else ""))
     lines += [f"robot: {r.text}" for r in out.replies if r.kind == "report"]
+    if out.turn is not None:
+        lines.append(f"  turn: {out.turn.status}" + (f" ({out.turn.reason})" if out.turn.reason else ""))
     if not out.complete:
-        lines.append("  (stopped following before every task ended)")
+        lines.append("  (stopped following before the turn ended)")
     return "\n".join(lines) + "\n"
 
 
 def say_json(out: SayOutcome) -> dict:
     return {"utterance": out.utterance, "interpretation": to_json(out.interpretation),
             "replies": [to_json(r) for r in out.replies], "tasks": [to_json(t) for t in out.tasks],
-            "complete": out.complete}
+            "complete": out.complete, "turn": None if out.turn is None else to_json(out.turn)}
 
 
 # -- press -----------------------------------------------------------------------------------------

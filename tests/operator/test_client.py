@@ -105,6 +105,28 @@ async def test_say_follow_waits_for_the_tasks_and_the_spoken_report(bus):
     assert say_text(out).splitlines()[-3:] == ["  task 0: succeeded", "  task 1: succeeded", "robot: Done."]
 
 
+async def test_say_follow_ends_with_the_turn_when_no_task_report_will_come(bus):
+    # The planner died after the first task: the dialogue reports and closes the turn itself.
+    async def dialogue(msg):
+        bus.publish(D.INTERPRETATION, D.Interpretation(utterance=msg.text, instructions=(KITCHEN, KITCHEN),
+                                                       reply="Okay.", turn=4))
+        bus.publish(D.REPLY, D.SpokenReply(turn=4, text="Okay."))
+        await asyncio.sleep(0)
+        bus.publish(P.TASK_STATUS, P.TaskStatus(turn=4, index=0, status="succeeded", final=True))
+        bus.publish(D.REPLY, D.SpokenReply(turn=4, text="I lost my plan, so I stopped.", kind="report"))
+        bus.publish(D.TURN_STATUS, D.TurnStatus(turn=4, status="failed", reason="the planning agent stopped", tasks=2))
+
+    loop = asyncio.get_running_loop()
+    async with serving(bus, D.UTTERANCE, dialogue):
+        t0 = loop.time()
+        out = await say(bus, "go to the kitchen and then the kitchen", timeout=2, follow_s=30)
+    assert loop.time() - t0 < 5.0, "ended by the turn status, not by the 30 s follow timeout"
+    assert out.complete and out.turn is not None and out.turn.status == "failed"
+    assert [(t.index, t.status) for t in out.tasks] == [(0, "succeeded")]
+    assert say_text(out).splitlines()[-2:] == ["robot: I lost my plan, so I stopped.",
+                                               "  turn: failed (the planning agent stopped)"]
+
+
 async def test_say_with_no_dialogue_agent_fails_at_once_with_the_key(bus):
     with pytest.raises(NoAnswer, match=f"no dialogue agent is listening on hearth/{bus.home}/dialogue/utterance"):
         await say(bus, "hello", timeout=0.5)

@@ -1,0 +1,62 @@
+"""The dialogue closes every turn it started with one ``dialogue/turn`` status: from the tasks'
+final reports, or — when the planner dies mid-turn and no report will come — by itself."""
+from __future__ import annotations
+
+import pytest
+
+from bus_schemas import dialogue as D
+from bus_schemas import planning as P
+from agents.dialogue import DialogueAgent
+from agents.grounding import GroundingAgent, GroundingConfig
+from agents.runtime.clock import run_virtual
+from agents.runtime.harness import Harness
+from agents.runtime.memory_bus import MemoryBus
+
+
+def _turn(reports=(), *, lose_planner=False, utterance="Go to the kitchen and then go to the bedroom"):
+    """Say ``utterance`` with a stand-in planner alive; send it ``reports`` (status, reason) as the
+    tasks' final statuses, or drop its liveliness; return (instructions sent, turn statuses, replies)."""
+    async def main(clock):
+        async with Harness(MemoryBus("turns"), clock) as h:
+            planner = h.bus.declare_token("planning")  # (the stand-in planning agent is alive)
+            await h.start(GroundingAgent(h.bus, clock, GroundingConfig(map="home")), DialogueAgent(h.bus, clock))
+            h.publish(D.UTTERANCE, D.UtteranceEvent(text=utterance))
+            seq = await h.wait_for(P.INSTRUCTIONS, timeout_s=30.0)
+            for i, (status, reason) in enumerate(reports):
+                h.publish(P.TASK_STATUS, P.TaskStatus(turn=seq.turn, index=i, status=status, reason=reason, final=True))
+            if lose_planner:
+                planner.undeclare()
+            turn = await h.wait_for(D.TURN_STATUS, lambda m: m.turn == seq.turn, timeout_s=30.0)
+            # A late report for a closed turn closes nothing again.
+            h.publish(P.TASK_STATUS, P.TaskStatus(turn=seq.turn, index=0, status="failed", reason="late", final=True))
+            await h.wait_for(P.TASK_STATUS, lambda m: m.reason == "late", timeout_s=5.0)
+            replies = [r.text for r in h.outputs[D.REPLY.key] if r.turn == seq.turn]
+            return seq, [t for t in h.outputs[D.TURN_STATUS.key] if t.turn == seq.turn], replies
+
+    return run_virtual(main)
+
+
+def test_a_turn_whose_tasks_all_succeed_ends_succeeded():
+    seq, turns, replies = _turn([("succeeded", None), ("succeeded", None)])
+    assert len(seq.instructions) == 2
+    assert [(t.status, t.tasks, t.reason) for t in turns] == [("succeeded", 2, "")]
+    assert "Done." in replies
+
+
+def test_a_failed_task_fails_the_turn_with_its_reason():
+    seq, turns, replies = _turn([("failed", "I can't get into the kitchen from here."), ("failed", "I did not do this")])
+    assert [(t.status, t.reason) for t in turns] == [("failed", "I can't get into the kitchen from here.")]
+    assert "I can't get into the kitchen from here." in replies
+
+
+def test_a_canceled_turn_ends_canceled():
+    _, turns, _ = _turn([("succeeded", None), ("canceled", "stop")])
+    assert [(t.status, t.reason) for t in turns] == [("canceled", "stop")]
+
+
+@pytest.mark.parametrize("done_first", [0, 1])
+def test_a_turn_whose_planner_dies_is_closed_by_the_dialogue(done_first):
+    reports = [("succeeded", None)] * done_first
+    _, turns, replies = _turn(reports, lose_planner=True)
+    assert len(turns) == 1 and turns[0].status == "failed" and "planning" in turns[0].reason
+    assert any("lost my plan" in r for r in replies)
