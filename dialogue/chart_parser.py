@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache
 
-from dialogue.grammar import DET_TAGS, NOUN_TAGS, NP, PREMOD_TAGS, NBar, Sentence, is_particle, is_prep, is_static
+from dialogue.grammar import DET_TAGS, NOUN_TAGS, NP, PREMOD_TAGS, NBar, Sentence, is_np_internal, is_particle, is_prep
 
 MAX_SPAN = 30  # tokens in one sentence
 MAX_TREES = 6  # parses kept per (symbol, span)
@@ -63,7 +63,7 @@ class _Builder:
             head = NBar(i, k)
             _add(res, NP(i, k, head))
             # A pronoun takes no PP: "put it on the counter" never means "the it on the counter".
-            if k < self.n - 1 and is_static(self.tags[k]) and k + 1 - i < MAX_SPAN and self.tags[i] != "PRO":
+            if k < self.n - 1 and is_np_internal(self.tags[k]) and k + 1 - i < MAX_SPAN and self.tags[i] != "PRO":
                 for j, trees in self.np_at(k + 1).items():
                     if j - i <= MAX_SPAN:
                         for t in trees:

@@ -10,7 +10,12 @@ Extensions, each needed by an utterance the seed quotes, and written down here:
   * S → V NP P+ when the last P is a particle ("pick it up", "put it down", Table 10.3);
   * S → V P+ when the last P is a particle ("turn around", "go back");
   * an N' is maximal: it neither starts nor ends inside a run of nouns ("the coffee table" is
-    never split into "the coffee" + "table").
+    never split into "the coffee" + "table");
+  * NP → N' of NP, and "of" is in no S rule: it has its own tag (``OF``), not Ps. "The end of
+    the table", "the side of the bed", "the middle of the room" name a region of the reference,
+    one NP; "of" never relates a figure to a reference ("put the plate at [the end of the
+    table]", not "put [the plate at the end] of [the table]"). Multi-word prepositions ending in
+    "of" ("in front of", "out of") are single tokens and keep their P tags.
 Trees hold token indices only, so one parse of a tag array serves every utterance with it.
 """
 from __future__ import annotations
@@ -23,6 +28,12 @@ DET_TAGS = frozenset({"DET", "POSS"})
 
 
 PREP_TAGS = frozenset({"Ps", "Pp", "Psp", "Ppt", "Pspt"})
+OF_TAG = "OF"  # NP-internal only: NP → N' of NP
+
+
+def is_np_internal(tag: str) -> bool:
+    """A preposition that may join an N' to an NP: a static one, or "of"."""
+    return tag == OF_TAG or is_static(tag)
 
 
 def is_prep(tag: str) -> bool:

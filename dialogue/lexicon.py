@@ -51,7 +51,7 @@ PREPOSITIONS: dict[str, str] = {
     "thru": "Pp", "throughout": "Pp", "across": "Pp", "along": "Pp", "alongside": "Psp", "past": "Pp",
     "via": "Pp", "from": "Psp", "in": "Psp", "on": "Psp", "upon": "Psp", "at": "Psp", "near": "Psp",
     "nearby": "Psp", "by": "Psp", "beside": "Psp", "besides": "Psp", "between": "Psp", "behind": "Psp",
-    "inside": "Psp", "within": "Psp", "outside": "Psp", "of": "Ps", "around": "Pspt", "round": "Pspt",
+    "inside": "Psp", "within": "Psp", "outside": "Psp", "of": "OF", "around": "Pspt", "round": "Pspt",
     "up": "Ppt", "down": "Ppt", "back": "Ppt", "away": "Ppt", "over": "Pspt", "off": "Pspt",
     "out": "Ppt", "forward": "Ppt", "forwards": "Ppt", "backward": "Ppt", "backwards": "Ppt",
     "under": "Psp", "underneath": "Psp", "beneath": "Psp", "below": "Psp", "above": "Psp",

@@ -87,3 +87,15 @@ def test_every_parse_of_an_ambiguous_span():
         "[NP [NP [N' the cup] [Ps on] [NP the table]] and [NP the book]]",
     ])
     assert (3, 5) in spans and (6, 8) in spans  # and every sub-span's NP
+
+
+def test_an_of_phrase_is_part_of_its_noun_phrase_never_a_root_preposition():
+    # "the end of the table", "the middle of the room": "of" joins two N's into one NP (the
+    # region of a reference); it relates no figure to a reference, so no S takes it as a root P.
+    got = _full_parses("Put the plate at the end of the table")
+    assert "[V put] [NP the plate] [P at] [NP [N' the end] [Ps of] [NP the table]]" in got
+    assert not any("[P of]" in s for s in got)
+    assert _full_parses("Go to the side of the bed") == ["[V go] [P to] [NP [N' the side] [Ps of] [NP the bed]]"]
+    toks = tokenize("Put the plate at the end of the table")
+    sents = [s for tags in tag_assignments(toks) for s in parse(tags).sentences[0]]
+    assert all(toks[s.root_prep].text != "of" for s in sents if s.root_prep is not None)

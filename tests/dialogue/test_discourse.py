@@ -329,3 +329,33 @@ def test_put_it_back_on_a_named_place_is_one_object_movement(home_kb, talk, wher
     ins, = out.instructions
     assert (ins.command, ins.figure, ins.dsr, ins.ssr, ins.reference) == (
         "object_movement", "R1", "to", "on", ("F-couch",))
+
+
+def _plates(*extra):
+    E = FakeEntity
+    return FakeKnowledgeBase([
+        E("k", "room", ("kitchen",), box=(0, 0, 6, 5)),
+        E("t", "static", ("table",), position=(3, 2), type="table"),
+        E("c", "static", ("counter",), position=(5, 4), type="counter"),
+        E("p", "mobile", ("plate",), position=(5, 4.1), type="plate", on="c"),
+        E("u", "person", ("me",), position=(1, 1), gender="female"),
+        *extra,
+    ], robot=(1, 4, 0))
+
+
+@pytest.mark.parametrize("utterance", ["Put the plate at the end of the table", "Put the plate on the side of the table",
+                                       "Place the plate at the edge of the table"])
+def test_the_end_of_the_table_is_one_reference(talk, utterance):
+    # "of" joins "the end" and "the table" into one NP (a region of the table). Read as the root
+    # preposition (training takes the rightmost one, and "of" had the tag of real prepositions)
+    # it made "put [the plate at the end] of [the table]", and "the plate at the end" silently
+    # picked one of two plates; the plate is what is ambiguous, so the robot asks.
+    blue = FakeEntity("p2", "mobile", ("plate",), position=(0.5, 4.5), type="plate", color="blue")
+    one, = talk(_plates(), utterance)
+    ins, = one.instructions
+    assert (ins.command, ins.figure, ins.dsr, ins.ssr, ins.reference) == ("object_movement", "p", "to", "on", ("t",))
+    q, a = talk(_plates(blue), utterance, "the blue one")
+    assert q.instructions == () and q.clarification is not None and q.clarification.kind == "which"
+    assert set(q.clarification.candidates) == {"p", "p2"}
+    ins, = a.instructions
+    assert (ins.command, ins.figure, ins.dsr, ins.ssr, ins.reference) == ("object_movement", "p2", "to", "on", ("t",))
