@@ -181,7 +181,8 @@ class DialogueAgent(Agent):
         finals = self._turn_finals.get(msg.turn)
         if finals is not None:
             finals.append(msg)
-        if self.config.speak_reports:
+        given_up = finals is None and msg.turn in self._turn_sizes  # closed already: the user was told
+        if self.config.speak_reports and not given_up:
             if msg.status == "failed" and msg.reason and not msg.reason.startswith("I did not do this"):
                 self.publish(D.REPLY, D.SpokenReply(turn=msg.turn, text=msg.reason, kind="report"))
         done = self._turn_done[msg.turn] = self._turn_done.get(msg.turn, 0) + 1

@@ -29,6 +29,9 @@ from world2d.robot import PioneerSpec
 
 
 FLOOR_OBJECT_RADIUS_M = 0.15
+# The failure reason of a step whose body died: said to the user as it is (the dialogue, which also
+# watches the body, says the same kind of sentence when it notices first).
+BODY_LOST = "I can't move right now, so I stopped."
 
 
 _GRIDS: dict[tuple, Grid] = {}  # Scene.static_key() -> prepared grid, shared by the planners of a process
@@ -144,7 +147,7 @@ class PlanningAgent(Agent):
                     for rid, fut in list(self._results.items()):
                         if not fut.done():
                             fut.set_result(P.ActionResult(request_id=rid, ok=False,
-                                                          reason="my body stopped responding"))
+                                                          reason=BODY_LOST))
                     self._results.clear()
 
     async def _execute_queue(self) -> None:

@@ -13,19 +13,20 @@ from agents.runtime.harness import Harness
 from agents.runtime.memory_bus import MemoryBus
 
 
-def _turn(reports=(), *, lose_planner=False, utterance="Go to the kitchen and then go to the bedroom"):
-    """Say ``utterance`` with a stand-in planner alive; send it ``reports`` (status, reason) as the
-    tasks' final statuses, or drop its liveliness; return (instructions sent, turn statuses, replies)."""
+def _turn(reports=(), *, lose=None, utterance="Go to the kitchen and then go to the bedroom"):
+    """Say ``utterance`` with stand-in planning and action agents alive; send ``reports`` (status,
+    reason) as the tasks' final statuses, and/or drop the liveliness of ``lose``; return
+    (instructions sent, turn statuses, replies of the turn)."""
     async def main(clock):
         async with Harness(MemoryBus("turns"), clock) as h:
-            planner = h.bus.declare_token("planning")  # (the stand-in planning agent is alive)
+            tokens = {a: h.bus.declare_token(a) for a in ("planning", "action")}  # (stand-ins, alive)
             await h.start(GroundingAgent(h.bus, clock, GroundingConfig(map="home")), DialogueAgent(h.bus, clock))
             h.publish(D.UTTERANCE, D.UtteranceEvent(text=utterance))
             seq = await h.wait_for(P.INSTRUCTIONS, timeout_s=30.0)
             for i, (status, reason) in enumerate(reports):
                 h.publish(P.TASK_STATUS, P.TaskStatus(turn=seq.turn, index=i, status=status, reason=reason, final=True))
-            if lose_planner:
-                planner.undeclare()
+            if lose is not None:
+                tokens[lose].undeclare()
             turn = await h.wait_for(D.TURN_STATUS, lambda m: m.turn == seq.turn, timeout_s=30.0)
             # A late report for a closed turn closes nothing again.
             h.publish(P.TASK_STATUS, P.TaskStatus(turn=seq.turn, index=0, status="failed", reason="late", final=True))
@@ -57,6 +58,14 @@ def test_a_canceled_turn_ends_canceled():
 @pytest.mark.parametrize("done_first", [0, 1])
 def test_a_turn_whose_planner_dies_is_closed_by_the_dialogue(done_first):
     reports = [("succeeded", None)] * done_first
-    _, turns, replies = _turn(reports, lose_planner=True)
+    _, turns, replies = _turn(reports, lose="planning")
     assert len(turns) == 1 and turns[0].status == "failed" and "planning" in turns[0].reason
     assert any("lost my plan" in r for r in replies)
+
+
+def test_a_lost_body_is_reported_once_even_when_planning_reports_it_too():
+    # The dialogue notices the body's loss and tells the user; planning's own failure report of the
+    # step (the "late" one _turn sends after the turn closed) is not said a second time.
+    _, turns, replies = _turn(lose="action")
+    assert [t.status for t in turns] == ["failed"] and "action" in turns[0].reason
+    assert sum("can't move" in r for r in replies) == 1 and "late" not in replies
