@@ -29,6 +29,18 @@ SURFACE_WEIGHTS = {"counter": 1.0, "table": 1.0, "desk": 1.0, "shelf": 0.9, "boo
 FLOOR_WEIGHT = 0.05  # the floor is a last resort, never preferred over a surface nearby
 
 
+def point_distance(grid: Grid, window, x: float, y: float) -> np.ndarray:
+    """Distance (m) from (x, y) to the centres of the cells of ``window`` (row, column slices).
+
+    sqrt(dx² + dy²), not np.hypot: hypot's overflow-safe libm call costs ~20 ns a cell, and these
+    windows (people, discs, objects) are computed on every plan. Every windowed field and its
+    whole-grid reference use this one function, so they agree bit for bit.
+    """
+    dx = grid.xs[window] - x
+    dy = grid.ys[window] - y
+    return np.sqrt(dx * dx + dy * dy)
+
+
 def safety(distance: np.ndarray, threshold: float, sigma: float) -> np.ndarray:
     """1 for d ≥ T, Gaussian exp(-(d-T)²/2σ²) below (the safety-field form of §9.2)."""
     d = np.asarray(distance, dtype=float)
@@ -49,7 +61,7 @@ def person_safety(grid: Grid, people_positions, threshold: float = PERSON_SAFETY
     for x, y in people_positions:
         i, j = grid.cell_of((x, y))
         sl = (slice(max(0, i - span), i + span + 1), slice(max(0, j - span), j + span + 1))
-        d = np.hypot(grid.xs[sl] - x, grid.ys[sl] - y)
+        d = point_distance(grid, sl, x, y)
         out[sl] *= safety(d, threshold, threshold / 2.0)  # 1 beyond the window: d ≥ threshold there
     return out
 
@@ -86,7 +98,7 @@ def away_from_objects(grid: Grid, positions, clearance: float = OBJECT_CLEARANCE
     for x, y in positions:
         i, j = grid.cell_of((x, y))
         sl = (slice(max(0, i - span), i + span + 1), slice(max(0, j - span), j + span + 1))
-        d = np.hypot(grid.xs[sl] - x, grid.ys[sl] - y) - OBJECT_RADIUS_M
+        d = point_distance(grid, sl, x, y) - OBJECT_RADIUS_M
         out[sl] *= np.clip(d / clearance, 0.0, 1.0)
     return out
 

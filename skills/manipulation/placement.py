@@ -82,7 +82,7 @@ def _away_from_objects_in(grid: Grid, positions, box, clearance: float = pragmat
         if r0 >= r1 or c0 >= c1:
             continue
         sl = (slice(r0, r1), slice(c0, c1))
-        d = np.hypot(grid.xs[sl] - x, grid.ys[sl] - y) - OBJECT_RADIUS_M
+        d = pragmatic.point_distance(grid, sl, x, y) - OBJECT_RADIUS_M
         out[r0 - i0:r1 - i0, c0 - j0:c1 - j0] *= np.clip(d / clearance, 0.0, 1.0)
     return out
 

@@ -85,7 +85,7 @@ def _disc_distance(grid: Grid, discs, box=None) -> np.ndarray:
         i, j = grid.cell_of((x, y))
         sl = (slice(max(0, i - span), i + span + 1), slice(max(0, j - span), j + span + 1))
         sub = (slice(sl[0].start - i0, sl[0].stop - i0), slice(sl[1].start - j0, sl[1].stop - j0))
-        d[sub] = np.minimum(d[sub], np.hypot(grid.xs[sl] - x, grid.ys[sl] - y) - r)
+        d[sub] = np.minimum(d[sub], pragmatic.point_distance(grid, sl, x, y) - r)
     return np.maximum(d, 0.0)
 
 
@@ -224,7 +224,7 @@ def _person_safety_in(grid: Grid, positions, box) -> np.ndarray:
     for x, y in positions:
         i, j = grid.cell_of((x, y))
         sl = (slice(max(0, i - span), i + span + 1), slice(max(0, j - span), j + span + 1))
-        d = np.hypot(grid.xs[sl] - x, grid.ys[sl] - y)
+        d = pragmatic.point_distance(grid, sl, x, y)
         sub = (slice(sl[0].start - i0, sl[0].stop - i0), slice(sl[1].start - j0, sl[1].stop - j0))
         out[sub] *= pragmatic.safety(d, threshold, threshold / 2.0)
     return out

@@ -300,7 +300,7 @@ def _reference_costs(scene, grid, positions, extra_obstacles):
         span = int(np.ceil((r + 1.0) / grid.resolution)) + 1
         i, j = grid.cell_of((x, y))
         sl = (slice(max(0, i - span), i + span + 1), slice(max(0, j - span), j + span + 1))
-        d[sl] = np.minimum(d[sl], np.hypot(grid.xs[sl] - x, grid.ys[sl] - y) - r)
+        d[sl] = np.minimum(d[sl], pragmatic.point_distance(grid, sl, x, y) - r)
     d = np.maximum(d, 0.0)
     dist_obs = np.minimum(grid.dist_obstacle, d)
     blocked = ~grid.free | (d <= grid.robot_radius)
