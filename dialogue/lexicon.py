@@ -80,6 +80,7 @@ AMBIGUOUS: dict[str, tuple[str, ...]] = {
     "run": ("V", "N"), "park": ("V", "N"), "store": ("V", "N"), "dump": ("V", "N"),
     "this": ("DET", "PRO"), "that": ("DET", "PRO", "FIL"), "her": ("POSS", "PRO"),
     "front": ("N", "A"), "top": ("N", "A"), "side": ("N",), "cross": ("V", "N"),
+    "middle": ("N", "A"), "center": ("N", "A"), "centre": ("N", "A"),  # "the middle of the table"
     "plant": ("N", "V"), "pen": ("N", "V"), "counter": ("N",), "position": ("V", "N"),
     "lay": ("V",), "circle": ("V", "N"), "shift": ("V", "N"), "pack": ("V", "N"), "show": ("V", "N"),
     "medicine": ("N",), "slide": ("V", "N"), "drop": ("V", "N"), "hand": ("V", "N"),

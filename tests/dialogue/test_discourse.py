@@ -343,6 +343,13 @@ def _plates(*extra):
     ], robot=(1, 4, 0))
 
 
+def test_the_middle_of_the_table_is_a_place_on_it(talk):
+    # "middle" is a noun here (it was an adjective only, so "the middle of the table" formed no NP
+    # and the sentence read as a put-down); the middle names the table's centre: at(table).
+    ins, = talk(_plates(), "Put the plate in the middle of the table")[0].instructions
+    assert (ins.command, ins.figure, ins.dsr, ins.ssr, ins.reference) == ("object_movement", "p", "to", "at", ("t",))
+
+
 @pytest.mark.parametrize("utterance", ["Put the plate at the end of the table", "Put the plate on the side of the table",
                                        "Place the plate at the edge of the table"])
 def test_the_end_of_the_table_is_one_reference(talk, utterance):
