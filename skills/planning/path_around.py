@@ -212,10 +212,9 @@ def plan_around(ctx: PlanContext, reference_ids, *, ssr=None, variant: str | Non
     if want_full and np.any(meets):
         m1 = _argmin(dist, meets)
         ctx.drive(result, (i0 + m1[0], j0 + m1[1]), "around_2")
-        positive = acc[m1] > 0  # (meet points lie on the positive side: always)
         second, dist2, acc2 = _band_search(ctx, x, band, key, theta, box)
-        # Meet points on the side m1 was reached from: the same way round.
-        meets2 = meet_points(acc2) if positive else _negative_meets(acc2)
+        # Meet points lie on the positive side, where m1 was reached from: the same way round.
+        meets2 = meet_points(acc2)
         if not np.any(meets2):
             raise PlanningError(f"I couldn't find a way all the way around the {x.name}.")
         m2 = _argmin(dist2, meets2)
@@ -270,12 +269,3 @@ def _box_with(box, cell) -> tuple[slice, slice]:
     """``box`` grown to hold ``cell``."""
     i, j = int(cell[0]), int(cell[1])
     return (slice(min(box[0].start, i), max(box[0].stop, i + 1)), slice(min(box[1].start, j), max(box[1].stop, j + 1)))
-
-
-def _negative_meets(acc: np.ndarray) -> np.ndarray:
-    """Meet points on the negative (clockwise) side."""
-    if _compiled and acc.ndim == 2 and acc.size:
-        meet = np.empty(acc.shape, bool)
-        _ext.meet_points(acc.shape[1], np.ascontiguousarray(acc, dtype=float), MEET_DIFF, -1, meet)
-        return meet
-    return meet_points(-acc)

@@ -171,8 +171,11 @@ class SearchGraph:
         if not nodes or any(k < 0 for k in nodes):
             raise ValueError("a search source is not in free space")
         size = self.grid.shape[0] * width
-        if _astar is not None and box is not None:
+        if _astar is not None:
             cost, closed, edge_w = _c_weights(weights)
+            whole = box is None
+            if whole:
+                box = (slice(0, self.grid.shape[0]), slice(0, width))
             i0, j0 = box[0].start, box[1].start
             bh, bw = box[0].stop - i0, box[1].stop - j0
             dist = np.empty(bh * bw)
@@ -181,22 +184,12 @@ class SearchGraph:
             acc = None if theta is None else np.empty(bh * bw)
             _astar.dijkstra(width, self.nbr, self.edge_of, self.step, closed, cost, edge_w,
                             np.asarray(cells, dtype=np.int64), dist, pred, th, acc, i0, j0, bh, bw)
-            return BoxSearchResult(box, dist.reshape(bh, bw), pred, None if acc is None else acc.reshape(bh, bw))
+            acc = None if acc is None else acc.reshape(bh, bw)
+            if whole:  # (over the whole grid, box-local indices are the grid's)
+                return SearchResult(dist.reshape(bh, bw), pred, width, acc)
+            return BoxSearchResult(box, dist.reshape(bh, bw), pred, acc)
         if box is not None:
             raise ValueError("a box search needs the compiled extension")
-        if _astar is not None:
-            cost, closed, edge_w = _c_weights(weights)
-            dist = np.empty(size)
-            pred = np.empty(size, dtype=np.int64)
-            if theta is None:
-                _astar.dijkstra(width, self.nbr, self.edge_of, self.step, closed, cost, edge_w,
-                                np.asarray(cells, dtype=np.int64), dist, pred)
-                return SearchResult(dist.reshape(self.grid.shape), pred, width)
-            acc = np.empty(size)
-            _astar.dijkstra(width, self.nbr, self.edge_of, self.step, closed, cost, edge_w,
-                            np.asarray(cells, dtype=np.int64), dist, pred,
-                            np.ascontiguousarray(theta, dtype=float).ravel(), acc)
-            return SearchResult(dist.reshape(self.grid.shape), pred, width, acc.reshape(self.grid.shape))
         g = csr_matrix((_array(weights), self.indices, self.indptr), shape=(self.n, self.n))
         if len(nodes) == 1:
             dist, pred = dijkstra(g, directed=True, indices=nodes[0], return_predecessors=True,

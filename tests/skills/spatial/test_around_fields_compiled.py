@@ -58,7 +58,9 @@ def test_compiled_angle_and_meet_points_equal_numpy(map_name):
         cell = (i0 + int(far[0]), j0 + int(far[1]))
         assert boxed.path_to(cell) == res.path_to(cell)
         assert np.array_equal(pa.meet_points(compiled), pa._meet_points_numpy(reference))
-        assert np.array_equal(pa._negative_meets(compiled), pa._meet_points_numpy(-reference))
+        negative = np.empty(compiled.shape, bool)  # the compiled meet points' other side
+        pa._ext.meet_points(compiled.shape[1], np.ascontiguousarray(compiled), pa.MEET_DIFF, -1, negative)
+        assert np.array_equal(negative, pa._meet_points_numpy(-reference))
 
 
 def test_angle_sums_follow_the_tree_from_the_root():
