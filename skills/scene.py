@@ -49,6 +49,7 @@ class Entity:
     heading: float | None = None  # rad, intrinsic front direction when known
     handle: float | None = None  # rad, direction of a handle (orientation-based grasp, Fig. 7.11b)
     segments: tuple[tuple[tuple[float, float], tuple[float, float]], ...] = ()  # walls only
+    seated_on: str | None = None  # people: the seat furniture they sit or lie on
 
     @property
     def poly(self) -> np.ndarray | None:
@@ -213,7 +214,8 @@ def _from_layout(cls, layout, robot_radius):
         pos = (float(p.position[0]), float(p.position[1]))
         ents.append(Entity(str(p.id), tuple(p.names), "person", position=pos, room=tmp.room_at(pos),
                            type="person", gender=getattr(p, "gender", None),
-                           heading=_opt_float(getattr(p, "heading", None))))
+                           heading=_opt_float(getattr(p, "heading", None)),
+                           seated_on=getattr(p, "seated_on", None)))
     doors = tuple(Door(str(d.id), tuple(d.rooms), tuple(_pts(d.segment)), bool(getattr(d, "closed", False)))
                   for d in getattr(layout, "doors", ()))
     names = {r.id: r.name for r in rooms}

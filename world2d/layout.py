@@ -11,7 +11,10 @@ Keys beyond the DESIGN.md example (all optional):
 - ``[[objects]] in = "F-ksink"`` — the receptacle it lies in (the dual of ``on``); both are
   detected from geometry when omitted.
 - ``[[people]] heading = 1.57`` (rad, default 0) and ``route = [[x, y], ...]`` — waypoints the
-  person walks in a loop (default: stands still).
+  person walks in a loop (default: stands still). ``seated_on = "F-armchair"`` — the seat the person
+  sits or lies on (furniture of a seat type, ``SEAT_TYPES``: chair, armchair, couch, sofa, bed,
+  wheelchair, ...); detected from geometry when the position lies inside a seat. A seated person
+  walks no route.
 - ``[map] resolution`` defaults to 0.05 m.
 
 Rules (a violation raises ``MapError`` naming the entry, e.g. ``furniture "F-bed": ...``): unknown
@@ -19,7 +22,9 @@ keys, ids duplicated anywhere in the file (or the reserved id "robot"), polygons
 vertices (not closed), zero area, repeated vertices or self-intersections, rooms outside the map or
 overlapping each other, a door segment not lying on a wall its two rooms share, furniture not inside
 one room or overlapping other furniture without nesting, a declared ``parent`` that does not contain
-it, objects/people/robot outside every room, ``on``/``in``/door-room references to unknown ids or to
+it, objects/people/robot outside every room, a person inside furniture that is not a seat or whose
+centre is within ``WALL_CLEARANCE_M`` of a wall (inside it), a ``seated_on`` that is not a seat or
+does not contain the person, ``on``/``in``/door-room references to unknown ids or to
 furniture that is not a surface/receptacle, an object standing inside furniture that is neither.
 """
 from __future__ import annotations
@@ -36,6 +41,16 @@ MAPS_DIR = Path(__file__).parent / "maps"
 
 Point = tuple[float, float]
 Polygon = tuple[Point, ...]
+
+
+SEAT_TYPES = frozenset({"chair", "armchair", "couch", "sofa", "bed", "wheelchair", "stool", "bench",
+                        "recliner", "loveseat", "sofa_bed", "rocking_chair", "office_chair"})
+WALL_CLEARANCE_M = 0.15  # a person's centre nearer a wall than this puts the body inside it
+
+
+def is_seat(furniture_type: str) -> bool:
+    """Furniture of this type can hold a seated or lying person."""
+    return furniture_type.lower().replace(" ", "_").replace("-", "_") in SEAT_TYPES
 
 
 class MapError(ValueError):
@@ -104,6 +119,7 @@ class Person(msgspec.Struct, frozen=True):
     heading: float = 0.0  # rad, CCW from +x
     route: tuple[Point, ...] = ()  # m, waypoints walked in a loop; empty = stands still
     room: str = ""  # derived
+    seated_on: str | None = None  # seat furniture id she sits or lies on; None = standing
 
 
 class RobotStart(msgspec.Struct, frozen=True):
@@ -204,6 +220,7 @@ class _PersonSpec(_Spec):
     position: _Pt
     heading: float = 0.0
     route: list[_Pt] = []
+    seated_on: str | None = None
 
 
 class _RobotSpec(_Spec):
@@ -345,16 +362,23 @@ def _build(info: _MapSpec, robot: _RobotSpec, specs: dict[str, list]) -> HomeLay
         on, in_ = _resting_place(s, fmap, furniture, where)
         objects.append(MobileObject(s.id, tuple(s.names), s.type, s.color, tuple(s.position), on, in_, room))
     people = []
+    walls = None
     for s in specs["people"]:
         where = f'person "{s.id}"'
         room = room_of(s.position, where)
         for k, p in enumerate(s.route):
             room_of(p, f"{where} route point {k + 1}")
-        for f in furniture:
-            if pg.contains_point(f.polygon, s.position):
-                raise MapError(f'{where}: stands inside furniture "{f.id}"')
+        seat = _seat_of(s, fmap, furniture, where)
+        if seat is None:
+            from world2d.geometry import wall_segments  # geometry imports this module
+
+            walls = walls if walls is not None else wall_segments(_partial_layout(info, rooms, doors))
+            for a, b in walls:
+                if pg.point_segment_distance(tuple(s.position), a, b) < WALL_CLEARANCE_M:
+                    raise MapError(f"{where}: stands inside the wall from ({a[0]:g}, {a[1]:g}) to "
+                                   f"({b[0]:g}, {b[1]:g})")
         people.append(Person(s.id, tuple(s.names), s.gender, tuple(s.position), s.heading,
-                             tuple(tuple(p) for p in s.route), room))
+                             tuple(tuple(p) for p in s.route), room, seat))
     rx, ry, _ = robot.pose
     room_of((rx, ry), "[robot]")
     for f in furniture:
@@ -364,6 +388,39 @@ def _build(info: _MapSpec, robot: _RobotSpec, specs: dict[str, list]) -> HomeLay
                         tuple(furniture), tuple(objects), tuple(people), RobotStart(tuple(robot.pose)))
     _check_routes(layout)
     return layout
+
+
+def _partial_layout(info, rooms, doors) -> "HomeLayout":
+    """The rooms and doors alone, enough for ``wall_segments`` while the rest is being checked."""
+    return HomeLayout(MapInfo(info.name, tuple(info.size), info.resolution), tuple(rooms), tuple(doors),
+                      (), (), (), RobotStart((0.0, 0.0, 0.0)))
+
+
+def _seat_of(s: _PersonSpec, fmap: dict[str, Furniture], furniture: list[Furniture],
+             where: str) -> str | None:
+    """The declared or detected seat of a person; a person inside other furniture is an error."""
+    pos = tuple(s.position)
+    if s.seated_on is not None:
+        f = fmap.get(s.seated_on)
+        if f is None:
+            raise MapError(f'{where}: seated_on names unknown furniture "{s.seated_on}"')
+        if not is_seat(f.type):
+            raise MapError(f'{where}: seated_on "{f.id}" is a {f.type}, not a seat '
+                           f"({', '.join(sorted(SEAT_TYPES))})")
+        if not pg.contains_point(f.polygon, pos):
+            raise MapError(f'{where}: position {pos} is not on its seat "{f.id}"')
+        seat = f.id
+    else:
+        holding = [f for f in furniture if pg.contains_point(f.polygon, pos)]
+        seats = [f for f in holding if is_seat(f.type)]
+        if holding and not seats:
+            inner = min(holding, key=lambda f: pg.area(f.polygon))
+            raise MapError(f'{where}: stands inside furniture "{inner.id}" (a {inner.type}, not a seat; '
+                           f'give seated_on for a seat)')
+        seat = min(seats, key=lambda f: pg.area(f.polygon)).id if seats else None
+    if seat is not None and s.route:
+        raise MapError(f'{where}: sits on "{seat}" and cannot also walk a route')
+    return seat
 
 
 def _check_routes(layout: HomeLayout) -> None:

@@ -75,7 +75,8 @@ def _check(args: argparse.Namespace) -> int:
     for o in layout.objects:
         where = f"on {o.on}" if o.on else f"in {o.in_}" if o.in_ else "on the floor"
         print(f"    {o.id:<14} {o.type:<11} {o.room}, {where}", file=out)
-    print(f"  people ({len(layout.people)}): " + ", ".join(f"{p.id} ({p.gender}, {p.room})" for p in layout.people),
+    print(f"  people ({len(layout.people)}): " + ", ".join(
+        f"{p.id} ({p.gender}, {p.room}" + (f", seated on {p.seated_on})" if p.seated_on else ")") for p in layout.people),
           file=out)
     x, y, th = layout.robot.pose
     print(f"  robot at ({x}, {y}), heading {th} rad", file=out)

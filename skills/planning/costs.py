@@ -47,6 +47,7 @@ class CostModel:
     goal_constraints: list = dc_field(default_factory=list)  # (Constraint, Field) to reach
     goal_pragmatic: np.ndarray | None = None  # robot safety × person safety, for goal fields
     floor_holds: bool | None = None  # cell_cost ≥ static_cost everywhere, when known by construction
+    discs: tuple = ()  # (x, y, radius) obstacles of this plan the map does not have (laser, floor objects)
 
     @property
     def dist_obstacle(self) -> np.ndarray:
@@ -146,7 +147,7 @@ def build_costs(scene: Scene, grid: Grid, graph: SearchGraph, constraints: Seque
         # Beyond the box the cost is the static one itself, so the floor needs checking in it only.
         floor_holds = box is None or bool(np.all(cell_cost[box] >= static_cost(grid)[box]))
         return CostModel(cell_cost, blocked, whole_dist_obs or grid.dist_obstacle, goal_pragmatic=goal_pragmatic,
-                         floor_holds=floor_holds)
+                         floor_holds=floor_holds, discs=tuple(extra_obstacles))
     dist_obs = whole_dist_obs() if whole_dist_obs is not None else grid.dist_obstacle
     robot_safe = pragmatic.robot_safety(grid, dist_obs)
     pen = LAMBDA_SAFETY * (1.0 - robot_safe)
@@ -155,7 +156,8 @@ def build_costs(scene: Scene, grid: Grid, graph: SearchGraph, constraints: Seque
         person_safe = pragmatic.person_safety(grid, positions.values())
         pen = pen + LAMBDA_PERSON * (1.0 - person_safe)
         goal_pragmatic = robot_safe * person_safe
-    model = CostModel(np.ones(grid.shape), blocked, dist_obs, goal_pragmatic=goal_pragmatic)
+    model = CostModel(np.ones(grid.shape), blocked, dist_obs, goal_pragmatic=goal_pragmatic,
+                      discs=tuple(extra_obstacles))
     extra = None
     for c in constraints:
         f = constraint_field(scene, c, robot_pose)

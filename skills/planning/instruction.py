@@ -20,6 +20,7 @@ from skills.planning import path_around, path_through, path_to
 from skills.planning.context import PlanContext
 from skills.planning.costs import build_costs, people_positions
 from skills.planning.pick_place import plan_handover, plan_pick, plan_place, plan_put_down
+from skills.planning.person_spot import go_to_seated, is_seated
 from skills.planning.search import graph_of
 from skills.planning.types import PlanningError, TaskPlan
 from skills.scene import Scene, SceneError
@@ -156,6 +157,10 @@ def _move(ctx: PlanContext, ins: Instruction, refs) -> None:
         raise PlanningError(f"I don't know how to go \"{dsr.replace('_', ' ')}\" something.")
     if not refs:
         raise PlanningError(f"Where should I go {dsr.split('_')[0]}?")
+    if dsr == "to" and (ssr or "at") in ("at", "near") and len(refs) == 1 and is_seated(ctx, refs[0]) \
+            and not ins.alteration:
+        go_to_seated(ctx, refs[0])  # "come to me" with me in my armchair: in front of it, not into it
+        return
     if dsr in ("to", "up", "down") and ins.alteration:
         _to_altered(ctx, ins, refs, ssr)
         return

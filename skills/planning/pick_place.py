@@ -16,6 +16,8 @@ from skills.fields.base import Constant
 from skills.manipulation import REACH_M, furniture_at, grasp_field, placement_field, placement_targets
 from skills.planning.context import EMPTY_FIELD, UNREACHABLE_FRACTION, PlanContext
 from skills.planning.path_to import phrase, plan_to
+from skills.planning.person_spot import go_to_seated, is_seated
+from skills.planning.reach import grasp_bases, why_unreachable
 from skills.planning.types import PlanningError, Step
 from skills.pragmatic import placement_surfaces
 
@@ -31,13 +33,13 @@ def _object(ctx: PlanContext, object_id: str):
 
 
 def plan_pick(ctx: PlanContext, object_id: str) -> None:
+    """Drive to the nearest base position from which the arm reaches the object (any free side of
+    its support, ``skills.planning.reach``), face it, pick it up."""
     obj = _object(ctx, object_id)
-    g = grasp_field(ctx.grid, obj, ctx.free)
-    reach = ctx.reach()
-    best = float(np.max(g[reach], initial=0.0))
-    if best < EMPTY_FIELD:
-        raise PlanningError(f"I can't get close enough to the {obj.name} to pick it up.")
-    ctx.go_to_mask(reach & (g >= 0.99 * best), "grasp", what=f"to the {obj.name}", face=obj.position)
+    found = grasp_bases(ctx, obj)
+    if found is None:
+        raise PlanningError(why_unreachable(ctx, obj))
+    ctx.go_to_mask(found[1], "grasp", what=f"to the {obj.name}", face=obj.position)
     x, y = ctx.position
     ctx.steps.append(Step("pick", goal=(x, y, ctx.heading), object_id=obj.id))
     ctx.variants.append("pick")
@@ -132,7 +134,10 @@ def plan_handover(ctx: PlanContext, object_id: str, person_id: str) -> None:
     person = ctx.scene.get(person_id) if ctx.scene.has(person_id) else None
     if person is None or person.kind != "person":
         raise PlanningError(f"I don't know who \"{person_id}\" is.")
-    plan_to(ctx, [person_id], ssr="at", variant="to")
+    if is_seated(ctx, person_id):
+        go_to_seated(ctx, person_id)
+    else:
+        plan_to(ctx, [person_id], ssr="at", variant="to")
     x, y = ctx.position
     ctx.steps.append(Step("handover", goal=(x, y, ctx.heading), object_id=object_id, person_id=person.id))
     ctx.variants.append("handover")
