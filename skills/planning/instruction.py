@@ -20,6 +20,7 @@ from skills.planning import path_around, path_through, path_to
 from skills.planning.context import PlanContext
 from skills.planning.costs import build_costs, people_positions
 from skills.planning.pick_place import plan_handover, plan_pick, plan_place, plan_put_down
+from skills.planning.leave import plan_leave
 from skills.planning.person_spot import go_to_seated, is_seated
 from skills.planning.search import graph_of
 from skills.planning.types import PlanningError, TaskPlan
@@ -157,6 +158,10 @@ def _move(ctx: PlanContext, ins: Instruction, refs) -> None:
         raise PlanningError(f"I don't know how to go \"{dsr.replace('_', ' ')}\" something.")
     if not refs:
         raise PlanningError(f"Where should I go {dsr.split('_')[0]}?")
+    if dsr == "to" and ssr == "out" and len(refs) == 1 and ctx.scene.has(refs[0]) \
+            and ctx.scene.get(refs[0]).kind == "room":
+        plan_leave(ctx, refs[0])  # "leave the kitchen": just outside its nearest exit
+        return
     if dsr == "to" and (ssr or "at") in ("at", "near") and len(refs) == 1 and is_seated(ctx, refs[0]) \
             and not ins.alteration:
         go_to_seated(ctx, refs[0])  # "come to me" with me in my armchair: in front of it, not into it

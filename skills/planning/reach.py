@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from skills.geometry import distance_to_polygon, distance_to_segments
+from skills.manipulation.placement import furniture_at
 from skills.manipulation.grasp import ARM_REACH_M, REACH_M, arm_clear, grasp_field
 from skills.planning.context import EMPTY_FIELD, PlanContext
 from skills.scene import PERSON_RADIUS_M, Entity
@@ -26,11 +27,9 @@ SIDE_NAMES = ("east", "north", "west", "south")
 
 
 def support_of(ctx: PlanContext, obj: Entity) -> Entity | None:
-    sid = obj.on or obj.in_
-    if sid and ctx.scene.has(sid):
-        e = ctx.scene.get(sid)
-        return e if e.polygon is not None else None
-    return None
+    """The furniture under the object where it is now (its ``on``/``in`` may predate a move)."""
+    sid = furniture_at(ctx.scene, obj.position, ctx.grid)
+    return ctx.scene.get(sid) if sid is not None else None
 
 
 def allowed_mask(ctx: PlanContext, obj: Entity) -> np.ndarray:
@@ -144,7 +143,7 @@ def why_unreachable(ctx: PlanContext, obj: Entity) -> str:
             ts = np.linspace(0.1, 0.9, 9)[:, None]
             probe = a + ts * e + n * (r + 0.5 * BASE_MARGIN_M)
             clauses.append((_side_name(n), _side_report(ctx, obj, support, region, probe)))
-        where = f" on the {support.name}" if obj.on else f" in the {support.name}"
+        where = f" in the {support.name}" if support.receptacle and not support.surface else f" on the {support.name}"
     else:
         pos = np.asarray(obj.position)
         d = np.sqrt((grid.xs - pos[0]) ** 2 + (grid.ys - pos[1]) ** 2)

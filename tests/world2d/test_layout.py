@@ -76,6 +76,14 @@ def test_base_map_is_valid_and_detects_nesting():
     assert lay.furniture_by_id("F-bed").polygon == ((1, 1), (3, 1), (3, 3), (1, 3))
 
 
+def test_a_person_may_sit_or_lie_on_a_seat():
+    declared = parse_map(_edit("position = [4, 4]", 'position = [2, 2]\nseated_on = "F-bed"'))
+    assert declared.entity("p").seated_on == "F-bed" and declared.entity("p").room == "a"
+    detected = parse_map(_edit("position = [4, 4]", "position = [2, 2]"))  # inside the bed: lies on it
+    assert detected.entity("p").seated_on == "F-bed"
+    assert parse_map(BASE).entity("p").seated_on is None  # standing
+
+
 def _edit(old: str, new: str) -> str:
     assert old in BASE, old
     return BASE.replace(old, new, 1)
@@ -101,8 +109,18 @@ BAD = [
      'object "C1"', "outside every room"),
     ("person outside rooms", _edit("position = [4, 4]", "position = [-1, 4]"),
      'person "p"', "outside every room"),
-    ("person inside furniture", _edit("position = [4, 4]", "position = [2, 2]"),
-     'person "p"', 'inside furniture "F-bed"'),
+    ("person inside furniture", _edit("position = [4, 4]", "position = [6.3, 5.5]"),
+     'person "p"', 'inside furniture "F-counter"'),
+    ("person inside a wall", _edit("position = [4, 4]", "position = [5.02, 4]"),
+     'person "p"', "inside the wall"),
+    ("seated on a table", _edit("position = [4, 4]", 'position = [6.3, 5.5]\nseated_on = "F-counter"'),
+     'person "p"', 'seated_on "F-counter" is a counter, not a seat'),
+    ("seated off the seat", _edit("position = [4, 4]", 'position = [4, 4]\nseated_on = "F-bed"'),
+     'person "p"', 'not on its seat "F-bed"'),
+    ("seated on nothing", _edit("position = [4, 4]", 'position = [2, 2]\nseated_on = "F-chair"'),
+     'person "p"', 'unknown furniture "F-chair"'),
+    ("seated and walking", _edit("position = [4, 4]", 'position = [2, 2]\nroute = [[4, 4]]'),
+     'person "p"', 'cannot also walk a route'),
     ("robot outside rooms", _edit("pose = [2, 4.5, 0.0]", "pose = [20, 4.5, 0.0]"),
      "[robot]", "outside every room"),
     ("robot inside furniture", _edit("pose = [2, 4.5, 0.0]", "pose = [2, 2, 0.0]"),

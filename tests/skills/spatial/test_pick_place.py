@@ -35,7 +35,7 @@ def test_take_the_cup_to_the_kitchen_puts_it_on_a_kitchen_surface(home_scene, ho
     surface = home_scene.get(place.target_furniture)
     assert surface.surface and surface.room == "kitchen"
     assert home_scene.room_at(place.place_point) == "kitchen"
-    assert _dist(place.goal, place.place_point) <= REACH_M
+    assert _dist(place.goal, place.place_point) <= REACH_M + 1e-9
     for s in p.drives():
         assert all(home_grid.free[home_grid.cell_of(q)] for q in s.path)
 
@@ -97,13 +97,14 @@ def test_pick_and_place_errors_are_spoken(home_scene, home_grid):
         plan_instruction(home_scene, home_grid, move("C2", "on", "F-dtable"), robot_pose=HALL, holding="C1")
     with pytest.raises(PlanningError, match="Where should I take"):
         plan_instruction(home_scene, home_grid, move("C2", "on"), robot_pose=HALL)
-    far = replace(home_scene.get("C2"), position=(0.05, 0.05))  # wedged in a corner, out of reach
+    far = replace(home_scene.get("C2"), position=(2.0, 8.4))  # in the middle of the bed, out of reach
     scene = Scene(home_scene.name, home_scene.size, home_scene.resolution,
                   tuple(far if e.id == "C2" else e for e in home_scene.entities), home_scene.doors,
                   home_scene.walls, home_scene.robot_pose, home_scene.robot_radius)
     grid = Grid(scene)
-    with pytest.raises(PlanningError, match="close enough"):
+    with pytest.raises(PlanningError, match="can't reach the cup on the bed: from the") as err:
         plan_instruction(scene, grid, move("C2", "at", "kitchen"), robot_pose=HALL)
+    assert "north side it is blocked by the wall" in err.value.reason, err.value.reason
 
 
 def test_a_grid_serves_scenes_whose_objects_moved(home_scene, home_grid):
