@@ -185,6 +185,8 @@ class DialogueAgent(Agent):
         if self.config.speak_reports and not given_up:
             if msg.status == "failed" and msg.reason and not msg.reason.startswith("I did not do this"):
                 self.publish(D.REPLY, D.SpokenReply(turn=msg.turn, text=msg.reason, kind="report"))
+            elif msg.status == "succeeded" and msg.reason:  # e.g. where a put-down left the object
+                self.publish(D.REPLY, D.SpokenReply(turn=msg.turn, text=msg.reason, kind="report"))
         done = self._turn_done[msg.turn] = self._turn_done.get(msg.turn, 0) + 1
         if done == self._turn_sizes.get(msg.turn):
             if self.config.speak_reports and msg.status == "succeeded":

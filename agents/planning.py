@@ -7,6 +7,11 @@ walking, a dropped object — Fig. 9.3) the rest of the instruction is replanned
 ``max_replans`` times. "Stop" (a ``CancelRequest``) cancels what is running and what is queued.
 Every task reports ``planned → running → succeeded | failed | canceled`` with a reason a person
 can understand.
+
+Where the robot picks something up is remembered (position and support), so "put it back" returns it
+to that spot; a put-down or put-back reports where the object went. In a sequence every step plans
+from the state the one before left; the step that fails says which step it was and what had been
+done already, and what was done stays done.
 """
 from __future__ import annotations
 
@@ -97,6 +102,7 @@ class PlanningAgent(Agent):
         self._running: asyncio.Task | None = None
         self._canceled_turns: set[int] = set()
         self._cancel_all_before = -1
+        self._origins: dict[str, tuple[tuple[float, float], str | None]] = {}  # object -> (where, support) at pick-up
 
     async def setup(self) -> None:
         """Build the planning grid and search graph of the home as mapped before the first instruction
@@ -184,6 +190,18 @@ class PlanningAgent(Agent):
             self._grid = shared_grid(scene)  # one grid serves every arrangement of the same walls and furniture
         return scene, self._grid, people
 
+    def _put_back_point(self, ins: Instruction, holding: str | None):
+        """The spot to return the held object to when the instruction asks to put it back."""
+        if holding is None or holding not in self._origins:
+            return None
+        words = ins.text.lower().replace(",", " ").split()
+        if not ("back" in words or (words[:1] and words[0] in ("return", "replace"))):
+            return None
+        point, support = self._origins[holding]
+        if ins.reference and ins.reference[0] not in (support, holding):
+            return None  # "put it back on the table" when it came from the couch: the table it is
+        return point
+
     def _plan(self, ins: Instruction, in_sequence: bool, obstacles) -> "object":
         scene, grid, people = self._scene_now()
         s = self._state
@@ -200,12 +218,15 @@ class PlanningAgent(Agent):
                       if o.on is None and o.in_ is None and not o.held and o.held_by is None and o.id != ins.figure)
         return plan_instruction(scene, grid, ins, robot_pose=pose, holding=holding, in_sequence=in_sequence,
                                 extra_obstacles=floor + tuple(obstacles), people=people,
-                                return_field=self.config.field_images)
+                                return_field=self.config.field_images,
+                                put_back=self._put_back_point(ins, holding))
 
     async def _run_sequence(self, seq: P.InstructionSequence) -> None:
-        n = len(seq.instructions)
+        instructions = _hold_between(seq.instructions)
+        n = len(instructions)
         failed_reason: str | None = None
-        for i, ins in enumerate(seq.instructions):
+        done: list[str] = []
+        for i, ins in enumerate(instructions):
             if seq.turn in self._canceled_turns or seq.turn < self._cancel_all_before:
                 self._status(seq.turn, i, "canceled", "You asked me to stop.")
                 continue
@@ -220,10 +241,28 @@ class PlanningAgent(Agent):
                     self._status(seq.turn, j, "canceled", "You asked me to stop.")
                 raise
             if ok:
-                self._status(seq.turn, i, "succeeded", None, path)
+                self._status(seq.turn, i, "succeeded", reason, path)
+                done.append(_quoted(ins, i))
             else:
+                if n > 1:
+                    reason = self._sequence_failure(ins, i, n, reason, done)
                 self._status(seq.turn, i, "failed", reason, path)
-                failed_reason = _lower_first(reason)
+                failed_reason = f"I stopped at step {i + 1}." if n > 1 else _lower_first(reason)
+
+    def _sequence_failure(self, ins: Instruction, i: int, n: int, reason: str, done: list[str]) -> str:
+        """The failure of step i of n: which step, why, what was done before and stays done."""
+        text = f"I stopped at step {i + 1} of {n} ({_quoted(ins, i)}): {reason.rstrip('.')}."
+        if done:
+            text += f" I had done {_join(done)}."
+        holding = self._state.robot.holding if self._state is not None else None
+        if holding is not None:
+            text += f" I'm holding the {self._name(holding)}."
+        return text
+
+    def _name(self, entity_id: str | None) -> str:
+        if entity_id is None:
+            return ""
+        return self.base_scene.get(entity_id).name if self.base_scene.has(entity_id) else entity_id
 
     def _status(self, turn: int, index: int, status: str, reason: str | None = None, path=()) -> None:
         final = status in ("succeeded", "failed", "canceled")
@@ -244,6 +283,8 @@ class PlanningAgent(Agent):
             self.publish(P.TASK_STATUS, P.TaskStatus(turn=turn, index=index, status="running"))
             blocked = False
             for step in steps:
+                if step.kind == "pick":
+                    self._remember_origin(step.object_id)
                 res = await self._do(step)
                 executed.extend(res.path)
                 if res.ok:
@@ -257,9 +298,29 @@ class PlanningAgent(Agent):
                     break
                 return False, res.reason or "something went wrong", executed
             if not blocked:
-                return True, None, executed
+                return True, self._success_report(ins, plan), executed
             self.log.info("planning.replan", turn=turn, index=index, attempt=attempt + 1, obstacles=obstacles)
         return False, "My way is blocked and I could not find another way around.", executed
+
+    def _remember_origin(self, object_id: str | None) -> None:
+        s = self._state
+        o = next((o for o in s.objects if o.id == object_id), None) if s is not None else None
+        if o is not None and not o.held and o.held_by is None:
+            self._origins[o.id] = (tuple(o.position), o.on or o.in_)
+
+    def _success_report(self, ins: Instruction, plan) -> str | None:
+        """Where a put-down or put-back left the object (other successes are just "Done.")."""
+        place = next((st for st in reversed(plan.steps) if st.kind == "place"), None)
+        if place is None or not ("put_back" in plan.variants or ins.command == "object_action"):
+            return None
+        f = place.target_furniture
+        if f is None:
+            where = "on the floor in front of me"
+        else:
+            e = self.base_scene.get(f)
+            where = f"{'in' if e.receptacle and not e.surface else 'on'} the {e.name}"
+        back = " back where it was," if "put_back" in plan.variants else ""
+        return f"I put the {self._name(place.object_id)}{back} {where}."
 
     async def _await_state(self, holds, timeout_s: float = 2.0) -> None:
         """Wait (bounded) for a world state that shows what a gripper step just did.
@@ -289,6 +350,29 @@ class PlanningAgent(Agent):
         except asyncio.CancelledError:  # the action agent hears the same CancelRequest and stops
             self._results.pop(rid, None)
             raise
+
+
+def _hold_between(instructions):
+    """"Take the plate off the counter and after that set it on the table": a step that moves an
+    object away from somewhere and is followed by another step moving the same object keeps it in
+    the gripper (a pick-up) instead of setting it down in between."""
+    out = list(instructions)
+    for k in range(len(out) - 1):
+        ins, nxt = out[k], out[k + 1]
+        if ins.command == "object_movement" and (ins.dsr or "") == "from" and ins.figure not in ("", "robot") \
+                and nxt.figure in (ins.figure, "robot") and nxt.command in ("object_movement", "object_retrieval",
+                                                                          "object_action"):
+            out[k] = msgspec.structs.replace(ins, command="object_action", action="pick_up", dsr=None, ssr=None,
+                                             reference=())
+    return tuple(out)
+
+
+def _quoted(ins: Instruction, i: int) -> str:
+    return f'"{ins.text}"' if ins.text else f"step {i + 1}"
+
+
+def _join(items: list[str]) -> str:
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
 
 
 def _lower_first(text: str) -> str:

@@ -19,7 +19,7 @@ from skills.grid import Grid
 from skills.planning import path_around, path_through, path_to
 from skills.planning.context import PlanContext
 from skills.planning.costs import build_costs, people_positions
-from skills.planning.pick_place import plan_handover, plan_pick, plan_place, plan_put_down
+from skills.planning.pick_place import plan_handover, plan_pick, plan_place, plan_put_back, plan_put_down
 from skills.planning.leave import plan_leave
 from skills.planning.person_spot import go_to_seated, is_seated
 from skills.planning.search import graph_of
@@ -41,7 +41,7 @@ PUT_ACTIONS = ("put_down", "put", "release", "drop", "place")
 
 def plan_instruction(scene: Scene, grid: Grid, instruction: Instruction, *, robot_pose,
                      holding: str | None = None, in_sequence: bool = False, extra_obstacles=(),
-                     people=None, return_field: bool = False) -> TaskPlan:
+                     people=None, return_field: bool = False, put_back=None) -> TaskPlan:
     """Plan one instruction from ``robot_pose`` (x, y, heading); raises :class:`PlanningError`.
 
     Args:
@@ -51,17 +51,19 @@ def plan_instruction(scene: Scene, grid: Grid, instruction: Instruction, *, robo
         people: current positions of people, ``{id: (x, y)}`` (or a sequence of (x, y)); default the
             scene's. They are obstacles, shape the person-safety field and the visibility rule.
         return_field: put the (H, W) goal field of the last leg in ``TaskPlan.field``.
+        put_back: (x, y) the held object was picked up from: an object_movement or put-down of it
+            returns it to that exact spot ("put it back").
     """
     try:
         return _plan(scene, grid, instruction, robot_pose=tuple(float(v) for v in robot_pose),
                      holding=holding, in_sequence=in_sequence, extra_obstacles=extra_obstacles,
-                     people=people, return_field=return_field)
+                     people=people, return_field=return_field, put_back=put_back)
     except (FieldError, SceneError) as exc:
         raise PlanningError(getattr(exc, "reason", None) or str(exc)) from exc
 
 
 def _plan(scene, grid, ins: Instruction, *, robot_pose, holding, in_sequence, extra_obstacles, people,
-          return_field) -> TaskPlan:
+          return_field, put_back=None) -> TaskPlan:
     if grid.scene is not scene and grid.static_key != scene.static_key():
         # Objects and people may move between plans; walls and furniture may not.
         raise PlanningError("The map changed; I need a new grid.")
@@ -76,7 +78,10 @@ def _plan(scene, grid, ins: Instruction, *, robot_pose, holding, in_sequence, ex
     ctx = PlanContext(scene, grid, graph, costs, robot_pose, in_sequence=in_sequence, people=positions)
     refs = tuple(ins.reference)
     cmd = ins.command
-    if cmd == "robot_movement":
+    if put_back is not None and holding is not None and ins.figure in (holding, "robot") and (
+            cmd == "object_movement" or (cmd == "object_action" and (ins.action or "") in PUT_ACTIONS)):
+        plan_put_back(ctx, holding, put_back)
+    elif cmd == "robot_movement":
         _move(ctx, ins, refs)
     elif cmd == "robot_orientation":
         _orient(ctx, ins, refs)

@@ -8,6 +8,7 @@ Hand over: to(person) with person safety, then a handover step.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -122,6 +123,20 @@ def plan_put_down(ctx: PlanContext, object_id: str) -> None:
     if abs(math.remainder(heading - ctx.heading, 2 * math.pi)) > 0.2:
         ctx.turn_to(heading)
     _place_step(ctx, object_id, point)
+
+
+def plan_put_back(ctx: PlanContext, object_id: str, point) -> None:
+    """Return the object to the exact spot it was taken from: drive to a base from which the arm
+    reaches that point (any free side of its support), face it, place it there."""
+    obj = _object(ctx, object_id)
+    spot = replace(obj, position=(float(point[0]), float(point[1])))
+    found = grasp_bases(ctx, spot)
+    if found is None:
+        raise PlanningError(why_unreachable(ctx, spot).replace(f"reach the {obj.name}",
+                                                                f"reach the spot I took the {obj.name} from", 1))
+    ctx.go_to_mask(found[1], "put_back", what=f"back to where the {obj.name} was", face=spot.position)
+    ctx.variants.append("put_back")
+    _place_step(ctx, obj.id, spot.position)
 
 
 def _cell_mask(ctx: PlanContext) -> np.ndarray:
