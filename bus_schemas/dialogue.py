@@ -23,6 +23,7 @@ class Constraint(msgspec.Struct, frozen=True, kw_only=True):
     ssr: str | None = None  # e.g. "away_from", "near"
     reference: tuple[str, ...] = ()  # ids; empty for "the wall" meaning any wall
     weight: float = 1.0
+    within: tuple[str, ...] = ()  # ids of the rooms/regions it holds in ("... while in the kitchen"); empty = everywhere
 
 
 class Instruction(msgspec.Struct, frozen=True, kw_only=True):

@@ -97,8 +97,15 @@ class PlanContext:
         """A* to the nearest cell of ``mask`` and drive there (``face_at(cell)`` gives a point to face)."""
         step = self.try_go_to_mask(mask, variant, restrict=restrict, key=key, face=face, face_at=face_at)
         if step is None:
-            raise PlanningError(f"I can't get {what} from here.")
+            raise PlanningError(self.no_way(what, mask))
         return step
+
+    def no_way(self, what: str, goal_mask: np.ndarray) -> str:
+        """"I can't get there from here", with what is in the way when the planner can tell."""
+        from skills.planning.blocked import why_no_way  # (blocked imports this module's users)
+
+        why = why_no_way(self, goal_mask & self.free)
+        return f"I can't get {what} from here; {why}." if why else f"I can't get {what} from here."
 
     def try_go_to_mask(self, mask: np.ndarray, variant: str, *, restrict=None, key=None, face=None,
                        face_at=None) -> Step | None:
@@ -150,7 +157,7 @@ class PlanContext:
         # The first cell holding the best free value is usually reachable; then so is the best.
         best = best_all if valid.flat[at] else _masked_max_at(values, valid)[0]
         if best < EMPTY_FIELD or best < UNREACHABLE_FRACTION * best_all:
-            raise PlanningError(f"I can't get {what} from here.")
+            raise PlanningError(self.no_way(what, free & (values >= UNREACHABLE_FRACTION * best_all)))
         if (self.in_sequence and policy != "exact") or policy == "sequence":
             if depth is not None:
                 # A region (a room): the minimum entry distance, so the robot is in it and not at

@@ -113,6 +113,26 @@ def constraint_field(scene: Scene, c: Constraint, robot_pose):
     return make_field(scene, "in" if x.polygon is not None else "near", refs, robot_pose=robot_pose)
 
 
+def region_mask(scene: Scene, grid: Grid, c: Constraint) -> np.ndarray | None:
+    """Cells where a constraint holds: inside any of its ``within`` regions; None = everywhere.
+
+    "Stay away from the stove while in the kitchen" costs nothing on the hallway or in the living
+    room; unknown region ids are an error the user hears.
+    """
+    within = tuple(getattr(c, "within", ()) or ())
+    if not within:
+        return None
+    mask = np.zeros(grid.shape, bool)
+    for rid in within:
+        if not scene.has(rid):
+            raise FieldError(f"I don't know the place \"{rid}\" that constraint holds in.")
+        e = scene.get(rid)
+        if e.polygon is None:
+            raise FieldError(f"The {e.name} is not a place a constraint can hold in.")
+        mask |= grid.inside(e)
+    return mask
+
+
 def is_goal_constraint(c: Constraint) -> bool:
     """Constraints that name a place the path must reach (handled as goal refinement or via)."""
     if c.polarity != "prefer" or c.dsr == "along":
@@ -169,10 +189,9 @@ def build_costs(scene: Scene, grid: Grid, graph: SearchGraph, constraints: Seque
             extra = _along_extra(grid, graph, f, LAMBDA_ALONG * w) + (0 if extra is None else extra)
             continue
         values = f.on_grid(grid)
-        if c.polarity == "avoid":
-            pen = pen + LAMBDA_AVOID * w * values
-        else:
-            pen = pen + LAMBDA_PREFER * w * (1.0 - values)
+        term = LAMBDA_AVOID * w * values if c.polarity == "avoid" else LAMBDA_PREFER * w * (1.0 - values)
+        region = region_mask(scene, grid, c)
+        pen = pen + (term if region is None else np.where(region, term, 0.0))
     model.cell_cost = 1.0 + pen
     model.extra = extra
     return model

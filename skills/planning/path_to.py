@@ -13,6 +13,7 @@ import numpy as np
 from skills import pragmatic
 from skills.fields import field as make_field, normalise_ssr, reference_entity
 from skills.planning.context import PlanContext
+from skills.planning.costs import region_mask
 from skills.planning.types import PlanningError
 
 REFINE_SHARE = 0.5  # a place constraint refines the goal if it keeps half the goal's best value
@@ -56,6 +57,9 @@ def apply_place_constraints(ctx: PlanContext, values: np.ndarray) -> np.ndarray:
     free = ctx.free
     for c, f in ctx.costs.goal_constraints:
         cv = f.on_grid(ctx.grid)
+        region = region_mask(ctx.scene, ctx.grid, c)
+        if region is not None:  # holds only inside its region: no say over a goal outside it
+            cv = np.where(region, cv, 1.0)
         if c.ssr and normalise_ssr(c.ssr) == "in" and c.reference:
             # "Enter my room": at least one robot width inside, not on the threshold (P2).
             cv = cv * (ctx.grid.depth_in(reference_entity(ctx.scene, c.reference[0])) >= ctx.scene.robot_width)
