@@ -29,6 +29,8 @@ LAMBDA_PERSON = 2.0
 LAMBDA_PREFER = 4.0
 LAMBDA_AVOID = 40.0
 LAMBDA_ALONG = 4.0
+LAMBDA_KEEP_CLEAR = 8.0
+KEEP_CLEAR_SIGMA_M = 0.5
 ACHIEVE_SSRS = frozenset({"in", "on", "at", "between"})
 
 
@@ -113,6 +115,18 @@ def constraint_field(scene: Scene, c: Constraint, robot_pose):
     return make_field(scene, "in" if x.polygon is not None else "near", refs, robot_pose=robot_pose)
 
 
+def _keep_clear(scene: Scene, grid: Grid, refs) -> np.ndarray:
+    """exp(-d²/2σ_k²) of the distance to the nearest reference: the near-range part of "stay away
+    from the stove". away_from's own field (σ = 2.5 robot widths) is nearly flat within a metre of
+    the stove, so on its own it trades a 0.3 m-closer pass for a few centimetres of path; a person
+    told to keep away keeps about a metre (σ_k = 0.5 m: the penalty falls to 14 % at 1 m)."""
+    d = None
+    for r in refs:
+        dr = grid.distance_to(reference_entity(scene, r))
+        d = dr if d is None else np.minimum(d, dr)
+    return np.exp(-(d ** 2) / (2.0 * KEEP_CLEAR_SIGMA_M ** 2))
+
+
 def region_mask(scene: Scene, grid: Grid, c: Constraint) -> np.ndarray | None:
     """Cells where a constraint holds: inside any of its ``within`` regions; None = everywhere.
 
@@ -190,6 +204,8 @@ def build_costs(scene: Scene, grid: Grid, graph: SearchGraph, constraints: Seque
             continue
         values = f.on_grid(grid)
         term = LAMBDA_AVOID * w * values if c.polarity == "avoid" else LAMBDA_PREFER * w * (1.0 - values)
+        if c.polarity == "prefer" and c.ssr and normalise_ssr(c.ssr) == "away_from" and c.reference:
+            term = term + LAMBDA_KEEP_CLEAR * w * _keep_clear(scene, grid, c.reference)
         region = region_mask(scene, grid, c)
         pen = pen + (term if region is None else np.where(region, term, 0.0))
     model.cell_cost = 1.0 + pen
