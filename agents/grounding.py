@@ -8,7 +8,6 @@ in the caller with ``skills.grounding`` over this snapshot.
 """
 from __future__ import annotations
 
-import asyncio
 from pathlib import Path
 
 import msgspec
@@ -22,7 +21,7 @@ from world2d.layout import MAPS_DIR, load_map
 class GroundingConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     map: str = "home"
     move_threshold_m: float = 0.02  # object moves smaller than this do not bump the revision
-    first_state_wait_s: float = 1.0  # a request before any world state waits this long for one
+    holding: str | None = None  # what the gripper holds before the world's first report (``--holding``)
 
 
 def map_text(name_or_path: str) -> str:
@@ -44,7 +43,6 @@ class GroundingAgent(Agent):
         self.revision = 0
         self._state: W.WorldState | None = None
         self._key: tuple | None = None
-        self._first_state = asyncio.Event()
 
     def _fingerprint(self, s: W.WorldState) -> tuple:
         q = self.config.move_threshold_m
@@ -61,25 +59,17 @@ class GroundingAgent(Agent):
             self._key = key
             self.revision += 1
         self._state = msg
-        self._first_state.set()
 
     @serves(SCENE)
     async def scene(self, req: SceneRequest) -> SceneSnapshot:
         if req.known_revision == self.revision:
             return SceneSnapshot(request_id=req.request_id, revision=self.revision,
                                  map_name=self.layout.map.name, unchanged=True)
-        if self._state is None:
-            # The first utterance may come before the world's first report; without it the
-            # snapshot would say the gripper is empty ("put it down" with the newspaper in hand).
-            try:
-                await asyncio.wait_for(self._first_state.wait(), self.config.first_state_wait_s)
-            except TimeoutError:
-                pass
         s = self._state
         if s is None:
             pose = self.layout.robot.pose
             return SceneSnapshot(request_id=req.request_id, revision=self.revision, map_name=self.layout.map.name,
-                                 map_toml=self.toml, robot_pose=tuple(pose))
+                                 map_toml=self.toml, robot_pose=tuple(pose), holding=self.config.holding)
         return SceneSnapshot(request_id=req.request_id, revision=self.revision, map_name=self.layout.map.name,
                              map_toml=self.toml, robot_pose=s.robot.pose, holding=s.robot.holding,
                              objects=s.objects, people=s.people)

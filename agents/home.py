@@ -36,7 +36,7 @@ def home_agents(bus, clock, opts: HomeOptions) -> list:
 
     agents = [
         WorldAgent(bus, clock, WorldAgentConfig(map=opts.map, start=opts.start, holding=opts.holding, seed=opts.seed)),
-        GroundingAgent(bus, clock, GroundingConfig(map=opts.map)),
+        GroundingAgent(bus, clock, GroundingConfig(map=opts.map, holding=opts.holding)),
         DialogueAgent(bus, clock),
         PlanningAgent(bus, clock, PlanningConfig(map=opts.map)),
         ActionAgent(bus, clock, ActionConfig(map=opts.map)),

@@ -68,13 +68,17 @@ def _side_name(normal) -> str:
     return SIDE_NAMES[k]
 
 
-def _blockers(ctx: PlanContext, points: np.ndarray, obj: Entity, support: Entity | None) -> list[str]:
-    """What keeps the base from standing at each point (names in order of first appearance)."""
+def _blockers(ctx: PlanContext, points: np.ndarray, obj: Entity, support: Entity | None,
+              movable_only: bool = False) -> list[str]:
+    """What keeps the base from standing at each point (names in order of first appearance);
+    ``movable_only``: people and things on the floor alone (the map's own layout allows it)."""
     scene, r = ctx.scene, ctx.grid.robot_radius
     things: list[tuple[str, np.ndarray]] = []
-    if scene.walls:
+    if movable_only:
+        pass
+    elif scene.walls:
         things.append(("the wall", distance_to_segments(points, np.asarray(scene.walls, dtype=float))))
-    for e in scene.of_kind("static"):
+    for e in () if movable_only else scene.of_kind("static"):
         if e.polygon is None or e.type == "door" or (support is not None and e.id in (support.id, support.parent)):
             continue
         if support is not None and e.parent == support.id:
@@ -107,6 +111,10 @@ def _side_report(ctx: PlanContext, obj: Entity, support: Entity | None, region: 
     reachable = standable & ctx.reach()
     if np.any(reachable):
         near = reachable & (d <= REACH_M)
+        if not np.any(near) and np.any(region & grid.free & (d <= REACH_M)):
+            what = _blockers(ctx, probe, obj, support, movable_only=True)
+            if what:  # the map leaves room within reach; someone or something stands there now
+                return f"{' and '.join(what)} {'is' if len(what) == 1 else 'are'} in the way"
         if np.any(near):
             clear = arm_clear(grid, obj.position, allowed_mask(ctx, obj))
             if not np.any(near & clear):
