@@ -44,7 +44,8 @@ def summary(layout) -> dict:
                   for d in layout.doors},
         "furniture": {f.id: {"type": f.type, "room": f.room, "parent": f.parent} for f in layout.furniture},
         "objects": {o.id: {"type": o.type, "room": o.room, "on": o.on, "in": o.in_} for o in layout.objects},
-        "people": {p.id: {"gender": p.gender, "room": p.room} for p in layout.people},
+        "people": {p.id: {"gender": p.gender, "room": p.room, **({"seated_on": p.seated_on} if p.seated_on else {})}
+                   for p in layout.people},
         "robot": list(layout.robot.pose),
     }
 
