@@ -71,3 +71,30 @@ def arm_clear(grid: Grid, point, allowed: np.ndarray, reach: float = REACH_M) ->
     out = np.zeros(grid.shape, bool)
     out[sl] = ~blocked[ci, cj].any(axis=-1)
     return out
+
+
+def wall_cells(grid: Grid) -> np.ndarray:
+    """(H, W) bool: wall and outside-every-room cells (no arm passes them; furniture edges it may)."""
+    from skills.grid import WALL_THICKNESS_M
+    from skills.scene import WALL_ID
+
+    def build():
+        out = grid.room_label < 0
+        if grid.scene.has(WALL_ID):
+            out = out | (grid.distance_to(WALL_ID) <= WALL_THICKNESS_M / 2.0)
+        return out
+    return grid.cached(("wall_cells",), build)
+
+
+def wall_clear_from(grid: Grid, base, reach: float = REACH_M) -> np.ndarray:
+    """(H, W) bool: the straight line from ``base`` to the cell centre crosses no wall (within reach)."""
+    sl = _window(grid, base, reach)
+    bx, by = float(base[0]), float(base[1])
+    xs, ys = grid.xs[sl][..., None], grid.ys[sl][..., None]
+    t = np.linspace(0.0, 1.0, ARM_SAMPLES)[None, None, :]
+    sx, sy = bx + t * (xs - bx), by + t * (ys - by)
+    ci = np.clip((sy / grid.resolution).astype(np.int64), 0, grid.height - 1)
+    cj = np.clip((sx / grid.resolution).astype(np.int64), 0, grid.width - 1)
+    out = np.zeros(grid.shape, bool)
+    out[sl] = ~wall_cells(grid)[ci, cj].any(axis=-1)
+    return out

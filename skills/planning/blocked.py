@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from skills.geometry import distance_to_polygon
 from skills.planning.costs import static_cost
 from skills.planning.search import nearest
 from skills.scene import PERSON_RADIUS_M
@@ -28,8 +29,7 @@ def why_no_way(ctx, goal_mask: np.ndarray) -> str:
         return ""
     target = goal_mask & grid.component_of(start)
     if not np.any(target):
-        width = 2.0 * grid.robot_radius
-        return f"no passage there is wide enough for me (I need {width + 0.05:.2f} m)"
+        return _static_block(ctx, goal_mask)
     # Search the map's way, name what closes it, close that too and search again: every way the
     # map allows is closed by something, and each of those things is named once.
     names: list[str] = []
@@ -50,6 +50,33 @@ def why_no_way(ctx, goal_mask: np.ndarray) -> str:
         return ""
     verb = "is" if len(names) == 1 else "are"
     return f"{' and '.join(names)} {verb} in the way"
+
+
+def _static_block(ctx, goal_mask: np.ndarray) -> str:
+    """The map itself allows no way: a door too narrow or closed, furniture in a doorway, or no
+    passage wide enough in general."""
+    grid, scene = ctx.grid, ctx.scene
+    here = grid.room_of(ctx.position)
+    labels = np.unique(grid.room_label[goal_mask])
+    targets = {grid.room_ids[k] for k in labels if k >= 0} - {here}
+    need = 2.0 * grid.robot_radius + 0.05
+    for d in scene.doors:
+        into = [r for r in d.rooms if r in targets]
+        if not into:
+            continue
+        room = scene.get(into[0]).name if scene.has(into[0]) else into[0]
+        a, b = np.asarray(d.segment[0], float), np.asarray(d.segment[1], float)
+        if d.closed:
+            return f"the door to the {room} is closed"
+        width = float(np.hypot(*(b - a)))
+        if width < need:
+            return f"the door to the {room} is only {width:.2f} m wide (I need {need:.2f} m)"
+        mid = (a + b) / 2.0
+        pieces = [e for e in scene.of_kind("static") if e.polygon is not None and e.type != "door"
+                  and float(distance_to_polygon(mid[None, :], e.poly)[0]) <= grid.robot_radius + 0.1]
+        if pieces:
+            return f"the {pieces[0].name} blocks the door to the {room}"
+    return f"no passage there is wide enough for me (I need {need:.2f} m)"
 
 
 def _near(grid, cells, radius: float = 0.6) -> np.ndarray:

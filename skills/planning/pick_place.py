@@ -14,6 +14,7 @@ import numpy as np
 
 from skills.fields import FieldError, field as make_field
 from skills.fields.base import Constant
+from skills.manipulation.grasp import wall_clear_from
 from skills.manipulation import REACH_M, furniture_at, grasp_field, placement_field, placement_targets
 from skills.planning.context import EMPTY_FIELD, UNREACHABLE_FRACTION, PlanContext
 from skills.planning.path_to import phrase, plan_to
@@ -110,7 +111,7 @@ def plan_put_down(ctx: PlanContext, object_id: str) -> None:
     in_reach = (d <= REACH_M) & (d >= ctx.scene.robot_radius + 0.1)
     values = placement_field(ctx.grid, Constant(1.0), None, np.zeros(ctx.grid.shape, bool) | _cell_mask(ctx),
                              _others(ctx, object_id))
-    values = np.where(in_reach, values, 0.0)
+    values = np.where(in_reach & wall_clear_from(ctx.grid, (x, y)), values, 0.0)  # not through a wall
     if float(values.max(initial=0.0)) < EMPTY_FIELD:
         raise PlanningError("There is nowhere in reach to put it down.")
     best = float(values.max())

@@ -249,8 +249,20 @@ def test_when_no_way_exists_the_plan_says_what_is_in_the_way(flat):
     assert "the bag on the floor in the hallway" in err.value.reason, err.value.reason
 
 
-def test_a_chair_pulled_into_the_only_doorway_leaves_no_passage():
+def test_a_walker_left_in_the_only_doorway_leaves_no_passage():
     scene, grid = _variant("box = [5.8, 6.4, 6.4, 6.9]", "box = [7.05, 5.55, 7.75, 6.1]")  # walker in the door
     with pytest.raises(PlanningError) as err:
         plan_instruction(scene, grid, go("in", "study"), robot_pose=(2.4, 5.0, 0.0))
-    assert "no passage there is wide enough for me" in err.value.reason, err.value.reason
+    assert "the walker blocks the door to the study" in err.value.reason, err.value.reason
+
+
+def test_put_it_down_never_reaches_through_a_wall(flat):
+    scene, grid = flat
+    # in the kitchen 0.4 m from the living-room wall, the living-room floor within reach behind it
+    ins = Instruction(command="object_action", action="put_down", figure="R1")
+    p = plan_instruction(scene, grid, ins, robot_pose=(5.4, 3.0, 3.14), holding="R1")  # facing the living room wall
+    point = p.steps[-1].place_point
+    from skills.manipulation.grasp import wall_cells
+    t = np.linspace(0, 1, 50)[:, None]
+    line = np.asarray((5.4, 3.0)) + t * (np.asarray(point) - (5.4, 3.0))
+    assert not any(wall_cells(grid)[grid.cell_of(q)] for q in line), point
