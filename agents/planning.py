@@ -319,8 +319,10 @@ class PlanningAgent(Agent):
         else:
             e = self.base_scene.get(f)
             where = f"{'in' if e.receptacle and not e.surface else 'on'} the {e.name}"
-        back = " back where it was," if "put_back" in plan.variants else ""
-        return f"I put the {self._name(place.object_id)}{back} {where}."
+        name = self._name(place.object_id)
+        plural = name.endswith("s") and not name.endswith("ss")  # glasses, keys
+        back = f" back where {'they were' if plural else 'it was'}," if "put_back" in plan.variants else ""
+        return f"I put the {name}{back} {where}."
 
     async def _await_state(self, holds, timeout_s: float = 2.0) -> None:
         """Wait (bounded) for a world state that shows what a gripper step just did.
