@@ -56,20 +56,25 @@ def grasp_field(grid: Grid, obj: Entity, free: np.ndarray | None = None, reach: 
     return out
 
 
-def arm_clear(grid: Grid, point, allowed: np.ndarray, reach: float = REACH_M) -> np.ndarray:
+def arm_clear(grid: Grid, point, allowed: np.ndarray, reach: float = REACH_M,
+              candidates: np.ndarray | None = None) -> np.ndarray:
     """(H, W) bool: the straight line from the cell centre to ``point`` crosses no occupied cell
-    except those in ``allowed`` (the support the object rests on); False beyond the window."""
+    except those in ``allowed`` (the support the object rests on); False beyond the window (and
+    off ``candidates``, when given: only those cells are tested)."""
     sl = _window(grid, point, reach)
     px, py = float(point[0]), float(point[1])
-    xs, ys = grid.xs[sl][..., None], grid.ys[sl][..., None]
-    t = np.linspace(0.0, 1.0, ARM_SAMPLES)[None, None, :]
-    sx, sy = xs + t * (px - xs), ys + t * (py - ys)
-    res = grid.resolution
-    ci = np.clip((sy / res).astype(np.int64), 0, grid.height - 1)
-    cj = np.clip((sx / res).astype(np.int64), 0, grid.width - 1)
-    blocked = grid.occupied & ~allowed
+    ii, jj = np.nonzero(np.ones(grid.xs[sl].shape, bool) if candidates is None else candidates[sl])
     out = np.zeros(grid.shape, bool)
-    out[sl] = ~blocked[ci, cj].any(axis=-1)
+    if len(ii) == 0:
+        return out
+    ii, jj = ii + sl[0].start, jj + sl[1].start
+    xs, ys = grid.xs[ii, jj][:, None], grid.ys[ii, jj][:, None]
+    t = np.linspace(0.0, 1.0, ARM_SAMPLES)[None, :]
+    res = grid.resolution
+    ci = np.clip(((ys + t * (py - ys)) / res).astype(np.int64), 0, grid.height - 1)
+    cj = np.clip(((xs + t * (px - xs)) / res).astype(np.int64), 0, grid.width - 1)
+    blocked = grid.occupied[ci, cj] & ~allowed[ci, cj]
+    out[ii, jj] = ~blocked.any(axis=-1)
     return out
 
 

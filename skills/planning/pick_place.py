@@ -19,7 +19,7 @@ from skills.manipulation import REACH_M, furniture_at, grasp_field, placement_fi
 from skills.planning.context import EMPTY_FIELD, UNREACHABLE_FRACTION, PlanContext
 from skills.planning.path_to import phrase, plan_to
 from skills.planning.person_spot import go_to_seated, is_seated
-from skills.planning.reach import grasp_bases, why_unreachable
+from skills.planning.reach import BASE_MARGIN_M, grasp_bases, why_unreachable
 from skills.planning.types import PlanningError, Step
 from skills.pragmatic import placement_surfaces
 
@@ -72,7 +72,11 @@ def plan_place(ctx: PlanContext, object_id: str, ssr: str | None, reference_ids)
     if float(values.max(initial=0.0)) < UNREACHABLE_FRACTION * float(anywhere.max()):
         raise PlanningError(f"I can't reach anywhere {what}.")
     ctx.goal_field = values
-    bases, (pi, pj) = placement_targets(ctx.grid, values, reachable_free)
+    # a base that keeps a margin from the furniture first (the bumper stays clear), else any
+    roomy = reachable_free & (ctx.costs.dist_obstacle > ctx.grid.robot_radius + BASE_MARGIN_M)
+    bases, (pi, pj) = placement_targets(ctx.grid, values, roomy)
+    if not np.any(bases):
+        bases, (pi, pj) = placement_targets(ctx.grid, values, reachable_free)
     if not np.any(bases):
         raise PlanningError(f"I can't reach anywhere {what}.")
 

@@ -40,22 +40,25 @@ def allowed_mask(ctx: PlanContext, obj: Entity) -> np.ndarray:
     if support is None:
         return np.sqrt((grid.xs - obj.position[0]) ** 2 + (grid.ys - obj.position[1]) ** 2) <= 0.1
     ids = {support.id, support.parent} | {e.id for e in ctx.scene.of_kind("static") if e.parent == support.id}
-    mask = np.zeros(grid.shape, bool)
-    for fid in ids:
-        if fid and ctx.scene.has(fid):
-            e = ctx.scene.get(fid)
-            mask |= grid.inside(e) | (grid.distance_to(e) <= grid.resolution)
-    return mask
+
+    def build():
+        mask = np.zeros(grid.shape, bool)
+        for fid in ids:
+            if fid and ctx.scene.has(fid):
+                e = ctx.scene.get(fid)
+                mask |= grid.inside(e) | (grid.distance_to(e) <= grid.resolution)
+        return mask
+    return grid.cached(("arm_allowed", tuple(sorted(i for i in ids if i))), build)  # furniture is static
 
 
 def grasp_bases(ctx: PlanContext, obj: Entity) -> tuple[np.ndarray, np.ndarray] | None:
     """(grasp values, base cells worth driving to), or None when no base position reaches it."""
     g = grasp_field(ctx.grid, obj, ctx.free)
-    g = g * arm_clear(ctx.grid, obj.position, allowed_mask(ctx, obj))
     reach = ctx.reach()
+    g = g * arm_clear(ctx.grid, obj.position, allowed_mask(ctx, obj), candidates=(g > 0) & reach)
     roomy = ctx.costs.dist_obstacle > ctx.grid.robot_radius + BASE_MARGIN_M
     for ok in (reach & roomy, reach):
-        best = float(np.max(g[ok], initial=0.0))
+        best = float(np.max(g, where=ok, initial=0.0))
         if best >= EMPTY_FIELD:
             return g, ok & (g >= 0.5 * best)
     return None
