@@ -27,6 +27,11 @@ class InspectorConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     recording_id: str = "hearth"
     map: str | None = None  # draw this map as the static background
     trail_points: int = 2000
+    # Camera images are logged as JPEG (rerun decodes it in the viewer) and at most this often per
+    # image stream on the sim timeline: raw 640x480 frames at 5-10 Hz made a two-minute demo
+    # recording ~150 MB; a JPEG at 2 Hz keeps the arm poses watchable at a few MB.
+    frame_hz: float = 2.0
+    jpeg_quality: int = 80
 
 
 def _flip(points) -> list[list[float]]:
@@ -50,6 +55,7 @@ class InspectorAgent(Agent):
         elif cfg.connect:
             self.rec.connect_grpc(cfg.connect)
         self._trail: collections.deque = collections.deque(maxlen=cfg.trail_points)
+        self._last_frame: dict[str, float] = {}  # image entity -> sim stamp of its last logged frame
         self.logged = collections.Counter()  # entity path -> rows, for tests and statistics
 
     async def setup(self) -> None:
@@ -154,13 +160,22 @@ class InspectorAgent(Agent):
 
     # -- coach -------------------------------------------------------------------------------------
     def _frame(self, msg, path: str) -> None:
-        """A camera frame (world/camera) or the on-screen robot (action/robot_view) as an image."""
+        """A camera frame (world/camera) or the on-screen robot (action/robot_view) as a JPEG image,
+        at most ``frame_hz`` per entity (the skeleton and face overlays are logged at full rate)."""
+        stamp = float(msg.header.stamp)
+        last = self._last_frame.get(path)
+        if last is not None and 0.0 <= stamp - last < 1.0 / self.config.frame_hz:
+            return
         if msg.encoding == "png":
             img = cv2.imdecode(np.frombuffer(msg.data, np.uint8), cv2.IMREAD_GRAYSCALE)
         else:
             img = np.frombuffer(msg.data, np.uint8).reshape(msg.height, msg.width)
-        if img is not None:
-            self._log(path, self.rr.Image(img))
+        if img is None:
+            return
+        ok, jpeg = cv2.imencode(".jpg", img, [cv2.IMWRITE_JPEG_QUALITY, self.config.jpeg_quality])
+        if ok:
+            self._last_frame[path] = stamp
+            self._log(path, self.rr.EncodedImage(contents=jpeg.tobytes(), media_type="image/jpeg"))
 
     def _on_UserArmState(self, msg) -> None:
         rr = self.rr
