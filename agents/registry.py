@@ -33,4 +33,4 @@ def agent_class(name: str) -> type[Agent]:
     try:
         return getattr(importlib.import_module(module), cls)
     except (ModuleNotFoundError, AttributeError) as exc:
-        raise UnknownAgent(f"agent {name!r} is not available in this build ({exc})") from exc
+        raise UnknownAgent(f"agent {name!r} cannot be loaded ({exc})") from exc

@@ -6,9 +6,8 @@ Each subcommand lives in its own module under ``agents/cli/`` and exposes
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
-
-from agents.optional import optional_import
 
 # Module names under agents.cli, in the order `hearth --help` lists them.
 COMMAND_MODULES: tuple[str, ...] = (
@@ -30,12 +29,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="hearth", description="Hearth: an exercise coach and a household "
                                      "helper robot for older adults, as agents over Zenoh.")
     parser.add_argument("--log-json", action="store_true", help="log JSON lines to stderr")
-    parser.add_argument("--log-level", default="warning", help="debug, info, warning (default), error")
+    parser.add_argument("--log-level", default="warning", choices=("debug", "info", "warning", "error"),
+                        help="log level (default: warning)")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMAND_MODULES:
-        module = optional_import(f"agents.cli.{name}")
-        if module is not None:  # None: the command is not built in this checkout
-            module.register(sub)
+        importlib.import_module(f"agents.cli.{name}").register(sub)
     return parser
 
 

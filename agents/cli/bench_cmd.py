@@ -6,11 +6,10 @@ A benchmark is a module ``agents.bench.NAME`` with ``add_arguments(parser)`` (op
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import platform
 import sys
-
-from agents.optional import optional_import
 
 BENCHMARKS = ("bus", "sim", "plan", "nlu", "vision", "home", "record", "load")
 
@@ -44,9 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("bench", help="benchmarks, each against its baseline in the same run")
     bsub = p.add_subparsers(dest="bench", required=True, metavar="NAME")
     for name in BENCHMARKS:
-        mod = optional_import(f"agents.bench.{name}")
-        if mod is None:
-            continue
+        mod = importlib.import_module(f"agents.bench.{name}")
         bp = bsub.add_parser(name, help=(mod.__doc__ or name).strip().splitlines()[0])
         bp.add_argument("--json", action="store_true", help="print one JSON document on stdout")
         if hasattr(mod, "add_arguments"):

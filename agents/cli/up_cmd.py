@@ -3,13 +3,12 @@
 Human-readable progress goes to stderr; with ``--json`` every supervisor event is also one JSON
 object per line on stdout (like ``interpret``): started, exited, restarting, agent_alive,
 agent_lost, liveliness_timeout, router_ready, stopping, stopped. ``--check`` validates the layout
-and reports which agents this build lacks, without starting anything.
+and reports agents that cannot be loaded, without starting anything.
 """
 from __future__ import annotations
 
 import argparse
 import asyncio
-import dataclasses
 import json
 import sys
 
@@ -20,8 +19,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--home", help="home namespace (default: the layout's)")
     p.add_argument("--host", help="start only the processes placed on this host (default: all)")
     p.add_argument("--check", action="store_true", help="validate the layout and report agent availability, then exit")
-    p.add_argument("--skip-unavailable", action="store_true",
-                   help="leave out agents this build lacks instead of refusing to start")
     p.add_argument("--json", action="store_true", help="print supervisor events as JSON lines on stdout")
     p.set_defaults(func=_up)
 
@@ -43,18 +40,6 @@ def _resolve(name: str):
 def _human(ev: dict) -> str:
     rest = " ".join(f"{k}={v}" for k, v in ev.items() if k not in ("event", "t"))
     return f"hearth up: {ev['t']:8.3f}s {ev['event']:<19} {rest}"
-
-
-def _without_unavailable(layout, procs, missing: dict[str, str]):
-    kept = []
-    for p in procs:
-        agents = tuple(a for a in p.agents if a not in missing)
-        if not agents and not p.router:
-            print(f"hearth up: skipping process {p.name!r}: none of its agents is available", file=sys.stderr)
-            continue
-        config = {a: c for a, c in p.config.items() if a in agents}
-        kept.append(dataclasses.replace(p, agents=agents, config=config))
-    return tuple(kept)
 
 
 def _up(args) -> int:
@@ -91,11 +76,8 @@ def _up(args) -> int:
                       file=sys.stderr)
         return 2 if missing else 0
     if missing:
-        if not args.skip_unavailable:
-            print("hearth up: refusing to start with unavailable agents (use --skip-unavailable to leave them out)",
-                  file=sys.stderr)
-            return 2
-        procs = _without_unavailable(layout, procs, missing)
+        print("hearth up: refusing to start: the layout names agents that cannot be loaded", file=sys.stderr)
+        return 2
 
     def on_event(ev: dict) -> None:
         print(_human(ev), file=sys.stderr, flush=True)

@@ -105,8 +105,7 @@ class Recorder:
 
     ``threaded``: by default the recorder writes on the event loop. A small message costs a few µs
     either way, and a writer thread competing for the GIL with the loop cost more than it saved
-    (home scenario: +20 % CPU threaded, +7 % on the loop with the ``mcap`` library's writer, ~+4 %
-    with ``mcap_writer``; ``hearth bench record``). A thread
+    (home scenario: +20 % CPU threaded, +4 % on the loop; ``hearth bench record``). A thread
     pays off only for raw camera frames, whose PNG compression releases the GIL: the coach passes
     ``threaded=True``.
     """

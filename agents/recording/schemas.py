@@ -66,7 +66,7 @@ def resolve_type(name: str) -> type:
     try:
         tp = getattr(importlib.import_module(module), cls)
     except (ImportError, AttributeError) as exc:
-        raise UnknownTypeError(f"type {name!r} is not available in this build ({exc})") from exc
+        raise UnknownTypeError(f"type {name!r} is not known to this version of Hearth ({exc})") from exc
     if not (isinstance(tp, type) and issubclass(tp, msgspec.Struct)):
         raise UnknownTypeError(f"{name!r} is not a message type")
     return tp

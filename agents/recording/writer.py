@@ -12,10 +12,10 @@ payload) and appends one MCAP message:
 - sequence: ``header.seq``.
 
 A payload on a registered key that does not decode is dropped and counted, like on the bus.
-Chunks are zstd-compressed at level 1 (lz4, then none, if that library is missing) and
-CRC-checked, so the reader can tell a damaged chunk from a good one; the file is flushed after
-every chunk. The MCAP framing is ``mcap_writer.McapWriter``: the layout of the ``mcap`` library's
-writer, byte for byte, with a message path a few times cheaper (the library's cost ~8 µs a message).
+Chunks are zstd-compressed and CRC-checked, so the reader can tell a damaged chunk from a good
+one; the file is flushed after every chunk. The MCAP framing is the ``mcap`` library's own
+``mcap.writer.Writer`` (its ~8 µs a message is small beside the JSON transcoding, and the threaded
+recorder keeps both off the event loop).
 """
 from __future__ import annotations
 
@@ -28,9 +28,7 @@ from typing import IO, Callable
 
 import msgspec
 from mcap.well_known import MessageEncoding, SchemaEncoding
-from mcap.writer import CompressionType
-
-from agents.recording import mcap_writer
+from mcap.writer import CompressionType, Writer
 
 from bus_schemas._base import EMPTY_HEADER
 from bus_schemas.keys import topic_for_key
@@ -42,27 +40,6 @@ PROFILE = ""  # no ROS profile: JSON + JSON Schema channels are self-describing
 LIBRARY = "hearth-recorder/1"
 METADATA_NAME = "hearth"
 DEFAULT_CHUNK_BYTES = 256 * 1024  # what a killed recorder can lose at most (the open chunk)
-ZSTD_LEVEL = 1  # on our JSON as small as zstd's default level 3, and 2-3x faster (see mcap_writer)
-
-
-def default_compression() -> str:
-    """zstd (level ``ZSTD_LEVEL``), else lz4, else none, as the installed libraries allow."""
-    try:
-        import zstandard  # noqa: F401
-
-        return mcap_writer.ZSTD
-    except ImportError:
-        pass
-    try:
-        import lz4.frame  # noqa: F401
-
-        return mcap_writer.LZ4
-    except ImportError:
-        return mcap_writer.NONE
-
-
-_COMPRESSION_NAMES = {CompressionType.ZSTD: mcap_writer.ZSTD, CompressionType.LZ4: mcap_writer.LZ4,
-                      CompressionType.NONE: mcap_writer.NONE}
 
 
 _PLAIN_SECONDS = 1.8e10  # below this (and above 0), round(t * 1e9) fits a uint64 as it is
@@ -109,7 +86,7 @@ class BusWriter:
     """Synchronous MCAP writer for bus samples; ``close()`` writes the summary and footer."""
 
     def __init__(self, output: str | Path | IO[bytes], *, metadata: dict[str, str] | None = None,
-                 chunk_bytes: int = DEFAULT_CHUNK_BYTES, compression: CompressionType | str | None = None):
+                 chunk_bytes: int = DEFAULT_CHUNK_BYTES, compression: CompressionType | None = None):
         if isinstance(output, (str, Path)):
             self.path: Path | None = Path(output)
             self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -117,11 +94,8 @@ class BusWriter:
             self._owns_stream = True
         else:
             self.path, self._stream, self._owns_stream = None, output, False
-        if compression is None:
-            compression = default_compression()
-        self._mcap = mcap_writer.McapWriter(self._stream, chunk_size=chunk_bytes,
-                                            compression=_COMPRESSION_NAMES.get(compression, compression),
-                                            zstd_level=ZSTD_LEVEL)
+        self._mcap = Writer(self._stream, chunk_size=chunk_bytes,
+                            compression=CompressionType.ZSTD if compression is None else CompressionType(compression))
         self._mcap.start(profile=PROFILE, library=LIBRARY)
         self._add_message = self._mcap.add_message
         meta = {"created_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}

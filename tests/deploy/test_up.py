@@ -140,7 +140,7 @@ def test_unavailable_agent_is_named_and_nothing_starts(tmp_path, monkeypatch, ca
     layout.write_text(LAYOUT.format(port=free_port(), deploy=DEPLOY).replace('["echo"]', '["echo", "ghost"]'))
     assert hearth(["up", str(layout), "--check"]) == 2
     err = capsys.readouterr().err
-    assert "process 'pinger': agent 'ghost' is not available in this build" in err
+    assert "process 'pinger': agent 'ghost' cannot be loaded" in err
     assert "UNAVAILABLE: ghost" in err
     assert hearth(["up", str(layout)]) == 2
     assert "refusing to start" in capsys.readouterr().err

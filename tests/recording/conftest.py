@@ -121,91 +121,10 @@ def scenario(tmp_path, home) -> Scenario:
 
 # -- JSON Schema validation -------------------------------------------------------------------------
 def validate_json(instance, schema: dict) -> list[str]:
-    """Errors of ``instance`` against ``schema``.
+    """Errors of ``instance`` against ``schema`` (Draft 2020-12, which msgspec's schemas follow)."""
+    import jsonschema
 
-    Uses the ``jsonschema`` package when installed; it is not in this environment, so otherwise a
-    small validator for the keywords msgspec's schemas use (type, properties, required, enum,
-    const, anyOf, $ref into $defs, prefixItems/items/minItems/maxItems, minimum/maximum,
-    contentEncoding base64) checks it. Tests also decode each message with msgspec.
-    """
-    try:
-        import jsonschema
-    except ImportError:
-        errors: list[str] = []
-        _check(instance, schema, schema, "$", errors)
-        return errors
     return [e.message for e in jsonschema.Draft202012Validator(schema).iter_errors(instance)]
-
-
-_TYPES = {"object": dict, "array": list, "string": str, "boolean": bool, "null": type(None)}
-
-
-def _type_ok(x, t: str) -> bool:
-    if t == "integer":
-        return isinstance(x, int) and not isinstance(x, bool)
-    if t == "number":
-        return isinstance(x, (int, float)) and not isinstance(x, bool)
-    return isinstance(x, _TYPES[t])
-
-
-def _check(x, s, root, path, errors) -> None:
-    import base64
-    import binascii
-
-    if s is True or s == {}:
-        return
-    if s is False:
-        errors.append(f"{path}: no value allowed here")
-        return
-    if "$ref" in s:
-        name = s["$ref"].removeprefix("#/$defs/")
-        _check(x, root["$defs"][name], root, path, errors)
-    if "anyOf" in s:
-        if not any(not _sub_errors(x, alt, root, path) for alt in s["anyOf"]):
-            errors.append(f"{path}: matches none of anyOf")
-    if "type" in s:
-        types = s["type"] if isinstance(s["type"], list) else [s["type"]]
-        if not any(_type_ok(x, t) for t in types):
-            errors.append(f"{path}: {x!r} is not of type {types}")
-            return
-    if "enum" in s and x not in s["enum"]:
-        errors.append(f"{path}: {x!r} not in {s['enum']}")
-    if "const" in s and x != s["const"]:
-        errors.append(f"{path}: {x!r} != const {s['const']!r}")
-    if "minimum" in s and x < s["minimum"]:
-        errors.append(f"{path}: {x} < minimum {s['minimum']}")
-    if "maximum" in s and x > s["maximum"]:
-        errors.append(f"{path}: {x} > maximum {s['maximum']}")
-    if s.get("contentEncoding") == "base64" and isinstance(x, str):
-        try:
-            base64.b64decode(x, validate=True)
-        except (binascii.Error, ValueError):
-            errors.append(f"{path}: not base64")
-    if isinstance(x, dict):
-        for req in s.get("required", ()):
-            if req not in x:
-                errors.append(f"{path}: required field {req!r} missing")
-        props = s.get("properties", {})
-        for k, v in x.items():
-            if k in props:
-                _check(v, props[k], root, f"{path}.{k}", errors)
-            elif s.get("additionalProperties") is False:
-                errors.append(f"{path}: unexpected field {k!r}")
-    if isinstance(x, list):
-        if "minItems" in s and len(x) < s["minItems"]:
-            errors.append(f"{path}: fewer than {s['minItems']} items")
-        if "maxItems" in s and len(x) > s["maxItems"]:
-            errors.append(f"{path}: more than {s['maxItems']} items")
-        prefix = s.get("prefixItems", [])
-        for i, v in enumerate(x):
-            sub = prefix[i] if i < len(prefix) else s.get("items", True)
-            _check(v, sub, root, f"{path}[{i}]", errors)
-
-
-def _sub_errors(x, s, root, path) -> list[str]:
-    errs: list[str] = []
-    _check(x, s, root, path, errs)
-    return errs
 
 
 @pytest.fixture
