@@ -1,4 +1,4 @@
-"""``user_sim``: the simulated older adult in front of the coach (DESIGN.md "Agents"; issue 3).
+"""``user_sim``: the simulated older adult in front of the coach (DESIGN.md "Agents").
 
 Wraps ``world2d.user_model.SimulatedUser(profile, seed)``. Listens to what the robot does: its
 demonstrations and rests (``coach/gesture``, turned back into the coach's own actions by

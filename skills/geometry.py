@@ -1,7 +1,7 @@
 """Vectorised plane geometry for fields: distances to polygons, segments and discs (metres).
 
 Every function takes an (N, 2) array of points and works on all of them at once; no per-point
-Python loops (issue 4: whole-grid evaluation is vectorised).
+Python loops (whole-grid evaluation is vectorised).
 """
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""A simulated older adult for the exercise coach (issue 3, "Simulated older adult"; seed-coach §9).
+"""A simulated older adult for the exercise coach (seed-coach §9).
 
 Pure and seeded: ``SimulatedUser(profile, seed)``; feed it what the robot does with
 ``observe(action, now)`` — a ``Say`` when the user has *heard* it (its playback ended), a

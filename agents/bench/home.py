@@ -10,7 +10,7 @@ home``), and the agents split over three OS processes talking Zenoh on loopback,
 - real-time factor of the whole script: simulated seconds ÷ wall seconds (virtual clock: how far the
   clock jumped; Zenoh: how far the world's ``sim_time`` advanced).
 
-Issue 6 targets: utterance → plan ≤ 50 ms median; a scenario ≥ 20× real time.
+Targets: utterance → plan ≤ 50 ms median; a scenario ≥ 20× real time.
 
 The cluster layout: process A runs ``world`` and ``action`` and listens on a free loopback port; B (``grounding``,
 ``dialogue``) and C (``planning``) connect to it as Zenoh clients, and so does the caller's bus.

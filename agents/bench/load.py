@@ -1,4 +1,4 @@
-"""Load: N simulated homes on one Zenoh router, each running a coach session (issue 9).
+"""Load: N simulated homes on one Zenoh router, each running a coach session.
 
 Process layout (chosen for a 2-core machine): one router process (``agents.deploy.router``),
 ``--processes`` worker processes (default 2) that share the homes between them (10 homes → 5

@@ -1,4 +1,5 @@
-"""Language understanding latency: text → Interpretation on the ``home`` map (issue 5 targets).
+"""Language understanding latency: text → Interpretation on the ``home`` map (targets ≤ 5 ms for one
+instruction, ≤ 20 ms for three).
 
 Median and p99 over repeated runs, for single instructions and for three-instruction utterances.
 Every run is cold (fresh knowledge base, empty chart and inference caches). Baseline, measured

@@ -8,7 +8,7 @@ Euclidean-to-the-set heuristic) and heapq Dijkstra for the full wavefront search
 Baseline time = our plan time minus our search time plus the pure-Python search time; a second
 row per task compares the searches alone. The baseline is handed each problem's per-edge weights
 as Python lists without timing their construction (our searches read per-cell costs and need no
-such array), so its figure is if anything low. Issue 4 targets: ≤ 20 ms per plan and ≥ 10× the
+such array), so its figure is if anything low. Targets: ≤ 20 ms per plan and ≥ 10× the
 baseline (``speedup`` / ``speedup_met``, on wall-clock medians). Every row also carries CPU-time
 medians (``cpu_median_ms`` / ``baseline_cpu_median_ms`` / ``cpu_speedup``), which a machine
 shared with other work disturbs far less than wall time, and ``backend`` (``c``: the compiled

@@ -1,4 +1,4 @@
-"""Recording overhead: the same run with and without ``record_bus`` (issue 10: at most 10 % slower).
+"""Recording overhead: the same run with and without ``record_bus`` (target: at most 10 % slower).
 
 Workloads (``--workload``, default ``all`` = home + camera):
 

@@ -3,7 +3,7 @@
 Ours: ``World`` on the shipped home with a reactive wanderer driving the Pioneer from the laser
 (numpy ray caster) at 10 Hz. Baseline: the same world replaying the same commands with no sensors.
 A second row compares one 181-beam scan by the vectorised caster against one ``segment_query_first``
-per beam (the pymunk reference caster). Issue 3 target: >= 50x real time.
+per beam (the pymunk reference caster). Target: >= 50x real time.
 """
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""``hearth demo``: the whole system in one process on embedded defaults (DESIGN.md, issue 8).
+"""``hearth demo``: the whole system in one process on embedded defaults (DESIGN.md).
 
 A short exercise session with the simulated older adult (camera → arm-pose recognition → coach,
 speech, database), then a series of home instructions — one needs a clarification, one uses

@@ -1,4 +1,4 @@
-"""``hearth record …`` and ``hearth replay …``: MCAP recordings of the bus (issue 10).
+"""``hearth record …`` and ``hearth replay …``: MCAP recordings of the bus.
 
     hearth record --out FILE.mcap [KEYEXPR …] [--exclude EXPR …] [--duration S] [--connect ENDPOINT] [--home H]
     hearth record info FILE.mcap [--json]

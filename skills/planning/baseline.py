@@ -1,5 +1,5 @@
 """Plain pure-Python heapq searches: the baseline ``hearth bench plan`` measures the planner against
-(issue 4), and the reference the search tests compare with. Graphs are CSR lists (``indptr``,
+(``hearth bench plan``), and the reference the search tests compare with. Graphs are CSR lists (``indptr``,
 ``indices``, per-edge ``weights``) as :meth:`skills.planning.search.SearchGraph.csr_lists` gives them.
 """
 from __future__ import annotations

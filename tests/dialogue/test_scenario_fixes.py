@@ -1,5 +1,4 @@
-"""Failures found by running the seed's scenarios end to end (notes/scenario-failures.md items 2 and 4,
-the lead's dialogue notes), each reproduced and pinned: constraints of a goal stay its constraints
+"""Failures found by running the seed's scenarios end to end, each reproduced and pinned: constraints of a goal stay its constraints
 and may ground its figure (Table 8.7 run 2), impossible requests are explained (Table 7.5 Parameter
 Type), PPs after a pronoun stay root PPs, and "which" questions describe candidates so a person can
 answer (seed §7.5.2, Table 10.3)."""

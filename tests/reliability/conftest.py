@@ -1,4 +1,4 @@
-"""Shared pieces of the reliability tests (issue 9): a live system of every real agent, probes that
+"""Shared pieces of the reliability tests: a live system of every real agent, probes that
 show each agent still answers, child processes that are always reaped, free ports."""
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""One probe per agent of the live system: a message it must still answer (issue 9, decode fuzz)."""
+"""One probe per agent of the live system: a message it must still answer (for the decode fuzz)."""
 from __future__ import annotations
 
 import asyncio

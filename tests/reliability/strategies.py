@@ -1,4 +1,4 @@
-"""Hypothesis strategies that produce bus payloads for any registered message type (issue 9).
+"""Hypothesis strategies that produce bus payloads for any registered message type.
 
 Four kinds, all msgpack unless said: random bytes (not msgpack at all, mostly); random msgpack
 structures (any shape); a valid message of the key's type, drawn field by field from the type's

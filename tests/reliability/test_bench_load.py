@@ -1,4 +1,4 @@
-"""``hearth bench load --json``: 10 homes on one Zenoh router, each with a coach session (issue 9).
+"""``hearth bench load --json``: 10 homes on one Zenoh router, each with a coach session.
 
 A short run (4 s measured, 2 s baseline) through the real command line: one JSON document in the
 DESIGN.md benchmark format, every home heard, no reliable message lost (``Header.seq`` gaps on

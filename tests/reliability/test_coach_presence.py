@@ -1,11 +1,11 @@
-"""The coach when its eyes go (issue 9, "Reliability": "the coach pauses and resumes the session").
+"""The coach when its eyes go (it pauses and resumes the session).
 
 Coach, speech and database on the in-memory bus and virtual clock, with a simulated user whose
 arm states stop arriving mid-game — as when the perception agent dies — and come back 60 s later.
 A coach that pauses shows no new exercise while it cannot see the user and goes on once it can.
-Finding 6 (the coach used to keep the last arm state and carry on) is fixed: arm states older than
-a second count as unseen (agents/coach.py) and the session pauses the game until the user is seen
-again (skills/coach/session.py).
+Arm states older than a second count as unseen (agents/coach.py), so the coach cannot carry on
+with a stale pose, and the session pauses the game until the user is seen again
+(skills/coach/session.py).
 """
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""SIGKILL the database agent again and again during a coach session (issue 9, "Reliability").
+"""SIGKILL the database agent again and again during a coach session.
 
 The coach, speech and a simulated user (the real ``coach``, ``speech`` and ``user_sim`` agents,
 ``user_sim`` in its direct-perception mode) run in this process on a sped-up wall clock; the

@@ -1,4 +1,4 @@
-"""Every typed key a real agent listens to, fuzzed on the live system (issue 9, "Reliability").
+"""Every typed key a real agent listens to, fuzzed on the live system.
 
 The system is every real agent (world, grounding, dialogue, planning, action, coach, speech,
 database, perception, user_sim, echo, and the inspector, which decodes every key by the registry)
@@ -198,8 +198,8 @@ async def _nan_arms_mid_session(system_) -> dict:
 
 
 def test_a_nan_arm_pose_mid_session_is_a_handler_error_and_the_session_goes_on(live):
-    """Finding 1 (/work/notes/reliability-findings.md): one NaN arm angle used to end the running
-    session silently (``Observation`` raised inside ``run_session``); fixed in ``CoachAgent.on_arm_pose``."""
+    """One NaN arm angle must not end the running session silently (``Observation`` would raise
+    inside ``run_session``): ``CoachAgent.on_arm_pose`` reports it as a handler error and goes on."""
     r = live.call(_nan_arms_mid_session, timeout=120)
     assert r["errors"] == 2 and r["restarts"] == 0
     assert r["ended"].summary, "the session ran to its farewell and sent its summary"
@@ -229,9 +229,9 @@ async def _foreign_world_model(system_) -> list:
 
 
 def test_a_world_model_that_does_not_fit_the_map_still_gets_the_user_an_answer(live):
-    """Finding 2 (/work/notes/reliability-findings.md): a world state holding an object the map does
-    not have made the dialogue's utterance handler raise, so the user got no answer at all; fixed
-    in ``DialogueAgent.on_utterance`` (it says it cannot see the house)."""
+    """A world state holding an object the map does not have must not make the dialogue's utterance
+    handler raise and leave the user with no answer: ``DialogueAgent.on_utterance`` says it cannot
+    see the house."""
     for answer in live.call(_foreign_world_model):
         assert answer.reply
 

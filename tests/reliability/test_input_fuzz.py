@@ -1,4 +1,4 @@
-"""Map files, scenario scripts and utterances fuzzed (issue 9, "Reliability"): clear errors, no tracebacks.
+"""Map files, scenario scripts and utterances fuzzed: clear errors, no tracebacks.
 
 * ``world2d.layout.parse_map`` on random edits of the shipped maps (lines dropped, duplicated,
   swapped, numbers replaced by extreme or non-numeric values, characters overwritten, the text cut

@@ -1,5 +1,5 @@
 """SIGKILL an agent process mid-task, with Zenoh across processes under the supervisor of
-``hearth up`` (issue 9, "Reliability").
+``hearth up``.
 
 Layout (``agents.deploy.supervisor.Supervisor``, run in this test's loop): a router process
 that also hosts ``world`` and ``grounding``, and one process each for ``action``, ``planning``

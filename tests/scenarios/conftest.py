@@ -1,6 +1,6 @@
 """Shared helpers: run a shipped scenario once per test session, and check its outcome.
 
-``check_outcome`` asserts what issue 6 "What must hold" asks of a run, reading the expectations
+``check_outcome`` asserts what a seed run must show, reading the expectations
 from ``world2d/scenarios/index.toml``; the in-process and the distributed tests share it.
 """
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""A seed run with the agents split over three OS processes talking Zenoh on loopback (issue 6).
+"""A seed run with the agents split over three OS processes talking Zenoh on loopback.
 
 A = world + action (listens), B = grounding + dialogue, C = planning (both connect as clients);
 this test process drives the script through ``agents.scenario.run_script`` over its own

@@ -1,4 +1,4 @@
-"""The seed's runs end to end in one process (issue 6 "What must hold"; seed ch. 8-10).
+"""The seed's runs end to end in one process (seed ch. 8-10).
 
 Each script of ``world2d/scenarios`` runs through ``agents.home.run_home`` (all five agents on the
 in-memory bus, virtual clock) and its outcome is checked against ``index.toml``: the seed's
@@ -6,8 +6,7 @@ printed semantics per instruction, the questions asked and answered, every task 
 ended within 0.2 m of its planned goal, the robot in the room the text says, objects on/in the
 furniture meant and handed objects with the right person, and nothing put down through a wall.
 
-Runs that fail because of a bug outside this area are marked ``xfail`` with the reason; each has
-a minimal reproduction in the notes (``/work/notes/scenario-failures.md``) for its owner.
+A run that cannot pass yet is listed in ``KNOWN_FAILURES`` and marked ``xfail`` with its reason.
 """
 from __future__ import annotations
 
@@ -20,7 +19,6 @@ from world2d.scenarios import SCENARIOS_DIR, ScenarioError, load_index, matches,
 
 from .conftest import check_outcome, path_mean_distance, run_in_process, scenario
 
-# id -> why it fails today (see /work/notes/scenario-failures.md, same numbering; #1 was fixed in 7389fa5, #2 and #4 in 45b0622)
 KNOWN_FAILURES: dict[str, str] = {}  # scenario id -> reason, for a run that cannot pass yet
 
 

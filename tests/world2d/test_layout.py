@@ -1,4 +1,4 @@
-"""Map loading and validation (DESIGN.md map format; issue 3 "Maps")."""
+"""Map loading and validation (DESIGN.md map format)."""
 from __future__ import annotations
 
 import pytest

@@ -1,4 +1,4 @@
-"""Property tests: generated paths satisfy their own DSR and never enter an obstacle (issue 4)."""
+"""Property tests: generated paths satisfy their own DSR and never enter an obstacle."""
 from __future__ import annotations
 
 import functools
