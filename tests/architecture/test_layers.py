@@ -13,7 +13,7 @@ FORBIDDEN = {
     "dialogue": {"agents", "zenoh", "rerun", "pymunk", "world2d"},
     "world2d": {"agents", "zenoh", "rerun"},
 }
-ZENOH_ALLOWED = {"agents/runtime/zenoh_bus.py", "agents/bench/_bare_zenoh.py"}
+ZENOH_ALLOWED = {"agents/runtime/zenoh_bus.py", "agents/runtime/keyexpr.py", "agents/bench/_bare_zenoh.py"}
 RERUN_ALLOWED = {"agents/inspector.py"}
 
 
