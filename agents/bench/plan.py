@@ -66,9 +66,9 @@ def _recording():
                          "box": box})
         return res
 
-    def nearest(graph, start, goal_mask, weights, reversed_weights=None):
+    def nearest(graph, start, goal_mask, weights):
         c, t = time.process_time(), time.perf_counter()
-        leg = orig_nearest(graph, start, goal_mask, weights, reversed_weights)
+        leg = orig_nearest(graph, start, goal_mask, weights)
         problems.append({"kind": "nearest", "seconds": time.perf_counter() - t, "cpu": time.process_time() - c,
                          "graph": graph, "weights": weights, "start": tuple(start), "goals": goal_mask.copy(),
                          "answer": None if leg is None else leg.cost})
@@ -178,7 +178,7 @@ def run(args) -> list[dict]:
         med = lambda xs: statistics.median(xs) * 1e3  # noqa: E731  (ms)
         common = dict(searches=len(searches), steps=[s.kind for s in plan.steps], variants=list(plan.variants),
                       max_cost_gap=round(max(gaps), 9), grid=list(grid.shape), resolution_m=grid.resolution,
-                      repeat=repeat, baseline_repeat=base_repeat, backend=search.backend(),
+                      repeat=repeat, baseline_repeat=base_repeat,
                       load_average=round(os.getloadavg()[0], 2))
         for row_name, metric, o, b, oc, bc, target, label in (
                 (name, "median_ms", ours, base, cpu, base_cpu, TARGET_MS,

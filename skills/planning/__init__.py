@@ -14,7 +14,7 @@ __all__ = ["plan_instruction", "prepare", "PlanningError", "TaskPlan", "Step", "
 
 
 def prepare(grid) -> None:
-    """Build a grid's search caches up front (graph, landmarks, reversed graph, wall and surface
+    """Build a grid's search caches up front (graph, landmarks, wall and surface
     fields, room distances) so the first plan is as fast as the rest; call once per grid."""
     from skills import pragmatic
     from skills.scene import WALL_ID
@@ -24,7 +24,6 @@ def prepare(grid) -> None:
     from skills.planning.costs import static_cost
 
     landmarks_of(graph, static_cost(grid))
-    graph.reversed()
     if grid.scene.has(WALL_ID):
         grid.wall_tangent()
     pragmatic.placement_surfaces(grid)

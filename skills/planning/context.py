@@ -24,7 +24,6 @@ from skills.planning.types import PlanningError, Step
 from skills.scene import Scene
 
 _ext = load_extension()
-_HAS_POINTS_OF = _ext is not None
 
 EMPTY_FIELD = 1e-6  # a goal field whose maximum over free space is below this is empty
 SEQUENCE_FRACTION = 0.8  # §7.4.1: "80 % of the maximum weight value"
@@ -68,10 +67,6 @@ class PlanContext:
         if wkey not in self._weights:
             self._weights[wkey] = self.costs.weights(self.graph, restrict)
         return self._weights[wkey]
-
-    def reversed_weights(self, restrict: np.ndarray | None = None, key=None) -> np.ndarray:
-        """The weights in reversed-edge order (what the scipy fallback of ``nearest`` reads; cached)."""
-        return self.weights(restrict, key).reversed_array()
 
     def search(self, start=None, restrict: np.ndarray | None = None, key=None, theta=None, box=None):
         """Full Dijkstra from ``start`` (default: the robot's cell), optionally inside a region
@@ -182,11 +177,7 @@ def _masked_max_at(values: np.ndarray, mask: np.ndarray) -> tuple[float, int]:
 
 def _points_of(grid: Grid, cells) -> tuple[tuple[tuple[float, float], ...], float]:
     """The centres of a path's cells (as ``grid.point_of`` computes them) and the path's length."""
-    if _HAS_POINTS_OF:
-        return _ext.points_of(cells, grid.resolution)
-    res = grid.resolution
-    path = tuple([((j + 0.5) * res, (i + 0.5) * res) for i, j in cells])
-    return path, sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(path, path[1:]))
+    return _ext.points_of(cells, grid.resolution)
 
 
 MOST_CENTRAL_MEMO = 64  # plateaus remembered per grid (a room's plateau recurs until people enter it)

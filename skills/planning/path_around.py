@@ -24,78 +24,14 @@ from skills.fields import reference_entity
 from skills.geometry import _geom_key
 from skills.planning.context import PlanContext, _argmax, _argmin
 from skills.planning.path_to import goal_leg, pragmatic_goal
-from skills.planning.search import SearchResult, load_extension
+from skills.planning.search import load_extension
 from skills.planning.types import PlanningError
 
 BAND_M = 0.9  # how far beyond the closest free ring around x the path may swing out
 MEET_DIFF = math.radians(270.0)  # neighbouring cells this far apart in signed angle are meet points
 
 
-_TWO_PI = 2.0 * np.pi
 _ext = load_extension()
-_compiled = _ext is not None
-
-
-def accumulated_angle_in(result: SearchResult, box, xs: np.ndarray, ys: np.ndarray, centre) -> np.ndarray:
-    """The signed Σ Δθ about ``centre`` along the search tree, over the cells of ``box`` only.
-
-    ``box`` (row, column slices) must hold every reached cell (the band and the search's source).
-    Each cell's value is its parent's plus wrap(θ_cell − θ_parent), summed from the root down; a
-    search run with ``theta`` (the compiled Dijkstra) has already formed exactly these sums while
-    settling cells, and they are read from it. Returns the (box-shaped) values, NaN where unreached.
-    """
-    if result.acc is not None:
-        return np.ascontiguousarray(result.acc[box])
-    return _accumulated_angle_in_numpy(result, box, xs, ys, centre)
-
-
-def _accumulated_angle_in_numpy(result: SearchResult, box, xs: np.ndarray, ys: np.ndarray, centre) -> np.ndarray:
-    """:func:`accumulated_angle_in` in numpy (the fallback without the extension, the tests' reference):
-    the same additions as the compiled search, one tree level at a time, so the same floats."""
-    i0, j0 = box[0].start, box[1].start
-    sub = result.dist[box]
-    bh, bw = sub.shape
-    w = result.width
-    out = np.full(bh * bw, np.nan)
-    reached_box = np.flatnonzero(np.isfinite(sub.ravel()))
-    if len(reached_box) == 0:
-        return out.reshape(bh, bw)
-    ri, rj = np.divmod(reached_box, bw)
-    reached = (ri + i0) * w + (rj + j0)
-    local = np.full(bh * bw, -1, dtype=np.int64)
-    local[reached_box] = np.arange(len(reached_box))
-    pred = result.pred[reached]
-    has = pred >= 0
-    q = np.where(has, pred, reached)  # no predecessor: the cell itself (any in-box index will do)
-    qi, qj = np.divmod(q, w)
-    p = np.where(has, local[(qi - i0) * bw + (qj - j0)], -1)
-    theta = np.arctan2(ys.ravel()[reached] - centre[1], xs.ravel()[reached] - centre[0])
-    out[reached_box] = _sum_along_tree(p, theta)
-    return out.reshape(bh, bw)
-
-
-def _sum_along_tree(p: np.ndarray, th: np.ndarray) -> np.ndarray:
-    """acc[v] = acc[parent] + wrap(θ_v − θ_parent) from the roots (``p`` < 0) down, level by level."""
-    root = p < 0
-    parent = np.where(root, 0, p)
-    step = _wrap_difference(th - th[parent])
-    acc = np.where(root, 0.0, np.nan)
-    done = root.copy()
-    while not done.all():
-        ready = ~done & done[parent]
-        if not ready.any():
-            raise ValueError("the predecessors do not form a tree")
-        acc[ready] = acc[parent[ready]] + step[ready]
-        done |= ready
-    return acc
-
-
-def _wrap_difference(a: np.ndarray) -> np.ndarray:
-    """``geometry.wrap_angle`` for differences of two angles in [-π, π] (so π - a ∈ [-π, 3π]),
-    without ``np.mod``: there ``mod(x, 2π)`` is x, x + 2π (x < 0) or the exact x - 2π (x ≥ 2π,
-    Sterbenz), the very floats ``np.mod`` returns (a zero's sign aside, which π - m erases)."""
-    x = np.pi - a
-    return np.pi - np.where(x < 0.0, x + _TWO_PI, np.where(x >= _TWO_PI, x - _TWO_PI, x))
 
 
 def meet_points(acc: np.ndarray) -> np.ndarray:
@@ -104,25 +40,9 @@ def meet_points(acc: np.ndarray) -> np.ndarray:
     Unreached cells are NaN, and a comparison with NaN is false, so only pairs of reached cells
     can meet and only reached cells are marked.
     """
-    if _compiled and acc.ndim == 2 and acc.size:
-        meet = np.empty(acc.shape, bool)
-        _ext.meet_points(acc.shape[1], np.ascontiguousarray(acc, dtype=float), MEET_DIFF, 1, meet)
-        return meet
-    return _meet_points_numpy(acc)
-
-
-def _meet_points_numpy(acc: np.ndarray) -> np.ndarray:
-    """:func:`meet_points` in numpy (the fallback without the extension, and the tests' reference)."""
     meet = np.zeros(acc.shape, bool)
-    pos = acc > 0
-    h, w = acc.shape
-    with np.errstate(invalid="ignore"):
-        for dy, dx in ((0, 1), (1, 0), (1, 1), (1, -1)):
-            y0, y1 = max(0, -dy), h - max(0, dy)
-            x0, x1 = max(0, -dx), w - max(0, dx)
-            hit = np.abs(acc[y0:y1, x0:x1] - acc[y0 + dy:y1 + dy, x0 + dx:x1 + dx]) >= MEET_DIFF
-            meet[y0:y1, x0:x1] |= hit & pos[y0:y1, x0:x1]
-            meet[y0 + dy:y1 + dy, x0 + dx:x1 + dx] |= hit & pos[y0 + dy:y1 + dy, x0 + dx:x1 + dx]
+    if acc.ndim == 2 and acc.size:
+        _ext.meet_points(acc.shape[1], np.ascontiguousarray(acc, dtype=float), MEET_DIFF, 1, meet)
     return meet
 
 
@@ -232,23 +152,16 @@ def plan_around(ctx: PlanContext, reference_ids, *, ssr=None, variant: str | Non
 def _band_search(ctx: PlanContext, x, band, key, theta, box):
     """Dijkstra from the robot inside the band: (result, dist over the box, signed angle over the box).
 
-    Compiled, the search itself runs over the box (its arrays a tenth of the grid's) and sums the
-    angles as it settles cells; the fallback searches the grid and sums them in numpy.
+    The search itself runs over the box (its arrays a tenth of the grid's) and sums the angles
+    (each cell's parent's sum plus wrap(θ_cell − θ_parent)) as it settles cells.
     """
-    if theta is not None:
-        result = ctx.search(restrict=band, key=key, theta=theta, box=box)
-        return result, result.dist, result.acc
-    result = ctx.search(restrict=band, key=key)
-    return result, result.dist[box], accumulated_angle_in(result, box, ctx.grid.xs, ctx.grid.ys, x.centroid)
+    result = ctx.search(restrict=band, key=key, theta=theta, box=box)
+    return result, result.dist, result.acc
 
 
 def _angles_about(ctx: PlanContext, x) -> np.ndarray | None:
     """The grid's angles about x's centroid for the compiled search to sum (cached per grid and x's
-    geometry, which fixes the centroid), or None without the extension (the numpy fallback computes
-    them over the reached cells only)."""
-    if not _compiled:
-        return None
-
+    geometry, which fixes the centroid)."""
     def build():
         c = x.centroid
         return np.arctan2(ctx.grid.ys - c[1], ctx.grid.xs - c[0])

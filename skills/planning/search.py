@@ -4,7 +4,7 @@ The 8-connected graph over the free configuration space is built once per grid (
 arrays in CSR order, free cells only, plus a per-cell edge map for the compiled searches). A plan's
 weights are :class:`EdgeWeights`: w(u → v) = length · cell_cost(v) + extra(u → v), edges into
 closed cells weighing ``BLOCKED``. They are held per cell; the per-edge array is built only when
-something asks for it (the scipy fallback, the benchmark's baseline, tests).
+something asks for it (the benchmark's baseline, tests).
 
 - :func:`nearest` — A* to the nearest cell of a goal set, run backwards from every goal cell to the
   start so the heuristic targets one cell: max(octile, ALT) where ALT is the landmark bound
@@ -17,11 +17,10 @@ something asks for it (the scipy fallback, the benchmark's baseline, tests).
   searches that need every distance (around's wavefronts, through₃'s farthest point).
 - :meth:`SearchGraph.component` — the free cells connected to a cell within a mask.
 
-All three run in the C extension ``skills.planning._astar`` (``backend() == "c"``) when it was built
-(``pip install -e .`` compiles it; it is optional). Without it they fall back to scipy's C
-Dijkstra (``"scipy"``): the same ALT A* as Dijkstra on reduced costs w - h(u) + h(v)
-whose ``limit`` stops once the start is settled, and OpenCV's connected components. Both give the
-same costs; paths differ only where several paths share the optimal cost.
+All three run in the C extension ``skills.planning._astar``, a required part of the package
+(``pip install`` compiles it and fails without a C compiler): one backend, measured ≥ 10× plain
+heapq A* on whole plans (``hearth bench plan``), where scipy's Dijkstra on reduced costs was not.
+Importing the planner without a matching build raises ImportError saying how to rebuild.
 
 :func:`astar_python` / :func:`dijkstra_python` (in :mod:`skills.planning.baseline`) are the
 plain pure-Python heapq searches the benchmark compares against on the same graph and weights.
@@ -30,20 +29,16 @@ from __future__ import annotations
 
 import importlib
 import math
-import warnings
 from dataclasses import dataclass
 
-import cv2
 import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from skills.grid import Grid
 from skills.planning.baseline import astar_python, dijkstra_python, octile_to
 from skills.planning.landmarks import ACTIVE_LANDMARKS, Landmarks, landmarks_of
 
 __all__ = ["ACTIVE_LANDMARKS", "BLOCKED", "UNREACHABLE", "BoxSearchResult", "EdgeWeights", "Landmarks", "Leg", "SearchGraph", "SearchResult",
-           "astar_python", "backend", "dijkstra_python", "graph_of", "landmarks_of", "nearest", "octile_to"]
+           "astar_python", "dijkstra_python", "graph_of", "landmarks_of", "nearest", "octile_to"]
 
 BLOCKED = 1e9  # weight of an edge into a cell closed for this plan
 UNREACHABLE = BLOCKED / 2
@@ -56,27 +51,21 @@ EXTENSION_ABI = 3  # what this Python side expects of _astar.c (its ABI constant
 
 
 def load_extension():
-    """The compiled searches (``skills.planning._astar``), or None when the module was not built
-    or was built from another version of ``_astar.c`` (a checkout updated without ``pip install
-    -e .``: its buffers' layouts may differ, so it is not used, and a warning says how to rebuild)."""
+    """The compiled searches (``skills.planning._astar``); ImportError when the module was not
+    built, or was built from another version of ``_astar.c`` (a checkout updated without
+    ``pip install -e .``: its buffers' layouts may differ, so it must not be used)."""
+    rebuild = "rebuild it with `pip install -e .` (or `python setup.py build_ext --inplace`)"
     try:
         ext = importlib.import_module("skills.planning._astar")
-    except ImportError:
-        return None
+    except ImportError as exc:
+        raise ImportError(f"the planner's compiled searches (skills.planning._astar) are not built: {rebuild}") from exc
     if getattr(ext, "ABI", None) != EXTENSION_ABI:
-        warnings.warn(f"skills.planning._astar was built from another version (ABI {getattr(ext, 'ABI', None)}, "
-                      f"expected {EXTENSION_ABI}); using the slower scipy searches. Rebuild it with "
-                      f"`pip install -e .` (or `python setup.py build_ext --inplace`).", RuntimeWarning, stacklevel=2)
-        return None
+        raise ImportError(f"skills.planning._astar was built from another version (ABI {getattr(ext, 'ABI', None)}, "
+                          f"expected {EXTENSION_ABI}): {rebuild}")
     return ext
 
 
 _astar = load_extension()
-
-
-def backend() -> str:
-    """Which searches run now: "c" (the extension) or "scipy" (the fallback)."""
-    return "c" if _astar is not None else "scipy"
 
 
 class SearchGraph:
@@ -159,9 +148,8 @@ class SearchGraph:
         """Single- (or multi-) source Dijkstra from (row, col) cells; closed cells are never entered.
 
         ``weights``: :class:`EdgeWeights` or a per-edge array in CSR order. ``theta`` ((H, W)
-        angles, compiled searches only): the result's ``acc`` then holds around's signed sum of
-        wrapped angle differences along the search tree (``path_around.accumulated_angle_in``).
-        ``box`` (row, column slices; compiled searches only) holding the sources and every cell
+        angles): the result's ``acc`` then holds around's signed sum of wrapped angle differences
+        along the search tree. ``box`` (row, column slices) holding the sources and every cell
         the search can reach (everything bordering it closed, else ValueError): the search runs
         over the box alone and returns a :class:`BoxSearchResult` (arrays over the box).
         """
@@ -170,39 +158,22 @@ class SearchGraph:
         nodes = [int(self.node_of[k]) for k in cells]
         if not nodes or any(k < 0 for k in nodes):
             raise ValueError("a search source is not in free space")
-        size = self.grid.shape[0] * width
-        if _astar is not None:
-            cost, closed, edge_w = _c_weights(weights)
-            whole = box is None
-            if whole:
-                box = (slice(0, self.grid.shape[0]), slice(0, width))
-            i0, j0 = box[0].start, box[1].start
-            bh, bw = box[0].stop - i0, box[1].stop - j0
-            dist = np.empty(bh * bw)
-            pred = np.empty(bh * bw, dtype=np.int64)
-            th = None if theta is None else np.ascontiguousarray(theta[box], dtype=float).ravel()
-            acc = None if theta is None else np.empty(bh * bw)
-            _astar.dijkstra(width, self.nbr, self.edge_of, self.step, closed, cost, edge_w,
-                            np.asarray(cells, dtype=np.int64), dist, pred, th, acc, i0, j0, bh, bw)
-            acc = None if acc is None else acc.reshape(bh, bw)
-            if whole:  # (over the whole grid, box-local indices are the grid's)
-                return SearchResult(dist.reshape(bh, bw), pred, width, acc)
-            return BoxSearchResult(box, dist.reshape(bh, bw), pred, acc)
-        if box is not None:
-            raise ValueError("a box search needs the compiled extension")
-        g = csr_matrix((_array(weights), self.indices, self.indptr), shape=(self.n, self.n))
-        if len(nodes) == 1:
-            dist, pred = dijkstra(g, directed=True, indices=nodes[0], return_predecessors=True,
-                                  limit=UNREACHABLE)
-        else:
-            dist, pred, _ = dijkstra(g, directed=True, indices=nodes, return_predecessors=True,
-                                     min_only=True, limit=UNREACHABLE)
-        full = np.full(size, np.inf)
-        full[self.cells] = dist
-        pred_full = np.full(full.size, -9999, dtype=np.int64)
-        ok = pred >= 0
-        pred_full[self.cells[ok]] = self.cells[pred[ok]]
-        return SearchResult(full.reshape(self.grid.shape), pred_full, width)
+        cost, closed, edge_w = _c_weights(weights)
+        whole = box is None
+        if whole:
+            box = (slice(0, self.grid.shape[0]), slice(0, width))
+        i0, j0 = box[0].start, box[1].start
+        bh, bw = box[0].stop - i0, box[1].stop - j0
+        dist = np.empty(bh * bw)
+        pred = np.empty(bh * bw, dtype=np.int64)
+        th = None if theta is None else np.ascontiguousarray(theta[box], dtype=float).ravel()
+        acc = None if theta is None else np.empty(bh * bw)
+        _astar.dijkstra(width, self.nbr, self.edge_of, self.step, closed, cost, edge_w,
+                        np.asarray(cells, dtype=np.int64), dist, pred, th, acc, i0, j0, bh, bw)
+        acc = None if acc is None else acc.reshape(bh, bw)
+        if whole:  # (over the whole grid, box-local indices are the grid's)
+            return SearchResult(dist.reshape(bh, bw), pred, width, acc)
+        return BoxSearchResult(box, dist.reshape(bh, bw), pred, acc)
 
     def component(self, mask: np.ndarray, cell) -> np.ndarray:
         """(H, W) bool: the cells of ``mask`` 8-connected to ``cell`` within it (empty if not in mask)."""
@@ -210,18 +181,9 @@ class SearchGraph:
         i, j = int(cell[0]), int(cell[1])
         if not mask[i, j]:
             return np.zeros(mask.shape, bool)
-        if _astar is not None:
-            out = np.empty(mask.shape, dtype=bool)
-            _astar.component(self.grid.width, mask.ravel(), i * self.grid.width + j, out.ravel())
-            return out
-        labels = cv2.connectedComponents(mask.astype(np.uint8), connectivity=8)[1]
-        return labels == labels[i, j]
-
-    def reversed(self) -> "ReversedGraph":
-        """The transposed graph (cached), with buffers for the scipy fallback of :func:`nearest`."""
-        if not hasattr(self, "_rev"):
-            self._rev = ReversedGraph(self)
-        return self._rev
+        out = np.empty(mask.shape, dtype=bool)
+        _astar.component(self.grid.width, mask.ravel(), i * self.grid.width + j, out.ravel())
+        return out
 
     def csr_lists(self, weights) -> tuple[list[int], list[int], list[float]]:
         """The graph as plain Python lists (for the pure-Python baseline)."""
@@ -252,7 +214,6 @@ class EdgeWeights:
         self.floor = floor
         self._floor_holds = None if floor is None or floor_holds is None else bool(floor_holds)
         self._array: np.ndarray | None = None
-        self._reversed: np.ndarray | None = None
 
     def floor_holds(self) -> bool:
         """True when ``floor`` is given, cell_cost ≥ floor in every cell and every extra is ≥ 0
@@ -270,12 +231,6 @@ class EdgeWeights:
         if self._array is None:
             self._array = self.graph.edge_weights(self.cell_cost, self.extra, self.closed)
         return self._array
-
-    def reversed_array(self) -> np.ndarray:
-        """The weights in the reversed graph's edge order (cached; the scipy fallback's input)."""
-        if self._reversed is None:
-            self._reversed = self.graph.reversed().weights(self.array())
-        return self._reversed
 
     def __array__(self, dtype=None, copy=None) -> np.ndarray:
         a = self.array()
@@ -328,16 +283,7 @@ class SearchResult:
         k = int(cell[0]) * self.width + int(cell[1])
         if not np.isfinite(self.dist.ravel()[k]):
             raise ValueError(f"cell {tuple(cell)} is unreachable")
-        if _astar is not None and self.pred.dtype == np.int64 and self.pred.flags.c_contiguous:
-            return _astar.path_to(self.width, self.pred, k)
-        out = [k]
-        pred = self.pred
-        while pred[k] >= 0:
-            k = int(pred[k])
-            out.append(k)
-        out.reverse()
-        w = self.width
-        return [(i // w, i % w) for i in out]
+        return _astar.path_to(self.width, np.ascontiguousarray(self.pred, dtype=np.int64), k)
 
 
 @dataclass(frozen=True)
@@ -359,26 +305,6 @@ class BoxSearchResult:
         return _astar.path_to(bw, self.pred, i * bw + j, i0, j0)
 
 
-class ReversedGraph:
-    """CSR of the transposed graph plus one spare row (the virtual source of a goal set); read-only."""
-
-    def __init__(self, graph: SearchGraph) -> None:
-        perm = np.lexsort((graph.src, graph.dst))
-        self.perm = perm
-        self.src = graph.dst[perm]  # reversed edge v -> u: from the forward target ...
-        self.dst = graph.src[perm]  # ... to the forward source
-        e, n = len(perm), graph.n
-        self.edges = e
-        self.indptr = np.empty(n + 2, dtype=np.int32)  # the last row is the virtual source's
-        self.indptr[:n + 1] = np.searchsorted(self.src, np.arange(n + 1))
-        self.indptr[n + 1] = e
-        self.indices = self.dst.astype(np.int32)
-
-    def weights(self, forward) -> np.ndarray:
-        """Forward edge weights in reversed-edge order."""
-        return _array(forward)[self.perm]
-
-
 @dataclass(frozen=True)
 class Leg:
     """A shortest path to the nearest goal cell."""
@@ -388,15 +314,13 @@ class Leg:
     cells: tuple[tuple[int, int], ...]
 
 
-def nearest(graph: SearchGraph, start, goal_mask: np.ndarray, weights,
-            reversed_weights: np.ndarray | None = None) -> Leg | None:
+def nearest(graph: SearchGraph, start, goal_mask: np.ndarray, weights) -> Leg | None:
     """A* from ``start`` to the nearest cell of ``goal_mask`` (H, W bool); None if unreachable.
 
     Run backwards: from every goal cell, towards the single start cell, whose heuristic is tight.
     The search settles the start exactly when forward A* would, and the path read back from it is
     the forward shortest path to the nearest goal. ``weights``: :class:`EdgeWeights` or a per-edge
-    array (CSR order) never below the move lengths; ``reversed_weights`` (the scipy fallback's
-    weights in reversed-edge order) may be passed to save a gather there.
+    array (CSR order) never below the move lengths.
     """
     w = graph.grid.width
     s_cell = int(start[0]) * w + int(start[1])
@@ -414,62 +338,15 @@ def nearest(graph: SearchGraph, start, goal_mask: np.ndarray, weights,
     if flat_goals[s_cell]:  # (the start is free: it is among the goal nodes)
         cell = divmod(s_cell, w)
         return Leg(cell, 0.0, (cell,))
-    if _astar is not None:
-        cost, closed, edge_w = _c_weights(weights)
-        tight = isinstance(weights, EdgeWeights) and weights.floor_holds()
-        lm = landmarks_of(graph, weights.floor) if tight else landmarks_of(graph)
-        found = _astar.nearest(w, graph.nbr, graph.edge_of, graph.step, closed, cost, edge_w, goal_cells, s_cell,
-                               lm.by_node, lm.active(s, goal_nodes), graph.node_of, HEURISTIC_SCALE)
-        if found is None or found[0] >= UNREACHABLE:
-            return None
-        cells = tuple(found[1])
-        return Leg(cells[-1], float(found[0]), cells)
-    return _nearest_scipy(graph, s, goal_nodes, weights, reversed_weights)
-
-
-def _nearest_scipy(graph: SearchGraph, s: int, goal_nodes: np.ndarray, weights, reversed_weights) -> Leg | None:
-    """The fallback: backward ALT A* as scipy Dijkstra on reduced costs from a virtual goal source."""
-    w = graph.grid.width
-    h = landmarks_of(graph).to_node(s)
-    hz = float(h[goal_nodes].min())
-    rev = graph.reversed()
-    if reversed_weights is None:
-        rw = weights.reversed_array() if isinstance(weights, EdgeWeights) else rev.weights(weights)
-    else:
-        rw = np.asarray(reversed_weights, dtype=float)
-    n, e, k = graph.n, rev.edges, len(goal_nodes)
-    # Per-call buffers: plans may run concurrently in threads on one grid.
-    data = np.empty(e + k)
-    indices = np.empty(e + k, dtype=np.int32)
-    indices[:e] = rev.indices[:e]
-    indptr = rev.indptr.copy()
-    # reduced weight of v -> u (forward u -> v): w + h(u) - h(v) >= 0 for a consistent h
-    np.add(rw, h[rev.dst], out=data[:e])
-    np.subtract(data[:e], h[rev.src], out=data[:e])
-    np.maximum(data[:e], 0.0, out=data[:e])
-    np.subtract(h[goal_nodes], hz, out=data[e:])
-    indices[e:] = goal_nodes
-    indptr[n + 1] = e + k
-    g = csr_matrix((data, indices, indptr), shape=(n + 1, n + 1))
-    limit = max(0.25, 0.1 * hz)  # the excess over the ALT bound is a few per cent in a home
-    previous = -1
-    while True:
-        d, pred = dijkstra(g, directed=True, indices=n, return_predecessors=True, limit=limit)
-        if np.isfinite(d[s]):
-            cost = float(d[s] + hz)
-            if cost >= UNREACHABLE:
-                return None
-            nodes = [s]
-            while pred[nodes[-1]] >= 0 and pred[nodes[-1]] != n:
-                nodes.append(int(pred[nodes[-1]]))
-            cells = tuple(divmod(int(graph.cells[k]), w) for k in nodes)
-            return Leg(cells[-1], cost, cells)
-        count = int(np.count_nonzero(np.isfinite(d)))
-        if limit >= UNREACHABLE:
-            return None
-        # No growth over a wide band: the component is exhausted; one last unbounded run settles it.
-        limit = UNREACHABLE if (count == previous and limit > 64.0) else min(limit * 2.0, UNREACHABLE)
-        previous = count
+    cost, closed, edge_w = _c_weights(weights)
+    tight = isinstance(weights, EdgeWeights) and weights.floor_holds()
+    lm = landmarks_of(graph, weights.floor) if tight else landmarks_of(graph)
+    found = _astar.nearest(w, graph.nbr, graph.edge_of, graph.step, closed, cost, edge_w, goal_cells, s_cell,
+                           lm.by_node, lm.active(s, goal_nodes), graph.node_of, HEURISTIC_SCALE)
+    if found is None or found[0] >= UNREACHABLE:
+        return None
+    cells = tuple(found[1])
+    return Leg(cells[-1], float(found[0]), cells)
 
 
 def graph_of(grid: Grid) -> SearchGraph:

@@ -1,9 +1,11 @@
-"""The compiled searches (``skills.planning._astar``) agree with the scipy fallback and plain heapq.
+"""The compiled searches (``skills.planning._astar``) agree with independent references: plain
+heapq A*/Dijkstra, scipy's Dijkstra and OpenCV's connected components.
 
 Random grids (hypothesis): free cells, per-cell costs ≥ 1 drawn from a continuous distribution (so
-the optimal path is unique and both searches must return the very same cells), closed cells,
-per-edge extras ≥ 0, goal sets (single cells and blobs). Also: the fallback is used when the extension cannot be imported,
-and the cost-model shortcuts (windowed safety fields, cropped plateau transform) are exact.
+the optimal path is unique and every search must return the very same cells), closed cells,
+per-edge extras ≥ 0, goal sets (single cells and blobs). Also: a missing or stale extension is
+refused with a message saying how to rebuild, and the cost-model shortcuts (windowed safety
+fields, cropped plateau transform) are exact.
 """
 from __future__ import annotations
 
@@ -14,11 +16,12 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from skills.planning import search
-from skills.planning.search import (EdgeWeights, SearchGraph, astar_python, dijkstra_python, landmarks_of, nearest,
-                                    octile_to)
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
 
-compiled = pytest.mark.skipif(search._astar is None, reason="skills.planning._astar was not built")
+from skills.planning import search
+from skills.planning.search import (UNREACHABLE, EdgeWeights, SearchGraph, astar_python, dijkstra_python,
+                                    landmarks_of, nearest, octile_to)
 
 
 class RandomGrid:
@@ -82,33 +85,40 @@ def _weights(grid, cost, closed, with_extra, rng):
     return graph, weights
 
 
-def _scipy(monkeypatch, fn, *args):
-    with monkeypatch.context() as m:
-        m.setattr(search, "_astar", None)
-        assert search.backend() == "scipy"
-        return fn(*args)
+def _scipy_dijkstra(graph, sources, weights):
+    """(dist (H, W), pred over grid cells) of scipy's Dijkstra on the same graph and weights."""
+    nodes = [int(graph.node_of[int(c[0]) * graph.grid.width + int(c[1])]) for c in sources]
+    g = csr_matrix((np.asarray(weights, dtype=float), graph.indices, graph.indptr), shape=(graph.n, graph.n))
+    if len(nodes) == 1:
+        dist, pred = dijkstra(g, directed=True, indices=nodes[0], return_predecessors=True, limit=UNREACHABLE)
+    else:
+        dist, pred, _ = dijkstra(g, directed=True, indices=nodes, return_predecessors=True, min_only=True,
+                                 limit=UNREACHABLE)
+    full = np.full(graph.grid.shape[0] * graph.grid.width, np.inf)
+    full[graph.cells] = dist
+    pred_full = np.full(full.size, -9999, dtype=np.int64)
+    ok = pred >= 0
+    pred_full[graph.cells[ok]] = graph.cells[pred[ok]]
+    return full.reshape(graph.grid.shape), pred_full
 
 
-@compiled
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(problems())
-def test_nearest_compiled_equals_scipy_and_heapq(monkeypatch, problem):
+def test_nearest_compiled_equals_heapq(problem):
     grid, cost, closed, start, goals, with_extra, rng = problem
     graph, weights = _weights(grid, cost, closed, with_extra, rng)
     ours = nearest(graph, start, goals, weights)
-    ref = _scipy(monkeypatch, nearest, graph, start, goals, weights)
     # plain heapq A* with a zero heuristic (exact for any goal set) on the per-edge array
     indptr, indices, wl = graph.csr_lists(weights)
     s = int(graph.node_of[start[0] * grid.width + start[1]])
     goal_nodes = {int(graph.node_of[k]) for k in np.flatnonzero(goals.ravel())}
-    plain, _ = astar_python(indptr, indices, wl, [0.0] * graph.n, s, goal_nodes)
-    if ref is None:
-        assert ours is None and plain == np.inf
+    plain, plain_nodes = astar_python(indptr, indices, wl, [0.0] * graph.n, s, goal_nodes)
+    if plain >= UNREACHABLE:
+        assert ours is None
         return
     assert ours is not None
-    assert ours.cost == pytest.approx(ref.cost, rel=1e-9, abs=1e-12)
     assert ours.cost == pytest.approx(plain, rel=1e-9, abs=1e-12)
-    assert ours.cells == ref.cells and ours.goal == ref.goal  # the unique optimal path
+    assert ours.cells == tuple(divmod(int(graph.cells[k]), grid.width) for k in plain_nodes)  # the unique optimum
     assert ours.cells[0] == start and goals[ours.goal]
     walked = 0.0
     for u, v in zip(ours.cells, ours.cells[1:]):
@@ -118,21 +128,20 @@ def test_nearest_compiled_equals_scipy_and_heapq(monkeypatch, problem):
     assert walked == pytest.approx(ours.cost, rel=1e-12)
 
 
-@compiled
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(problems(), st.integers(1, 3))
-def test_dijkstra_compiled_equals_scipy(monkeypatch, problem, n_sources):
+def test_dijkstra_compiled_equals_scipy(problem, n_sources):
     grid, cost, closed, start, goals, with_extra, rng = problem
     graph, weights = _weights(grid, cost, closed, with_extra, rng)
     free_cells = np.argwhere(grid.free)
     sources = [start] + [tuple(c) for c in free_cells[rng.integers(len(free_cells), size=n_sources - 1)]]
     ours = graph.solve(sources, weights)
-    ref = _scipy(monkeypatch, graph.solve, sources, weights)
-    assert np.array_equal(np.isfinite(ours.dist), np.isfinite(ref.dist))
-    ok = np.isfinite(ref.dist)
-    assert np.allclose(ours.dist[ok], ref.dist[ok], rtol=1e-12, atol=0)
+    ref_dist, ref_pred = _scipy_dijkstra(graph, sources, weights)
+    assert np.array_equal(np.isfinite(ours.dist), np.isfinite(ref_dist))
+    ok = np.isfinite(ref_dist)
+    assert np.allclose(ours.dist[ok], ref_dist[ok], rtol=1e-12, atol=0)
     if len(sources) == 1:
-        assert np.array_equal(ours.pred, ref.pred)  # one shortest-path tree when costs are continuous
+        assert np.array_equal(ours.pred, ref_pred)  # one shortest-path tree when costs are continuous
         indptr, indices, wl = graph.csr_lists(weights)
         plain = dijkstra_python(indptr, indices, wl, int(graph.node_of[start[0] * grid.width + start[1]]))
         assert len(plain) == int(ok.sum())
@@ -151,7 +160,6 @@ def test_dijkstra_compiled_equals_scipy(monkeypatch, problem, n_sources):
         assert ours.dist.ravel()[v] == pytest.approx(ours.dist.ravel()[u] + wfull[e], rel=1e-12)
 
 
-@compiled
 @settings(max_examples=60, deadline=None)
 @given(problems())
 def test_array_weights_and_cell_weights_agree(problem):
@@ -166,20 +174,20 @@ def test_array_weights_and_cell_weights_agree(problem):
     assert np.array_equal(np.isinf(da), np.isinf(db)) and np.allclose(da[np.isfinite(da)], db[np.isfinite(db)])
 
 
-@compiled
-@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=80, deadline=None)
 @given(problems())
-def test_component_equals_opencv(monkeypatch, problem):
+def test_component_equals_opencv(problem):
     grid, cost, closed, start, goals, with_extra, rng = problem
     graph = SearchGraph(grid)
     mask = grid.free & ~closed
     ours = graph.component(mask, start)
-    ref = _scipy(monkeypatch, graph.component, mask, start)
+    labels = cv2.connectedComponents(mask.astype(np.uint8), connectivity=8)[1]
+    ref = (labels == labels[start]) if mask[start] else np.zeros(mask.shape, bool)
     assert ours.dtype == bool and np.array_equal(ours, ref)
 
 
-def test_uniform_costs_tie_paths_have_the_optimal_cost(monkeypatch):
-    """With uniform costs many paths tie: each backend may pick another, all of the optimal cost."""
+def test_uniform_costs_tie_paths_have_the_optimal_cost():
+    """With uniform costs many paths tie: the search may pick any of them, all of the optimal cost."""
     free = np.ones((30, 40), bool)
     free[5:25, 20] = False
     grid = RandomGrid(free)
@@ -188,50 +196,34 @@ def test_uniform_costs_tie_paths_have_the_optimal_cost(monkeypatch):
     goals = np.zeros(free.shape, bool)
     goals[15, 35] = True
     ours = nearest(graph, (15, 3), goals, weights)
-    ref = _scipy(monkeypatch, nearest, graph, (15, 3), goals, weights)
     node_cells = [divmod(int(c), grid.width) for c in graph.cells]
     t = int(graph.node_of[15 * grid.width + 35])
     indptr, indices, wl = graph.csr_lists(weights)
     plain, _ = astar_python(indptr, indices, wl, octile_to(node_cells, t, grid.resolution),
                             int(graph.node_of[15 * grid.width + 3]), {t})
-    tol = 1e-9 if search.backend() == "c" else 1e-6  # the fallback's float32 landmark bound
-    assert ours.cost == pytest.approx(plain, rel=tol) and ref.cost == pytest.approx(plain, rel=1e-6)
+    assert ours.cost == pytest.approx(plain, rel=1e-9)
     assert ours.cells[0] == (15, 3) and ours.goal == (15, 35)
 
 
-def test_extension_of_another_version_is_not_used(monkeypatch):
-    """A stale build (another ABI) would read today's buffers wrongly: warned about and skipped."""
+def test_extension_of_another_version_is_refused(monkeypatch):
+    """A stale build (another ABI) would read today's buffers wrongly: refused, saying how to rebuild."""
     import types
 
     stale = types.ModuleType("skills.planning._astar")
     stale.ABI = search.EXTENSION_ABI - 1
     monkeypatch.setitem(sys.modules, "skills.planning._astar", stale)
-    with pytest.warns(RuntimeWarning, match="pip install -e"):
-        assert search.load_extension() is None
+    with pytest.raises(ImportError, match="pip install -e"):
+        search.load_extension()
 
 
-@compiled
 def test_the_built_extension_is_this_version():
     assert search._astar.ABI == search.EXTENSION_ABI
 
 
-def test_extension_missing_means_scipy_fallback(monkeypatch):
+def test_a_missing_extension_is_refused_saying_how_to_build_it(monkeypatch):
     monkeypatch.setitem(sys.modules, "skills.planning._astar", None)  # import raises ImportError
-    assert search.load_extension() is None
-    monkeypatch.setattr(search, "_astar", search.load_extension())
-    assert search.backend() == "scipy"
-    grid = RandomGrid(np.ones((12, 12), bool))
-    graph = SearchGraph(grid)
-    weights = EdgeWeights(graph, np.ones(grid.shape))
-    goals = np.zeros(grid.shape, bool)
-    goals[11, 11] = True
-    leg = nearest(graph, (0, 0), goals, weights)
-    assert leg.cost == pytest.approx(11 * np.hypot(1, 1) * 0.05)
-    assert len(leg.cells) == 12 and graph.solve([(0, 0)], weights).dist[11, 11] == pytest.approx(leg.cost)
-
-
-def test_backend_reports_the_compiled_searches_when_built():
-    assert search.backend() == ("c" if search._astar is not None else "scipy")
+    with pytest.raises(ImportError, match="not built.*pip install -e"):
+        search.load_extension()
 
 
 def test_plan_weights_have_the_static_safety_floor(small_scene, small_grid):
@@ -253,8 +245,6 @@ def test_plan_weights_have_the_static_safety_floor(small_scene, small_grid):
 
 def test_bad_buffers_raise_typed_errors():
     ext = search._astar
-    if ext is None:
-        pytest.skip("skills.planning._astar was not built")
     graph = SearchGraph(RandomGrid(np.ones((4, 4), bool)))
     cost = np.ones(16)
     goals = np.array([15], dtype=np.int64)
@@ -384,15 +374,14 @@ def test_masked_max_at_is_the_masked_maximum_and_its_first_cell(seed, density):
         assert at == int(np.flatnonzero(mask.ravel() & (values.ravel() == best))[0])
 
 
-@compiled
-def test_points_of_gives_grid_cell_centres_and_length(monkeypatch, small_grid):
-    """The compiled cell-centre conversion equals Grid.point_of and the Python fallback."""
+def test_points_of_gives_grid_cell_centres_and_length(small_grid):
+    """The compiled cell-centre conversion equals Grid.point_of, and the length is the polyline's."""
+    import math
+
     from skills.planning import context
 
     cells = [(0, 0), (0, 1), (1, 2), (2, 2), (small_grid.height - 1, small_grid.width - 1)]
     path, length = context._points_of(small_grid, cells)
     assert path == tuple(small_grid.point_of(c) for c in cells)
-    monkeypatch.setattr(context, "_HAS_POINTS_OF", False)
-    path2, length2 = context._points_of(small_grid, cells)
-    assert path2 == path and length2 == pytest.approx(length, rel=1e-12)
+    assert length == pytest.approx(sum(math.dist(a, b) for a, b in zip(path, path[1:])), rel=1e-12)
     assert context._points_of(small_grid, [(3, 4)])[1] == 0.0
