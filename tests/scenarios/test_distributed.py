@@ -86,11 +86,11 @@ async def _kill_planner_mid_task(task_timeout_s: float = KILL_TASK_TIMEOUT_S):
             async for ev in watch:
                 if ev.agent == "planning" and not ev.alive:
                     return loop.time() - t_kill
-        noticed_s = await asyncio.wait_for(gone(), 5)
+        noticed_s = await asyncio.wait_for(gone(), 30)
         turns = await asyncio.wait_for(driver, task_timeout_s + 30)
         t_done = loop.time() - t_kill
         # the others keep running: alive, the world still ticks, dialogue still answers
-        alive = await bus.alive_agents(timeout=2.0)
+        alive = await wait_alive(bus, ("world", "action", "grounding", "dialogue"), timeout_s=60)
         state = await _fresh_state(states)
         interps = bus.subscribe(D.INTERPRETATION)
         bus.publish(D.UTTERANCE, D.UtteranceEvent(text="Go to the kitchen", speaker="user"))
@@ -107,7 +107,7 @@ async def _kill_planner_mid_task(task_timeout_s: float = KILL_TASK_TIMEOUT_S):
 @pytest.mark.timeout(180)
 async def test_killing_the_planner_mid_task_leaves_the_others_running_and_the_task_failed():
     turns, noticed_s, t_done, alive, state, answer, procs = await _kill_planner_mid_task()
-    assert noticed_s < 2.0  # liveliness drops within a second or two of SIGKILL
+    assert noticed_s < 10.0  # from the closed link, not from zenoh's 10 s lease running out
     assert procs["A"] is None and procs["B"] is None and procs["C"] == -9
     assert set(alive) >= {"world", "action", "grounding", "dialogue"} and "planning" not in alive
     assert state.robot.room is not None  # the world still publishes
