@@ -17,7 +17,6 @@ import math
 import numpy as np
 
 from skills.geometry import distance_to_polygon, distance_to_segments
-from skills.manipulation.placement import furniture_at
 from skills.manipulation.grasp import ARM_REACH_M, REACH_M, arm_clear, grasp_field
 from skills.planning.context import EMPTY_FIELD, PlanContext
 from skills.scene import PERSON_RADIUS_M, Entity
@@ -27,9 +26,20 @@ SIDE_NAMES = ("east", "north", "west", "south")
 
 
 def support_of(ctx: PlanContext, obj: Entity) -> Entity | None:
-    """The furniture under the object where it is now (its ``on``/``in`` may predate a move)."""
-    sid = furniture_at(ctx.scene, obj.position, ctx.grid)
-    return ctx.scene.get(sid) if sid is not None else None
+    """The furniture under the object where it is now (its ``on``/``in`` may predate a move):
+    ``placement.furniture_at`` read from a per-grid raster of its answers."""
+    grid = ctx.grid
+
+    def build():
+        pieces = [e for e in grid.scene.of_kind("static") if e.polygon is not None and e.type != "door"]
+        pieces.sort(key=lambda e: (e.parent is None, not e.receptacle))  # furniture_at's preference
+        label = np.full(grid.shape, -1, dtype=np.int32)
+        for k in range(len(pieces) - 1, -1, -1):  # the preferred piece is written last
+            label[grid.inside(pieces[k])] = k
+        return label, tuple(e.id for e in pieces)
+    label, ids = grid.cached(("support_raster",), build)
+    k = int(label[grid.cell_of(obj.position)])
+    return ctx.scene.get(ids[k]) if k >= 0 and ctx.scene.has(ids[k]) else None
 
 
 def allowed_mask(ctx: PlanContext, obj: Entity) -> np.ndarray:
