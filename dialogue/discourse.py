@@ -25,6 +25,7 @@ from dialogue.grounding import LOW_PROBABLE, MULTIPLE, NO_GROUND
 from dialogue.kb import ROBOT, KnowledgeBase
 from dialogue.naive_bayes import Label, NaiveBayesModel
 from dialogue.pos_tagger import Token, segments, tokenize
+from dialogue.region_scope import scope_constraints, split_region_scope
 from dialogue.semantics import Reading, reinterpret
 from dialogue.sequence import SequenceContext, _held_after, _room_after, extract_segment
 
@@ -95,6 +96,10 @@ class Dialogue:
         """The meaning of one utterance: instructions to run, or a question to ask first."""
         if not isinstance(text, str):
             raise TypeError(f"utterance must be str, not {type(text).__name__}")
+        rest, region = split_region_scope(text, self.kb) if self.pending is None else (text, None)
+        if region is not None and rest:  # "... while you are in the kitchen": constraints hold there
+            interp = self.interpret(rest)
+            return scope_constraints(replace(interp, utterance=text), region)
         self.turn += 1
         tokens = tokenize(text, self._vocab)
         note = ""
