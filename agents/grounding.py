@@ -21,6 +21,7 @@ from world2d.layout import MAPS_DIR, load_map
 class GroundingConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     map: str = "home"
     move_threshold_m: float = 0.02  # object moves smaller than this do not bump the revision
+    holding: str | None = None  # what the gripper holds before the world's first report (``--holding``)
 
 
 def map_text(name_or_path: str) -> str:
@@ -68,7 +69,7 @@ class GroundingAgent(Agent):
         if s is None:
             pose = self.layout.robot.pose
             return SceneSnapshot(request_id=req.request_id, revision=self.revision, map_name=self.layout.map.name,
-                                 map_toml=self.toml, robot_pose=tuple(pose))
+                                 map_toml=self.toml, robot_pose=tuple(pose), holding=self.config.holding)
         return SceneSnapshot(request_id=req.request_id, revision=self.revision, map_name=self.layout.map.name,
                              map_toml=self.toml, robot_pose=s.robot.pose, holding=s.robot.holding,
                              objects=s.objects, people=s.people)

@@ -29,6 +29,8 @@ LAMBDA_PERSON = 2.0
 LAMBDA_PREFER = 4.0
 LAMBDA_AVOID = 40.0
 LAMBDA_ALONG = 4.0
+LAMBDA_KEEP_CLEAR = 8.0
+KEEP_CLEAR_SIGMA_M = 0.5
 ACHIEVE_SSRS = frozenset({"in", "on", "at", "between"})
 
 
@@ -47,6 +49,7 @@ class CostModel:
     goal_constraints: list = dc_field(default_factory=list)  # (Constraint, Field) to reach
     goal_pragmatic: np.ndarray | None = None  # robot safety × person safety, for goal fields
     floor_holds: bool | None = None  # cell_cost ≥ static_cost everywhere, when known by construction
+    discs: tuple = ()  # (x, y, radius) obstacles of this plan the map does not have (laser, floor objects)
 
     @property
     def dist_obstacle(self) -> np.ndarray:
@@ -112,6 +115,38 @@ def constraint_field(scene: Scene, c: Constraint, robot_pose):
     return make_field(scene, "in" if x.polygon is not None else "near", refs, robot_pose=robot_pose)
 
 
+def _keep_clear(scene: Scene, grid: Grid, refs) -> np.ndarray:
+    """exp(-d²/2σ_k²) of the distance to the nearest reference: the near-range part of "stay away
+    from the stove". away_from's own field (σ = 2.5 robot widths) is nearly flat within a metre of
+    the stove, so on its own it trades a 0.3 m-closer pass for a few centimetres of path; a person
+    told to keep away keeps about a metre (σ_k = 0.5 m: the penalty falls to 14 % at 1 m)."""
+    d = None
+    for r in refs:
+        dr = grid.distance_to(reference_entity(scene, r))
+        d = dr if d is None else np.minimum(d, dr)
+    return np.exp(-(d ** 2) / (2.0 * KEEP_CLEAR_SIGMA_M ** 2))
+
+
+def region_mask(scene: Scene, grid: Grid, c: Constraint) -> np.ndarray | None:
+    """Cells where a constraint holds: inside any of its ``within`` regions; None = everywhere.
+
+    "Stay away from the stove while in the kitchen" costs nothing on the hallway or in the living
+    room; unknown region ids are an error the user hears.
+    """
+    within = tuple(getattr(c, "within", ()) or ())
+    if not within:
+        return None
+    mask = np.zeros(grid.shape, bool)
+    for rid in within:
+        if not scene.has(rid):
+            raise FieldError(f"I don't know the place \"{rid}\" that constraint holds in.")
+        e = scene.get(rid)
+        if e.polygon is None:
+            raise FieldError(f"The {e.name} is not a place a constraint can hold in.")
+        mask |= grid.inside(e)
+    return mask
+
+
 def is_goal_constraint(c: Constraint) -> bool:
     """Constraints that name a place the path must reach (handled as goal refinement or via)."""
     if c.polarity != "prefer" or c.dsr == "along":
@@ -146,7 +181,7 @@ def build_costs(scene: Scene, grid: Grid, graph: SearchGraph, constraints: Seque
         # Beyond the box the cost is the static one itself, so the floor needs checking in it only.
         floor_holds = box is None or bool(np.all(cell_cost[box] >= static_cost(grid)[box]))
         return CostModel(cell_cost, blocked, whole_dist_obs or grid.dist_obstacle, goal_pragmatic=goal_pragmatic,
-                         floor_holds=floor_holds)
+                         floor_holds=floor_holds, discs=tuple(extra_obstacles))
     dist_obs = whole_dist_obs() if whole_dist_obs is not None else grid.dist_obstacle
     robot_safe = pragmatic.robot_safety(grid, dist_obs)
     pen = LAMBDA_SAFETY * (1.0 - robot_safe)
@@ -155,7 +190,8 @@ def build_costs(scene: Scene, grid: Grid, graph: SearchGraph, constraints: Seque
         person_safe = pragmatic.person_safety(grid, positions.values())
         pen = pen + LAMBDA_PERSON * (1.0 - person_safe)
         goal_pragmatic = robot_safe * person_safe
-    model = CostModel(np.ones(grid.shape), blocked, dist_obs, goal_pragmatic=goal_pragmatic)
+    model = CostModel(np.ones(grid.shape), blocked, dist_obs, goal_pragmatic=goal_pragmatic,
+                      discs=tuple(extra_obstacles))
     extra = None
     for c in constraints:
         f = constraint_field(scene, c, robot_pose)
@@ -167,10 +203,11 @@ def build_costs(scene: Scene, grid: Grid, graph: SearchGraph, constraints: Seque
             extra = _along_extra(grid, graph, f, LAMBDA_ALONG * w) + (0 if extra is None else extra)
             continue
         values = f.on_grid(grid)
-        if c.polarity == "avoid":
-            pen = pen + LAMBDA_AVOID * w * values
-        else:
-            pen = pen + LAMBDA_PREFER * w * (1.0 - values)
+        term = LAMBDA_AVOID * w * values if c.polarity == "avoid" else LAMBDA_PREFER * w * (1.0 - values)
+        if c.polarity == "prefer" and c.ssr and normalise_ssr(c.ssr) == "away_from" and c.reference:
+            term = term + LAMBDA_KEEP_CLEAR * w * _keep_clear(scene, grid, c.reference)
+        region = region_mask(scene, grid, c)
+        pen = pen + (term if region is None else np.where(region, term, 0.0))
     model.cell_cost = 1.0 + pen
     model.extra = extra
     return model
