@@ -30,8 +30,8 @@ class WorldAgentConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     #                               encode/decode cost, for one-process runs; agents.coach_run)
     drive_timeout_s: float = 0.5
     people_walk: bool = True  # people with routes walk them
-    reach_m: float = 0.9  # gripper reach from the base centre: the 0.22 m nose plus an arm
-    #                       reaching 0.6-0.7 m, enough for the middle of a 1.2 m-deep table
+    reach_m: float = 1.0  # gripper reach from the base centre: the 0.26 m nose plus a JACO-class
+    #                       arm's ~0.74 m at table height (skills.manipulation.grasp)
 
 
 def to_world_state(snap, map_name: str) -> W.WorldState:

@@ -45,7 +45,7 @@ class WorldConfig:
     laser_caster: str = "numpy"  # "numpy" (vectorised) or "pymunk" (segment_query_first per beam)
     reach_m: float = 0.6  # gripper reach from the base's centre of rotation
     reach_half_angle_rad: float = math.radians(70)  # objects must be in front of the robot
-    handover_reach_m: float = 1.2  # base centre to person centre: the 0.9 m arm plus ~0.3 m she reaches out
+    handover_reach_m: float = 1.35  # base centre to person centre: a 1.0 m arm plus ~0.35 m she reaches out
     carry_offset_m: float = 0.35  # where a held object rides, ahead of the centre
     place_offset_m: float = 0.45  # default put-down point, ahead of the centre
 

@@ -6,12 +6,15 @@ the base centre to the object and r_g the preferred stand-off. Orientation-based
 handle (Fig. 7.11b): × max(0, cos(φ(p) - φ_handle)), φ(p) the bearing of p from the object. The
 robot drives to the best reachable base position in free space (§7.6.1).
 
-Reach. The seed's fields rest on the arm's reach distance; ours is ``ARM_REACH_M`` = 0.90 m from the
+Reach. The seed's fields rest on the arm's reach distance; ours is ``ARM_REACH_M`` = 1.00 m from the
 base's centre of rotation: the Pioneer 2-DX's nose lies 0.26 m ahead of it (``world2d.robot``
 footprint) and an assistive arm of the Kinova JACO class (0.90 m maximum reach from its shoulder)
-mounted at the front covers about 0.65 m horizontally at table height. The world's gripper checks
-the same 0.90 m (``agents.world.WorldAgentConfig.reach_m``); plans keep ``REACH_MARGIN_M`` in hand
-for the path follower's goal tolerance, so ``REACH_M`` (what plans use) is 0.85 m.
+mounted there, its shoulder about 0.35 m below a 0.75 m table top, reaches √(0.90² − 0.35²) ≈ 0.83 m
+horizontally, of which we count 0.74 m (the gripper comes down onto the object, not at full
+stretch). The world's gripper checks the same 1.00 m (``agents.world.WorldAgentConfig.reach_m``);
+plans keep ``REACH_MARGIN_M`` in hand for the path follower's goal tolerance, so ``REACH_M`` (what
+plans use) is 0.95 m: the middle of a 1.1 m-square table is within reach from each free side, the
+middle of a 1.6 m-wide bed is not.
 
 An arm does not reach through things: ``arm_clear`` keeps base cells whose straight line to the
 object crosses no wall and no furniture other than the object's own support.
@@ -23,11 +26,11 @@ import numpy as np
 from skills.grid import Grid
 from skills.scene import Entity
 
-ARM_REACH_M = 0.90  # base centre to the farthest point the gripper reaches (see the module docstring)
+ARM_REACH_M = 1.00  # base centre to the farthest point the gripper reaches (see the module docstring)
 REACH_MARGIN_M = 0.05  # the path follower's goal tolerance
 REACH_M = ARM_REACH_M - REACH_MARGIN_M  # what plans use
 GRASP_STANDOFF_M = 0.45  # preferred base-to-object distance
-GRASP_SIGMA_M = 0.20  # fall-off beyond the stand-off: g(REACH_M) ≈ 0.22
+GRASP_SIGMA_M = 0.20  # fall-off beyond the stand-off: g(REACH_M) ≈ 0.04
 ARM_SAMPLES = 24  # points tested along each base-to-object line
 
 

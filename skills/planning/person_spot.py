@@ -4,8 +4,10 @@ A standing person is approached with the at-field × robot safety × person safe
 ("Come to me"). A seated or lying person cannot come forward and her seat is no place for the
 robot, so the goal is the reachable free cell that is within hand-over reach of her, keeps clear of
 the furniture, and lies in front of her (her heading) when her front is free: the hand-over spot.
-``HANDOVER_REACH_M`` is the robot's arm (``ARM_REACH_M``, 0.90 m) plus about 0.30 m a seated older
-adult reaches out without leaning (half of a 0.6 m arm); ``agents.world`` checks the same figure.
+``HANDOVER_REACH_M`` is the robot's arm (``ARM_REACH_M``, 1.00 m) plus about 0.35 m a seated older
+adult reaches out from her body centre without leaning (a 0.6 m arm, elbow bent); ``agents.world``
+checks the same figure. Spots that keep clear of the furniture by a margin come first, even a
+little farther away: squeezing between a couch and its coffee table ends against the bumper.
 """
 from __future__ import annotations
 
@@ -18,8 +20,8 @@ from skills.manipulation.grasp import REACH_MARGIN_M
 from skills.planning.context import EMPTY_FIELD, PlanContext
 from skills.planning.types import PlanningError
 
-HANDOVER_REACH_M = 1.20  # robot base centre to the person's centre
-HANDOVER_PLAN_M = HANDOVER_REACH_M - REACH_MARGIN_M - 0.05  # what plans aim within (follower tolerance)
+HANDOVER_REACH_M = 1.35  # robot base centre to the person's centre
+HANDOVER_PLAN_M = HANDOVER_REACH_M - REACH_MARGIN_M  # what plans aim within (follower tolerance)
 PREFERRED_DISTANCE_M = 0.75  # base centre to a seated person's centre when there is room
 BASE_MARGIN_M = 0.05
 
