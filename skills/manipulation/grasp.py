@@ -13,7 +13,7 @@ mounted there, its shoulder about 0.35 m below a 0.75 m table top, reaches √(0
 horizontally, of which we count 0.74 m (the gripper comes down onto the object, not at full
 stretch). The world's gripper checks the same 1.00 m (``agents.world.WorldAgentConfig.reach_m``);
 plans keep ``REACH_MARGIN_M`` in hand for the path follower's goal tolerance, so ``REACH_M`` (what
-plans use) is 0.95 m: the middle of a 1.1 m-square table is within reach from each free side, the
+plans use) is 0.90 m: the middle of a 1.1 m-square table is within reach from each free side, the
 middle of a 1.6 m-wide bed is not.
 
 An arm does not reach through things: ``arm_clear`` keeps base cells whose straight line to the
@@ -27,7 +27,7 @@ from skills.grid import Grid
 from skills.scene import Entity
 
 ARM_REACH_M = 1.00  # base centre to the farthest point the gripper reaches (see the module docstring)
-REACH_MARGIN_M = 0.05  # the path follower's goal tolerance
+REACH_MARGIN_M = 0.10  # the path follower's goal tolerance (0.05 m) and as much again for the final turn
 REACH_M = ARM_REACH_M - REACH_MARGIN_M  # what plans use
 GRASP_STANDOFF_M = 0.45  # preferred base-to-object distance
 GRASP_SIGMA_M = 0.20  # fall-off beyond the stand-off: g(REACH_M) ≈ 0.04

@@ -16,12 +16,11 @@ import math
 import numpy as np
 
 from skills import pragmatic
-from skills.manipulation.grasp import REACH_MARGIN_M
 from skills.planning.context import EMPTY_FIELD, PlanContext
 from skills.planning.types import PlanningError
 
 HANDOVER_REACH_M = 1.35  # robot base centre to the person's centre
-HANDOVER_PLAN_M = HANDOVER_REACH_M - REACH_MARGIN_M  # what plans aim within (follower tolerance)
+HANDOVER_PLAN_M = HANDOVER_REACH_M - 0.05  # what plans aim within (the follower's goal tolerance)
 PREFERRED_DISTANCE_M = 0.75  # base centre to a seated person's centre when there is room
 BASE_MARGIN_M = 0.05
 
