@@ -172,7 +172,7 @@ def why_unreachable(ctx: PlanContext, obj: Entity) -> str:
         probe = pos + np.stack([np.cos(ang), np.sin(ang)], 1) * (r + 0.2)
         reason = _side_report(ctx, obj, None, d <= span, probe)
         return (f"I can't reach the {obj.name} on the floor: from every side {reason}"
-                f" (my arm reaches {ARM_REACH_M:.2f} m from my centre).")
+                f" (I can reach {REACH_M:.2f} m from my centre).")
     merged: dict[str, list[str]] = {}  # sides that failed for the same reason go together
     for side, reason in clauses:
         merged.setdefault(reason, []).append(side)
@@ -181,4 +181,4 @@ def why_unreachable(ctx: PlanContext, obj: Entity) -> str:
         names = sides[0] if len(sides) == 1 else ", ".join(sides[:-1]) + " and " + sides[-1]
         parts.append(f"from the {names} side{'s' if len(sides) > 1 else ''} {reason}")
     return (f"I can't reach the {obj.name}{where}: " + "; ".join(parts)
-            + f" (my arm reaches {ARM_REACH_M:.2f} m from my centre).")
+            + f" (I can reach {REACH_M:.2f} m from my centre).")

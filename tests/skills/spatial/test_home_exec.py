@@ -10,7 +10,7 @@ import pytest
 
 from bus_schemas.dialogue import Constraint, Instruction
 from skills.grid import Grid
-from skills.manipulation import ARM_REACH_M, REACH_M
+from skills.manipulation import REACH_M
 from skills.planning import PlanningError, plan_instruction, prepare
 from skills.planning.costs import build_costs
 from skills.planning.person_spot import HANDOVER_REACH_M
@@ -126,7 +126,7 @@ def test_an_unreachable_object_names_the_sides_tried_and_what_blocked_them(flat)
     assert "from the south side the bag on the floor is in the way" in msg, msg
     assert "east side" in msg and "bed" in msg, msg
     assert "north and west sides it is blocked by the wall" in msg, msg
-    assert f"{ARM_REACH_M:.2f} m" in msg
+    assert f"I can reach {REACH_M:.2f} m" in msg
 
 
 def test_too_far_in_the_middle_of_a_deep_table_says_how_far(flat):
