@@ -11,7 +11,9 @@ import json
 import platform
 import sys
 
-EVALS = ("nlu",)
+from agents.bench import eval_language
+
+EVALS = ("nlu", "language")
 TABLE_8_1 = {"command": 99.2, "path": 87.8, "static_relation": 80.7}
 
 
@@ -24,6 +26,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     e.add_argument("--seed", type=int, default=0, help="seed of the random split (default 0)")
     e.add_argument("--repeats", type=int, default=10, help="random splits averaged (default 10)")
     e.set_defaults(func=_nlu)
+    eval_language.register(esub)
 
 
 def nlu_rows(data: str | None = None, seed: int = 0, repeats: int = 10) -> list[dict]:
