@@ -79,6 +79,13 @@ def field_ok(spec: InstructionSpec, got: dict, name: str) -> bool | None:
     return got.get(name) in want
 
 
+def _polarity(c: dict) -> str | None:
+    """A constraint's polarity, reading "prefer away_from X" as the same wish as "avoid X"."""
+    if c.get("polarity") == "prefer" and c.get("ssr") == "away_from":
+        return "avoid"
+    return c.get("polarity")
+
+
 def constraints_ok(spec: InstructionSpec, got: list[dict]) -> bool:
     """Every expected constraint present once, and no other constraint."""
     if len(got) != len(spec.constraints):
@@ -86,7 +93,8 @@ def constraints_ok(spec: InstructionSpec, got: list[dict]) -> bool:
     left = list(got)
     for c in spec.constraints:
         for k, g in enumerate(left):
-            if (g.get("polarity") == c.polarity and set(g.get("reference") or ()) == set(c.reference)
+            if ((g.get("polarity") == c.polarity or (c.ssr is None and _polarity(g) == c.polarity))
+                    and set(g.get("reference") or ()) == set(c.reference)
                     and (c.dsr is None or g.get("dsr") in c.dsr) and (c.ssr is None or g.get("ssr") in c.ssr)):
                 del left[k]
                 break

@@ -151,7 +151,11 @@ def test_constraints_must_match_exactly(tmp_path):
     assert ev.score_turn(it.turns[0], interp(got_go("kitchen", constraints=[avoid]))).right
     assert not ev.score_turn(it.turns[0], interp(got_go("kitchen"))).right
     prefer = dict(avoid, polarity="prefer")
+    assert not ev.score_turn(it.turns[0], interp(got_go("kitchen", constraints=[prefer]))).right
     assert not ev.score_turn(it.turns[0], interp(got_go("kitchen", constraints=[avoid, prefer]))).right
+    # "stay away from" may be written either way: avoid X, or prefer away_from X
+    away = {"polarity": "prefer", "dsr": None, "ssr": "away_from", "reference": ["dining_room"]}
+    assert ev.score_turn(it.turns[0], interp(got_go("kitchen", constraints=[away]))).right
 
 
 def test_order_matters_unless_any_order(tmp_path):
