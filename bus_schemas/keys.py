@@ -63,5 +63,49 @@ def all_topics() -> list[Topic]:
     return sorted(REGISTRY.values(), key=lambda t: t.key)
 
 
-__all__ = ["DOMAIN_MODULES", "REGISTRY", "RegistryError", "SERVICES", "Service", "Topic", "all_topics", "full_key",
-           "home_prefix", "topic_for_key"]
+# -- size limits ---------------------------------------------------------------------------------
+# The largest payload (msgpack bytes) each key accepts; a larger one is dropped unread and counted.
+# One line per key, so a key added elsewhere merges as one line; a key not listed gets the default.
+KB = 1024
+DEFAULT_MAX_BYTES = 64 * KB
+UTTERANCE_TEXT_MAX_CHARS = 4 * KB  # an utterance's text; checked before any per-word work
+FRAME_MAX_PIXELS = 640 * 480  # the largest camera frame any agent sends (mono8, one byte a pixel)
+FRAME_MAX_BYTES = FRAME_MAX_PIXELS + 4 * KB  # the raw pixels (PNG is smaller) plus the envelope
+MAX_BYTES: dict[str, int] = {
+    "action/robot_view": FRAME_MAX_BYTES,
+    "coach/button": 1 * KB,
+    "dialogue/utterance": UTTERANCE_TEXT_MAX_CHARS + 1 * KB,
+    "planning/plan": 512 * KB,
+    "planning/action_request": 256 * KB,
+    "system/ping": 64 * KB,
+    "system/pong": 64 * KB,
+    "world/camera": FRAME_MAX_BYTES,
+    "database/history": 4 * KB,  # service requests
+    "database/progress": 4 * KB,
+    "grounding/scene": 4 * KB,
+}
+SERVICE_REPLY_MAX_BYTES = 4 * KB * KB  # replies come from the home's own agents
+
+# -- replay protection -----------------------------------------------------------------------------
+# Inputs that make the robot act carry a Header; a repeated (source, epoch, seq), or a stamp older
+# than ``REPLAY_WINDOW_S`` behind the newest seen from the same sender, is dropped and counted.
+# Every COMMAND key is guarded; these EVENT keys are too:
+GUARDED_EVENTS: frozenset[str] = frozenset({"dialogue/utterance", "coach/button"})
+REPLAY_WINDOW_S = 30.0
+
+
+def max_bytes(key: str) -> int:
+    """The size limit of a relative key (a topic's or a service's request)."""
+    return MAX_BYTES.get(key, DEFAULT_MAX_BYTES)
+
+
+def is_guarded(topic: Topic) -> bool:
+    """Does ``topic`` require a header and drop replays?"""
+    from bus_schemas._base import QoS
+
+    return topic.qos is QoS.COMMAND or topic.key in GUARDED_EVENTS
+
+
+__all__ = ["DEFAULT_MAX_BYTES", "DOMAIN_MODULES", "GUARDED_EVENTS", "MAX_BYTES", "REGISTRY", "REPLAY_WINDOW_S",
+           "RegistryError", "SERVICES", "Service", "Topic", "all_topics", "full_key", "home_prefix", "is_guarded",
+           "max_bytes", "topic_for_key"]

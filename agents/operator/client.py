@@ -8,12 +8,15 @@ because the operator does not share the system's clock.
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import itertools
 import random
 import uuid
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import get_args
+
+import structlog
 
 from bus_schemas import coach as C
 from bus_schemas import database as DB
@@ -23,12 +26,16 @@ from bus_schemas import speech as S
 from bus_schemas._base import Header, Service, Topic
 from bus_schemas.keys import REGISTRY, SERVICES
 from agents.runtime.bus import Bus, Sample
+from bus_schemas.system import AGENT_STATUS, AgentStatus
+
+log = structlog.get_logger("hearth.operator")
 
 OPERATOR = "operator"
 BUTTONS: tuple[str, ...] = get_args(C.Button)
 REPORT_GRACE_S = 1.0  # s: after a turn's last task ends, how long to wait for the robot's spoken report
 REACTION_QUIET_S = 0.3  # s: a reaction burst (speech, event, record) ends after this long without more
 SETTLE_S = 0.3  # s: liveliness tokens from several processes arrive in bursts; quiet this long = all seen
+STATUS_WAIT_S = 2.5  # s: agents report system/status about once a second
 _seq = itertools.count(1)
 
 
@@ -66,7 +73,14 @@ class Inbox:
         self._tasks: list[asyncio.Task] = []
 
     async def _pump(self, sub) -> None:
-        async for sample in sub:
+        while True:  # one bad delivery must not end the stream (the bus drops undecodable ones itself)
+            try:
+                sample = await sub.receive()
+            except StopAsyncIteration:
+                return
+            except Exception:
+                log.exception("operator.receive_failed", expr=sub.expr)
+                continue
             self._queue.put_nowait(sample)
 
     async def __aenter__(self) -> Inbox:
@@ -261,6 +275,7 @@ class AgentInfo:
     listens: tuple[str, ...] = ()
     serves: tuple[str, ...] = ()
     known: bool = True  # False: not in this build; the keys are those whose owner segment is the name
+    status: AgentStatus | None = None  # its latest system/status report, None if none arrived in time
 
 
 def _key_text(x) -> str:
@@ -291,6 +306,7 @@ async def live_agents(bus: Bus, *, timeout: float = 5.0, settle_s: float = SETTL
     listens until no token has appeared for ``settle_s`` (or ``timeout`` passes with none).
     """
     watch = bus.watch_liveliness("*", history=True)
+    reports = bus.subscribe(AGENT_STATUS, maxsize=256)
     alive: set[str] = set(await bus.alive_agents(timeout=min(timeout, 1.0)))
     try:
         start = _now()
@@ -305,12 +321,34 @@ async def live_agents(bus: Bus, *, timeout: float = 5.0, settle_s: float = SETTL
                 break
             (alive.add if ev.alive else alive.discard)(ev.agent)
             deadline = min(_now() + settle_s, start + timeout + settle_s) if alive else start + timeout
+        if alive:
+            statuses = await _statuses(reports, alive, min(timeout, STATUS_WAIT_S))
     finally:
         watch.close()
+        reports.close()
     if not alive:
         raise NoAnswer(f"no agent is alive in home {bus.home!r} (no token on {bus.key('alive/*')} "
                        f"within {timeout:g} s); is the system running and reachable?")
-    return [describe_agent(name) for name in sorted(alive)]
+    return [dataclasses.replace(describe_agent(name), status=statuses.get(name)) for name in sorted(alive)]
+
+
+async def _statuses(reports, agents: set[str], wait_s: float) -> dict[str, AgentStatus]:
+    """The latest ``system/status`` of each agent, waiting up to ``wait_s`` for the missing ones
+    (agents report about once a second; one hosted in-process by a test may never report)."""
+    got: dict[str, AgentStatus] = {}
+    deadline = _now() + wait_s
+    while not agents <= set(got):
+        while (sample := reports.receive_nowait()) is not None:
+            got[sample.msg.agent] = sample.msg
+        remaining = deadline - _now()
+        if agents <= set(got) or remaining <= 0:
+            break
+        try:
+            sample = await asyncio.wait_for(reports.receive(), remaining)
+        except (TimeoutError, StopAsyncIteration):
+            break
+        got[sample.msg.agent] = sample.msg
+    return got
 
 
 # -- database --------------------------------------------------------------------------------------

@@ -127,5 +127,9 @@ async def _watch(bus, args, out: IO[str], err: IO[str], stop: asyncio.Event | No
     summary = await watch(bus, exprs, emit, count=args.count, duration_s=args.duration, stop=stop,
                           on_ready=subscribed)
     note = f"; {summary.undecodable} payloads did not decode and were dropped" if summary.undecodable else ""
+    if summary.oversize:
+        note += f"; {summary.oversize} payloads exceeded their key's size limit and were dropped"
+    if summary.unprintable:
+        note += f"; {summary.unprintable} messages could not be shown"
     print(f"{summary.messages} message{'s' if summary.messages != 1 else ''}{note}", file=err)
     return 0

@@ -63,12 +63,33 @@ def agents_text(agents: list[AgentInfo], home: str) -> str:
         for label, keys in (("publishes", a.publishes), ("listens", a.listens), ("serves", a.serves)):
             if keys:
                 lines.append(f"  {label + ':':<11}{', '.join(keys)}")
+        lines.append(f"  {'status:':<11}{status_text(a.status)}")
     return "\n".join(lines) + "\n"
+
+
+def status_text(st) -> str:
+    """One line of an agent's system/status report."""
+    if st is None:
+        return "no report (it does not publish system/status, or none arrived in time)"
+    text = (f"handled {st.handled}, queued {st.queued}, lag {st.lag_s:.1f} s, handler errors {st.handler_errors}, "
+            f"decode errors {st.decode_errors}, restarts {st.restarts}")
+    if st.drops:
+        text += "; dropped " + ", ".join(f"{n} {what}" for what, n in sorted(st.drops.items()))
+    return text
+
+
+def status_json(st) -> dict | None:
+    if st is None:
+        return None
+    return {"alive": st.alive, "handled": st.handled, "queued": st.queued, "lag_s": st.lag_s,
+            "handler_errors": st.handler_errors, "decode_errors": st.decode_errors, "restarts": st.restarts,
+            "drops": dict(st.drops)}
 
 
 def agents_json(agents: list[AgentInfo], home: str) -> dict:
     return {"home": home, "agents": [{"name": a.name, "publishes": list(a.publishes), "listens": list(a.listens),
-                                      "serves": list(a.serves), "known": a.known} for a in agents]}
+                                      "serves": list(a.serves), "known": a.known,
+                                      "status": status_json(a.status)} for a in agents]}
 
 
 # -- history ---------------------------------------------------------------------------------------

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import asyncio
 import time
+
+import structlog
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -18,6 +20,7 @@ from agents.operator.client import Inbox, OperatorError
 from agents.runtime.bus import Bus, Sample
 from agents.runtime.keyexpr import KeyExprError, validate
 
+log = structlog.get_logger("hearth.operator")
 HIGH_RATE_COMMANDS = frozenset({"action/drive"})  # sent at the control rate (20 Hz) while driving
 ON_CHANGE_STATE = frozenset({"speech/state"})  # STATE topics sent only when they change
 
@@ -63,6 +66,8 @@ def watch_keys(keys: Sequence[str] = (), *, everything: bool = False, home: str 
 class WatchSummary:
     messages: int = 0
     undecodable: int = 0  # payloads dropped because they did not decode as their key's type
+    oversize: int = 0  # payloads dropped unread because they exceed their key's size limit
+    unprintable: int = 0  # decoded messages that could not be shown
     reason: str = ""  # "count", "duration", "stopped"
 
 
@@ -101,9 +106,15 @@ async def watch(bus: Bus, exprs: Sequence[str], emit: Callable[[Sample, float], 
                     summary.reason = "duration"
                     break
                 summary.messages += 1
-                emit(sample, time.time())
+                try:
+                    emit(sample, time.time())
+                except (ValueError, TypeError, OverflowError, RecursionError) as exc:  # a message we cannot show
+                    summary.unprintable += 1
+                    log.warning("operator.unprintable", key=sample.key, error=f"{type(exc).__name__}: {exc}"[:200])
         finally:
             if stopper is not None:
                 stopper.cancel()
-            summary.undecodable = sum(s["decode_errors"] for s in inbox.statistics())
+            stats = inbox.statistics()
+            summary.undecodable = sum(s["decode_errors"] for s in stats)
+            summary.oversize = sum(s["oversize"] for s in stats)
     return summary

@@ -24,6 +24,7 @@ runner restarts it with backoff. Agents never read time ambiently: use ``self.cl
 from __future__ import annotations
 
 import asyncio
+import collections
 import random
 from collections.abc import Callable
 from typing import Any, ClassVar
@@ -32,9 +33,11 @@ import msgspec
 import structlog
 from structlog.contextvars import bind_contextvars
 
-from bus_schemas._base import Header, Message, QoS, Service, Topic
-from agents.runtime.bus import Bus, Sample
+from bus_schemas._base import Header, Message, Service, Topic
+from bus_schemas.keys import is_guarded
+from agents.runtime.bus import LIMITED_LOG, Bus, Sample
 from agents.runtime.clock import Clock, WallClock
+from agents.runtime.replay import REPEAT, ReplayGuard
 
 ANY: tuple = ("*",)  # publishes = ANY for tap-like agents (operator, replay)
 
@@ -79,6 +82,7 @@ class AgentStats(msgspec.Struct):
     handler_errors: int = 0
     duplicates: int = 0  # re-sent commands dropped
     restarts: int = 0
+    rejected: collections.Counter = msgspec.field(default_factory=collections.Counter)  # (reason, key) -> n
 
 
 class Agent:
@@ -95,7 +99,7 @@ class Agent:
         self.stats = AgentStats()
         self._seq: dict[str, int] = {}
         self._epoch = random.SystemRandom().getrandbits(31)
-        self._last_command: dict[tuple, int] = {}  # (key, source, epoch) -> last seq handled
+        self._replay = ReplayGuard()  # guarded inputs: header required, no repeats, no stale stamps
 
     def default_config(self) -> Any:
         cfg = getattr(type(self), "Config", None)
@@ -173,29 +177,30 @@ class Agent:
             seq = getattr(getattr(item, "header", None), "seq", None)
             self.log.exception("agent.handler_error", key=key, seq=seq)
 
-    def _is_repeat(self, sample: Sample) -> bool:
-        """A command seen before (same sender instance, same or older sequence number).
+    def _refused(self, sample: Sample) -> bool:
+        """A guarded input without a usable header, seen before, or stale (``ReplayGuard``).
 
-        Senders may re-send commands after an outage; each must still run exactly once.
+        Senders may re-send commands after an outage; each must still run exactly once, and a
+        captured utterance played back later must not run again.
         """
         h = getattr(sample.msg, "header", None)
-        if h is None or not h.source or h.seq <= 0:
+        reason = self._replay.check(sample.key, h)
+        if reason is None:
             return False
-        k = (sample.key, h.source, h.epoch)
-        if self._last_command.get(k, 0) >= h.seq:
-            return True
-        self._last_command[k] = h.seq
-        return False
+        self.stats.rejected[reason, sample.key] += 1
+        if reason == REPEAT:
+            self.stats.duplicates += 1
+        LIMITED_LOG.warning(f"agent.{reason}_dropped", sample.key, agent=self.name,
+                            seq=getattr(h, "seq", None), source=getattr(h, "source", None))
+        return True
 
     async def _consume(self, fn: Callable, sub, wants_sample: bool) -> None:
         bind_contextvars(agent=self.name, key=sub.expr)  # this task's context only
-        dedup = sub.topic is not None and sub.topic.qos is QoS.COMMAND
+        guarded = sub.topic is not None and is_guarded(sub.topic)
         async for sample in sub:
             sample: Sample
             if not wants_sample and sample.msg is None:
                 continue
-            if dedup and self._is_repeat(sample):
-                self.stats.duplicates += 1
-                self.log.info("agent.duplicate_command_dropped", key=sample.key, seq=sample.msg.header.seq)
+            if guarded and self._refused(sample):
                 continue
             await self._dispatch(fn, sample if wants_sample else sample.msg, sample.key)

@@ -10,6 +10,8 @@ from __future__ import annotations
 import abc
 import asyncio
 import collections
+import random
+import time
 from collections.abc import Awaitable, Callable
 from dataclasses import dataclass, field
 from typing import Any, Generic, TypeVar
@@ -17,12 +19,13 @@ from typing import Any, Generic, TypeVar
 import msgspec
 import structlog
 
-from bus_schemas._base import Message, QoS, Service, Topic, alive_key, full_key, home_prefix
-from bus_schemas.keys import topic_for_key
+from bus_schemas._base import Header, Message, QoS, Service, Topic, alive_key, full_key, home_prefix
+from bus_schemas.keys import SERVICE_REPLY_MAX_BYTES, is_guarded, max_bytes, topic_for_key
 from agents.runtime.keyexpr import validate
 
 log = structlog.get_logger("hearth.bus")
 T = TypeVar("T")
+LOG_INTERVAL_S = 10.0  # a flood of bad payloads on one key logs one line per this long
 
 ENCODER = msgspec.msgpack.Encoder()
 _DECODERS: dict[type, msgspec.msgpack.Decoder] = {}
@@ -37,6 +40,48 @@ def decoder_for(tp: type) -> msgspec.msgpack.Decoder:
     if dec is None:
         dec = _DECODERS[tp] = msgspec.msgpack.Decoder(tp)
     return dec
+
+
+class Rejected(Exception):
+    """A payload that never reaches a handler: ``reason`` is "oversize" or "decode_error"."""
+
+    def __init__(self, reason: str, detail: str):
+        super().__init__(detail)
+        self.reason = reason
+
+
+def decode_checked(dec: msgspec.msgpack.Decoder, payload: bytes, limit: int) -> Any:
+    """Decode one payload that a stranger may have sent: the size limit first (nothing is parsed
+    beyond it), then any exception of the decoder — ``DecodeError``, and also ``RecursionError``
+    on deeply nested input, ``MemoryError`` or whatever else — becomes ``Rejected``."""
+    if len(payload) > limit:
+        raise Rejected("oversize", f"{len(payload)} bytes exceeds the key's limit of {limit}")
+    try:
+        return dec.decode(payload)
+    except Exception as exc:
+        raise Rejected("decode_error", f"{type(exc).__name__}: {exc}"[:300]) from None
+
+
+class LogLimiter:
+    """Log an event at most once per key per ``interval_s``, saying how many were not logged."""
+
+    def __init__(self, interval_s: float = LOG_INTERVAL_S):
+        self.interval_s = interval_s
+        self._last: dict[tuple[str, str], tuple[float, int]] = {}
+
+    def warning(self, event: str, key: str, **fields) -> None:
+        now = time.monotonic()
+        last, suppressed = self._last.get((event, key), (-1e18, 0))
+        if now - last < self.interval_s:
+            self._last[(event, key)] = (last, suppressed + 1)
+            return
+        if len(self._last) > 4096:  # bounded, whatever keys a stranger invents
+            self._last.clear()
+        self._last[(event, key)] = (now, 0)
+        log.warning(event, key=key, suppressed=suppressed, **fields)
+
+
+LIMITED_LOG = LogLimiter()
 
 
 class Sample:
@@ -82,6 +127,13 @@ class BusStats:
     published: int = 0
     dropped: int = 0  # overflow of bounded (latest-value) subscriptions
     decode_errors: collections.Counter = field(default_factory=collections.Counter)  # per full key
+    oversize: collections.Counter = field(default_factory=collections.Counter)  # per full key, never parsed
+
+    def reject(self, key: str, exc: Rejected, size: int, kind: str = "sample") -> None:
+        """Count one rejected payload under its key and log it (at most once per key per interval)."""
+        counter = self.oversize if exc.reason == "oversize" else self.decode_errors
+        counter[key] += 1
+        LIMITED_LOG.warning(f"bus.{exc.reason}", key, error=str(exc), size=size, kind=kind, count=counter[key])
 
 
 class Declaration:
@@ -109,9 +161,12 @@ class Declaration:
 class Subscription(Generic[T]):
     """An async iterator over deliveries, fed on the event loop by the bus.
 
-    Decoding happens here, on the loop: a payload that fails to decode is dropped, counted in
-    ``BusStats.decode_errors`` under its key and logged; it never reaches the consumer.
-    ``maxsize`` bounds the queue by dropping the oldest item (latest-value semantics for STATE).
+    Decoding happens here, on the loop: a payload larger than its key's limit is dropped unread
+    (``BusStats.oversize``), one that fails to decode for any reason is dropped
+    (``BusStats.decode_errors``); both are counted under their key, logged at most once per key
+    per interval, and never reach the consumer. ``maxsize`` bounds the queue by dropping the
+    oldest item (latest-value semantics for STATE). ``stalled_s()`` says how long the consumer
+    has had work queued without taking any (a hung consumer).
     """
 
     def __init__(self, bus: "Bus", expr: str, topic: Topic | None, *, maxsize: int = 0,
@@ -121,6 +176,7 @@ class Subscription(Generic[T]):
         self._raw = raw
         self._convert = convert
         self._decoder = decoder_for(topic.type) if topic is not None else None
+        self._limit = max_bytes(topic.key) if topic is not None else 0
         self._sink = sink
         self._items: collections.deque = collections.deque()
         self._maxsize = maxsize
@@ -129,6 +185,8 @@ class Subscription(Generic[T]):
         self.delivered = 0
         self.dropped = 0
         self.decode_errors = 0
+        self.oversize = 0
+        self._waiting_since: float | None = None  # monotonic time the queue last gained work or was taken from
         self._declaration: Declaration | None = None
 
     # -- fed by the bus, always on the loop thread ------------------------------------------
@@ -142,10 +200,17 @@ class Subscription(Generic[T]):
             except Exception:
                 log.exception("bus.sink_failed", expr=self.expr)
             return
+        if self._limit and len(item[1]) > self._limit:  # oversize: never queued, never parsed
+            self.oversize += 1
+            self.bus.stats.reject(item[0], Rejected("oversize", f"{len(item[1])} bytes exceeds the key's limit "
+                                                                f"of {self._limit}"), len(item[1]))
+            return
         if self._maxsize and len(self._items) >= self._maxsize:
             self._items.popleft()
             self.dropped += 1
             self.bus.stats.dropped += 1
+        elif not self._items:
+            self._waiting_since = time.monotonic()
         self._items.append(item)
         w = self._waiter
         if w is not None and not w.done():
@@ -154,6 +219,8 @@ class Subscription(Generic[T]):
     # -- consumer side ----------------------------------------------------------------------
     def _next_ready(self) -> T | None:
         items = self._items
+        if items:
+            self._waiting_since = time.monotonic()
         while items:
             out = self._decode(items.popleft())
             if out is not None:
@@ -161,25 +228,33 @@ class Subscription(Generic[T]):
                 return out
         return None
 
+    def stalled_s(self, now: float | None = None) -> float:
+        """Seconds the queue has held work that the consumer did not take (0 when it keeps up)."""
+        since = self._waiting_since
+        if not self._items or since is None:
+            return 0.0
+        return (time.monotonic() if now is None else now) - since
+
     def _decode(self, item: Any) -> Any:
         if self._convert is not None:
             return self._convert(item)
         key, payload = item
         if self._raw:
             return Sample(key, payload)
-        dec = self._decoder
+        dec, limit = self._decoder, self._limit
         if dec is None:
             topic = topic_for_key(key, self.bus.home)
             if topic is None:
                 return Sample(key, payload)
-            dec = decoder_for(topic.type)
+            dec, limit = decoder_for(topic.type), max_bytes(topic.key)
         try:
-            msg = dec.decode(payload)
-        except msgspec.DecodeError as exc:
-            self.decode_errors += 1
-            self.bus.stats.decode_errors[key] += 1
-            log.warning("bus.decode_error", key=key, error=str(exc), size=len(payload),
-                        count=self.bus.stats.decode_errors[key])
+            msg = decode_checked(dec, payload, limit)
+        except Rejected as exc:
+            if exc.reason == "oversize":
+                self.oversize += 1
+            else:
+                self.decode_errors += 1
+            self.bus.stats.reject(key, exc, len(payload))
             return None
         return Sample(key, payload, msg)
 
@@ -209,7 +284,8 @@ class Subscription(Generic[T]):
     def statistics(self) -> dict:
         """Queue depth and counters of this subscription (R8)."""
         return {"expr": self.expr, "depth": len(self._items), "delivered": self.delivered,
-                "dropped": self.dropped, "decode_errors": self.decode_errors}
+                "dropped": self.dropped, "decode_errors": self.decode_errors, "oversize": self.oversize,
+                "stalled_s": round(self.stalled_s(), 3)}
 
     def close(self) -> None:
         if self._closed:
@@ -241,6 +317,9 @@ class Bus(abc.ABC):
         self.prefix = home_prefix(home)
         self.stats = BusStats()
         self._keys: dict = {}  # Topic/Service/relative key -> validated full key
+        self._guarded: dict[Topic, bool] = {}
+        self._epoch = random.SystemRandom().getrandbits(31)
+        self._seq: collections.Counter = collections.Counter()
 
     # -- keys ------------------------------------------------------------------------------------
     def key(self, rel: str | Topic | Service) -> str:
@@ -261,8 +340,18 @@ class Bus(abc.ABC):
         """Encode and send; never blocks the loop for long (sync, as in zenoh)."""
         if not isinstance(msg, topic.type):
             raise TypeError(f"{topic} carries {topic.type.__name__}, not {type(msg).__name__}")
+        guarded = self._guarded.get(topic)
+        if guarded is None:
+            guarded = self._guarded[topic] = is_guarded(topic)
+        if guarded and not msg.header.source:  # receivers drop guarded inputs without a header
+            msg = msgspec.structs.replace(msg, header=self._header(topic.key))
         self.stats.published += 1
         self._put(self.key(topic), encode(msg), topic.qos)
+
+    def _header(self, key: str) -> Header:
+        """A header for a sender that is not an agent (a script, a test): this bus is its source."""
+        self._seq[key] += 1
+        return Header(stamp=time.monotonic(), source=f"bus-{self._epoch:x}", seq=self._seq[key], epoch=self._epoch)
 
     def publish_raw(self, key: str, payload: bytes, qos: QoS = QoS.EVENT) -> None:
         """Send bytes as they are (replay, fuzzing); receivers decode them like any payload."""
@@ -294,10 +383,9 @@ class Bus(abc.ABC):
         async def answer(key: str, payload: bytes) -> list[tuple[str, bytes | None, str | None]]:
             if service is not None:
                 try:
-                    request = decoder_for(service.request).decode(payload)
-                except msgspec.DecodeError as exc:
-                    self.stats.decode_errors[key] += 1
-                    log.warning("bus.decode_error", key=key, error=str(exc), kind="query")
+                    request = decode_checked(decoder_for(service.request), payload, max_bytes(service.key))
+                except Rejected as exc:
+                    self.stats.reject(key, exc, len(payload), kind="query")
                     return [(full, None, f"bad request: {exc}")]
             else:
                 request = payload
@@ -327,9 +415,10 @@ class Bus(abc.ABC):
                 replies.append(Reply(key, body or b"", None, error))
                 continue
             try:
-                replies.append(Reply(key, body, decoder_for(service.reply).decode(body)))
-            except msgspec.DecodeError as exc:
-                self.stats.decode_errors[key] += 1
+                replies.append(Reply(key, body, decode_checked(decoder_for(service.reply), body,
+                                                               SERVICE_REPLY_MAX_BYTES)))
+            except Rejected as exc:
+                self.stats.reject(key, exc, len(body), kind="reply")
                 replies.append(Reply(key, body, None, f"bad reply: {exc}"))
         return replies
 

@@ -13,6 +13,7 @@ from agents.runtime.clock import WallClock
 from agents.runtime.runner import Runner, install_signal_handlers
 
 log = structlog.get_logger("hearth.launch")
+STATUS_PERIOD_S = 1.0  # each agent's system/status report (hearth up and hearth operator agents read it)
 
 
 def build_agent(name: str, bus, clock, config_json: str | None = None):
@@ -58,7 +59,7 @@ async def run_process(names: Sequence[str], *, home: str, mode: str | None = Non
     bus = ZenohBus(home, zenoh_config(mode=mode, listen=listen, connect=connect, config_file=zenoh_config_file))
     try:
         agents = [build_agent(n, bus, clock, (configs or {}).get(n)) for n in names]
-        async with Runner(bus, clock) as runner:
+        async with Runner(bus, clock, status_period_s=STATUS_PERIOD_S) as runner:
             await runner.start(*agents)
             log.info("agents.started", agents=list(names), home=home, listen=list(listen), connect=list(connect))
             await stop.wait()

@@ -11,24 +11,35 @@ import asyncio
 import signal
 from collections.abc import Iterable
 
+import msgspec
 import structlog
 
+from bus_schemas.system import AGENT_STATUS, AgentStatus
 from agents.runtime.agent import Agent
 from agents.runtime.bus import Bus, Declaration
 from agents.runtime.clock import Clock, WallClock
 
 log = structlog.get_logger("hearth.runner")
+MAX_DROP_ENTRIES = 64  # per status report: the keys are the agent's own inputs, this is a backstop
 
 
 class Runner:
-    def __init__(self, bus: Bus, clock: Clock | None = None, *, backoff_s: tuple[float, float] = (0.1, 5.0)):
+    """``backoff_s`` = (first delay, cap) of restarts; a task that then ran ``healthy_after_s``
+    without dying starts again from the first delay. ``status_period_s``: publish each agent's
+    ``system/status`` this often (wall seconds; None: never, as in single-process tests)."""
+
+    def __init__(self, bus: Bus, clock: Clock | None = None, *, backoff_s: tuple[float, float] = (0.1, 5.0),
+                 healthy_after_s: float = 10.0, status_period_s: float | None = None):
         self.bus = bus
         self.clock = clock if clock is not None else WallClock()
         self.agents: list[Agent] = []
         self._tasks: set[asyncio.Task] = set()
         self._declarations: list[Declaration] = []
         self._subs: list = []
+        self._subs_of: dict[str, list] = {}
         self._backoff = backoff_s
+        self._healthy_after_s = healthy_after_s
+        self._status_period_s = status_period_s
         self.stopped = asyncio.Event()
 
     async def __aenter__(self) -> "Runner":
@@ -51,6 +62,7 @@ class Runner:
             for attr, expr, wants_sample, maxsize in agent.handlers():
                 sub = self.bus.subscribe(expr, maxsize=maxsize)
                 self._subs.append(sub)
+                self._subs_of.setdefault(agent.name, []).append(sub)
                 wiring.append((agent, getattr(agent, attr), sub, wants_sample))
             for attr, service in agent.services():
                 self._declarations.append(self.bus.declare_queryable(service, getattr(agent, attr)))
@@ -69,6 +81,39 @@ class Runner:
                             f"{agent.name}:{attr}")
             if agent.has_run():
                 self._spawn(self._supervise(agent, "run", agent.run), f"{agent.name}:run")
+        if self._status_period_s:
+            self._spawn(self._report_status(self._status_period_s), "runner:status")
+
+    def status(self, agent: Agent) -> AgentStatus:
+        """The agent's health now: its input queues' depth and lag, and what it dropped, per key."""
+        subs = self._subs_of.get(agent.name, [])
+        drops: dict[str, int] = {}
+        for sub in subs:
+            for reason, n in (("decode_error", sub.decode_errors), ("oversize", sub.oversize),
+                              ("overflow", sub.dropped)):
+                if n:
+                    drops[f"{reason} {sub.expr}"] = drops.get(f"{reason} {sub.expr}", 0) + n
+        for (reason, key), n in agent.stats.rejected.items():
+            drops[f"{reason} {key}"] = n
+        if len(drops) > MAX_DROP_ENTRIES:
+            drops = dict(sorted(drops.items(), key=lambda kv: -kv[1])[:MAX_DROP_ENTRIES])
+        return AgentStatus(agent=agent.name, decode_errors=sum(s.decode_errors for s in subs),
+                           handler_errors=agent.stats.handler_errors, restarts=agent.stats.restarts,
+                           handled=agent.stats.handled, queued=sum(len(s._items) for s in subs),
+                           lag_s=round(max((s.stalled_s() for s in subs), default=0.0), 3), drops=drops,
+                           period_s=self._status_period_s or 0.0)
+
+    async def _report_status(self, period_s: float) -> None:
+        """Publish every agent's status each ``period_s`` wall seconds (on the loop: a blocked loop
+        stops the reports, which is how a watcher tells a hung process)."""
+        while True:
+            for agent in self.agents:
+                try:
+                    msg = self.status(agent)
+                    self.bus.publish(AGENT_STATUS, msgspec.structs.replace(msg, header=agent.header(AGENT_STATUS.key)))
+                except Exception:
+                    log.exception("runner.status_failed", agent=agent.name)
+            await asyncio.sleep(period_s)
 
     async def _periodic(self, agent: Agent, fn, period: float) -> None:
         next_t = self.clock.now()
@@ -78,15 +123,21 @@ class Runner:
             await self.clock.sleep(max(0.0, next_t - self.clock.now()))
 
     async def _supervise(self, agent: Agent, what: str, make) -> None:
-        """Run ``make()``; if it dies with an exception, log and restart it with exponential backoff."""
-        delay, cap = self._backoff
+        """Run ``make()``; if it dies with an exception, log and restart it with exponential backoff
+        (back to the first delay once it has run ``healthy_after_s`` since its last start)."""
+        first, cap = self._backoff
+        delay = first
+        loop = asyncio.get_running_loop()
         while True:
+            started = loop.time()
             try:
                 await make()
                 return  # finished normally
             except asyncio.CancelledError:
                 raise
             except Exception:
+                if loop.time() - started >= self._healthy_after_s:
+                    delay = first
                 agent.stats.restarts += 1
                 log.exception("agent.task_died", agent=agent.name, task=what, restart_in_s=delay)
                 await asyncio.sleep(delay)
