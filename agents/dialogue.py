@@ -18,6 +18,7 @@ import msgspec
 from bus_schemas import dialogue as D
 from bus_schemas import planning as P
 from bus_schemas.grounding import SCENE, SceneRequest, SceneSnapshot
+from bus_schemas.keys import UTTERANCE_TEXT_MAX_CHARS
 from agents.runtime.agent import Agent, on
 from skills.scene import Scene
 from world2d.layout import parse_map
@@ -25,6 +26,18 @@ from world2d.layout import parse_map
 # "wait" alone stops; "wait by the entryway" (Table 9.4) is an instruction.
 STOP = re.compile(r"^\s*(please\s+)?(stop|halt|cancel|freeze)\b.*$|^\s*(never mind|forget it)\b"
                   r"|^\s*(please\s+)?wait(\s+(a\s+(moment|second|minute|sec)|please|there))?\s*[.!]*\s*$", re.I)
+
+
+def bounded(text: str) -> str:
+    """The utterance cut to what the dialogue reads, before any per-word work: at most
+    ``UTTERANCE_TEXT_MAX_CHARS`` characters, then at most one word more than the discourse reads
+    (so it still notices, and says, that it read only the first ``MAX_TOKENS``). Everything the
+    agent publishes about the utterance (interpretation, replies) then stays bounded too."""
+    from dialogue.discourse import MAX_TOKENS
+
+    text = text[:UTTERANCE_TEXT_MAX_CHARS]
+    words = text.split(None, MAX_TOKENS + 1)  # at most MAX_TOKENS + 2 pieces, the last the unread rest
+    return " ".join(words[:MAX_TOKENS + 1]) if len(words) > MAX_TOKENS + 1 else text
 
 
 _SCENES: dict[str, Scene] = {}  # scenes are immutable values: one parse per map text and process
@@ -130,7 +143,7 @@ class DialogueAgent(Agent):
 
     @on(D.UTTERANCE)
     async def on_utterance(self, msg: D.UtteranceEvent) -> None:
-        text = msg.text
+        text = bounded(msg.text)
         if STOP.match(text):
             self.publish(P.CANCEL, P.CancelRequest(turn=-1, reason=text))
             turn = self._dialogue.turn + 1 if self._dialogue else 1

@@ -116,22 +116,67 @@ def mutated(draw, t: mi.StructType) -> dict:
     return msg
 
 
-def payloads(tp: type) -> st.SearchStrategy[tuple[str, bytes]]:
-    """(kind, payload) for one message type."""
+def nested(depth: int) -> bytes:
+    """A msgpack value nested ``depth`` arrays deep (1 KB holds ~1,000 levels; msgspec gives up, with RecursionError, somewhere near 1,000: the exact depth depends on the stack in use, so the fuzz stays well above it)."""
+    return b"\x91" * depth + b"\xc0"
+
+
+def _with_field(payload: bytes, name: str, raw_value: bytes) -> bytes:
+    """The msgpack map ``payload`` with one more entry, ``name`` -> an already encoded value."""
+    enc = msgspec.msgpack.encode
+    d = msgspec.msgpack.decode(payload)
+    n = len(d) + 1
+    head = bytes([0x80 | n]) if n < 16 else b"\xde" + n.to_bytes(2, "big")
+    return head + b"".join(enc(k) + enc(v) for k, v in d.items()) + enc(name) + raw_value
+
+
+def payloads(tp: type, key: str | None = None) -> st.SearchStrategy[tuple[str, bytes]]:
+    """(kind, payload) for one message type (``key``: the key it is sent on, for its size limit)."""
+    from bus_schemas.keys import max_bytes
+
     t = mi.type_info(tp)
     enc = msgspec.msgpack.encode
+    valid = struct_value(t).map(enc)
+    limit = max_bytes(key) if key is not None else 64 * 1024
     return st.one_of(
         st.binary(max_size=64).map(lambda b: ("bytes", b)),
         JSONISH.map(lambda v: ("structure", enc(v))),
-        struct_value(t).map(lambda d: ("valid", enc(d))),
+        valid.map(lambda b: ("valid", b)),
         mutated(t).map(lambda d: ("mutated", enc(d))),
+        # a valid message with an unknown extra field nested deep enough to exhaust the C stack
+        st.tuples(valid, st.sampled_from((3_000, 5_000, 50_000))).map(
+            lambda v: ("nested", _with_field(v[0], "x", nested(v[1])))),
+        # a valid message padded past the key's size limit by an unknown string field
+        valid.map(lambda b: ("huge", _with_field(b, "pad", enc("x" * (limit + 1))))),
+        # a valid message cut short
+        st.tuples(valid, st.floats(0.0, 0.99)).map(lambda v: ("truncated", v[0][:int(len(v[0]) * v[1])])),
     )
 
 
-def decodes(tp: type, payload: bytes) -> bool:
-    """The bus's verdict: does the key's decoder accept this payload?"""
+def verdict(tp: type, key: str, payload: bytes) -> str:
+    """The bus's verdict on one payload for ``key``: "ok", "oversize" or "decode_error"."""
+    from agents.runtime.bus import Rejected, decode_checked
+    from bus_schemas.keys import max_bytes
+
     try:
-        msgspec.msgpack.Decoder(tp).decode(payload)
-    except msgspec.DecodeError:
+        decode_checked(msgspec.msgpack.Decoder(tp), payload, max_bytes(key))
+    except Rejected as exc:
+        return exc.reason
+    return "ok"
+
+
+def decodes(tp: type, payload: bytes, key: str | None = None) -> bool:
+    """Does the bus hand this payload to a handler (size within ``key``'s limit, decodes)?"""
+    from bus_schemas.keys import DEFAULT_MAX_BYTES
+
+    return verdict(tp, key, payload) == "ok" if key is not None else verdict_unlimited(tp, payload, DEFAULT_MAX_BYTES)
+
+
+def verdict_unlimited(tp: type, payload: bytes, limit: int) -> bool:
+    from agents.runtime.bus import Rejected, decode_checked
+
+    try:
+        decode_checked(msgspec.msgpack.Decoder(tp), payload, limit)
+    except Rejected:
         return False
     return True

@@ -59,10 +59,15 @@ def test_the_fuzz_covers_every_registered_type_and_every_typed_input_of_every_ag
 def _target_payload(target):
     kind, t = target
     tp = t.type if kind == "topic" else t.request
-    return st.tuples(st.just(target), payloads(tp))
+    return st.tuples(st.just(target), payloads(tp, t.key))
 
 
 BATCH = st.lists(st.sampled_from(TARGETS).flatmap(_target_payload), min_size=10, max_size=50)
+
+
+def _rejected(bus, key: str) -> int:
+    """Payloads the bus dropped on ``key`` before any handler: undecodable or over the size limit."""
+    return bus.stats.decode_errors[key] + bus.stats.oversize[key]
 
 
 def _subs_on(system_, key: str) -> list:
@@ -84,8 +89,8 @@ async def _fuzz(system_, batch) -> dict:
     full = {t.key: bus.key(t) for _, t in TARGETS}
     subs_of = {k: _subs_on(system_, full[k]) for k in full}
     before = {
-        "bus": {k: bus.stats.decode_errors[full[k]] for k in full},
-        "sub": {id(s): (s.decode_errors, s.dropped) for s in runner._subs},
+        "bus": {k: _rejected(bus, full[k]) for k in full},
+        "sub": {id(s): (s.decode_errors + s.oversize, s.dropped) for s in runner._subs},
         "handler_errors": {n: a.stats.handler_errors for n, a in agents.items()},
         "restarts": {n: a.stats.restarts for n, a in agents.items()},
     }
@@ -94,7 +99,7 @@ async def _fuzz(system_, batch) -> dict:
     with structlog.testing.capture_logs() as logs:
         for (kind, t), (pkind, payload) in batch:
             tp = t.type if kind == "topic" else t.request
-            ok = decodes(tp, payload)
+            ok = decodes(tp, payload, t.key)
             bad[t.key] += not ok
             kinds[pkind, ok] += 1
             if kind == "topic":
@@ -108,7 +113,7 @@ async def _fuzz(system_, batch) -> dict:
     handler_logs = [e for e in logs if e["event"] == "agent.handler_error"]
     return {"bad": bad, "kinds": kinds, "before": before, "subs_of": subs_of, "full": full,
             "answers": answers, "handler_logs": handler_logs,
-            "bus_after": {k: bus.stats.decode_errors[full[k]] for k in full},
+            "bus_after": {k: _rejected(bus, full[k]) for k in full},
             "handler_errors": {n: a.stats.handler_errors for n, a in agents.items()},
             "restarts": {n: a.stats.restarts for n, a in agents.items()}}
 
@@ -130,10 +135,10 @@ def test_fuzzed_payloads_on_every_key_leave_every_agent_answering_and_are_counte
             errors0, dropped0 = before["sub"][id(s)]
             assert s.dropped == dropped0, (key, s.statistics())
             if s.topic is not None:  # a typed subscription: only this key's payloads
-                assert s.decode_errors - errors0 == n_bad, (key, s.statistics())
+                assert s.decode_errors + s.oversize - errors0 == n_bad, (key, s.statistics())
     for s in {id(s): s for subs in r["subs_of"].values() for s in subs if s.topic is None}.values():
         matched = sum(r["bad"][k] for k, subs in r["subs_of"].items() if s in subs and k not in SERVED_KEYS)
-        assert s.decode_errors - before["sub"][id(s)][0] == matched, s.statistics()  # the "**" subscription
+        assert s.decode_errors + s.oversize - before["sub"][id(s)][0] == matched, s.statistics()  # "**"
     grew = {n: r["handler_errors"][n] - before["handler_errors"][n] for n in r["handler_errors"]}
     logged = collections.Counter(e["agent"] for e in r["handler_logs"])
     assert {n: g for n, g in grew.items() if g} == dict(logged), "each handler error is logged once"
