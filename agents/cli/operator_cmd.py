@@ -38,6 +38,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         sp.set_defaults(func=_main, mode=None)  # None: client, unless the config file names a mode
 
 
+CONNECT_TIMEOUT_MS = 3000  # a person waits this long to hear why the router cannot be reached
+
+
 def _fail(args, message: str, status: int = 1) -> int:
     print(f"hearth operator {args.operator_command}: {message}", file=sys.stderr)
     return status
@@ -66,7 +69,7 @@ async def _session(args) -> int:
     mode = args.mode or (None if args.zenoh_config else "client")
     try:
         bus = ZenohBus(args.home, zenoh_config(listen=args.listen, connect=connect, config_file=args.zenoh_config,
-                                               **({"mode": mode} if mode else {})))
+                                               connect_timeout_ms=CONNECT_TIMEOUT_MS, **({"mode": mode} if mode else {})))
     except ValueError as exc:
         return _fail(args, str(exc), 2)
     except Exception as exc:  # zenoh's ZError: unreachable router in client mode, unreadable config

@@ -21,6 +21,7 @@ A layout is TOML::
     stable_after_s = 10.0               # a process up this long gets its backoff reset
     liveliness_grace_s = 5.0            # an agent's token gone this long while its process runs → restart
     stop_timeout_s = 3.0                # SIGTERM, then SIGKILL after this long
+    stall_timeout_s = 15.0              # an agent's queue undrained, or its system/status silent, this long → restart
 
     [[process]]
     name = "router"
@@ -62,6 +63,8 @@ class SupervisorSettings:
     stable_after_s: float = 10.0
     liveliness_grace_s: float = 5.0
     stop_timeout_s: float = 3.0
+    stall_timeout_s: float = 15.0  # an agent whose input queue went undrained (or whose status
+                                   # reports stopped) this long is hung: its process is restarted
 
 
 @dataclass(frozen=True)

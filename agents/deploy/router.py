@@ -9,6 +9,8 @@ the plugin system (REST, storages), which Hearth does not use.
 
 This module runs a router with no agents (``hearth agent run`` requires at least one name); it
 serves until SIGINT/SIGTERM and exits 0, or exits 2 with a message when the config is unusable.
+It logs every message its access control denies and every login it refuses, with identity and
+key (``agents.deploy.audit``).
 """
 from __future__ import annotations
 
@@ -26,11 +28,17 @@ def main(argv: list[str] | None = None) -> int:
     add_zenoh_arguments(p)
     p.add_argument("--log-level", default="warning")
     p.add_argument("--log-json", action="store_true")
+    p.add_argument("--no-audit", action="store_true",
+                   help="do not log denied messages and refused logins (router.denied, router.login_refused)")
     p.set_defaults(mode="router")
     args = p.parse_args(argv)
     configure_logging(level=args.log_level, json_logs=args.log_json)
     if args.mode != "router":
         p.error("this entry point only runs routers (--mode router)")
+    if not args.no_audit:
+        from agents.deploy import audit
+
+        audit.start()
     try:
         asyncio.run(run_process([], home=args.home, mode="router", listen=args.listen,
                                 connect=args.connect, zenoh_config_file=args.zenoh_config))

@@ -1,17 +1,20 @@
 """Generate everything a secured deployment needs, and render the secured zenoh configs.
 
-``python -m agents.deploy.secrets DIR --host robot.local --host 192.168.1.20`` writes::
+``python -m agents.deploy.secrets DIR --host robot.local --host 192.168.1.20 [--home home1 …]`` writes::
 
     DIR/tls/ca.pem, router.pem, router.key      private CA and the router's certificate
     DIR/secrets/passwords.txt                   the router's user:password dictionary (0600)
-    DIR/zenoh/router.json5                      deploy/zenoh/router-secure.json5, paths → DIR
+    DIR/zenoh/router.json5                      router-secure.json5, paths → DIR, access control
+                                                generated for the homes (agents/deploy/acl.py)
     DIR/zenoh/agent.json5                       agent-secure.json5 with the agents' password (0600)
-    DIR/zenoh/operator.json5                    operator-secure.json5 with the operator's password (0600)
+    DIR/zenoh/operator-HOME.json5               operator-secure.json5 for one home's operator (0600)
+    DIR/zenoh/caregiver-HOME.json5              caregiver-secure.json5 for one home's caregiver (0600)
 
-The templates name files under ``/etc/hearth``; rendering replaces that prefix with ``DIR`` and the
-``@USER-password@`` placeholders with fresh random passwords, so a template copied by hand without
-rendering fails closed (the router refuses the placeholder password). Copy ``DIR/tls/ca.pem`` and
-``DIR/zenoh/operator.json5`` to the operator's machine; nothing else leaves the robot.
+(``operator.json5`` and ``caregiver.json5`` are copies for the first home.) The templates name files
+under ``/etc/hearth``; rendering replaces that prefix with ``DIR`` and the ``@USER-password@``
+placeholders with fresh random passwords, so a template copied by hand without rendering fails
+closed (the router refuses the placeholder password). Copy ``DIR/tls/ca.pem`` and one home's
+``operator-HOME.json5`` to that operator's machine; nothing else leaves the robot.
 """
 from __future__ import annotations
 
@@ -22,12 +25,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from agents.deploy import acl
 from agents.deploy.tls import TlsFiles, _write_private, make_tls
 
 TEMPLATE_PREFIX = "/etc/hearth"
-AGENT_USER = "hearth-agent"
-OPERATOR_USER = "operator"
-TEMPLATES = {"router": "router-secure.json5", "agent": "agent-secure.json5", "operator": "operator-secure.json5"}
+AGENT_USER = acl.AGENT_USER
+OPERATOR_USER = "operator"  # the template's placeholder role; the user is operator-HOME
+TEMPLATES = {"router": "router-secure.json5", "agent": "agent-secure.json5", "operator": "operator-secure.json5",
+             "caregiver": "caregiver-secure.json5"}
 
 
 class DeployFilesMissing(FileNotFoundError):
@@ -49,36 +54,56 @@ class SecuredDeployment:
     root: Path
     tls: TlsFiles
     passwords: Path
-    configs: dict[str, Path]
+    configs: dict[str, Path]  # router, agent, operator-HOME, caregiver-HOME (operator, caregiver: first home)
     users: dict[str, str]  # identity -> user name
+    homes: tuple[str, ...] = ("home1",)
 
 
-def render(template: str, root: Path, passwords: dict[str, str]) -> str:
-    """Replace the ``/etc/hearth`` prefix and every ``@USER-password@`` placeholder."""
+def render(template: str, root: Path, passwords: dict[str, str], users: dict[str, str] | None = None) -> str:
+    """Replace the ``/etc/hearth`` prefix, every ``@NAME-user@`` (``users``) and every
+    ``@NAME-password@`` placeholder (``passwords``)."""
     text = template.replace(TEMPLATE_PREFIX, str(root))
-    for user, pw in passwords.items():
-        text = text.replace(f"@{user}-password@", pw)
-    if "-password@" in text:
+    for name, user in (users or {}).items():
+        text = text.replace(f"@{name}-user@", user)
+    for name, pw in passwords.items():
+        text = text.replace(f"@{name}-password@", pw)
+    if "-password@" in text or "-user@" in text:
         raise ValueError("template names a password placeholder for a user with no password")
     return text
 
 
-def make_secrets(directory: str | Path, hosts: Sequence[str]) -> SecuredDeployment:
-    """Create CA, router certificate, passwords and rendered configs under ``directory``."""
+def make_secrets(directory: str | Path, hosts: Sequence[str], homes: Sequence[str] = ("home1",)) -> SecuredDeployment:
+    """Create CA, router certificate, passwords and rendered configs under ``directory``, with an
+    operator and a caregiver identity for each home."""
+    homes = tuple(dict.fromkeys(homes))
+    if not homes:
+        raise ValueError("at least one home is needed")
     root = Path(directory).resolve()
     tls = make_tls(root / "tls", hosts)
-    users = {"agent": AGENT_USER, "operator": OPERATOR_USER}
+    users = {"agent": AGENT_USER}
+    for home in homes:
+        for role in acl.ROLES:
+            users[f"{role}-{home}"] = acl.user(role, home)
     passwords = {user: _random.token_urlsafe(24) for user in users.values()}
     pw_file = root / "secrets" / "passwords.txt"
     _write_private(pw_file, "".join(f"{u}:{p}\n" for u, p in passwords.items()).encode())
     templates = deploy_dir() / "zenoh"
     configs = {}
-    for identity, name in TEMPLATES.items():
-        text = render((templates / name).read_text(), root, passwords)
+
+    def write(identity: str, text: str) -> None:
         out = root / "zenoh" / f"{identity}.json5"
         _write_private(out, text.encode())
         configs[identity] = out
-    return SecuredDeployment(root, tls, pw_file, configs, users)
+
+    write("router", acl.replace_block(render((templates / TEMPLATES["router"]).read_text(), root, {}), homes))
+    write("agent", render((templates / TEMPLATES["agent"]).read_text(), root, passwords))
+    for home in homes:
+        for role in acl.ROLES:
+            name = acl.user(role, home)
+            write(name, render((templates / TEMPLATES[role]).read_text(), root, {role: passwords[name]}, {role: name}))
+    for role in acl.ROLES:  # the first home's, under the role's plain name
+        configs[role] = configs[acl.user(role, homes[0])]
+    return SecuredDeployment(root, tls, pw_file, configs, users, homes)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -86,8 +111,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("directory", help="where to write (e.g. /etc/hearth on the robot)")
     p.add_argument("--host", action="append", required=True,
                    help="a DNS name or IP address clients use to reach the router (repeatable)")
+    p.add_argument("--home", action="append", dest="homes",
+                   help="a home this router serves: its operator and caregiver get identities bound to it "
+                        "(repeatable; default home1)")
     args = p.parse_args(argv)
-    dep = make_secrets(args.directory, args.host)
+    dep = make_secrets(args.directory, args.host, args.homes or ("home1",))
     print(f"wrote CA, router certificate for {', '.join(args.host)}, passwords and configs to {dep.root}",
           file=sys.stderr)
     for identity, path in dep.configs.items():

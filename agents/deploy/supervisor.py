@@ -6,6 +6,9 @@
   zenoh session of its own and watches the agents' liveliness tokens (``hearth/{home}/alive/*``),
   so it reports a killed agent within milliseconds and restarts a process whose agent has lost
   its token for ``liveliness_grace_s`` while the process itself still runs (hung, or cut off).
+  It also reads every agent's ``system/status``: an agent whose input queue has held work its
+  consumer did not take for ``stall_timeout_s`` (its ``lag_s``), or whose reports stopped for that
+  long while its token stayed up (a blocked event loop), is hung, and its process is restarted.
 - Restarts: exponential backoff from ``backoff_initial_s`` to ``backoff_max_s``, reset once a
   process has stayed up ``stable_after_s``.
 - Stop (SIGINT/SIGTERM): agents' processes get SIGTERM (they undeclare and exit within 2 s),
@@ -17,7 +20,8 @@
 
 Events (``on_event``) are plain dicts: ``{"event": "started", "process": ..., "pid": ...}``,
 ``exited``, ``restarting``, ``agent_alive``, ``agent_lost``, ``liveliness_timeout``,
-``router_ready``, ``stopping``, ``stopped``; each has ``t`` (seconds since start).
+``router_ready``, ``consumer_stalled``, ``status_overdue``, ``stopping``, ``stopped``; each has ``t``
+(seconds since start).
 """
 from __future__ import annotations
 
@@ -45,6 +49,7 @@ class Child:
     started_at: float = 0.0
     restarts: int = 0
     lost: dict[str, float] = field(default_factory=dict)  # agent -> when its token vanished
+    reported: dict[str, float] = field(default_factory=dict)  # agent -> when its last status arrived
 
     @property
     def running(self) -> bool:
@@ -126,6 +131,7 @@ class Supervisor:
             stderr=asyncio.subprocess.PIPE, env=env, start_new_session=True)
         child.started_at = asyncio.get_running_loop().time()
         child.lost.clear()
+        child.reported.clear()
         self._spawn_task(self._relay(child.spec.name, child.proc))
         self._emit("started", process=child.spec.name, pid=child.proc.pid, agents=list(child.spec.agents),
                    restarts=child.restarts)
@@ -202,6 +208,8 @@ class Supervisor:
         except Exception as exc:  # no bus: keep supervising by process exit alone
             self._emit("liveliness_unavailable", error=f"{type(exc).__name__}: {exc}")
             return
+        self._spawn_task(self._watch_status(self._bus))
+        self._spawn_task(self._check_overdue())
         watch = self._bus.watch_liveliness("*")
         loop = asyncio.get_running_loop()
         async for ev in watch:
@@ -221,15 +229,60 @@ class Supervisor:
         await asyncio.sleep(self.settings.liveliness_grace_s)
         if self._stopping or agent not in child.lost or child.proc is not proc or not child.running:
             return
-        router = next((c for c in self.children if c.spec.router), None)
-        if router is not None and not router.running:
+        if not self._router_up():
             return  # everyone lost their tokens with the router; its restart brings them back
         self._emit("liveliness_timeout", agent=agent, process=child.spec.name, pid=proc.pid)
-        proc.send_signal(signal.SIGTERM)
+        await self._kill_hung(proc)
+
+    def _router_up(self) -> bool:
+        router = next((c for c in self.children if c.spec.router), None)
+        return router is None or router.running
+
+    async def _kill_hung(self, proc) -> None:
+        """SIGTERM, then SIGKILL after ``stop_timeout_s``; ``_keep`` then restarts the process."""
         try:
+            proc.send_signal(signal.SIGTERM)
             await asyncio.wait_for(proc.wait(), self.settings.stop_timeout_s)
         except TimeoutError:
             proc.kill()
+        except ProcessLookupError:
+            pass
+
+    async def _watch_status(self, bus) -> None:
+        """Restart the process of an agent that reports a consumer stalled for ``stall_timeout_s``."""
+        from bus_schemas.system import AGENT_STATUS
+
+        loop = asyncio.get_running_loop()
+        async for sample in bus.subscribe(AGENT_STATUS, maxsize=256):
+            st = sample.msg
+            child = self.child_of(st.agent)
+            if child is None or not child.running or self._stopping:
+                continue
+            child.reported[st.agent] = loop.time()
+            if st.lag_s >= self.settings.stall_timeout_s:
+                proc = child.proc
+                child.reported.clear()
+                self._emit("consumer_stalled", agent=st.agent, process=child.spec.name, pid=proc.pid,
+                           lag_s=st.lag_s, queued=st.queued)
+                self._spawn_task(self._kill_hung(proc))
+
+    async def _check_overdue(self) -> None:
+        """Restart the process of an agent whose status reports stopped while it still runs (its
+        event loop is blocked: liveliness, kept by zenoh's own threads, would not show it)."""
+        loop = asyncio.get_running_loop()
+        limit = self.settings.stall_timeout_s
+        while not self._stopping:
+            await asyncio.sleep(min(1.0, limit / 4))
+            now = loop.time()
+            for child in self.children:
+                overdue = [a for a, t in child.reported.items() if now - t >= limit]
+                if not overdue or not child.running or not self._router_up():
+                    continue
+                silent = max(now - child.reported[a] for a in overdue)
+                child.reported.clear()
+                self._emit("status_overdue", agents=overdue, process=child.spec.name, pid=child.proc.pid,
+                           silent_s=round(silent, 3))
+                self._spawn_task(self._kill_hung(child.proc))
 
     # -- main ----------------------------------------------------------------------------------
     def request_stop(self) -> None:

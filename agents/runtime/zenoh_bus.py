@@ -30,10 +30,13 @@ _OPEN: "weakref.WeakSet[ZenohBus]" = weakref.WeakSet()
 
 
 def zenoh_config(*, mode: str | None = None, listen: Sequence[str] = (), connect: Sequence[str] = (),
-                 gossip: bool = True, config_file: str | None = None) -> zenoh.Config:
+                 gossip: bool = True, config_file: str | None = None,
+                 connect_timeout_ms: int | None = None) -> zenoh.Config:
     """An isolated zenoh config: explicit endpoints, no multicast scouting.
 
     ``mode`` defaults to the config file's (else "peer"); an explicit ``mode`` overrides the file.
+    ``connect_timeout_ms``: how long a client waits for its router before giving up (a person at a
+    console wants to hear why within seconds, an agent may wait for a router that is starting).
     """
     cfg = zenoh.Config.from_file(config_file) if config_file else zenoh.Config()
     if mode is not None or not config_file:
@@ -45,7 +48,32 @@ def zenoh_config(*, mode: str | None = None, listen: Sequence[str] = (), connect
         cfg.insert_json5("listen/endpoints", json.dumps(list(listen)))
     if connect or not config_file:
         cfg.insert_json5("connect/endpoints", json.dumps(list(connect)))
+    if connect_timeout_ms is not None:
+        cfg.insert_json5("connect/timeout_ms", str(int(connect_timeout_ms)))
     return cfg
+
+
+class ConnectRefused(zenoh.ZError):
+    """A client session that could not start, with the reason a probe of the endpoint found."""
+
+
+def open_session(config: zenoh.Config) -> zenoh.Session:
+    """``zenoh.open``; a client that cannot connect raises ``ConnectRefused`` saying why (no
+    router there, TLS expected or not, certificate not trusted, login refused), not only "Timeout!"."""
+    try:
+        return zenoh.open(config)
+    except zenoh.ZError as exc:
+        try:
+            mode = json.loads(config.get_json("mode"))
+        except Exception:
+            mode = None
+        if mode != "client":
+            raise
+        from agents.runtime.refusal import explain, settings_from
+
+        reason = explain(settings_from(config.get_json))
+        original = str(exc).split(" at /", 1)[0].strip()
+        raise ConnectRefused(f"{reason} [{original}]") from None
 
 
 class ZenohBus(Bus):
@@ -53,7 +81,7 @@ class ZenohBus(Bus):
 
     def __init__(self, home: str = "home1", config: zenoh.Config | None = None):
         super().__init__(home)
-        self.session = zenoh.open(config if config is not None else zenoh_config())
+        self.session = open_session(config if config is not None else zenoh_config())
         self._loop: asyncio.AbstractEventLoop | None = None
         self._publishers: dict[str, zenoh.Publisher] = {}
         self._declared: list = []  # zenoh entities to undeclare on close

@@ -7,6 +7,7 @@ import stat
 import pytest
 import zenoh
 
+from agents.deploy.acl import render_block
 from agents.deploy.secrets import make_secrets, render
 
 from .conftest import DEPLOY, REPO
@@ -35,16 +36,20 @@ def test_secured_configs_use_tls_and_usrpwd_and_commit_no_secret():
     assert all(ep.startswith("tls/") for ep in get(router, "listen/endpoints"))
     assert get(router, "transport/auth/usrpwd/dictionary_file").endswith("passwords.txt")
     acl = get(router, "access_control")
+    assert render_block(["home1"]) in (DEPLOY / "zenoh" / "router-secure.json5").read_text(), \
+        "the template's access_control block is what agents/deploy/acl.py generates"
     assert acl["enabled"] is True and acl["default_permission"] == "deny"
     rules = {r["id"]: r for r in acl["rules"]}
-    policy = next(p for p in acl["policies"] if p["subjects"] == ["operators"])
+    policy = next(p for p in acl["policies"] if p["subjects"] == ["home1-operators"])
     operator_rules = [rules[r] for r in policy["rules"]]
     allowed_puts = {k for r in operator_rules if r["permission"] == "allow" and "put" in r["messages"]
                     and "ingress" in r["flows"] for k in r["key_exprs"]}
-    assert allowed_puts == {"hearth/*/dialogue/utterance", "hearth/*/coach/button"}
-    assert any(r["permission"] == "deny" and "hearth/*/action/**" in r["key_exprs"] and "put" in r["messages"]
+    assert allowed_puts == {"hearth/home1/dialogue/utterance", "hearth/home1/coach/button"}  # no wildcard home
+    assert any(r["permission"] == "deny" and "hearth/home1/action/**" in r["key_exprs"] and "put" in r["messages"]
                for r in operator_rules)
-    for name in ("agent-secure.json5", "operator-secure.json5"):
+    denied = {k for r in operator_rules if r["permission"] == "deny" and "egress" in r["flows"] for k in r["key_exprs"]}
+    assert {"hearth/home1/world/camera", "hearth/home1/database/record", "hearth/home1/coach/alert"} <= denied
+    for name in ("agent-secure.json5", "operator-secure.json5", "caregiver-secure.json5"):
         cfg = zenoh.Config.from_file(str(DEPLOY / "zenoh" / name))
         assert get(cfg, "transport/auth/usrpwd/password").startswith("@")  # a placeholder, not a password
         assert get(cfg, "transport/link/tls/root_ca_certificate") == "/etc/hearth/tls/ca.pem"

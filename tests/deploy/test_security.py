@@ -18,7 +18,7 @@ from bus_schemas.perception import ArmAngles
 from bus_schemas.dialogue import UtteranceEvent
 from bus_schemas.world import ArmCmd, VelocityCmd
 from agents.deploy.secrets import make_secrets
-from agents.runtime.zenoh_bus import ZenohBus, zenoh_config
+from agents.runtime.zenoh_bus import ConnectRefused, ZenohBus, zenoh_config
 
 from .conftest import free_port, wait_port
 
@@ -27,16 +27,16 @@ pytestmark = [pytest.mark.zenoh, pytest.mark.slow]
 
 @pytest.fixture
 async def secured(tmp_path, children, home):
-    dep = make_secrets(tmp_path / "etc", ["localhost", "127.0.0.1"])
+    dep = make_secrets(tmp_path / "etc", ["localhost", "127.0.0.1"], homes=[home, f"{home}b"])
     port = free_port()
     endpoint = f"tls/127.0.0.1:{port}"
     router = children.router(endpoint, dep.configs["router"], home=home)
     await wait_port(port, proc=router)
     opened: list[ZenohBus] = []
 
-    def bus(identity: str | None, *, mode: str = "client", config: str | None = None) -> ZenohBus:
+    def bus(identity: str | None, *, mode: str = "client", config: str | None = None, on_home: str = home) -> ZenohBus:
         cfg_file = config or (str(dep.configs[identity]) if identity else None)
-        b = ZenohBus(home, zenoh_config(mode=mode, connect=[endpoint], config_file=cfg_file))
+        b = ZenohBus(on_home, zenoh_config(mode=mode, connect=[endpoint], config_file=cfg_file))
         opened.append(b)
         return b
 
@@ -47,22 +47,33 @@ async def secured(tmp_path, children, home):
             await b.close()
 
 
-async def test_connections_without_valid_credentials_are_refused(secured, tmp_path):
+async def test_connections_without_valid_credentials_are_refused_and_told_why(secured, tmp_path):
     dep, endpoint, bus = secured
-    # the deployed operator config, but without its login, or with a wrong password; connect
-    # retries are turned off (timeout_ms 0) so the refusal shows at once instead of after 10 s
-    text = dep.configs["operator"].read_text().replace("timeout_ms: 10000", "timeout_ms: 0")
+    # the deployed operator config, but without its login, with a wrong password, or trusting another
+    # CA; the client gives up after 2 s (as the operator console does after 3 s)
+    text = dep.configs["operator"].read_text().replace("timeout_ms: 10000", "timeout_ms: 2000")
     no_login = tmp_path / "nologin.json5"
     no_login.write_text(re.sub(r"auth: \{ usrpwd: \{[^}]*\} \},", "", text))
     assert "usrpwd" not in no_login.read_text()
     wrong_pw = tmp_path / "wrongpw.json5"
     wrong_pw.write_text(text.replace('password: "', 'password: "wrong'))
-    for config in (no_login, wrong_pw):
-        with pytest.raises(zenoh.ZError, match="Unable to connect"):
+    other = make_secrets(tmp_path / "other", ["localhost", "127.0.0.1"])
+    wrong_ca = tmp_path / "wrongca.json5"
+    wrong_ca.write_text(text.replace(str(dep.tls.ca_certificate), str(other.tls.ca_certificate)))
+    loop = asyncio.get_running_loop()
+    for config, why in ((no_login, "needs a user name and password"), (wrong_pw, "refused the login of user"),
+                        (wrong_ca, "bad certificate")):
+        t0 = loop.time()
+        with pytest.raises(ConnectRefused, match="Unable to connect") as refused:
             bus(None, config=str(config))
-    # plain zenoh with no TLS at all cannot even start a session with the TLS listener
-    with pytest.raises(zenoh.ZError, match="Unable to connect"):
-        ZenohBus("x", zenoh_config(mode="client", connect=[endpoint.replace("tls/", "tcp/")]))
+        assert why in str(refused.value), str(refused.value)
+        assert loop.time() - t0 < 6.0
+    # plain zenoh with no TLS at all cannot even start a session with the TLS listener, and is told so
+    with pytest.raises(ConnectRefused, match="requires TLS"):
+        ZenohBus("x", zenoh_config(mode="client", connect=[endpoint.replace("tls/", "tcp/")], connect_timeout_ms=1000))
+    # nobody there at all
+    with pytest.raises(ConnectRefused, match="nothing accepts connections"):
+        ZenohBus("x", zenoh_config(mode="client", connect=[f"tcp/127.0.0.1:{free_port()}"], connect_timeout_ms=500))
 
 
 async def test_peer_without_credentials_delivers_nothing(secured, tmp_path):

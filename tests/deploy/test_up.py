@@ -199,7 +199,7 @@ async def test_up_runs_the_secured_and_the_peer_layouts(tmp_path, home, variant)
     if variant == "secure":
         from agents.deploy.secrets import make_secrets
 
-        dep = make_secrets(tmp_path / "etc", ["localhost", "127.0.0.1"])
+        dep = make_secrets(tmp_path / "etc", ["localhost", "127.0.0.1"], homes=[home])
         text = (DEPLOY / "layouts" / "secure.toml").read_text()
         text = (text.replace("tls/0.0.0.0:7447", f"tls/127.0.0.1:{port}")
                 .replace("tls/localhost:7447", f"tls/localhost:{port}").replace("/etc/hearth", str(dep.root)))
