@@ -10,10 +10,12 @@ def add_zenoh_arguments(p: argparse.ArgumentParser) -> None:
     """The connection options every networked command shares."""
     p.add_argument("--home", default="home1", help="home namespace (key prefix hearth/HOME)")
     p.add_argument("--connect", action="append", default=[], metavar="ENDPOINT", help="e.g. tcp/127.0.0.1:7447")
-    p.add_argument("--listen", action="append", default=[], metavar="ENDPOINT", help="e.g. tcp/0.0.0.0:7447")
+    p.add_argument("--listen", action="append", default=[], metavar="ENDPOINT", help="e.g. tcp/127.0.0.1:7447")
     p.add_argument("--mode", choices=("peer", "client", "router"), default=None,
                    help="zenoh mode (default: the config file's, else peer)")
     p.add_argument("--zenoh-config", metavar="FILE", help="a zenoh JSON5 config file (TLS, access control, ...)")
+    p.add_argument("--insecure-public", action="store_true",
+                   help="allow listening without TLS on an address other machines reach (a trusted lab only)")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -54,7 +56,8 @@ def _run(args) -> int:
     try:
         asyncio.run(run_process(args.names, home=args.home, mode=args.mode, listen=args.listen,
                                 connect=args.connect, zenoh_config_file=args.zenoh_config,
-                                speed=args.speed, configs=configs))
+                                speed=args.speed, configs=configs,
+                                insecure_public=getattr(args, "insecure_public", False)))
     except (UnknownAgent, ValueError) as exc:
         print(f"hearth agent run: {exc}", file=sys.stderr)
         return 2

@@ -10,10 +10,12 @@ A layout is TOML::
     mode = "client"                     # "client": one router process, every other process its client
                                         # "peer":   no router; peers listen and gossip (never a star
                                         #           with gossip off — it delivers nothing, ecosystem §2)
-    listen = ["tcp/0.0.0.0:7447"]       # where the router listens (client mode)
+    listen = ["tcp/127.0.0.1:7447"]     # where the router listens (client mode); another interface
+                                        # without TLS needs insecure_public = true
     connect = ["tcp/127.0.0.1:7447"]    # where the other processes dial
     router_config = "../zenoh/router.json5"   # optional JSON5 files, relative to the layout file
     client_config = "../zenoh/client.json5"
+    insecure_public = false             # true: allow plain tcp on all interfaces (a trusted lab only)
 
     [supervisor]                        # optional; these are the defaults
     backoff_initial_s = 0.5
@@ -90,6 +92,7 @@ class Layout:
     client_config: Path | None
     supervisor: SupervisorSettings
     processes: tuple[ProcessSpec, ...]
+    insecure_public: bool = False
 
     def selected(self, host: str | None) -> tuple[ProcessSpec, ...]:
         """The processes to start on ``host`` (all of them when ``host`` is None)."""
@@ -127,11 +130,15 @@ class Layout:
                 cmd += ["--listen", ep]
             if self.router_config:
                 cmd += ["--zenoh-config", str(self.router_config)]
+            if self.insecure_public:
+                cmd += ["--insecure-public"]
         else:
             cmd += ["--mode", "client" if self.mode == "client" else "peer"]
             if self.mode == "peer":
                 for ep in proc.listen:
                     cmd += ["--listen", ep]
+                if self.insecure_public:
+                    cmd += ["--insecure-public"]
             for ep in self.connect:
                 if ep not in proc.listen:  # a peer hub does not dial itself
                     cmd += ["--connect", ep]
@@ -187,7 +194,11 @@ def parse_layout(data: dict, path: Path, *, check_files: bool = True) -> Layout:
         raise LayoutError(f"{src} [layout] home: {home!r} must be one key chunk (letters, digits, _ . -)")
 
     bus = data.get("bus", {})
-    _check_keys(f"{src} [bus]", bus, {"mode", "listen", "connect", "router_config", "client_config"})
+    _check_keys(f"{src} [bus]", bus, {"mode", "listen", "connect", "router_config", "client_config",
+                                      "insecure_public"})
+    insecure_public = bus.get("insecure_public", False)
+    if not isinstance(insecure_public, bool):
+        raise LayoutError(f"{src} [bus] insecure_public: must be true or false")
     mode = bus.get("mode", "client")
     if mode not in ("client", "peer"):
         raise LayoutError(f"{src} [bus] mode: {mode!r} must be \"client\" (router + clients) or \"peer\" (gossip)")
@@ -265,7 +276,14 @@ def parse_layout(data: dict, path: Path, *, check_files: bool = True) -> Layout:
     elif not connect:
         raise LayoutError(f"{src}: bus mode \"peer\" needs [bus] connect (a peer every other peer dials; "
                           "gossip then introduces them to each other)")
-    return Layout(path, name, home, mode, listen, connect, router_cfg, client_cfg, settings, tuple(procs))
+    from agents.runtime.launch import public_plaintext
+
+    exposed = public_plaintext([*listen, *(ep for p in procs for ep in p.listen)])
+    if exposed and not insecure_public:
+        raise LayoutError(f"{src}: {', '.join(exposed)} would listen without TLS on every interface; listen on "
+                          "127.0.0.1, use TLS (the secured layout), or set [bus] insecure_public = true")
+    return Layout(path, name, home, mode, listen, connect, router_cfg, client_cfg, settings, tuple(procs),
+                  insecure_public)
 
 
 def load_layout(path: str | Path, *, check_files: bool = True) -> Layout:

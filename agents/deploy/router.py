@@ -41,7 +41,8 @@ def main(argv: list[str] | None = None) -> int:
         audit.start()
     try:
         asyncio.run(run_process([], home=args.home, mode="router", listen=args.listen,
-                                connect=args.connect, zenoh_config_file=args.zenoh_config))
+                                connect=args.connect, zenoh_config_file=args.zenoh_config,
+                                insecure_public=args.insecure_public))
     except Exception as exc:  # zenoh.ZError: bad endpoint, unreadable certificate, port in use
         print(f"hearth router: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 2

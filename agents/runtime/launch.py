@@ -13,6 +13,36 @@ from agents.runtime.clock import WallClock
 from agents.runtime.runner import Runner, install_signal_handlers
 
 log = structlog.get_logger("hearth.launch")
+LOOPBACK_HOSTS = ("localhost", "::1", "[::1]")
+
+
+def public_plaintext(endpoints) -> list[str]:
+    """The endpoints that would listen without TLS on an address other hosts can reach."""
+    out = []
+    for ep in endpoints:
+        proto, _, rest = ep.partition("/")
+        host = rest.split("#", 1)[0].split("?", 1)[0].rpartition(":")[0].strip("[]")
+        if proto in ("tls", "quic", "unixsock-stream"):
+            continue
+        if host.startswith("127.") or host in LOOPBACK_HOSTS:
+            continue
+        out.append(ep)
+    return out
+
+
+class InsecureListen(ValueError):
+    """Listening on all interfaces without TLS was asked for without saying so explicitly."""
+
+
+def check_listen(endpoints, insecure_public: bool) -> None:
+    exposed = public_plaintext(endpoints)
+    if exposed and not insecure_public:
+        raise InsecureListen(
+            f"refusing to listen on {', '.join(exposed)} without TLS: anyone on the network could drive the "
+            "robot. Listen on 127.0.0.1, use the secured layout (deploy/layouts/secure.toml), or pass "
+            "--insecure-public (layout: [bus] insecure_public = true) on a network you fully trust")
+
+
 STATUS_PERIOD_S = 1.0  # each agent's system/status report (hearth up and hearth operator agents read it)
 
 
@@ -49,14 +79,23 @@ def stop_with_supervisor(stop: asyncio.Event) -> None:
 
 async def run_process(names: Sequence[str], *, home: str, mode: str | None = None, listen: Sequence[str] = (),
                       connect: Sequence[str] = (), zenoh_config_file: str | None = None, speed: float = 1.0,
-                      configs: dict[str, str] | None = None, stop: asyncio.Event | None = None) -> None:
+                      configs: dict[str, str] | None = None, stop: asyncio.Event | None = None,
+                      insecure_public: bool = False) -> None:
     from agents.runtime.zenoh_bus import ZenohBus, zenoh_config
 
+    cfg = zenoh_config(mode=mode, listen=listen, connect=connect, config_file=zenoh_config_file)
+    try:
+        endpoints = json.loads(cfg.get_json("listen/endpoints"))
+    except Exception:  # noqa: BLE001 - no such key in this config
+        endpoints = []
+    if isinstance(endpoints, dict):  # per-mode endpoints
+        endpoints = [e for v in endpoints.values() for e in v]
+    check_listen(endpoints, insecure_public)
     stop = stop or asyncio.Event()
     install_signal_handlers(stop)
     stop_with_supervisor(stop)
     clock = WallClock(speed)
-    bus = ZenohBus(home, zenoh_config(mode=mode, listen=listen, connect=connect, config_file=zenoh_config_file))
+    bus = ZenohBus(home, cfg)
     try:
         agents = [build_agent(n, bus, clock, (configs or {}).get(n)) for n in names]
         async with Runner(bus, clock, status_period_s=STATUS_PERIOD_S) as runner:

@@ -9,7 +9,7 @@ from agents.deploy.supervisor import endpoint_address
 from .conftest import DEPLOY
 
 GOOD = {
-    "bus": {"listen": ["tcp/0.0.0.0:7447"], "connect": ["tcp/127.0.0.1:7447"]},
+    "bus": {"listen": ["tcp/127.0.0.1:7447"], "connect": ["tcp/127.0.0.1:7447"]},
     "process": [{"name": "router", "router": True}, {"name": "body", "agents": ["world", "action"]}],
 }
 
@@ -41,13 +41,25 @@ def test_single_host_groups_agents_as_designed():
     assert cmd[cmd.index("--mode") + 1] == "client" and cmd[cmd.index("--home") + 1] == "kitchen"
     assert cmd[cmd.index("--zenoh-config") + 1].endswith("deploy/zenoh/client.json5")
     router = lay.command(lay.router, python="py")
-    assert router[:3] == ["py", "-m", "agents.deploy.router"] and "tcp/0.0.0.0:7447" in router
+    assert router[:3] == ["py", "-m", "agents.deploy.router"] and "tcp/127.0.0.1:7447" in router
 
 
 def test_peer_layout_hub_does_not_dial_itself():
     lay = load_layout(DEPLOY / "layouts" / "peers.toml")
     hub, other = lay.processes[0], lay.processes[1]
     assert "--connect" not in lay.command(hub) and "--connect" in lay.command(other)
+
+
+def test_listening_beyond_this_computer_needs_tls_or_the_explicit_flag(tmp_path):
+    from agents.runtime.launch import public_plaintext
+
+    assert public_plaintext(["tcp/0.0.0.0:7447", "tcp/127.0.0.1:1", "tls/0.0.0.0:7447", "tcp/[::1]:2",
+                             "tcp/localhost:3", "udp/10.0.0.2:4"]) == ["tcp/0.0.0.0:7447", "udp/10.0.0.2:4"]
+    open_lab = layout(bus={"listen": ["tcp/0.0.0.0:7447"], "connect": ["tcp/127.0.0.1:7447"], "insecure_public": True})
+    lay = parse_layout(open_lab, tmp_path / "lab.toml")
+    assert "--insecure-public" in lay.command(lay.router)
+    secured = layout(bus={"listen": ["tls/0.0.0.0:7447"], "connect": ["tls/localhost:7447"]})
+    assert "--insecure-public" not in parse_layout(secured, tmp_path / "s.toml").command(lay.router)
 
 
 @pytest.mark.parametrize("changes, message", [
@@ -66,7 +78,11 @@ def test_peer_layout_hub_does_not_dial_itself():
     ({"bus": {"listen": ["7447"], "connect": ["tcp/127.0.0.1:7447"]}}, "'7447' is not an endpoint"),
     ({"bus": {"mode": "star", "connect": ["tcp/h:1"]}}, "must be \"client\""),
     ({"bus": {"mode": "peer", "connect": ["tcp/h:1"]}}, "has no router"),
-    ({"bus": {"listen": ["tcp/0.0.0.0:7447"]}}, "[bus] connect must name the router"),
+    ({"bus": {"listen": ["tcp/127.0.0.1:7447"]}}, "[bus] connect must name the router"),
+    ({"bus": {"listen": ["tcp/0.0.0.0:7447"], "connect": ["tcp/127.0.0.1:7447"]}}, "without TLS on every interface"),
+    ({"bus": {"listen": ["tcp/192.168.1.20:7447"], "connect": ["tcp/127.0.0.1:7447"]}}, "set [bus] insecure_public"),
+    ({"bus": {"listen": ["tcp/127.0.0.1:7447"], "connect": ["tcp/127.0.0.1:7447"], "insecure_public": "yes"}},
+     "insecure_public: must be true or false"),
     ({"bus": {"listen": ["tcp/0.0.0.0:7447"], "connect": ["tcp/h:1"], "router_config": "nope.json5"}},
      "does not exist"),
     ({"supervisor": {"backoff_initial_s": 0}}, "backoff_initial_s: expected a positive number"),
