@@ -23,6 +23,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "bench_cmd",
     "eval_cmd",
     "map_cmd",
+    "schema_cmd",
 )
 
 

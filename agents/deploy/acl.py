@@ -115,3 +115,19 @@ def replace_block(text: str, homes: Sequence[str]) -> str:
     if start < 0 or end < start:
         raise ValueError("the router template has no '// BEGIN access_control' ... '// END access_control' block")
     return text[:start] + render_block(homes) + text[end + len(END):]
+
+
+def permits(role: str, home: str, flow: str, message: str, key: str) -> bool:
+    """Would the router let ``role`` ("agent", "operator", "caregiver") of ``home`` do ``message``
+    (e.g. "put") in ``flow`` on the concrete ``key``? Zenoh's rule: a deny rule including the key
+    refuses; else an allow rule including it allows; else the default (deny)."""
+    from agents.runtime.keyexpr import intersects  # a concrete key intersects a pattern iff included
+
+    acl = access_control([home])
+    subject = "agents" if role == "agent" else f"{home}-{role}s"
+    policy = next(p for p in acl["policies"] if subject in p["subjects"])
+    rules = [r for r in acl["rules"] if r["id"] in policy["rules"] and flow in r["flows"] and message in r["messages"]
+             and any(intersects(k, key) for k in r["key_exprs"])]
+    if any(r["permission"] == "deny" for r in rules):
+        return False
+    return any(r["permission"] == "allow" for r in rules) or acl["default_permission"] == "allow"
