@@ -247,3 +247,38 @@ async def test_no_orphans_when_the_supervisor_itself_is_killed(tmp_path, home):
             await asyncio.sleep(0.05)
     finally:
         up.close()
+
+
+@pytest.mark.slow
+@pytest.mark.zenoh
+async def test_up_restarts_a_process_whose_consumer_stalls_or_whose_status_reports_stop(tmp_path, home):
+    """Liveliness is kept by zenoh's own threads, so a hung event loop keeps its token: ``hearth up``
+    watches each agent's system/status instead. A report of a queue undrained for ``stall_timeout_s``,
+    and reports that stop for that long, both restart the process."""
+    port = free_port()
+    layout = tmp_path / "stall.toml"
+    layout.write_text(LAYOUT.format(port=port, deploy=DEPLOY)
+                      .replace("stop_timeout_s = 2.0", "stop_timeout_s = 0.5\nstall_timeout_s = 1.5"))
+    up = Up(layout, home)
+    bus = None
+    try:
+        first = await up.next_event("started", process="pinger")
+        await up.next_event("agent_alive", agent="echo")
+        bus = ZenohBus(home, zenoh_config(mode="client", connect=[f"tcp/127.0.0.1:{port}"]))
+        reports = bus.subscribe(system.AGENT_STATUS, maxsize=0)
+        first_epoch = (await asyncio.wait_for(reports.receive(), 10)).msg.header.epoch
+        bus.publish(system.AGENT_STATUS, system.AgentStatus(agent="echo", lag_s=2.0, queued=7))
+        stalled = await up.next_event("consumer_stalled", agent="echo")
+        assert stalled["pid"] == first["pid"] and stalled["queued"] == 7
+        second = await up.next_event("started", process="pinger")
+        while (await asyncio.wait_for(reports.receive(), 10)).msg.header.epoch in (first_epoch, 0):
+            pass  # until the new process has reported once, so the supervisor expects its reports
+        os.kill(second["pid"], signal.SIGSTOP)  # its loop stops: no more status reports
+        overdue = await up.next_event("status_overdue", process="pinger")
+        assert overdue["pid"] == second["pid"] and overdue["silent_s"] >= 1.5
+        third = await up.next_event("started", process="pinger")
+        assert third["pid"] not in (first["pid"], second["pid"])
+    finally:
+        if bus is not None:
+            await bus.close()
+        up.close()
