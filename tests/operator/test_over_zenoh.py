@@ -17,6 +17,7 @@ import uuid
 
 import pytest
 
+from bus_schemas import dialogue
 from agents.operator import say
 from agents.runtime.zenoh_bus import ZenohBus, zenoh_config
 from skills.coach.phrases import BREAK_BUTTON
@@ -134,6 +135,34 @@ async def test_agents_lists_every_live_agent_with_its_keys(system):
     assert "dialogue/utterance" in agents["dialogue"]["listens"]
     assert agents["database"]["serves"] == ["database/history", "database/progress"]
     assert "world/laser" in agents["world"]["publishes"]
+    for name, a in agents.items():  # each agent's latest system/status report
+        st = a["status"]
+        assert st is not None and st["alive"] and st["restarts"] == 0 and st["lag_s"] < 5.0, (name, st)
+    rc, text, err = await operator("agents", port=port, home=home)
+    assert rc == 0 and text.count("  status:    handled ") == len(SYSTEM), text
+
+
+async def test_watch_goes_on_after_a_payload_that_cannot_be_decoded(system):
+    home, port = system
+    watcher = await asyncio.create_subprocess_exec(
+        sys.executable, "-m", "agents", "operator", "watch", "dialogue/reply", "--count", "1",
+        "--connect", f"tcp/127.0.0.1:{port}", "--home", home,
+        stdout=asyncio.subprocess.PIPE, stderr=asyncio.subprocess.PIPE, env=ENV)
+    try:
+        await asyncio.wait_for(watcher.stderr.readline(), 15)  # "watching …": subscribed
+        async with ZenohBus(home, zenoh_config(mode="client", connect=[f"tcp/127.0.0.1:{port}"])) as bus:
+            assert await bus.wait_for_matching("dialogue/reply", timeout=10)
+            nested = b"\x83\xa4type\xabSpokenReply\xa4turn\x01\xa1x" + b"\x91" * 5000 + b"\xc0"
+            bus.publish_raw("dialogue/reply", nested)  # RecursionError in msgspec: it once ended the watch
+            bus.publish(dialogue.REPLY, dialogue.SpokenReply(turn=1, text="still here"))
+        assert await asyncio.wait_for(watcher.wait(), 15) == 0
+        out, err = (await watcher.stdout.read()).decode(), (await watcher.stderr.read()).decode()
+        assert "still here" in out
+        assert err.endswith("\n1 message; 1 payloads did not decode and were dropped\n") and "RecursionError" in err, err
+    finally:
+        if watcher.returncode is None:
+            watcher.kill()
+            await watcher.wait()
 
 
 async def test_history_prints_the_stored_session(system):
