@@ -1,6 +1,8 @@
 """Bus latency and throughput: ours against the bare library, three pairs, one run.
 
-(a) MemoryBus vs a bare asyncio.Queue, (b) ZenohBus in one process vs bare zenoh-python, (c)
+(a) MemoryBus vs a bare asyncio.Queue (ours includes the size limit and any-exception decode
+checks), (a') a guarded command with and without the replay guard (the cost of that check alone),
+(b) ZenohBus in one process vs bare zenoh-python, (c)
 ZenohBus across two processes vs bare zenoh-python across two processes. Messages are ~200-byte
 ``Ping``s; every side encodes and decodes with msgspec. Latency: one-way in one process, round
 trip (ping → echo process → pong) across processes. Throughput: N messages published in a tight
@@ -81,6 +83,52 @@ async def _memory_bare(n_lat: int, n_tp: int):
     for _ in range(n_tp):
         dec.decode(await q.get())
     return lat, n_tp / (time.perf_counter() - t0), 0
+
+
+# ---- (a') the checks of guarded inputs ------------------------------------------------------------
+async def _guarded(n_lat: int, n_tp: int, check: bool):
+    """A command on MemoryBus, stamped as agents stamp it, with (ours) or without (baseline) the
+    replay guard an agent applies to each guarded input: the cost of the checks alone."""
+    from bus_schemas._base import Header
+    from bus_schemas.speech import MOUTH, MouthCmd
+    from agents.runtime.memory_bus import MemoryBus
+    from agents.runtime.replay import ReplayGuard
+
+    bus = MemoryBus(f"bench{uuid.uuid4().hex[:6]}")
+    sub, guard, key = bus.subscribe(MOUTH), ReplayGuard(), bus.key(MOUTH)
+    epoch = 12345
+
+    def send(i: int) -> None:
+        bus.publish(MOUTH, MouthCmd(open=True, utterance_id=time.perf_counter_ns(),
+                                    header=Header(stamp=float(i), source="bench", seq=i + 1, epoch=epoch)))
+
+    async def take() -> MouthCmd:
+        s = await sub.receive()
+        if check and guard.check(key, s.msg.header) is not None:
+            raise RuntimeError("a fresh command was refused")
+        return s.msg
+
+    lat = []
+    for i in range(n_lat):
+        send(i)
+        m = await take()
+        lat.append((time.perf_counter_ns() - m.utterance_id) / 1e3)
+    t0 = time.perf_counter()
+    for i in range(n_lat, n_lat + n_tp):
+        send(i)
+    for _ in range(n_tp):
+        await take()
+    rate = n_tp / (time.perf_counter() - t0)
+    await bus.close()
+    return lat, rate, 0
+
+
+async def _guarded_ours(n_lat: int, n_tp: int):
+    return await _guarded(n_lat, n_tp, True)
+
+
+async def _guarded_bare(n_lat: int, n_tp: int):
+    return await _guarded(n_lat, n_tp, False)
 
 
 # ---- (b) zenoh, one process ---------------------------------------------------------------------------
@@ -183,6 +231,7 @@ async def _zenoh_bare_remote(n_lat: int, n_tp: int):
 
 PAIRS = [
     ("memory", "MemoryBus", _memory_ours, "bare asyncio.Queue + msgspec", _memory_bare),
+    ("guarded", "MemoryBus command + replay guard", _guarded_ours, "MemoryBus command, no replay guard", _guarded_bare),
     ("zenoh_local", "ZenohBus one process", _zenoh_ours_local, "bare zenoh-python + asyncio bridge", _zenoh_bare_local),
     ("zenoh_2proc", "ZenohBus two processes", _zenoh_ours_remote, "bare zenoh-python two processes", _zenoh_bare_remote),
 ]

@@ -186,7 +186,8 @@ class Subscription(Generic[T]):
         self.dropped = 0
         self.decode_errors = 0
         self.oversize = 0
-        self._waiting_since: float | None = None  # monotonic time the queue last gained work or was taken from
+        self.taken = 0  # items the consumer took off the queue (delivered or dropped as undecodable)
+        self._progress: tuple[int, float] | None = None  # (taken, when first seen) while work is queued
         self._declaration: Declaration | None = None
 
     # -- fed by the bus, always on the loop thread ------------------------------------------
@@ -209,8 +210,6 @@ class Subscription(Generic[T]):
             self._items.popleft()
             self.dropped += 1
             self.bus.stats.dropped += 1
-        elif not self._items:
-            self._waiting_since = time.monotonic()
         self._items.append(item)
         w = self._waiter
         if w is not None and not w.done():
@@ -219,9 +218,8 @@ class Subscription(Generic[T]):
     # -- consumer side ----------------------------------------------------------------------
     def _next_ready(self) -> T | None:
         items = self._items
-        if items:
-            self._waiting_since = time.monotonic()
         while items:
+            self.taken += 1
             out = self._decode(items.popleft())
             if out is not None:
                 self.delivered += 1
@@ -229,11 +227,17 @@ class Subscription(Generic[T]):
         return None
 
     def stalled_s(self, now: float | None = None) -> float:
-        """Seconds the queue has held work that the consumer did not take (0 when it keeps up)."""
-        since = self._waiting_since
-        if not self._items or since is None:
+        """Seconds the queue has held work while the consumer took nothing, as seen by whoever asks
+        (the status reporter, about once a second): a hung consumer's lag grows, a busy one's stays 0.
+        Measured between calls, so the hot path only counts."""
+        now = time.monotonic() if now is None else now
+        if not self._items:
+            self._progress = None
             return 0.0
-        return (time.monotonic() if now is None else now) - since
+        if self._progress is None or self._progress[0] != self.taken:
+            self._progress = (self.taken, now)
+            return 0.0
+        return now - self._progress[1]
 
     def _decode(self, item: Any) -> Any:
         if self._convert is not None:
@@ -241,14 +245,18 @@ class Subscription(Generic[T]):
         key, payload = item
         if self._raw:
             return Sample(key, payload)
-        dec, limit = self._decoder, self._limit
-        if dec is None:
-            topic = topic_for_key(key, self.bus.home)
-            if topic is None:
-                return Sample(key, payload)
-            dec, limit = decoder_for(topic.type), max_bytes(topic.key)
+        dec = self._decoder
         try:
-            msg = decode_checked(dec, payload, limit)
+            if dec is not None:  # typed: the size limit was checked when the payload was queued
+                try:
+                    msg = dec.decode(payload)
+                except Exception as exc:  # DecodeError, RecursionError on deep nesting, anything else
+                    raise Rejected("decode_error", f"{type(exc).__name__}: {exc}"[:300]) from None
+            else:
+                topic = topic_for_key(key, self.bus.home)
+                if topic is None:
+                    return Sample(key, payload)
+                msg = decode_checked(decoder_for(topic.type), payload, max_bytes(topic.key))
         except Rejected as exc:
             if exc.reason == "oversize":
                 self.oversize += 1
@@ -317,7 +325,7 @@ class Bus(abc.ABC):
         self.prefix = home_prefix(home)
         self.stats = BusStats()
         self._keys: dict = {}  # Topic/Service/relative key -> validated full key
-        self._guarded: dict[Topic, bool] = {}
+        self._publishing: dict[Topic, tuple[str, bool]] = {}  # topic -> (full key, guarded)
         self._epoch = random.SystemRandom().getrandbits(31)
         self._seq: collections.Counter = collections.Counter()
 
@@ -340,13 +348,13 @@ class Bus(abc.ABC):
         """Encode and send; never blocks the loop for long (sync, as in zenoh)."""
         if not isinstance(msg, topic.type):
             raise TypeError(f"{topic} carries {topic.type.__name__}, not {type(msg).__name__}")
-        guarded = self._guarded.get(topic)
-        if guarded is None:
-            guarded = self._guarded[topic] = is_guarded(topic)
-        if guarded and not msg.header.source:  # receivers drop guarded inputs without a header
+        entry = self._publishing.get(topic)
+        if entry is None:
+            entry = self._publishing[topic] = (self.key(topic), is_guarded(topic))
+        if entry[1] and not msg.header.source:  # receivers drop guarded inputs without a header
             msg = msgspec.structs.replace(msg, header=self._header(topic.key))
         self.stats.published += 1
-        self._put(self.key(topic), encode(msg), topic.qos)
+        self._put(entry[0], encode(msg), topic.qos)
 
     def _header(self, key: str) -> Header:
         """A header for a sender that is not an agent (a script, a test): this bus is its source."""

@@ -6,11 +6,10 @@ dropped when it has no usable header, when its (source, epoch, seq) is not newer
 taken from that stream (a duplicate, or a replayed capture), or when its stamp lies more than the
 window behind the newest stamp seen on that stream (an old capture given a fresh ``seq``). Stamps
 are the sender's own clock (processes do not share one), so the window is measured per stream.
-Memory is bounded: the least recently used streams are forgotten first.
+Memory is bounded: the streams first seen longest ago are forgotten first.
 """
 from __future__ import annotations
 
-import collections
 import math
 
 from bus_schemas._base import Header
@@ -23,7 +22,7 @@ class ReplayGuard:
     def __init__(self, window_s: float = REPLAY_WINDOW_S, max_streams: int = 4096):
         self.window_s = window_s
         self.max_streams = max_streams
-        self._streams: collections.OrderedDict[tuple, tuple[int, float]] = collections.OrderedDict()
+        self._streams: dict[tuple, tuple[int, float]] = {}  # insertion order = first seen
 
     def check(self, key: str, header: object) -> str | None:
         """None to accept the sample (and remember it), else why it is dropped."""
@@ -40,10 +39,9 @@ class ReplayGuard:
                 return REPEAT
             if stamp < newest - self.window_s:
                 return STALE
-            self._streams[stream] = (seq, max(newest, stamp))
-            self._streams.move_to_end(stream)
+            self._streams[stream] = (seq, stamp if stamp > newest else newest)
             return None
         self._streams[stream] = (seq, stamp)
         if len(self._streams) > self.max_streams:
-            self._streams.popitem(last=False)
+            del self._streams[next(iter(self._streams))]
         return None

@@ -109,7 +109,7 @@ def test_the_replay_guard_drops_unstamped_repeated_and_stale_samples():
     assert g.check("k", h(3, stamp=80.0)) is None
     assert g.check("k", h(1, epoch=2)) is None  # a restarted sender: a new stream
     assert g.check("other", h(1)) is None  # per key
-    assert len(g._streams) == 2  # bounded: the least recently used stream was forgotten
+    assert len(g._streams) == 2  # bounded: the stream seen first was forgotten
 
 
 class Driver(Agent):
