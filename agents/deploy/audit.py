@@ -92,7 +92,7 @@ def start(stream_fd: int = 1) -> AuditTrail:
     """Point ``stream_fd`` (zenoh's log output) at a pipe read by an audit thread, and turn zenoh's
     logging on with ``ZENOH_LOG_FILTER`` (``RUST_LOG``, when set, wins). Python's own ``sys.stdout``
     keeps writing where fd 1 wrote before. Call before the first ``zenoh.open``."""
-    import zenoh
+    from agents.runtime.zenoh_bus import enable_zenoh_log
 
     trail = AuditTrail()
     saved = os.dup(stream_fd)
@@ -110,5 +110,5 @@ def start(stream_fd: int = 1) -> AuditTrail:
                     log.exception("router.audit_failed")
 
     threading.Thread(target=pump, name="zenoh-audit", daemon=True).start()
-    zenoh.init_log_from_env_or(ZENOH_LOG_FILTER)
+    enable_zenoh_log(ZENOH_LOG_FILTER)
     return trail

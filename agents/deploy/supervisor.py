@@ -131,7 +131,8 @@ class Supervisor:
             stderr=asyncio.subprocess.PIPE, env=env, start_new_session=True)
         child.started_at = asyncio.get_running_loop().time()
         child.lost.clear()
-        child.reported.clear()
+        for c in self.children if child.spec.router else (child,):  # a new router: reports resume anew
+            c.reported.clear()
         self._spawn_task(self._relay(child.spec.name, child.proc))
         self._emit("started", process=child.spec.name, pid=child.proc.pid, agents=list(child.spec.agents),
                    restarts=child.restarts)

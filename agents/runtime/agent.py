@@ -24,7 +24,6 @@ runner restarts it with backoff. Agents never read time ambiently: use ``self.cl
 from __future__ import annotations
 
 import asyncio
-import collections
 import random
 from collections.abc import Callable
 from typing import Any, ClassVar
@@ -82,7 +81,7 @@ class AgentStats(msgspec.Struct):
     handler_errors: int = 0
     duplicates: int = 0  # re-sent commands dropped
     restarts: int = 0
-    rejected: collections.Counter = msgspec.field(default_factory=collections.Counter)  # (reason, key) -> n
+    rejected: dict[str, int] = msgspec.field(default_factory=dict)  # "reason key" -> guarded inputs dropped
 
 
 class Agent:
@@ -187,7 +186,8 @@ class Agent:
         reason = self._replay.check(sample.key, h)
         if reason is None:
             return False
-        self.stats.rejected[reason, sample.key] += 1
+        what = f"{reason} {sample.key}"
+        self.stats.rejected[what] = self.stats.rejected.get(what, 0) + 1
         if reason == REPEAT:
             self.stats.duplicates += 1
         LIMITED_LOG.warning(f"agent.{reason}_dropped", sample.key, agent=self.name,

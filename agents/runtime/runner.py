@@ -93,8 +93,7 @@ class Runner:
                               ("overflow", sub.dropped)):
                 if n:
                     drops[f"{reason} {sub.expr}"] = drops.get(f"{reason} {sub.expr}", 0) + n
-        for (reason, key), n in agent.stats.rejected.items():
-            drops[f"{reason} {key}"] = n
+        drops.update(agent.stats.rejected)
         if len(drops) > MAX_DROP_ENTRIES:
             drops = dict(sorted(drops.items(), key=lambda kv: -kv[1])[:MAX_DROP_ENTRIES])
         return AgentStatus(agent=agent.name, decode_errors=sum(s.decode_errors for s in subs),

@@ -53,6 +53,12 @@ def zenoh_config(*, mode: str | None = None, listen: Sequence[str] = (), connect
     return cfg
 
 
+def enable_zenoh_log(default_filter: str) -> None:
+    """Turn zenoh's own (Rust) log on with ``default_filter``, or ``RUST_LOG`` when set; it writes
+    to file descriptor 1 (the router's audit trail reads it there)."""
+    zenoh.init_log_from_env_or(default_filter)
+
+
 class ConnectRefused(zenoh.ZError):
     """A client session that could not start, with the reason a probe of the endpoint found."""
 
