@@ -208,3 +208,16 @@ def test_backoff_resets_after_a_healthy_period():
     gaps = [round(b - a, 3) for a, b in zip(starts, starts[1:])]
     # dies at once three times (1, 2, 4 s back-off), then lives 50 s: the next delay starts over at 1 s
     assert gaps == [1.0, 2.0, 4.0, 51.0, 2.0], gaps
+
+
+def test_the_dialogue_reads_a_bounded_utterance_before_any_per_word_work():
+    from agents.dialogue import bounded
+    from bus_schemas.keys import UTTERANCE_TEXT_MAX_CHARS
+    from dialogue.discourse import MAX_TOKENS
+
+    t0 = time.perf_counter()
+    huge = bounded("go " * 5_000_000)  # 15 MB, as a process-local publisher could hand it over
+    assert time.perf_counter() - t0 < 1.0
+    assert len(huge) <= UTTERANCE_TEXT_MAX_CHARS and len(huge.split()) == MAX_TOKENS + 1
+    assert bounded("go to the kitchen") == "go to the kitchen"
+    assert len(bounded("x" * 10**6)) == UTTERANCE_TEXT_MAX_CHARS
