@@ -128,7 +128,7 @@ async def test_router_restart_resumes_traffic_within_2s_and_commands_run_once(ch
             seqs = [s for _, s in receiver.executed]
             assert sorted(seqs) == list(range(1, 12))  # each command exactly once
             assert all(raw[s] == 2 for s in range(1, 6)), dict(raw)  # duplicates did reach the robot ...
-            assert receiver.stats.duplicates == 5  # ... and the runtime dropped them (Agent._is_repeat)
+            assert receiver.stats.duplicates == 5  # ... and the runtime dropped them (the replay guard, Agent._refused)
             # zenoh neither queued nor replayed the outage's puts: they arrived once, from the re-send
             assert all(raw[s] == 1 for s in range(6, 12)), dict(raw)
     finally:
