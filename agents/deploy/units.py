@@ -38,6 +38,7 @@ def unit_environment(layout: Layout, *, home: str | None = None, host: str | Non
         "HEARTH_CLIENT_CONFIG": str(layout.client_config or ""),
         "HEARTH_DATA": "/var/lib/hearth",
         "HEARTH_LOG_LEVEL": "info",
+        "HEARTH_ROUTER_ARGS": "--insecure-public" if layout.insecure_public else "",
     }
     files = {"hearth.env": shared}
     for proc in layout.selected(host):

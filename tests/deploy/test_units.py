@@ -42,6 +42,7 @@ def test_environment_files_for_the_single_host_layout(tmp_path):
     assert set(files) == {"hearth.env", "processes/robot-body.env", "processes/brain.env", "processes/coach.env"}
     assert files["processes/brain.env"]["HEARTH_AGENTS"] == "dialogue grounding planning"
     assert files["hearth.env"]["HEARTH_CONNECT"] == "tcp/127.0.0.1:7447"
+    assert files["hearth.env"]["HEARTH_LISTEN"] == "tcp/127.0.0.1:7447" and files["hearth.env"]["HEARTH_ROUTER_ARGS"] == ""
     with pytest.raises(LayoutError, match="peer layout"):
         unit_environment(load_layout(DEPLOY / "layouts" / "peers.toml"))
 
