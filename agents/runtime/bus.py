@@ -202,9 +202,7 @@ class Subscription(Generic[T]):
                 log.exception("bus.sink_failed", expr=self.expr)
             return
         if self._limit and len(item[1]) > self._limit:  # oversize: never queued, never parsed
-            self.oversize += 1
-            self.bus.stats.reject(item[0], Rejected("oversize", f"{len(item[1])} bytes exceeds the key's limit "
-                                                                f"of {self._limit}"), len(item[1]))
+            self._oversize(item[0], len(item[1]))
             return
         if self._maxsize and len(self._items) >= self._maxsize:
             self._items.popleft()
@@ -214,6 +212,13 @@ class Subscription(Generic[T]):
         w = self._waiter
         if w is not None and not w.done():
             w.set_result(None)
+
+    def _oversize(self, key: str, size: int) -> None:
+        """Count a payload over this key's limit (a transport may call this without copying it)."""
+        if self._closed:
+            return
+        self.oversize += 1
+        self.bus.stats.reject(key, Rejected("oversize", f"{size} bytes exceeds the key's limit of {self._limit}"), size)
 
     # -- consumer side ----------------------------------------------------------------------
     def _next_ready(self) -> T | None:

@@ -153,11 +153,15 @@ class ZenohBus(Bus):
     # -- subscribe ---------------------------------------------------------------------------
     def _declare_subscriber(self, sub: Subscription) -> Declaration:
         self._loop_now()
-        push = sub._push
+        push, limit = sub._push, sub._limit
 
         def on_sample(sample: zenoh.Sample) -> None:  # zenoh thread
             if sample.kind == zenoh.SampleKind.PUT:
-                self._to_loop(push, (str(sample.key_expr), sample.payload.to_bytes()))
+                payload = sample.payload
+                if limit and len(payload) > limit:  # oversize: counted on the loop, never copied
+                    self._to_loop(sub._oversize, str(sample.key_expr), len(payload))
+                    return
+                self._to_loop(push, (str(sample.key_expr), payload.to_bytes()))
 
         return self._track(self.session.declare_subscriber(sub.expr, on_sample))
 
