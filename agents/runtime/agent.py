@@ -98,7 +98,7 @@ class Agent:
         self.stats = AgentStats()
         self._seq: dict[str, int] = {}
         self._epoch = random.SystemRandom().getrandbits(31)
-        self._replay = ReplayGuard()  # guarded inputs: header required, no repeats, no stale stamps
+        self._replay: dict[str, ReplayGuard] = {}  # per handler (kept across its restarts): guarded inputs
 
     def default_config(self) -> Any:
         cfg = getattr(type(self), "Config", None)
@@ -176,14 +176,14 @@ class Agent:
             seq = getattr(getattr(item, "header", None), "seq", None)
             self.log.exception("agent.handler_error", key=key, seq=seq)
 
-    def _refused(self, sample: Sample) -> bool:
+    def _refused(self, sample: Sample, guard: ReplayGuard) -> bool:
         """A guarded input without a usable header, seen before, or stale (``ReplayGuard``).
 
         Senders may re-send commands after an outage; each must still run exactly once, and a
         captured utterance played back later must not run again.
         """
         h = getattr(sample.msg, "header", None)
-        reason = self._replay.check(sample.key, h)
+        reason = guard.check(sample.key, h)
         if reason is None:
             return False
         what = f"{reason} {sample.key}"
@@ -197,10 +197,11 @@ class Agent:
     async def _consume(self, fn: Callable, sub, wants_sample: bool) -> None:
         bind_contextvars(agent=self.name, key=sub.expr)  # this task's context only
         guarded = sub.topic is not None and is_guarded(sub.topic)
+        guard = self._replay.setdefault(getattr(fn, "__name__", repr(fn)), ReplayGuard())
         async for sample in sub:
             sample: Sample
             if not wants_sample and sample.msg is None:
                 continue
-            if guarded and self._refused(sample):
+            if guarded and self._refused(sample, guard):
                 continue
             await self._dispatch(fn, sample if wants_sample else sample.msg, sample.key)

@@ -221,3 +221,32 @@ def test_the_dialogue_reads_a_bounded_utterance_before_any_per_word_work():
     assert len(huge) <= UTTERANCE_TEXT_MAX_CHARS and len(huge.split()) == MAX_TOKENS + 1
     assert bounded("go to the kitchen") == "go to the kitchen"
     assert len(bounded("x" * 10**6)) == UTTERANCE_TEXT_MAX_CHARS
+
+
+class TwoHandlers(Agent):
+    name = "two"
+    publishes = ()
+
+    def __init__(self, bus, clock=None):
+        super().__init__(bus, clock)
+        self.seen: list[str] = []
+
+    @on(W.DRIVE)
+    async def first(self, msg: W.VelocityCmd) -> None:
+        self.seen.append("first")
+
+    @on(W.DRIVE)
+    async def second(self, msg: W.VelocityCmd) -> None:
+        self.seen.append("second")
+
+
+async def test_each_handler_of_a_guarded_key_takes_each_command_once(home):
+    bus = MemoryBus(home)
+    async with Runner(bus) as runner:
+        agent = TwoHandlers(bus)
+        await runner.start(agent)
+        cmd = W.VelocityCmd(v=1.0, omega=0.0, header=Header(stamp=1.0, source="op", seq=1, epoch=1))
+        bus.publish(W.DRIVE, cmd)
+        bus.publish(W.DRIVE, cmd)
+        await _settle(runner)
+    assert sorted(agent.seen) == ["first", "second"] and agent.stats.duplicates == 2
