@@ -100,7 +100,7 @@ def decode_image(data: bytes):
     """The original CameraFrame from RecordedImage JSON."""
     try:
         img = _json_decoder(RecordedImage).decode(data)
-    except msgspec.DecodeError as exc:
+    except Exception as exc:  # not only DecodeError: deep nesting raises RecursionError
         raise CodecError(f"not a recorded camera frame: {exc}") from exc
     frame = img.frame
     channels = _CHANNELS.get(frame.encoding)
@@ -124,5 +124,5 @@ def decode(codec: str, tp: type, data: bytes):
         raise CodecError(f"codec {codec!r} does not decode to a message type")
     try:
         return _json_decoder(tp).decode(data)
-    except msgspec.DecodeError as exc:
+    except Exception as exc:  # not only DecodeError: deep nesting raises RecursionError
         raise CodecError(f"does not decode as {tp.__name__}: {exc}") from exc

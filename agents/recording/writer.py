@@ -145,7 +145,7 @@ class BusWriter:
         else:
             try:
                 msg = ch.decoder.decode(payload)
-            except msgspec.DecodeError:
+            except Exception:  # not only DecodeError: deep nesting raises RecursionError
                 self.stats.decode_errors[key] += 1
                 return False
             header = getattr(msg, "header", EMPTY_HEADER)

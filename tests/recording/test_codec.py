@@ -116,3 +116,24 @@ def test_log_and_publish_times_are_the_stamp_in_ns_or_the_delivery_time(tmp_path
     assert got == want + [(seconds_to_ns(recv), seconds_to_ns(recv), 0)]
     with pytest.raises(ValueError, match="closed"):
         w.write(key, encode(Ping(n=1)), recv)
+
+
+def test_a_deeply_nested_payload_is_counted_as_a_decode_error_not_raised(tmp_path, home):
+    """An unknown field nested 1,000 deep makes msgspec raise RecursionError, not DecodeError: the
+    writer still drops and counts that one sample and records the next."""
+    from bus_schemas.dialogue import UTTERANCE
+
+    key = f"hearth/{home}/{UTTERANCE.key}"
+    good = encode(UtteranceEvent(text="go to the kitchen"))
+    fields = msgspec.msgpack.decode(good)
+    body = b"".join(msgspec.msgpack.encode(k) + msgspec.msgpack.encode(v) for k, v in fields.items())
+    nested = bytes([0x80 | (len(fields) + 1)]) + body + msgspec.msgpack.encode("extra") + b"\x91" * 1000 + b"\xc0"
+    with pytest.raises(RecursionError):
+        msgspec.msgpack.Decoder(UtteranceEvent).decode(nested)
+    with BusWriter(tmp_path / "nested.mcap") as w:
+        assert w.write(key, nested, 1.0) is False
+        assert w.write(key, good, 2.0) is True
+    assert w.stats.decode_errors == {key: 1} and w.stats.messages == 1
+    deep_json = b'{"type": "UtteranceEvent", "text": "x", "extra": ' + b"[" * 1000 + b"]" * 1000 + b"}"
+    with pytest.raises(codec.CodecError):
+        codec.decode(codec.JSON, UtteranceEvent, deep_json)
