@@ -1,4 +1,4 @@
-"""Planning + action + world on the in-memory bus in a home with a seated user (tests/world2d/maps/flat.toml):
+"""Planning + action + world on the in-memory bus in a home with a seated user (tests/world2d/maps/exec_flat.toml):
 hand-over to a seated person, put back to the very spot, put down says where, sequences that stop
 at a failed step and report what was done."""
 from __future__ import annotations
@@ -15,7 +15,7 @@ from agents.runtime.harness import Harness
 from agents.runtime.memory_bus import MemoryBus
 from agents.world import WorldAgent, WorldAgentConfig
 
-FLAT = str(Path(__file__).parents[1] / "world2d" / "maps" / "flat.toml")
+FLAT = str(Path(__file__).parents[1] / "world2d" / "maps" / "exec_flat.toml")
 
 
 def execute(*sequences, start=None, holding=None, timeout_s=600.0):

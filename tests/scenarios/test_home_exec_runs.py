@@ -1,5 +1,5 @@
 """Spoken requests end to end (``hearth home`` in memory) in a flat drawn the way homes are
-(tests/world2d/maps/flat.toml): she sits in her armchair, the couch stands against the wall, the
+(tests/world2d/maps/exec_flat.toml): she sits in her armchair, the couch stands against the wall, the
 glasses lie on the nightstand between bed and wall, every door is 0.8 m wide, a bag lies in the hall."""
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from agents.home import HomeOptions, run_home
 from world2d import geometry
 from world2d.layout import load_map
 
-FLAT = str(Path(__file__).parents[1] / "world2d" / "maps" / "flat.toml")
+FLAT = str(Path(__file__).parents[1] / "world2d" / "maps" / "exec_flat.toml")
 
 
 def _run(*lines, **kw):

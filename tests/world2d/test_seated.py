@@ -10,7 +10,7 @@ from agents.cli import main
 from world2d.layout import load_map
 from world2d.world import World
 
-FLAT = Path(__file__).parent / "maps" / "flat.toml"
+FLAT = Path(__file__).parent / "maps" / "exec_flat.toml"
 
 
 def test_map_check_accepts_a_person_on_a_seat_and_names_the_seat(capsys):

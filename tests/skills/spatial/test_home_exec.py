@@ -1,4 +1,4 @@
-"""Execution in a home drawn the way homes are (tests/world2d/maps/flat.toml): seated people, reach
+"""Execution in a home drawn the way homes are (tests/world2d/maps/exec_flat.toml): seated people, reach
 from any free side, leaving rooms, putting back, region constraints, clutter and narrow passages."""
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ from skills.scene import Scene
 from world2d.layout import parse_map
 from world2d.robot import PioneerSpec
 
-FLAT = Path(__file__).parents[2] / "world2d" / "maps" / "flat.toml"
+FLAT = Path(__file__).parents[2] / "world2d" / "maps" / "exec_flat.toml"
 RADIUS = PioneerSpec().radius_m  # the planning agent's robot circle
 
 
