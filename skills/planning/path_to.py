@@ -20,7 +20,9 @@ REFINE_SHARE = 0.5  # a place constraint refines the goal if it keeps half the g
 
 
 def phrase(ctx: PlanContext, ssr: str, refs) -> str:
-    names = [reference_entity(ctx.scene, r, ctx.robot_pose).name for r in refs]
+    sp = ctx.scene.speaker()
+    names = ["you" if sp is not None and r == sp.id else reference_entity(ctx.scene, r, ctx.robot_pose).name
+             for r in refs]  # the robot speaks: the user is "you", never "me"
     target = " and ".join(f"the {n}" if n not in ("me", "you") else n for n in names)
     word = {"at": "to", "near": "near", "away_from": "away from", "in": "into", "on": "onto", "out": "out of",
             "between": "between", "left_of": "left of", "right_of": "right of",

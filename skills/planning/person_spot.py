@@ -41,7 +41,7 @@ def go_to_seated(ctx: PlanContext, person_id: str, *, variant: str = "to") -> No
         seat = ctx.scene.get(p.seated_on).name if ctx.scene.has(p.seated_on) else "seat"
         who = "you" if _is_speaker(ctx, person_id) else p.name
         raise PlanningError(f"I can't get close enough to {who} on the {seat}; "
-                            f"nowhere I can stand is within {HANDOVER_REACH_M:.1f} m.")
+                            f"nowhere I can stand is within {HANDOVER_REACH_M:.2f} m.")
     heading = p.heading if p.heading is not None else 0.0
     bearing = np.arctan2(grid.ys - y, grid.xs - x)
     front = 0.55 + 0.45 * np.cos(bearing - heading)
