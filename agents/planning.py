@@ -16,6 +16,7 @@ done already, and what was done stays done.
 from __future__ import annotations
 
 import asyncio
+import math
 import uuid
 
 import cv2
@@ -282,7 +283,7 @@ class PlanningAgent(Agent):
                                             summary=plan.summary, field_png=field_png(plan.field)))
             self.publish(P.TASK_STATUS, P.TaskStatus(turn=turn, index=index, status="running"))
             blocked = False
-            for step in steps:
+            for k, step in enumerate(steps):
                 if step.kind == "pick":
                     self._remember_origin(step.object_id)
                 res = await self._do(step)
@@ -292,6 +293,13 @@ class PlanningAgent(Agent):
                         held = step.object_id if step.kind == "pick" else None
                         await self._await_state(lambda st, held=held: st.robot.holding == held)
                     continue
+                if res.reason == "blocked" and self._arrived_touching(step, steps[k + 1:k + 2]):
+                    # the bumper touched the furniture on the last centimetres to a manipulation
+                    # spot: close enough for the arm; face the way the plan meant and go on
+                    self.log.info("planning.touched_at_goal", turn=turn, index=index, goal=step.goal)
+                    turn_res = await self._do(P.PlanStep(kind="turn", goal=step.goal))
+                    if turn_res.ok:
+                        continue
                 if res.reason == "blocked":
                     obstacles.extend(res.blocked_by or ())
                     blocked = True
@@ -301,6 +309,15 @@ class PlanningAgent(Agent):
                 return True, self._success_report(ins, plan), executed
             self.log.info("planning.replan", turn=turn, index=index, attempt=attempt + 1, obstacles=obstacles)
         return False, "My way is blocked and I could not find another way around.", executed
+
+    def _arrived_touching(self, step: P.PlanStep, following, tolerance_m: float = 0.15) -> bool:
+        """A drive stopped "blocked" this close to its goal, right before a gripper step."""
+        if step.kind != "drive" or step.goal is None or not following or self._state is None:
+            return False
+        if following[0].kind not in ("pick", "place", "handover"):
+            return False
+        x, y, _ = self._state.robot.pose
+        return math.dist((x, y), step.goal[:2]) <= tolerance_m
 
     def _remember_origin(self, object_id: str | None) -> None:
         s = self._state

@@ -86,3 +86,18 @@ def test_a_sequence_stops_at_the_failed_step_naming_it_and_what_was_done():
     assert s3.status == "failed" and "step 2" in s3.reason
     assert snap.robot.holding == "P1"  # taken off the table and kept for the next step, not set down between
     assert snap.robot.room == "kitchen"  # the third step never ran
+
+
+def test_touching_the_furniture_on_arrival_still_lets_the_arm_work():
+    """A drive that the bumper stops within a hand's breadth of a manipulation spot counts as arrived."""
+    from bus_schemas import world as W
+
+    agent = PlanningAgent(MemoryBus("touch"), None, PlanningConfig(map=FLAT, field_images=False))
+    drive = P.PlanStep(kind="drive", path=((2.0, 1.5), (2.5, 1.3)), goal=(2.5, 1.3, -1.57))
+    pick_step = P.PlanStep(kind="pick", object_id="R1")
+    agent._state = W.WorldState(map_name="exec_flat", robot=W.RobotState(pose=(2.45, 1.36, -1.5)))
+    assert agent._arrived_touching(drive, (pick_step,))
+    assert not agent._arrived_touching(drive, ())  # a drive that ends the plan must really arrive
+    assert not agent._arrived_touching(drive, (P.PlanStep(kind="drive", path=(), goal=(3, 3, 0)),))
+    agent._state = W.WorldState(map_name="exec_flat", robot=W.RobotState(pose=(2.0, 1.5, -1.5)))
+    assert not agent._arrived_touching(drive, (pick_step,))  # half a metre short: replan
