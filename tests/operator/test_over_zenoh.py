@@ -178,7 +178,8 @@ async def test_history_prints_the_stored_session(system):
 
 async def test_press_break_makes_the_coach_take_a_break(system):
     home, port = system
-    rc, out, err = await operator("press", "break", "--wait", "3", "--json", port=port, home=home)
+    # A generous wait: the press returns 0.3 s after the coach's reaction, however long that took.
+    rc, out, err = await operator("press", "break", "--wait", "60", "--json", port=port, home=home, timeout=120)
     assert rc == 0, err
     doc = json.loads(out)
     said = [r["msg"] for r in doc["reactions"] if r["key"] == "speech/say"]

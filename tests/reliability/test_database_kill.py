@@ -33,6 +33,8 @@ from .conftest import free_port, unique_home
 
 pytestmark = [pytest.mark.zenoh, pytest.mark.slow]
 SPEED = 40.0  # clock seconds per wall second in this process
+MIN_ACKED = 15  # acknowledged records before the last kill, for the test to mean much
+SESSION_MIN = 20.0  # long enough that records keep coming through every kill, however slow the restarts
 KILLS = 8
 
 
@@ -85,18 +87,25 @@ async def test_killing_the_database_agent_at_random_moments_never_loses_an_ackno
                 if s.msg.stored:
                     acked.append(s.msg)
 
+        async def until_acked(n: int) -> None:
+            """Until at least ``n`` records are acknowledged (a loaded machine writes slowly)."""
+            while len(acked) < n:
+                await asyncio.sleep(0.05)
+
         collector = asyncio.ensure_future(collect())
         proc = children.spawn(*db_args)
         await asyncio.wait_for(until_alive(), 30)
-        coach = CoachAgent(bus, clock, CoachAgentConfig(user="Dora", minutes=5.0, autostart=False, seed=7))
+        coach = CoachAgent(bus, clock, CoachAgentConfig(user="Dora", minutes=SESSION_MIN, autostart=False, seed=7))
         async with Runner(bus, clock) as runner:
             await runner.start(coach, SpeechAgent(bus, clock, SpeechConfig(engine="estimate")),
                                UserSimAgent(bus, clock, UserSimConfig(perception="direct", seed=7)))
             assert await bus.wait_for_matching(DB.RECORD, timeout=10)
-            bus.publish(C.START_SESSION, C.StartSessionCmd(user="Dora", minutes=5.0, seed=7))
+            bus.publish(C.START_SESSION, C.StartSessionCmd(user="Dora", minutes=SESSION_MIN, seed=7))
             started = (await asyncio.wait_for(sessions.receive(), 30)).msg
             assert started.kind == "started"
             for kill in range(KILLS):
+                # each incarnation acknowledges something before it dies, then dies at a random moment
+                await asyncio.wait_for(until_acked(len(acked) + 1), 60)
                 await asyncio.sleep(rng.uniform(0.1, 0.8))
                 os.kill(proc.pid, signal.SIGKILL)
                 await asyncio.to_thread(proc.wait, 10)
@@ -104,6 +113,7 @@ async def test_killing_the_database_agent_at_random_moments_never_loses_an_ackno
                 checks.append(check_file(db_file, list(acked)))
                 proc = children.spawn(*db_args)
                 await asyncio.wait_for(until_alive(), 30)
+            await asyncio.wait_for(until_acked(MIN_ACKED), 120)
             os.kill(proc.pid, signal.SIGKILL)
             await asyncio.to_thread(proc.wait, 10)
             checks.append(check_file(db_file, list(acked)))
@@ -117,7 +127,7 @@ async def test_killing_the_database_agent_at_random_moments_never_loses_an_ackno
     for i, c in enumerate(checks):
         assert c["integrity"] == "ok", (i, c)
         assert not c["missing"], f"after kill {i + 1}: acknowledged but not in the file: {c['missing'][:5]}"
-    assert len(acked) >= 15, "the session produced too few acknowledged records for the test to mean much"
+    assert len(acked) >= MIN_ACKED
     assert len({r.kind for r in acked}) >= 3
     incarnations = {r.header.epoch for r in acked}  # a restarted agent stamps a new random epoch
     assert len(incarnations) >= KILLS // 2, f"only {len(incarnations)} database processes stored anything"
