@@ -16,6 +16,18 @@ def home() -> str:
     return f"t{os.getpid()}x{next(_homes)}x{uuid.uuid4().hex[:6]}"
 
 
+@pytest.fixture
+def children():
+    """Child processes (``tests.support.processes.Children``), killed and reaped after the test."""
+    from tests.support.processes import Children
+
+    c = Children()
+    try:
+        yield c
+    finally:
+        c.close()
+
+
 def pytest_sessionfinish(session, exitstatus):
     """Close any zenoh session a failing test leaked, so pytest itself always exits."""
     try:

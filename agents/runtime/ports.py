@@ -5,13 +5,48 @@ Another process's listener gives no event to wait on, so readiness is a bounded 
 from __future__ import annotations
 
 import asyncio
+import random
 import socket
 import time
 
 
+_EPHEMERAL_FILE = "/proc/sys/net/ipv4/ip_local_port_range"
+_LOWEST = 20000
+_handed_out: set[int] = set()  # never the same port twice from one process
+
+
+def _ephemeral_range() -> tuple[int, int]:
+    try:
+        with open(_EPHEMERAL_FILE) as f:
+            lo, hi = (int(v) for v in f.read().split())
+        return lo, hi
+    except (OSError, ValueError):
+        return 32768, 60999  # Linux's default
+
+
 def free_port() -> int:
-    """A TCP port on 127.0.0.1 that nothing listens on now."""
-    with socket.socket() as s:
+    """A TCP port on 127.0.0.1 that nothing listens on now, for a listener started soon after.
+
+    Picked at random below the kernel's ephemeral range: a port the kernel hands out for ``bind(0)``
+    or an outgoing connection (every zenoh client dials one) could be taken again between this
+    probe and the listener's bind; a port outside that range can only be taken by someone who asks
+    for it by number.
+    """
+    lo, _ = _ephemeral_range()
+    if lo - _LOWEST >= 1000:
+        rng = random.SystemRandom()
+        for _ in range(200):
+            port = rng.randrange(_LOWEST, lo)
+            if port in _handed_out:
+                continue
+            with socket.socket() as s:
+                try:
+                    s.bind(("127.0.0.1", port))
+                except OSError:
+                    continue
+            _handed_out.add(port)
+            return port
+    with socket.socket() as s:  # no room below the ephemeral range: the kernel's choice
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
 

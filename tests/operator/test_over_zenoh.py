@@ -21,6 +21,7 @@ from bus_schemas import dialogue
 from agents.operator import say
 from agents.runtime.zenoh_bus import ZenohBus, zenoh_config
 from skills.coach.phrases import BREAK_BUTTON
+from tests.support.processes import wait_all_alive
 
 from .conftest import free_port, record_alice_session
 
@@ -31,17 +32,7 @@ ENV = {**os.environ, "PYTHONUNBUFFERED": "1"}
 
 async def _wait_alive(home: str, port: int, names, timeout: float) -> None:
     async with ZenohBus(home, zenoh_config(connect=[f"tcp/127.0.0.1:{port}"])) as bus:
-        watch = bus.watch_liveliness("*")
-        alive: set[str] = set()
-
-        async def until_all():
-            async for ev in watch:
-                if ev.alive:
-                    alive.add(ev.agent)
-                if alive >= set(names):
-                    return
-
-        await asyncio.wait_for(until_all(), timeout)
+        await wait_all_alive(bus.watch_liveliness("*"), names, timeout)
 
 
 @pytest.fixture(scope="module")

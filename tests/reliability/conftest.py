@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from agents.runtime.harness import wait_listening
-from agents.runtime.ports import free_port
+from agents.runtime.ports import free_port  # noqa: F401
+from tests.support.processes import Children, wait_port  # noqa: F401
 
 REPO = Path(__file__).resolve().parents[2]
 DEPLOY = REPO / "deploy"
@@ -108,50 +108,6 @@ def live(tmp_path_factory):
         yield system
     finally:
         system.close()
-
-
-class Children:
-    """Spawned processes, SIGKILLed and reaped in ``close`` whatever happened (also their groups)."""
-
-    def __init__(self):
-        self.procs: list[subprocess.Popen] = []
-
-    def spawn(self, *args: str, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, group: bool = False,
-              env: dict | None = None) -> subprocess.Popen:
-        proc = subprocess.Popen([sys.executable, *args], stdin=subprocess.DEVNULL, stdout=stdout, stderr=stderr,
-                                env={**os.environ, "PYTHONUNBUFFERED": "1", **(env or {})}, cwd=REPO,
-                                start_new_session=group)
-        self.procs.append(proc)
-        return proc
-
-    def close(self) -> None:
-        for p in self.procs:
-            if p.poll() is None:
-                try:
-                    os.kill(p.pid, signal.SIGKILL)
-                except ProcessLookupError:
-                    pass
-            try:
-                p.wait(5)
-            except subprocess.TimeoutExpired:
-                pass
-            for stream in (p.stdout, p.stderr):
-                if stream is not None:
-                    stream.close()
-
-
-@pytest.fixture
-def children():
-    c = Children()
-    try:
-        yield c
-    finally:
-        c.close()
-
-
-async def wait_port(port: int, timeout: float = 15.0, proc: subprocess.Popen | None = None) -> None:
-    """Wait until something accepts TCP connections on 127.0.0.1:port."""
-    await wait_listening(port, timeout, proc)
 
 
 async def next_matching(sub, pred, timeout: float):

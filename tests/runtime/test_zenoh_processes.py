@@ -13,6 +13,8 @@ from bus_schemas import system
 from bus_schemas.system import Ping
 from agents.runtime.zenoh_bus import ZenohBus, zenoh_config
 
+from tests.support.processes import wait_alive
+
 from .conftest import free_port
 
 pytestmark = pytest.mark.zenoh
@@ -26,12 +28,6 @@ def spawn_echo(home: str, port: int) -> subprocess.Popen:
         env={**os.environ, "PYTHONUNBUFFERED": "1"})
 
 
-async def wait_alive(watch, agent: str, alive: bool, timeout: float):
-    async def loop():
-        async for ev in watch:
-            if ev.agent == agent and ev.alive is alive:
-                return ev
-    return await asyncio.wait_for(loop(), timeout)
 
 
 @pytest.fixture
