@@ -47,26 +47,101 @@ import sys
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Annotated, Literal
+
+import msgspec
 
 from agents.registry import AGENTS, UnknownAgent, agent_class
 
-NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
-ENDPOINT_RE = re.compile(r"^(tcp|tls|udp|quic|ws|unixsock-stream)/\S+$")
+NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.-]*$"
+ENDPOINT_PATTERN = r"^(tcp|tls|udp|quic|ws|unixsock-stream)/\S+$"
+NAME_RE = re.compile(NAME_PATTERN)
 
 
 class LayoutError(ValueError):
     """A layout file that cannot be used; the message names the file and the entry."""
 
 
-@dataclass(frozen=True)
-class SupervisorSettings:
-    backoff_initial_s: float = 0.5
-    backoff_max_s: float = 30.0
-    stable_after_s: float = 10.0
-    liveliness_grace_s: float = 5.0
-    stop_timeout_s: float = 3.0
-    stall_timeout_s: float = 15.0  # an agent whose input queue went undrained (or whose status
-                                   # reports stopped) this long is hung: its process is restarted
+# -- the file's shape, checked by msgspec (types, ranges, patterns, unknown keys) -------------------
+Name = Annotated[str, msgspec.Meta(pattern=NAME_PATTERN)]
+Endpoint = Annotated[str, msgspec.Meta(pattern=ENDPOINT_PATTERN)]
+Positive = Annotated[float, msgspec.Meta(gt=0)]
+
+# what a value that breaks its pattern should look like, by field name (for the error message)
+_SHAPES = {"name": "letters, digits, _ . - (it names a service unit)", "host": "a simple name",
+           "home": "one key chunk (letters, digits, _ . -)", "listen": 'an endpoint like "tcp/127.0.0.1:7447"',
+           "connect": 'an endpoint like "tcp/127.0.0.1:7447"',
+           "mode": '"client" (router + clients) or "peer" (gossip)'}
+
+
+class SupervisorSettings(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    backoff_initial_s: Positive = 0.5
+    backoff_max_s: Positive = 30.0
+    stable_after_s: Positive = 10.0
+    liveliness_grace_s: Positive = 5.0
+    stop_timeout_s: Positive = 3.0
+    stall_timeout_s: Positive = 15.0  # an agent whose input queue went undrained (or whose status
+                                      # reports stopped) this long is hung: its process is restarted
+
+
+class _LayoutTable(msgspec.Struct, forbid_unknown_fields=True):
+    name: str | None = None
+    home: Annotated[str, msgspec.Meta(pattern=NAME_PATTERN)] = "home1"
+    description: str = ""
+
+
+class _BusTable(msgspec.Struct, forbid_unknown_fields=True):
+    mode: Literal["client", "peer"] = "client"
+    listen: list[Endpoint] | Endpoint = msgspec.field(default_factory=list)
+    connect: list[Endpoint] | Endpoint = msgspec.field(default_factory=list)
+    router_config: Annotated[str, msgspec.Meta(min_length=1)] | None = None
+    client_config: Annotated[str, msgspec.Meta(min_length=1)] | None = None
+    insecure_public: bool = False
+
+
+class _ProcessTable(msgspec.Struct, forbid_unknown_fields=True):
+    name: Name
+    agents: list[str] = msgspec.field(default_factory=list)
+    router: bool = False
+    host: Name = "local"
+    speed: Positive = 1.0
+    listen: list[Endpoint] = msgspec.field(default_factory=list)
+    config: dict[str, dict] = msgspec.field(default_factory=dict)
+
+
+class _LayoutFile(msgspec.Struct, forbid_unknown_fields=True):
+    layout: _LayoutTable = msgspec.field(default_factory=_LayoutTable)
+    bus: _BusTable = msgspec.field(default_factory=_BusTable)
+    supervisor: SupervisorSettings = msgspec.field(default_factory=SupervisorSettings)
+    process: list[_ProcessTable] = msgspec.field(default_factory=list)
+
+
+def _shape_error(src: str, data: dict, exc: msgspec.ValidationError) -> LayoutError:
+    """msgspec's "Expected … - at `$.process[1].speed`" as "FILE [[process]] #2 speed: expected …"."""
+    text = str(exc)
+    what, _, at = text.rpartition(" - at `")
+    if not at:
+        return LayoutError(f"{src}: {text}")
+    steps = re.findall(r"\.(\w+)|\[(\d+)\]", at.rstrip("`").removeprefix("$"))
+    where, value, last = [], data, ""
+    for key, index in steps:
+        if key:
+            where.append(f"[{key}]" if not where and key in ("layout", "bus", "supervisor") else key)
+            value, last = (value.get(key) if isinstance(value, dict) else None), key
+        else:
+            i = int(index)
+            if where == ["process"]:
+                where = [f"[[process]] #{i + 1}"]
+            else:
+                where[-1] += f"[{i}]"
+            value = value[i] if isinstance(value, list) and i < len(value) else None
+    if "matching regex" in what or what.startswith("Invalid enum value"):
+        what = f"{value!r} must be {_SHAPES.get(last, 'of the documented form')}"
+    elif what.startswith("Expected"):
+        what = "expected" + what.removeprefix("Expected")
+        if value is not None and ", got" not in what:
+            what += f" (got {value!r})"
+    return LayoutError(f"{src} {' '.join(where)}: {what}".replace(" :", ":"))
 
 
 @dataclass(frozen=True)
@@ -151,118 +226,77 @@ class Layout:
         return cmd
 
 
-def _check_keys(where: str, table: dict, allowed: set[str]) -> None:
-    extra = sorted(set(table) - allowed)
-    if extra:
-        raise LayoutError(f"{where}: unknown key(s) {', '.join(extra)}; expected {', '.join(sorted(allowed))}")
+def _endpoints(value: list[str] | str) -> tuple[str, ...]:
+    return (value,) if isinstance(value, str) else tuple(value)
 
 
-def _endpoints(where: str, value) -> tuple[str, ...]:
-    if isinstance(value, str):
-        value = [value]
-    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-        raise LayoutError(f"{where}: expected a list of endpoints like \"tcp/127.0.0.1:7447\"")
-    for ep in value:
-        if not ENDPOINT_RE.match(ep):
-            raise LayoutError(f"{where}: {ep!r} is not an endpoint like \"tcp/127.0.0.1:7447\"")
-    return tuple(value)
-
-
-def _number(where: str, value, *, positive: bool = True) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or (positive and value <= 0):
-        raise LayoutError(f"{where}: expected a positive number, got {value!r}")
-    return float(value)
-
-
-def _file(base: Path, where: str, value) -> Path | None:
+def _file(base: Path, value: str | None) -> Path | None:
     if value is None:
         return None
-    if not isinstance(value, str) or not value:
-        raise LayoutError(f"{where}: expected a file path")
-    path = (base / value).resolve() if not Path(value).is_absolute() else Path(value)
-    return path
+    return (base / value).resolve() if not Path(value).is_absolute() else Path(value)
+
+
+def _check_config(where: str, agent: str, config: dict) -> None:
+    """An agent's configuration table against that agent's own ``Config`` type, so a misspelt
+    field is refused here rather than by a child that then restart-loops."""
+    try:
+        cls = agent_class(agent)
+    except UnknownAgent:
+        return  # reported by unavailable_agents() with the import error
+    config_type = getattr(cls, "Config", None)
+    if config_type is None:
+        if config:
+            raise LayoutError(f"{where}: config for {agent!r}, which takes no configuration")
+        return
+    try:
+        msgspec.convert(json.loads(json.dumps(config)), config_type)  # what `agent run --config` will do
+    except msgspec.ValidationError as exc:
+        raise LayoutError(f"{where}: config for {agent!r}: {exc}") from None
 
 
 def parse_layout(data: dict, path: Path, *, check_files: bool = True) -> Layout:
     src = str(path)
-    _check_keys(src, data, {"layout", "bus", "supervisor", "process"})
-    meta = data.get("layout", {})
-    _check_keys(f"{src} [layout]", meta, {"name", "home", "description"})
-    name = meta.get("name", path.stem)
-    home = meta.get("home", "home1")
-    if not isinstance(home, str) or not NAME_RE.match(home) or "*" in home:
-        raise LayoutError(f"{src} [layout] home: {home!r} must be one key chunk (letters, digits, _ . -)")
-
-    bus = data.get("bus", {})
-    _check_keys(f"{src} [bus]", bus, {"mode", "listen", "connect", "router_config", "client_config",
-                                      "insecure_public"})
-    insecure_public = bus.get("insecure_public", False)
-    if not isinstance(insecure_public, bool):
-        raise LayoutError(f"{src} [bus] insecure_public: must be true or false")
-    mode = bus.get("mode", "client")
-    if mode not in ("client", "peer"):
-        raise LayoutError(f"{src} [bus] mode: {mode!r} must be \"client\" (router + clients) or \"peer\" (gossip)")
-    listen = _endpoints(f"{src} [bus] listen", bus.get("listen", []))
-    connect = _endpoints(f"{src} [bus] connect", bus.get("connect", []))
+    try:
+        raw = msgspec.convert(data, _LayoutFile)
+    except msgspec.ValidationError as exc:
+        raise _shape_error(src, data, exc) from None
+    name = raw.layout.name or path.stem
+    home, bus = raw.layout.home, raw.bus
+    listen, connect = _endpoints(bus.listen), _endpoints(bus.connect)
     base = path.parent
-    router_cfg = _file(base, f"{src} [bus] router_config", bus.get("router_config"))
-    client_cfg = _file(base, f"{src} [bus] client_config", bus.get("client_config"))
+    router_cfg, client_cfg = _file(base, bus.router_config), _file(base, bus.client_config)
     if check_files:
         for key, f in (("router_config", router_cfg), ("client_config", client_cfg)):
             if f is not None and not f.is_file():
                 raise LayoutError(f"{src} [bus] {key}: {f} does not exist")
 
-    sup = data.get("supervisor", {})
-    fields = SupervisorSettings.__dataclass_fields__
-    _check_keys(f"{src} [supervisor]", sup, set(fields))
-    settings = SupervisorSettings(**{k: _number(f"{src} [supervisor] {k}", v) for k, v in sup.items()})
-
-    raw = data.get("process", [])
-    if not isinstance(raw, list) or not raw:
+    if not raw.process:
         raise LayoutError(f"{src}: no [[process]] entries")
     procs: list[ProcessSpec] = []
     seen_agents: dict[str, str] = {}
-    for i, entry in enumerate(raw):
-        where = f"{src} [[process]] #{i + 1}"
-        if not isinstance(entry, dict):
-            raise LayoutError(f"{where}: expected a table")
-        _check_keys(where, entry, {"name", "agents", "router", "host", "speed", "listen", "config"})
-        pname = entry.get("name")
-        if not isinstance(pname, str) or not NAME_RE.match(pname):
-            raise LayoutError(f"{where}: name {pname!r} must be letters, digits, _ . - (it names a service unit)")
+    for entry in raw.process:
+        pname = entry.name
         where = f"{src} process {pname!r}"
         if any(p.name == pname for p in procs):
             raise LayoutError(f"{where}: a process of that name already exists")
-        agents = entry.get("agents", [])
-        if not isinstance(agents, list) or not all(isinstance(a, str) for a in agents):
-            raise LayoutError(f"{where}: agents must be a list of agent names")
-        for a in agents:
+        for a in entry.agents:
             if a not in AGENTS:
                 raise LayoutError(f"{where}: unknown agent {a!r}; known: {', '.join(sorted(AGENTS))}")
             if a in seen_agents:
                 raise LayoutError(f"{where}: agent {a!r} already runs in process {seen_agents[a]!r} "
                                   "(one instance per home: liveliness and keys would collide)")
             seen_agents[a] = pname
-        router = entry.get("router", False)
-        if not isinstance(router, bool):
-            raise LayoutError(f"{where}: router must be true or false")
-        if not agents and not router:
+        if not entry.agents and not entry.router:
             raise LayoutError(f"{where}: a process that is not the router needs at least one agent")
-        host = entry.get("host", "local")
-        if not isinstance(host, str) or not NAME_RE.match(host):
-            raise LayoutError(f"{where}: host {host!r} must be a simple name")
-        config = entry.get("config", {})
-        if not isinstance(config, dict) or not all(isinstance(v, dict) for v in config.values()):
-            raise LayoutError(f"{where}: config must map agent names to tables")
-        for a in config:
-            if a not in agents:
+        for a, cfg in entry.config.items():
+            if a not in entry.agents:
                 raise LayoutError(f"{where}: config for {a!r}, which this process does not run")
-        procs.append(ProcessSpec(pname, tuple(agents), router, host,
-                                 _number(f"{where} speed", entry.get("speed", 1.0)),
-                                 _endpoints(f"{where} listen", entry.get("listen", [])), config))
+            _check_config(where, a, cfg)
+        procs.append(ProcessSpec(pname, tuple(entry.agents), entry.router, entry.host, float(entry.speed),
+                                 tuple(entry.listen), entry.config))
 
     routers = [p for p in procs if p.router]
-    if mode == "client":
+    if bus.mode == "client":
         if len(routers) != 1:
             raise LayoutError(f"{src}: bus mode \"client\" needs exactly one process with router = true, "
                               f"found {len(routers)}")
@@ -279,11 +313,11 @@ def parse_layout(data: dict, path: Path, *, check_files: bool = True) -> Layout:
     from agents.runtime.launch import public_plaintext
 
     exposed = public_plaintext([*listen, *(ep for p in procs for ep in p.listen)])
-    if exposed and not insecure_public:
+    if exposed and not bus.insecure_public:
         raise LayoutError(f"{src}: {', '.join(exposed)} would listen without TLS on every interface; listen on "
                           "127.0.0.1, use TLS (the secured layout), or set [bus] insecure_public = true")
-    return Layout(path, name, home, mode, listen, connect, router_cfg, client_cfg, settings, tuple(procs),
-                  insecure_public)
+    return Layout(path, name, home, bus.mode, listen, connect, router_cfg, client_cfg, raw.supervisor,
+                  tuple(procs), bus.insecure_public)
 
 
 def load_layout(path: str | Path, *, check_files: bool = True) -> Layout:
