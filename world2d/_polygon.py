@@ -135,38 +135,14 @@ def segment_on_boundary(poly: Sequence[Point], a: Sequence[float], b: Sequence[f
                and point_segment_distance(b, poly[i], poly[(i + 1) % n]) <= tol for i in range(n))
 
 
-def triangulate(poly: Sequence[Point]) -> list[tuple[Point, Point, Point]]:
-    """Ear clipping of a simple counter-clockwise polygon."""
-    verts = list(poly)
-    tris = []
-    guard = 0
-    while len(verts) > 3 and guard < 10_000:
-        guard += 1
-        n = len(verts)
-        for i in range(n):
-            a, b, c = verts[i - 1], verts[i], verts[(i + 1) % n]
-            if _cross(a, b, c) <= EPS:
-                continue  # reflex or collinear
-            if any(_in_triangle(p, a, b, c) for p in verts if p not in (a, b, c)):
-                continue
-            tris.append((a, b, c))
-            del verts[i]
-            break
-        else:  # only collinear vertices left to remove
-            for i in range(len(verts)):
-                a, b, c = verts[i - 1], verts[i], verts[(i + 1) % len(verts)]
-                if abs(_cross(a, b, c)) <= EPS:
-                    del verts[i]
-                    break
-            else:
-                break
-    if len(verts) == 3 and _cross(*verts) > EPS:
-        tris.append(tuple(verts))
-    return tris
+def convex_pieces(poly: Sequence[Point]) -> list[tuple[Point, ...]]:
+    """A simple polygon as convex pieces (pymunk's ``autogeometry.convex_decomposition``, exact:
+    tolerance 0), e.g. an L-shaped counter as the two pymunk ``Poly`` shapes physics needs."""
+    from pymunk.autogeometry import convex_decomposition
 
-
-def _in_triangle(p: Point, a: Point, b: Point, c: Point) -> bool:
-    return _cross(a, b, p) >= -EPS and _cross(b, c, p) >= -EPS and _cross(c, a, p) >= -EPS
+    loop = list(poly) if signed_area(poly) > 0 else list(reversed(poly))  # pymunk wants it anticlockwise
+    pieces = convex_decomposition(loop + [loop[0]], 0.0)
+    return [tuple((float(v.x), float(v.y)) for v in piece[:-1]) for piece in pieces]  # (pieces come closed)
 
 
 def _clip(subject: list[Point], clip: Sequence[Point]) -> list[Point]:
@@ -201,8 +177,8 @@ def overlap_area(pa: Sequence[Point], pb: Sequence[Point]) -> float:
     if not _bbox_overlap(pa, pb):
         return 0.0
     total = 0.0
-    tb = triangulate(pb)
-    for ta in triangulate(pa):
+    tb = convex_pieces(pb)
+    for ta in convex_pieces(pa):
         for t in tb:
             piece = _clip(list(ta), t)
             if len(piece) >= 3:

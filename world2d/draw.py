@@ -114,12 +114,11 @@ def _lighten(bgr: tuple[int, int, int]) -> tuple[int, int, int]:
 
 
 def _label_point(poly) -> tuple[float, float]:
-    """The centroid, or for a non-convex room whose centroid falls outside, its largest triangle's."""
+    """The centroid, or for a non-convex room whose centroid falls outside, its largest convex piece's."""
     cx, cy = pg.centroid(poly)
     if pg.strictly_inside(poly, (cx, cy)):
         return (cx, cy)
-    tri = max(pg.triangulate(poly), key=pg.area)
-    return pg.centroid(tri)
+    return pg.centroid(max(pg.convex_pieces(poly), key=pg.area))
 
 
 def save_png(image: np.ndarray, path: str | Path) -> Path:

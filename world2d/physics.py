@@ -72,7 +72,7 @@ def add_furniture(space: pymunk.Space, furniture: tuple[Furniture, ...]) -> dict
     for f in furniture:
         if f.parent is not None:
             continue
-        pieces = [f.polygon] if _is_convex(f.polygon) else pg.triangulate(f.polygon)
+        pieces = [f.polygon] if _is_convex(f.polygon) else pg.convex_pieces(f.polygon)
         for piece in pieces:
             s = pymunk.Poly(space.static_body, list(piece))
             s.friction = 0.8
