@@ -20,7 +20,6 @@ something that is not an MCAP file at all raises ``RecordingError``.
 from __future__ import annotations
 
 import io
-import json
 import os
 import struct
 from collections.abc import Iterable, Iterator
@@ -308,13 +307,6 @@ class Recording:
             return float(self.metadata["start_time"])
         except (KeyError, ValueError):
             return None
-
-    @property
-    def recorded_exprs(self) -> list[str]:
-        try:
-            return list(json.loads(self.metadata.get("exprs", "[]")))
-        except ValueError:
-            return []
 
 
 def key_matches(ch: ChannelInfo, exprs: tuple[str, ...]) -> bool:

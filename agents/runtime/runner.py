@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import asyncio
 import signal
-from collections.abc import Iterable
 
 import msgspec
 import structlog
@@ -173,13 +172,3 @@ def install_signal_handlers(stop: asyncio.Event) -> None:
             loop.add_signal_handler(sig, stop.set)
         except (NotImplementedError, RuntimeError):
             pass
-
-
-async def serve_until_stopped(bus: Bus, agents: Iterable[Agent], clock: Clock | None = None,
-                              stop: asyncio.Event | None = None) -> None:
-    """Start agents and serve until ``stop`` is set (or SIGINT/SIGTERM), then stop them all."""
-    stop = stop or asyncio.Event()
-    install_signal_handlers(stop)
-    async with Runner(bus, clock) as runner:
-        await runner.start(*agents)
-        await stop.wait()
