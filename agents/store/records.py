@@ -43,6 +43,9 @@ SPECS: dict[str, _Spec] = {
     "break_offer": {"accepted": ("bool", True)},
     "break": {"requested_by": ("str", False), "duration_s": ("float", False)},
     "choice": {"game": ("str", False), "by": ("str", False)},
+    "check_in": {"still_s": ("float", False), "game": ("str", False)},
+    "check_in_answer": {"answer": ("str", True), "after_s": ("float", False)},
+    "alert": {"reason": ("str", True), "still_s": ("float", False)},
     "session_end": {"exercises": ("count", False), "breaks": ("count", False), "next_session": ("str", False)},
 }
 RECORD_KINDS: frozenset[str] = frozenset(SPECS) | {"session_start"}

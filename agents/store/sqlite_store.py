@@ -326,4 +326,5 @@ _WRITERS: dict[str, Callable[..., None]] = {
     "sequence_pair": _event_only, "sequence_done": _event_only, "memory_attempt": _memory_attempt,
     "memory_round": _memory_round, "high_score": _high_score, "break_offer": _break_offer,
     "break": _break, "choice": _event_only, "session_end": _session_end,
+    "check_in": _event_only, "check_in_answer": _event_only, "alert": _event_only,
 }

@@ -27,7 +27,9 @@ Actions (frozen dataclasses, ``types.py``):
 * ``RestArms(duration_s)``, ``MirrorUser(robot_left, robot_right)`` (Imitation, every frame),
   ``FaceExpression(expression)`` (happy / concerned / neutral).
 * ``Record(kind, t, data)`` — for the database; kinds in ``types.RECORD_KINDS``.
-* ``SessionEnded(summary)`` — last action; ``summary`` is ``measures.compute(records)``.
+* ``Alert(reason, t, still_s)`` — someone should look in on the user (an unanswered check-in).
+* ``SessionEnded(summary)`` — last action; ``summary`` is ``measures.compute(records)`` plus
+  ``speech`` (``measures.speech_stats`` of everything said).
 
 ``Session`` also exposes ``done``, ``phase`` (intro, between, game, break, farewell, ended),
 ``current_game``, ``records`` (every ``Record`` so far), ``summary`` (after the end), ``plan`` (the
@@ -51,11 +53,11 @@ from skills.coach.gestures import LIBRARY, ArmPose, Gesture, HoldDetector, gestu
 from skills.coach.measures import compute as compute_measures
 from skills.coach.session import Session
 from skills.coach.simulate import SessionResult, simulate_session
-from skills.coach.types import (Action, Button, CoachError, Demonstrate, FaceExpression, MirrorUser,
+from skills.coach.types import (Action, Alert, Button, CoachError, Demonstrate, FaceExpression, MirrorUser,
                                 Observation, Record, RestArms, Say, SessionEnded)
 
 __all__ = [
-    "GAMES", "LIBRARY", "Action", "ArmPose", "Button", "CoachConfig", "CoachError", "Demonstrate",
+    "GAMES", "LIBRARY", "Action", "Alert", "ArmPose", "Button", "CoachConfig", "CoachError", "Demonstrate",
     "FaceExpression", "Gesture", "History", "HoldDetector", "MirrorUser", "Observation", "Record",
     "RestArms", "Say", "Segment", "Session", "SessionEnded", "SessionResult", "Timing", "Tolerance",
     "compute_measures", "gesture", "matches", "simulate_session",

@@ -76,7 +76,11 @@ class History:
     games_played: frozenset[str] = frozenset()
     high_scores: Mapping[str, int] = field(default_factory=dict)
     previous_orders: tuple[tuple[str, ...], ...] = ()
-    next_session: str | None = None  # e.g. "Thursday", for the farewell
+    next_session: str | None = None  # what the previous session planned for this one (e.g. "Thursday")
+    # Facts of the last session for a truthful greeting (``phrases.LAST_TIME_FACTS`` keys:
+    # total_exercises, memory_max, sequences), and its mean Workout completion time (the pace).
+    last_session: Mapping[str, int] = field(default_factory=dict)
+    last_workout_completion_s: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.user_name, str) or not self.user_name.strip():
@@ -114,6 +118,7 @@ class CoachConfig:
     imitation_segment_s: tuple[float, float] = (60.0, 90.0)  # TEXT: Imitation 1–1.5 min
     choice_segment_s: tuple[float, float] = (60.0, 120.0)  # TEXT: Study 2 segments 1–2 min
     mirror_demo: bool = True  # IMPL: robot's right arm shows the user's left arm
+    next_session: str | None = None  # the next planned session (e.g. "Thursday"), named in the farewell
     timing: Timing = field(default_factory=Timing)
     tolerance: Tolerance = field(default_factory=Tolerance)
 

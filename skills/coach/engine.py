@@ -15,6 +15,7 @@ from __future__ import annotations
 import random
 from collections import deque
 from dataclasses import dataclass, field
+from statistics import median
 from typing import Any, Generator, Iterable
 
 from skills.coach.config import CoachConfig, History
@@ -57,7 +58,15 @@ class SessionState:
     high_scores: dict[str, int] = field(default_factory=dict)
     played: set[str] = field(default_factory=set)
     memory_best: int = 0
+    record_mentioned: set[str] = field(default_factory=set)  # games whose high score was mentioned
 
+
+# Pace (IMPL): a user's completion time over Table 6.3's older adults' mean for that game. The
+# waits before a correction or a prompt, the reminders and the hold of a shown gesture scale with
+# it, within PACE_LIMITS, so a slow user is not corrected before she has had time to move.
+PACE_REFERENCE_S = {"workout": 2.18, "sequence": 5.95}
+PACE_LIMITS = (0.8, 2.5)
+PACE_WINDOW = 8  # the most recent completions that count
 
 class Context:
     """Shared per-session state handed to every behaviour."""
@@ -71,6 +80,41 @@ class Context:
         self.step_no = 0
         self.buttons: deque[Button] = deque()
         self._out: list[Action] = []
+        self.awaiting_since: float | None = None  # a response is expected from the user since then
+        self.last_activity = 0.0  # the user last moved or pressed a button (Session keeps it)
+        self.last_correction_t = -1e9
+        self.break_pressed = False  # the break button was pressed (a break or check-in reads it)
+        self.hard_end = float("inf")  # session time by which every game must have stopped
+        self._recent: deque[float] = deque(maxlen=PACE_WINDOW)
+        start = getattr(history, "last_workout_completion_s", None)
+        if start:
+            self._recent.append(start / PACE_REFERENCE_S["workout"])
+
+    # ---------------------------------------------------------------- the user's pace and attention
+    def note_completion(self, game: str, seconds: float) -> None:
+        ref = PACE_REFERENCE_S.get(game)
+        if ref:
+            self._recent.append(seconds / ref)
+
+    def pace(self) -> float:
+        """This user's recent completion times over the reference (1.0 = Table 6.3's mean)."""
+        if not self._recent:
+            return 1.0
+        lo, hi = PACE_LIMITS
+        return min(max(median(self._recent), lo), hi)
+
+    def recent_completion(self, game: str) -> float | None:
+        """The user's typical recent completion time in ``game`` (s), for "that was quicker"."""
+        ref = PACE_REFERENCE_S.get(game)
+        return None if ref is None or len(self._recent) < 3 else median(self._recent) * ref
+
+    def expect(self) -> None:
+        """The user is now expected to move or press (the safety watch counts from here)."""
+        if self.awaiting_since is None:
+            self.awaiting_since = self.now
+
+    def expect_nothing(self) -> None:
+        self.awaiting_since = None
 
     # ---------------------------------------------------------------- step bookkeeping
     def begin_step(self, now: float, obs: Observation) -> None:

@@ -3,15 +3,24 @@
 * Corrections compare each constrained arm with its target and name the arm and the direction of
   its dominant error: "Raise your left arm and lower your right arm", "Bend your left forearm
   inward a little", "Stretch out your right arm", "Now raise your left arm above your head".
-* Every other comment is drawn at random from its bank, avoiding the last three picks of that bank.
+  Both arms needing the same change become "Raise both arms a little"; each correction comes in
+  several wordings (raise/lift, a little/a bit), and the one said least this session is used.
+* Every other comment is drawn at random from its bank among the phrasings said least often this
+  session (then avoiding the last three picks of that bank), so a 20-minute session repeats itself
+  rarely (``measures.speech_stats``).
 * When the *same* correction must be repeated, the filler procedure chooses at random the user's
   name (relational only), a filler word ("try to", "just"), or both.
 * No utterance is ever the same text as the one just before it.
+* Praise follows ``PraiseSchedule``: not after every success (seed-coach §1 says after every one;
+  we depart because an older adult hears that as a slot machine within minutes) but on a variable
+  schedule, always after effort (success after a correction) or improvement (quicker than her own
+  recent times), with her name now and then and "both arms" for a two-arm gesture.
 """
 from __future__ import annotations
 
 import random
-from collections import deque
+from collections import Counter, deque
+from itertools import product
 from dataclasses import dataclass
 
 from bus_schemas.perception import ArmAngles
@@ -34,10 +43,35 @@ def estimate_speech_s(text: str) -> float:
 
 @dataclass(frozen=True, slots=True)
 class Correction:
-    """A corrective comment; ``key`` names which arm errors it addresses (repeat detection)."""
+    """A corrective comment; ``key`` names which arm errors it addresses (repeat detection).
+
+    ``text`` is the canonical wording; ``variants`` every wording of the same comment (``text`` first).
+    """
 
     key: tuple[tuple[str, str, int], ...]
     text: str
+    variants: tuple[str, ...] = ()
+
+
+_LITTLE = ("a little", "a bit", "slightly")
+_SHOULDER_VERBS = {1: ("raise", "lift"), -1: ("lower", "bring down")}
+
+
+def _arm_phrases(side: str, joint: str, sign: int, little: bool, above: bool) -> list[str]:
+    """Every wording of one arm's correction (the first is the canonical one); side "both" names
+    both arms at once."""
+    arm = "both arms" if side == "both" else f"your {side} arm"
+    if joint == "shoulder":
+        words = [f"{verb} {arm}" for verb in _SHOULDER_VERBS[sign]]
+        if above:
+            return [f"{w} above your head" for w in words]
+    elif sign > 0:
+        fore, elbow = (("both forearms", "both elbows") if side == "both"
+                       else (f"your {side} forearm", f"your {side} elbow"))
+        words = [f"bend {fore} inward", f"bend {elbow} in"]
+    else:
+        words = [f"stretch out {arm}", f"straighten {arm}"]
+    return [f"{w} {m}" for w in words for m in _LITTLE] if little else words
 
 
 def correction(g: Gesture, left: ArmAngles | None, right: ArmAngles | None, tol: Tolerance = Tolerance(),
@@ -47,10 +81,10 @@ def correction(g: Gesture, left: ArmAngles | None, right: ArmAngles | None, tol:
     Per arm the dominant error wins: the shoulder when out of tolerance ("raise"/"lower your left
     arm", "… above your head" for a target above 160°), else the elbow ("bend your left forearm
     inward" / "stretch out your left arm"); "a little" when the error is under twice the tolerance.
+    Both arms with the same change are named together ("raise both arms a little").
     "Now …" opens a comment that follows a different one for the same gesture.
     """
-    parts: list[str] = []
-    key: list[tuple[str, str, int]] = []
+    arms: list[tuple[str, str, int, bool, bool]] = []
     for side, pose, angles in (("left", g.left, left), ("right", g.right, right)):
         if pose is None or angles is None:
             continue
@@ -58,42 +92,84 @@ def correction(g: Gesture, left: ArmAngles | None, right: ArmAngles | None, tol:
         de = pose.elbow_deg - angles.elbow_deg
         if abs(ds) > tol.shoulder_deg:
             up = ds > 0
-            text = f"{'raise' if up else 'lower'} your {side} arm"
-            if up and pose.shoulder_deg >= ABOVE_HEAD_DEG:
-                text += " above your head"
-            elif abs(ds) < 2 * tol.shoulder_deg:
-                text += " a little"
-            key.append((side, "shoulder", 1 if up else -1))
+            above = up and pose.shoulder_deg >= ABOVE_HEAD_DEG
+            arms.append((side, "shoulder", 1 if up else -1, abs(ds) < 2 * tol.shoulder_deg, above))
         elif abs(de) > tol.elbow_deg:
-            inward = de > 0
-            text = f"bend your {side} forearm inward" if inward else f"stretch out your {side} arm"
-            if abs(de) < 2 * tol.elbow_deg:
-                text += " a little"
-            key.append((side, "elbow", 1 if inward else -1))
-        else:
-            continue
-        parts.append(text)
-    if not parts:
+            arms.append((side, "elbow", 1 if de > 0 else -1, abs(de) < 2 * tol.elbow_deg, False))
+    if not arms:
         return None
-    body = " and ".join(parts)
-    if previous is not None and previous.key != tuple(key):
-        body = "now " + body
-    return Correction(tuple(key), body[0].upper() + body[1:] + ".")
+    key = tuple((side, joint, sign) for side, joint, sign, _, _ in arms)
+    if len(arms) == 2 and arms[0][1:] == arms[1][1:]:  # both arms need the same change
+        options = [_arm_phrases("both", *arms[0][1:])]
+    else:
+        options = [_arm_phrases(*a) for a in arms]
+    variants = []
+    for combo in product(*options):
+        body = " and ".join(combo)
+        if previous is not None and previous.key != key:
+            body = "now " + body
+        variants.append(body[0].upper() + body[1:] + ".")
+    return Correction(key, variants[0], tuple(variants))
 
 
 class PhrasePicker:
-    """Random choice from a bank that avoids the last ``k`` picks of that bank (§7.3)."""
+    """Random choice from a bank: among the phrasings said least often this session (``said``,
+    shared with the ``Voice``), avoiding the last ``k`` picks of that bank (§7.3)."""
 
-    def __init__(self, rng: random.Random, k: int = 3) -> None:
+    def __init__(self, rng: random.Random, k: int = 3, said: Counter | None = None) -> None:
         self.rng, self.k = rng, k
+        self.said: Counter = Counter() if said is None else said
         self._recent: dict[int, deque[str]] = {}
 
-    def pick(self, bank: tuple[str, ...], avoid: str | None = None) -> str:
+    def pick(self, bank: tuple[str, ...], avoid: str | None = None, **fmt: object) -> str:
+        """A raw entry of ``bank``; ``fmt`` fills placeholders when counting what was said."""
         recent = self._recent.setdefault(id(bank), deque(maxlen=min(self.k, max(0, len(bank) - 1))))
         options = [p for p in bank if p not in recent and p != avoid] or [p for p in bank if p != avoid] or list(bank)
-        choice = self.rng.choice(options)
+        uses = {p: self.said[p.format(**fmt) if fmt else p] for p in options}
+        fewest = min(uses.values())
+        choice = self.rng.choice([p for p in options if uses[p] == fewest])
         recent.append(choice)
         return choice
+
+    def fresh(self, texts: tuple[str, ...] | list[str]) -> str:
+        """The least-said of finished ``texts`` (random among ties)."""
+        fewest = min(self.said[t] for t in texts)
+        return self.rng.choice([t for t in texts if self.said[t] == fewest])
+
+
+class PraiseSchedule:
+    """When to praise and with what (IMPL; see the module docstring).
+
+    ``after_success`` returns the bank to draw from, or ``None`` for no praise this time. Effort
+    and improvement are always praised; otherwise praise comes after a variable number of
+    successes (2–4, drawn anew each time), like a person's, not after every one.
+    """
+
+    GAPS = (2, 3, 3, 4)
+
+    def __init__(self, rng: random.Random) -> None:
+        self.rng = rng
+        self.since = 0
+        self.gap = rng.choice(self.GAPS)
+        self.streak = 0
+
+    def after_success(self, *, effort: bool = False, improved: bool = False, both: bool = False) -> tuple[str, ...] | None:
+        self.since += 1
+        self.streak += 1
+        if effort:
+            bank = P.PRAISE_EFFORT
+        elif improved:
+            bank = P.PRAISE_IMPROVED
+        elif self.since >= self.gap:
+            bank = (P.PRAISE_BOTH if both and self.rng.random() < 0.5
+                    else P.PRAISE_STEADY if self.streak >= 6 and self.rng.random() < 0.3 else P.PRAISE)
+        else:
+            return None
+        self.since, self.gap = 0, self.rng.choice(self.GAPS)
+        return bank
+
+    def after_failure(self) -> None:
+        self.streak = 0
 
 
 class Speaker:
@@ -128,7 +204,12 @@ class Voice:
 
     def __init__(self, config: CoachConfig, rng: random.Random) -> None:
         self.config, self.rng = config, rng
-        self.picker = PhrasePicker(rng)
+        self.said: Counter = Counter()  # every text said this session
+        self.log: list[str] = []
+        self.picker = PhrasePicker(rng, said=self.said)
+        self.schedule = PraiseSchedule(rng)
+        self._praise_count = 0
+        self._name_at = -10  # praise number that last carried the user's name
         self.speaker = Speaker(config.timing.speech_timeout_pad_s)
         self.last_text: str | None = None
         self.last_correction: Correction | None = None
@@ -147,6 +228,8 @@ class Voice:
         if text == self.last_text:  # never the same words back-to-back
             text = self._vary(text)
         self.last_text = text
+        self.said[text] += 1
+        self.log.append(text)
         uid = self.speaker.said(self.now, text)
         out: list[Action] = [Say(text, category, uid, self.game)]
         if record if record is not None else category in P.FEEDBACK_CATEGORIES:
@@ -154,7 +237,8 @@ class Voice:
         return out
 
     def bank(self, bank: tuple[str, ...], category: str, **fmt: object) -> list[Action]:
-        text = self.picker.pick(bank, avoid=None).format(name=self.name, **fmt)
+        fmt = {"name": self.name, **fmt}
+        text = self.picker.pick(bank, avoid=None, **fmt).format(**fmt)
         return self.say(text, category)
 
     def _vary(self, text: str) -> str:
@@ -172,11 +256,14 @@ class Voice:
 
     # ------------------------------------------------------------------ feedback helpers
     def correct(self, c: Correction) -> list[Action]:
-        text = c.text
+        text = self.picker.fresh(c.variants or (c.text,))
         if self.last_correction is not None and self.last_correction.key == c.key:
-            text = self._vary(c.text)
-            while text == self.last_text:
-                text = self._vary(c.text)
+            base = text
+            text = self._vary(base)
+            for _ in range(6):  # a fresh or at least a different wording
+                if text != self.last_text and not self.said[text]:
+                    break
+                text = self._vary(base)
         self.last_correction = c
         return self.say(text, "correction")
 
@@ -191,16 +278,28 @@ class Voice:
         self.expression = "neutral"
         return [FaceExpression("neutral")]
 
-    def praise(self) -> list[Action]:
+    def praise(self, *, effort: bool = False, improved: bool = False, both: bool = False,
+               always: bool = False) -> list[Action]:
+        """Praise after a success when the schedule says so (``always``: a milestone, e.g. a
+        completed Memory round); the user's name now and then (relational only)."""
         if not self.config.praise:
             return []
+        bank = self.schedule.after_success(effort=effort, improved=improved, both=both)
+        if bank is None and not always:
+            return []
+        text = self.picker.pick(bank or P.PRAISE)
+        self._praise_count += 1
+        if (self.config.use_name and self._praise_count - self._name_at >= 3 and self.rng.random() < 0.3):
+            self._name_at = self._praise_count
+            text = f"{text[:-1]}, {self.name}{text[-1]}" if text[-1] in "!." else f"{text}, {self.name}"
         self.expression = "happy"
-        return [FaceExpression("happy"), *self.bank(P.PRAISE, "praise")]
+        return [FaceExpression("happy"), *self.say(text, "praise")]
 
     def empathy(self, then: str = "") -> list[Action]:
         """Empathy (relational) followed by an instruction ``then`` (both conditions)."""
+        self.schedule.after_failure()
         if self.config.empathy:
-            lead = self.picker.pick(P.EMPATHY)
+            text = self.picker.fresh([f"{lead} {then}".strip() for lead in P.EMPATHY])
             self.expression = "concerned"
-            return [FaceExpression("concerned"), *self.say(f"{lead} {then}".strip(), "empathy")]
+            return [FaceExpression("concerned"), *self.say(text, "empathy")]
         return self.say(then, "redemo") if then else []

@@ -10,13 +10,18 @@ Definitions (TEXT where the dissertation gives them, IMPL otherwise):
 * Sequence: sequences (3 pairs) and pairs completed;
 * Memory: best score of the session and mean time per attempt (interval between attempt presses);
 * total exercises — Workout and Sequence completions plus correct Memory gestures (IMPL);
-* breaks taken (accepted offers and break-button rests).
+* breaks taken (accepted offers, unanswered offers and break-button rests);
+* safety: check-ins ("Are you all right?") and alerts raised;
+* speech (``speech_stats``): utterances and the share that repeat, word for word, something said
+  earlier in the session (counting words and "Gesture N." announcements left out).
 """
 from __future__ import annotations
 
+import re
 from statistics import fmean, pstdev
 from typing import Any, Iterable
 
+from skills.coach.phrases import COUNT_WORDS, ORDINALS
 from skills.coach.types import Record
 
 
@@ -70,6 +75,8 @@ def compute(records: Iterable[Record]) -> dict[str, Any]:
     }
     imitation = {"prompts": prompts("imitation"), "active_s": round(active.get("imitation", 0.0), 2)}
     pauses = [r for r in by("break") if r.data.get("requested_by") == "presence"]  # user out of sight
+    check_ins = by("check_in")
+    alerts = by("alert")
     breaks = [r for r in by("break") if r.data.get("requested_by") != "presence"]
     offers = by("break_offer")
     start = next((r.t for r in recs if r.kind == "session_start"), None)
@@ -90,7 +97,32 @@ def compute(records: Iterable[Record]) -> dict[str, Any]:
             "duration_s": round(end - start, 2) if start is not None and end is not None else None,
             "feedback_given": len(fb),
         },
+        "safety": {
+            "check_ins": len(check_ins),
+            "alerts": len(alerts),
+            "first_check_in_s": check_ins[0].t - start if check_ins and start is not None else None,
+        },
     }
+
+
+# Utterances a person does not hear as repetition: counting ("One!", "Two!") and numbering the
+# gestures of a sequence ("Gesture three.").
+_NOT_REPEATS = re.compile(r"^(?:%s|\d+)!$|^Gesture (?:%s|\d+)\.$" % ("|".join(COUNT_WORDS), "|".join(ORDINALS)))
+
+
+def speech_stats(texts: Iterable[str]) -> dict[str, Any]:
+    """How often the robot repeats itself: ``exact_repeat_fraction`` is the share of counted
+    utterances whose exact text was already said earlier (counts and "Gesture N." excluded)."""
+    seen: set[str] = set()
+    counted = repeats = 0
+    for text in texts:
+        if _NOT_REPEATS.match(text.strip()):
+            continue
+        counted += 1
+        repeats += text in seen
+        seen.add(text)
+    return {"utterances": counted, "exact_repeats": repeats, "distinct": len(seen),
+            "exact_repeat_fraction": round(repeats / counted, 4) if counted else 0.0}
 
 
 # Table 6.3 (Fasola ch. 6, n = 33 older adults, session 4): mean and SD of each measure, with the

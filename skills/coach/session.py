@@ -8,10 +8,19 @@ offer when due} → farewell with the user's name and the next session. The brea
 whatever is going on (a game item in progress is abandoned and recorded as interrupted), gives a
 30-s break, then resumes the game.
 
+Safety first (IMPL, beyond the seed): while a response is expected (a gesture asked for, a Memory
+round, Imitation), a user who shows no movement and presses nothing for ``CHECK_IN_AFTER_S`` is
+no longer corrected: the game stops and the robot asks "Are you all right? Press Yes if you're
+fine, or Break to rest." Yes resumes the game, Break gives a rest until she presses Yes; no
+answer within ``CHECK_IN_ANSWER_S`` (or No) pauses the session and emits an ``Alert`` for a
+caregiver; movement or a press resumes it. An unanswered break offer means a break (the seed
+reads silence as No; an older adult who does not answer may well need the rest). The break
+button gives a rest that lasts until she presses Yes ("press Yes when you're ready"), at most
+``LONG_BREAK_MAX_S``. A game is never cut in the middle of speech or right after a correction.
+
 IMPL choices: a break offer is made at a game boundary; in ``schedule`` mode the generated
 schedule puts boundaries at the planned offer times, in the other modes the game in progress
-ends at its next item once the offer is due (after playing at least ``MIN_BEFORE_BREAK_S``). An
-unanswered offer counts as No after ``answer_timeout_s``. A game whose item outlives its time by
+ends at its next item once the offer is due (after playing at least ``MIN_BEFORE_BREAK_S``). A game whose item outlives its time by
 ``item_grace_s`` is stopped, and any game ``farewell_s`` before the end. Scheduled segments aim at
 their planned end times (``schedule.planned_ends``), shrinking or growing by at most 25 % and
 staying within the segment bounds (1–2.5 min, Imitation 1–1.5 min).
@@ -27,8 +36,9 @@ from skills.coach import schedule as S
 from skills.coach.config import FIXED_CYCLE_ORDER, IMITATION, WORKOUT, CoachConfig, History, Segment
 from skills.coach.engine import FRAME, SPEECH, Behaviour, Context, Proc, Until
 from skills.coach.games import GAME_CLASSES, Game
-from skills.coach.measures import compute
-from skills.coach.types import (Action, Button, CoachError, Observation, Record, RestArms,
+from skills.coach.games.base import MotionTracker
+from skills.coach.measures import compute, speech_stats
+from skills.coach.types import (Action, Alert, Button, CoachError, Observation, Record, RestArms,
                                 SessionEnded)
 
 CATCH_UP = 0.25  # IMPL: a scheduled segment may shrink/grow this much to stay on the plan
@@ -37,6 +47,12 @@ MIN_RESUME_S = 15.0  # IMPL: after a button break, resume the game only with thi
 MIN_BEFORE_BREAK_S = 60.0  # IMPL: timer-mode break offers wait until the game played a minute
 PRESENCE_PROMPT_S = (10.0, 20.0)  # IMPL: user unseen this long → ask them to sit in view; repeat gap
 PRESENCE_PAUSE_S = 3.0  # IMPL: a game pauses once the user has been out of sight this long
+CHECK_IN_AFTER_S = 20.0  # no movement and no press this long while a response is expected → check in
+CHECK_IN_ANSWER_S = 15.0  # no answer to the check-in this long → pause and alert
+ALERT_REMIND_S = 60.0  # while paused after an alert, a gentle line this often
+LONG_BREAK_MAX_S = 300.0  # a requested break lasts until Yes, at most this long
+BREAK_REMIND_S = 60.0
+CUT_AFTER_CORRECTION_S = 5.0  # a game is not cut sooner than this after a correction
 PRESENCE_WAIT = (  # IMPL: said while paused for a user out of sight, every PRESENCE_PROMPT_S[1] s
     "I can't see you. Please sit in front of me; I'll wait.",
     "Are you still there? I'll wait until I can see you again.",
@@ -56,8 +72,13 @@ class Session:
         if history.user_name != config.user_name:  # the database's name is the user's name
             config = replace(config, user_name=history.user_name)
         self.config, self.history = config, history
+        self.seed = rng if isinstance(rng, int) else None
         self.rng = rng if isinstance(rng, random.Random) else random.Random(rng)
         self.ctx = Context(config, history, self.rng)
+        self._motion = MotionTracker(0.0, config.timing.movement_deg)
+        self.check_ins = 0
+        self.alerts = 0
+        self._alert_open = False
         self.plan: tuple[Segment, ...] = ()
         if config.game_selection == "schedule":
             self.plan = config.schedule if config.schedule is not None else S.generate(
@@ -114,10 +135,21 @@ class Session:
         ctx.begin_step(now, obs)
         if self._main is None:
             self.t0, self.t_end = now, now + self.config.session_s
+            ctx.hard_end = self.t_end - self.config.timing.farewell_s
             self._offer_ref = now
             self._last_seen = now
+            ctx.last_activity = now
+            self._motion = MotionTracker(now, self.config.timing.movement_deg)
             self._main = Proc(self._main_behaviour(), ctx)
+        if obs.user_present:
+            before = self._motion.last_move
+            self._motion.update(now, obs)
+            if self._motion.last_move > before:
+                ctx.last_activity = now
+        if obs.buttons:
+            ctx.last_activity = now
         if Button.BREAK in obs.buttons:
+            ctx.break_pressed = True
             self._button_break()
         if self._break_proc is not None:
             if self._break_proc.run():
@@ -129,11 +161,13 @@ class Session:
                 self._game_proc = None
             self._main.run()
         self._presence()
+        self._watch_safety()
         out = ctx.flush()
         self.records.extend(a for a in out if isinstance(a, Record))
         if self._main.done and not self.done:
             self.phase = "ended"
             self.summary = compute(self.records)
+            self.summary["speech"] = speech_stats(ctx.voice.log)
             out.append(SessionEnded(self.summary))
         return out
 
@@ -143,7 +177,8 @@ class Session:
         ctx.record("session_start", user=cfg.user_name, relational=cfg.relational,
                    game_selection=cfg.game_selection, session_s=cfg.session_s,
                    schedule=[(s.game, s.seconds, s.break_after) for s in self.plan],
-                   session_index=self.history.sessions_count + 1)
+                   session_index=self.history.sessions_count + 1, seed=self.seed,
+                   next_session=cfg.next_session)
         self.phase = "intro"
         yield from self._intro()
         previous: str | None = None
@@ -166,9 +201,11 @@ class Session:
             ctx.say(ctx.voice.picker.pick(P.GREETING_PLAIN), "greeting")
         elif h.returning and cfg.continuity:
             ctx.say(ctx.voice.picker.pick(P.GREETING_RETURN).format(name=cfg.user_name), "greeting")
-            best = h.high_scores.get("memory")
-            if best:
-                ctx.say(f"Last time, your best Memory score was {best}.", "greeting")
+            facts = [k for k in P.LAST_TIME_FACTS if h.last_session.get(k)]
+            if facts:  # one concrete, true fact of the last session
+                fact = self.rng.choice(facts)
+                line = self.rng.choice(P.LAST_TIME_FACTS[fact]).format(v=h.last_session[fact])
+                ctx.say(line, "greeting")
         else:
             ctx.say(ctx.voice.picker.pick(P.GREETING_FIRST).format(name=cfg.user_name), "greeting")
         ctx.say("Press the break button any time you would like a rest.", "instruction")
@@ -178,8 +215,10 @@ class Session:
         ctx, cfg = self.ctx, self.config
         self.phase = "farewell"
         ctx.emit(RestArms())
-        if cfg.relational:
-            nxt = f", on {self.history.next_session}" if self.history.next_session else ""
+        if cfg.relational and self._alert_open:
+            ctx.say(ctx.voice.picker.pick(P.FAREWELL_CONCERN).format(name=cfg.user_name), "farewell")
+        elif cfg.relational:
+            nxt = f", on {cfg.next_session}" if cfg.next_session else ""
             ctx.say(ctx.voice.picker.pick(P.FAREWELL).format(name=cfg.user_name, next=nxt), "farewell")
         else:
             ctx.say(ctx.voice.picker.pick(P.FAREWELL_PLAIN), "farewell")
@@ -191,7 +230,8 @@ class Session:
         so_far = compute(self.records)["session"]
         ctx.record("session_end", duration_s=ctx.now - self.t0, exercises=so_far["total_exercises"],
                    breaks=so_far["breaks_taken"], workout_count=n, memory_best=ctx.state.memory_best,
-                   breaks_offered=self.offers, next_session=self.history.next_session)
+                   breaks_offered=self.offers, next_session=cfg.next_session,
+                   check_ins=self.check_ins, alerts=self.alerts)
 
     # ------------------------------------------------------------------ game selection
     def _next_segment(self, previous: str | None) -> Behaviour:
@@ -286,10 +326,13 @@ class Session:
             return
         if not self._markers and self._offer_timer_due() and ctx.now - g.started >= MIN_BEFORE_BREAK_S:
             g.end_time = min(g.end_time, ctx.now)
-        if ctx.now > min(g.end_time + t.item_grace_s, self.t_end - t.farewell_s):
+        limit = min(g.end_time + t.item_grace_s + g.extra_grace_s(), self.t_end - t.farewell_s)
+        settled = not ctx.voice.busy() and ctx.now - ctx.last_correction_t >= CUT_AFTER_CORRECTION_S
+        if ctx.now > limit and (settled or ctx.now >= self.t_end):
             g.interrupt()
             self._game_proc.close()
             self._game_proc = None
+            ctx.say(ctx.voice.picker.pick(P.GAME_CUT), "instruction")
 
     # ------------------------------------------------------------------ breaks
     def _offer_timer_due(self) -> bool:
@@ -312,28 +355,129 @@ class Session:
         ctx.record("break_offer", accepted=accepted, answered=answer is not None)
         if accepted:
             yield from self._take_break("offer")
+        elif answer is None:  # no answer is not a "no": she may need the rest
+            yield from self._take_break("unanswered")
         else:
             ctx.say(ctx.voice.picker.pick(P.BREAK_DECLINED), "break_end")
             yield SPEECH
 
     def _take_break(self, requested_by: str) -> Behaviour:
-        ctx = self.ctx
+        """A 30-s break (offer accepted or unanswered), or — asked for with the break button or at
+        a check-in, or the button pressed again during a break — a rest until she presses Yes."""
+        ctx, t = self.ctx, self.config.timing
         before, self.phase = self.phase, "break"
         ctx.emit(RestArms())
-        bank = P.BREAK_START if requested_by == "offer" else P.BREAK_BUTTON
+        long = requested_by in ("button", "check_in")
+        bank = {"offer": P.BREAK_START, "unanswered": P.BREAK_UNANSWERED}.get(requested_by, P.BREAK_BUTTON)
         ctx.say(ctx.voice.picker.pick(bank), "break_start")
         yield SPEECH
         start = ctx.now
-        yield Until(start + self.config.timing.break_s)
+        ctx.clear_buttons(Button.YES)
+        ctx.break_pressed = False
+        while not long and ctx.now < start + t.break_s:
+            if ctx.break_pressed:  # asked for more rest: until she is ready
+                ctx.break_pressed, long = False, True
+                ctx.say(ctx.voice.picker.pick(P.BREAK_BUTTON), "break_start")
+                yield SPEECH
+                ctx.clear_buttons(Button.YES)
+                break
+            yield Until(min(ctx.now + 0.5, start + t.break_s))
+        if long:
+            reminded = ctx.now
+            while ctx.now < start + LONG_BREAK_MAX_S and ctx.now < self.t_end - t.outro_reserve_s:
+                if ctx.take(Button.YES):
+                    break
+                if ctx.now - reminded >= BREAK_REMIND_S and not ctx.voice.busy():
+                    reminded = ctx.now
+                    ctx.say(ctx.voice.picker.pick(P.BREAK_WAITING), "break_start")
+                yield FRAME
         ctx.record("break", requested_by=requested_by, duration_s=ctx.now - start)
         ctx.say(ctx.voice.picker.pick(P.BREAK_END), "break_end")
         yield SPEECH
         ctx.clear_buttons(Button.BREAK)
+        ctx.break_pressed = False
         self.phase = before
+        ctx.last_activity = max(ctx.last_activity, ctx.now)
         return ctx.now
 
+    # ------------------------------------------------------------------ safety
+    def _watch_safety(self) -> None:
+        """Check in with a user who shows no movement and presses nothing while a response is expected."""
+        ctx = self.ctx
+        if (self.phase != "game" or self._game_proc is None or self._break_proc is not None
+                or ctx.awaiting_since is None or ctx.voice.busy()):
+            return
+        still = ctx.now - max(ctx.last_activity, ctx.awaiting_since)
+        if still >= CHECK_IN_AFTER_S and ctx.now < self.t_end - self.config.timing.outro_reserve_s:
+            self._interrupt_game()
+            self._break_proc = Proc(self._check_in(ctx.now - ctx.last_activity), ctx)
+
+    def _check_in(self, still: float) -> Behaviour:
+        ctx = self.ctx
+        before, self.phase = self.phase, "check_in"
+        game = self._resume_game.name if self._resume_game is not None else None
+        ctx.emit(RestArms())
+        self.check_ins += 1
+        ctx.record("check_in", still_s=still, game=game)
+        ctx.clear_buttons(Button.YES, Button.NO)
+        ctx.break_pressed = False
+        ctx.say(P.CHECK_IN, "check_in")
+        yield SPEECH
+        asked = ctx.now
+        answer = None
+        while ctx.now < asked + CHECK_IN_ANSWER_S:
+            if ctx.break_pressed:
+                answer = Button.BREAK
+            else:
+                answer = ctx.take(Button.YES, Button.NO)
+            if answer is not None:
+                break
+            yield FRAME
+        ctx.record("check_in_answer", answer=answer.value if answer is not None else "none",
+                   after_s=ctx.now - asked)
+        if answer is Button.YES:
+            ctx.say(ctx.voice.picker.pick(P.CHECK_IN_OK), "check_in")
+            yield SPEECH
+        elif answer is Button.BREAK:
+            self.phase = before
+            yield from self._take_break("check_in")
+        else:
+            yield from self._alert("not_ok" if answer is Button.NO else "no_response",
+                                   ctx.now - ctx.last_activity)
+        self.phase = before
+        ctx.last_activity = max(ctx.last_activity, ctx.now)
+        return ctx.now
+
+    def _alert(self, reason: str, still: float) -> Behaviour:
+        """Pause the session and tell a caregiver; resume on movement or a press."""
+        ctx = self.ctx
+        self.phase = "alert"
+        self.alerts += 1
+        self._alert_open = True
+        raised = ctx.now
+        ctx.emit(Alert(reason, ctx.now, round(still, 2)))
+        ctx.record("alert", reason=reason, still_s=still)
+        ctx.say(ctx.voice.picker.pick(P.ALERT_PAUSE), "check_in")
+        yield SPEECH
+        ctx.clear_buttons(Button.YES, Button.NO)
+        ctx.break_pressed = False
+        reminded = ctx.now
+        last_call = self.t_end - self.config.timing.outro_reserve_s
+        while ctx.now < last_call:
+            if ctx.last_activity > raised + 0.5 or ctx.take(Button.YES, Button.NO) or ctx.break_pressed:
+                self._alert_open = False
+                ctx.break_pressed = False
+                ctx.say(ctx.voice.picker.pick(P.ALERT_RESUMED), "check_in")
+                yield SPEECH
+                break
+            if ctx.now - reminded >= ALERT_REMIND_S and not ctx.voice.busy():
+                reminded = ctx.now
+                ctx.say(ctx.voice.picker.pick(P.ALERT_WAITING), "check_in")
+            yield Until(ctx.now + 0.25)
+
     def _button_break(self) -> None:
-        if self.phase in ("break", "paused", "farewell", "ended") or self._break_proc is not None:
+        if (self.phase in ("break", "paused", "check_in", "alert", "farewell", "ended")
+                or self._break_proc is not None):
             return
         self._interrupt_game()
         self._break_proc = Proc(self._take_break("button"), self.ctx)

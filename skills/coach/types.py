@@ -139,6 +139,17 @@ class Record(Action):
 
 
 @dataclass(frozen=True, slots=True)
+class Alert(Action):
+    """Someone should look in on the user: ``reason`` (``no_response``: no movement, no press and no
+    answer to a check-in; ``not_ok``: she pressed No when asked whether she is all right) at session
+    time ``t``; ``still_s`` is how long she had shown no movement and pressed nothing."""
+
+    reason: str
+    t: float
+    still_s: float
+
+
+@dataclass(frozen=True, slots=True)
 class SessionEnded(Action):
     """The session is over; ``summary`` holds the Table 6.3 measures (``measures.compute``)."""
 
@@ -147,7 +158,7 @@ class SessionEnded(Action):
 
 RECORD_KINDS: frozenset[str] = frozenset(
     {
-        "session_start",  # {user, condition, game_selection, schedule}
+        "session_start",  # {user, condition, game_selection, schedule, seed}
         "game_start",  # {game, planned_s, chosen_by, first_time}
         "game_end",  # {game, active_s}
         "exercise",  # {game, gesture, position, t_start, completion_s, outcome, feedback, prompts}
@@ -160,6 +171,9 @@ RECORD_KINDS: frozenset[str] = frozenset(
         "break_offer",  # {accepted}
         "break",  # {requested_by: "offer"|"button", duration_s}
         "choice",  # {game, by}
+        "check_in",  # {still_s, game}: "Are you all right?" after no movement and no press
+        "check_in_answer",  # {answer: yes|no|break|none, after_s}
+        "alert",  # {reason, still_s}: the check-in went unanswered (or was answered No)
         "session_end",  # {exercises, breaks}
     }
 )

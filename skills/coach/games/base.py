@@ -40,12 +40,17 @@ class Game:
     def play(self, intro: str) -> Behaviour:
         raise NotImplementedError
 
+    def extra_grace_s(self) -> float:
+        """How much longer than the usual grace the item in progress may run (a Memory round)."""
+        return 0.0
+
     def interrupt(self) -> None:
         """Abandon the item in progress (break button, hard end); records it as interrupted."""
         if self.current is not None:
             item = dict(self.current, outcome="interrupted")
             self.ctx.record("exercise", **item)
             self.current = None
+        self.ctx.expect_nothing()
         self.ctx.emit(RestArms())
 
     # ------------------------------------------------------------------ shared pieces
@@ -56,7 +61,9 @@ class Game:
         elif intro == "short":
             ctx.say(ctx.voice.picker.pick(P.INTRO_SHORT[self.name]), "game_intro")
         elif intro == "resume":
-            ctx.say(f"Let's get back to {P.GAME_TITLES[self.name]}.", "game_intro")
+            title = P.GAME_TITLES[self.name]
+            line = ctx.voice.picker.pick(P.GAME_RESUME, title=title, title_cap=title[0].upper() + title[1:])
+            ctx.say(line.format(title=title, title_cap=title[0].upper() + title[1:]), "game_intro")
         yield SPEECH
 
     def demonstrate(self, g: Gesture, position: int | None = None) -> Demonstrate:
@@ -75,7 +82,7 @@ class Game:
         if words:
             self.ctx.say(words, category)
         t = self.ctx.config.timing
-        yield Until(self.ctx.now + t.demo_s + t.show_hold_s)
+        yield Until(self.ctx.now + t.demo_s + t.show_hold_s * min(self.ctx.pace(), 1.5))
         yield SPEECH
 
     def user_matches(self, g: Gesture) -> bool:
@@ -114,31 +121,48 @@ class MotionTracker:
         return now - self.last_move
 
 
+MAX_CORRECTIONS = 2  # per gesture; then a re-demonstration, then moving on (IMPL)
+MAX_PROMPTS = 2  # movement prompts per gesture; a user still after these gets the safety check-in
+
+
 class GestureAttempt:
-    """Monitors one requested gesture; ``update()`` returns ``"done"``, ``"fail"``, ``"stuck"`` or None.
+    """Monitors one requested gesture; ``update()`` returns ``"done"``, ``"fail"``, ``"stuck"``,
+    ``"redemo"`` or None.
 
     ``t_shown`` is when the demonstration is complete (the completion-time origin, §9.1);
-    ``feedback_delay_s`` is how long after that a settled wrong pose waits for a correction.
-    ``stuck_s`` (Sequence) asks the game to re-demonstrate after that long without success.
+    ``feedback_delay_s`` is how long after that a settled wrong pose waits for a correction (the
+    game scales it with the user's pace). ``stuck_s`` (Sequence) asks the game to re-demonstrate
+    after that long without success. At most ``MAX_CORRECTIONS`` corrections, then ``"redemo"``
+    once (the game shows the gesture again), then no more comments until done or failed. A user
+    who has not moved gets at most ``MAX_PROMPTS`` gentle prompts and never a correction; a pose
+    the user was already in when asked counts only once she has moved.
     """
 
     def __init__(self, ctx: Context, g: Gesture, t_shown: float, feedback_delay_s: float,
                  stuck_s: float | None = None) -> None:
         t = ctx.config.timing
         self.ctx, self.g, self.t_shown = ctx, g, t_shown
+        pace = ctx.pace()
+        self.pace = pace
         self.delay = feedback_delay_s
         self.stuck_s = stuck_s
+        self.prompt_s = t.movement_prompt_s * pace
+        self.fail_s = t.workout_fail_s * max(1.0, pace)
         self.hold = HoldDetector(t.dwell_s)
         self.settle = MotionTracker(ctx.now, t.settle_deg)
         self.motion = MotionTracker(ctx.now, t.movement_deg)
         self.feedback = 0
+        self.corrections = 0
+        self.redemos = 0
         self.prompts = 0
         self.last_comment = -1e9
         self.last_stuck = t_shown
         self._absent_from: float | None = None
         self.settle.update(ctx.now, ctx.obs)  # reference: the pose when the gesture was asked for
         self.motion.update(ctx.now, ctx.obs)
+        self.started_matching = matches(g, ctx.obs.left, ctx.obs.right, ctx.config.tolerance)
         ctx.voice.new_item()
+        ctx.expect()
 
     def update(self) -> str | None:
         ctx, t = self.ctx, self.ctx.config.timing
@@ -154,12 +178,12 @@ class GestureAttempt:
             self.last_stuck += gone
             self._absent_from = None
         ok = matches(self.g, obs.left, obs.right, ctx.config.tolerance)
-        if self.hold.update(now, ok):
-            return "done"
         self.settle.update(now, obs)
         self.motion.update(now, obs)
+        if self.hold.update(now, ok) and (self.motion.moved or not self.started_matching):
+            return "done"
         since = now - self.t_shown
-        if since > t.workout_fail_s:
+        if since > self.fail_s:
             return "fail"
         if ctx.voice.busy():
             return None
@@ -171,15 +195,25 @@ class GestureAttempt:
         gap = now - self.last_comment
         settled = self.settle.still_for(now) >= t.settle_s
         overdue = since >= 2 * self.delay + t.settle_s if self.feedback == 0 else gap >= 2 * t.feedback_repeat_s
-        tried = self.motion.moved or self.prompts > 0  # still and wrong after a prompt: correct it
+        tried = self.motion.moved  # a correction answers an attempt; a still user is not corrected
         if tried and not ok and since >= self.delay and gap >= t.feedback_repeat_s and (settled or overdue):
+            if self.corrections >= MAX_CORRECTIONS:
+                if self.redemos == 0:
+                    self.redemos += 1
+                    self.feedback += 1
+                    self.last_comment = now
+                    return "redemo"
+                return None
             c = correction(self.g, obs.left, obs.right, ctx.config.tolerance, ctx.voice.last_correction)
             if c is not None:
                 ctx.emit(ctx.voice.correct(c))
                 self.feedback += 1
+                self.corrections += 1
                 self.last_comment = now
+                ctx.last_correction_t = now
                 return None
-        if self.motion.still_for(now) >= t.movement_prompt_s and now - self.last_comment >= t.movement_prompt_s:
+        if (self.prompts < MAX_PROMPTS and self.motion.still_for(now) >= self.prompt_s
+                and now - self.last_comment >= self.prompt_s):
             ctx.emit(ctx.voice.bank(P.PROMPT_MOVE, "prompt"))
             self.prompts += 1
             self.last_comment = now
@@ -188,9 +222,11 @@ class GestureAttempt:
 
 
 def wait_frames_until(ctx: Context, attempt: GestureAttempt) -> Behaviour:
-    """Yield frames until the attempt resolves; returns its outcome."""
+    """Yield frames until the attempt resolves; returns its outcome ("redemo" included)."""
     while True:
         yield FRAME
         outcome = attempt.update()
         if outcome is not None:
+            if outcome in ("done", "fail"):
+                ctx.expect_nothing()
             return outcome

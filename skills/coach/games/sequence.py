@@ -9,7 +9,9 @@ Choices (IMPL): a gesture's completion time runs from when it becomes the expect
 pair's demonstration, or the previous completion); corrections wait ``sequence_feedback_delay`` —
 twice the Workout delay, because each pose of a periodic movement is held a moment; a new
 sequence starts only with at least ``MIN_SEQUENCE_S`` of the segment left, and once the time is
-up the current one is finished only if that takes under ``FINISH_WITHIN_S``.
+up the current one is finished only if that takes under ``FINISH_WITHIN_S``. The time is looked
+at only when a repetition has been counted, never in the middle of one. After a break the same
+pair resumes at the repetition that was interrupted.
 """
 from __future__ import annotations
 
@@ -23,12 +25,6 @@ REPETITIONS = 3  # TEXT
 MIN_SEQUENCE_S = 20.0  # IMPL
 FINISH_WITHIN_S = 24.0  # IMPL: after time is up, finish the sequence only if it ends this soon
 GESTURE_ESTIMATE_S = 6.0  # IMPL: ≈ Table 6.3 time per Sequence gesture
-FIRST_WORDS = ("First, this one.", "Watch. First this.", "Here's the first one.")
-SECOND_WORDS = ("Then this one.", "And then this.", "Followed by this one.")
-GO_WORDS = ("Now you do them, three times.", "Your turn: both, in order, three times.",
-            "Now do the pair three times.")
-
-
 class Sequence(Game):
     name = SEQUENCE
 
@@ -40,56 +36,75 @@ class Sequence(Game):
                 return a, b
         return a, b
 
+    def __init__(self, ctx, end_time: float) -> None:
+        super().__init__(ctx, end_time)
+        self.pair: tuple[Gesture, Gesture] | None = None  # the pair in progress (kept over a break)
+        self.reps_done = 0
+
     def play(self, intro: str) -> Behaviour:
         ctx, t = self.ctx, self.ctx.config.timing
         yield from self.introduce(intro)
-        delay = 2 * t.feedback_delay_s
-        while self.remaining() >= MIN_SEQUENCE_S:
-            a, b = self.pick_pair()
+        resume = intro == "resume" and self.pair is not None
+        while resume or self.remaining() >= MIN_SEQUENCE_S:
             picker = ctx.voice.picker
-            yield from self.show(a, 1, picker.pick(FIRST_WORDS))
-            yield from self.show(b, 2, picker.pick(SECOND_WORDS))
-            ctx.say(picker.pick(GO_WORDS), "your_turn")
+            if resume:
+                a, b = self.pair
+                ctx.say(picker.pick(P.SEQUENCE_RESUME), "instruction")
+                yield SPEECH
+            else:
+                a, b = self.pair = self.pick_pair()
+                self.reps_done = 0
+            resume = False
+            yield from self.show(a, 1, picker.pick(P.SEQUENCE_FIRST))
+            yield from self.show(b, 2, picker.pick(P.SEQUENCE_SECOND))
+            ctx.say(picker.pick(P.SEQUENCE_GO), "your_turn")
             yield SPEECH
+            delay = 2 * t.feedback_delay_s * ctx.pace()
             t_ready = ctx.now
-            completed = 0
-            outcome = "done"
-            for rep in range(1, REPETITIONS + 1):
+            outcome, effort = "done", False
+            for rep in range(self.reps_done + 1, REPETITIONS + 1):
                 for position, g in ((1, a), (2, b)):
-                    outcome = yield from self._perform(g, position, t_ready, delay)
+                    outcome, feedback = yield from self._perform(g, position, t_ready, delay)
+                    effort = effort or feedback > 0
                     t_ready = ctx.now
                     if outcome != "done":
                         break
-                    completed += 1
-                    left = 2 * (REPETITIONS - rep) + (2 - position)
-                    if self.time_up and left * GESTURE_ESTIMATE_S > FINISH_WITHIN_S:
-                        outcome = "out_of_time"  # stop here rather than overrun the segment
-                        break
-                if completed == 2 * rep:
-                    ctx.record("sequence_pair", rep=rep)
-                    ctx.say(P.count_word(rep) + "!", "count")
                 if outcome != "done":
                     break
+                self.reps_done = rep
+                ctx.record("sequence_pair", rep=rep)
+                ctx.say(P.count_word(rep) + "!", "count")
+                left = 2 * (REPETITIONS - rep)
+                if rep < REPETITIONS and self.time_up and left * GESTURE_ESTIMATE_S * ctx.pace() > FINISH_WITHIN_S:
+                    outcome = "out_of_time"  # stop after a count rather than overrun the segment
+                    break
+            self.pair = None
             if outcome == "fail":
-                ctx.emit(ctx.voice.empathy("Let's try a new pair."))
+                ctx.emit(ctx.voice.empathy(ctx.voice.picker.pick(P.SEQUENCE_NEW_PAIR)))
             elif outcome == "done":
-                ctx.record("sequence_done", gestures=completed)
-                ctx.emit(ctx.voice.praise())
+                ctx.record("sequence_done", gestures=2 * REPETITIONS)
+                ctx.emit(ctx.voice.praise(effort=effort, both=a.left == a.right and b.left == b.right))
             yield SPEECH
 
     def _perform(self, g: Gesture, position: int, t_ready: float, delay: float) -> Behaviour:
-        """One gesture of the sequence, re-demonstrated when the user is stuck; returns the outcome."""
+        """One gesture of the sequence, re-demonstrated when the user is stuck; returns the
+        outcome and the feedback it needed."""
         ctx = self.ctx
-        attempt = GestureAttempt(ctx, g, t_ready, delay, stuck_s=ctx.config.timing.sequence_redemo_s)
+        attempt = GestureAttempt(ctx, g, t_ready, delay,
+                                 stuck_s=ctx.config.timing.sequence_redemo_s * ctx.pace())
         self.current = {"game": SEQUENCE, "gesture": g.name, "position": position, "t_start": t_ready}
         while True:
             outcome = yield from wait_frames_until(ctx, attempt)
-            if outcome != "stuck":
+            if outcome not in ("stuck", "redemo"):
                 break
             self.demonstrate(g, position)
-            ctx.say(f"Remember, gesture {P.number_word(position)} is this one.", "redemo")
+            k = P.number_word(position)
+            ctx.say(ctx.voice.picker.pick(P.SEQUENCE_REDEMO, k=k).format(k=k), "redemo")
         self.current = None
+        completion = max(0.0, ctx.now - t_ready)
+        if outcome == "done":
+            ctx.note_completion(SEQUENCE, completion)
         ctx.record("exercise", game=SEQUENCE, gesture=g.name, position=position, t_start=t_ready,
-                   completion_s=max(0.0, ctx.now - t_ready), outcome="success" if outcome == "done" else "fail",
-                   feedback=attempt.feedback, prompts=attempt.prompts)
-        return outcome
+                   completion_s=completion, outcome="success" if outcome == "done" else "fail",
+                   feedback=attempt.feedback, prompts=attempt.prompts, pace=round(attempt.pace, 3))
+        return outcome, attempt.feedback

@@ -43,20 +43,30 @@ class Workout(Game):
                 ctx.say(ctx.voice.picker.pick(P.WORKOUT_DEMO), "demo")
             first = False
             t_shown = ctx.now + t.demo_s
-            attempt = GestureAttempt(ctx, g, t_shown, t.feedback_delay_s)
+            attempt = GestureAttempt(ctx, g, t_shown, t.feedback_delay_s * ctx.pace())
             self.current = {"game": WORKOUT, "gesture": g.name, "position": None, "t_start": t_shown}
-            outcome = yield from wait_frames_until(ctx, attempt)
+            while True:
+                outcome = yield from wait_frames_until(ctx, attempt)
+                if outcome != "redemo":
+                    break
+                self.demonstrate(g)  # two corrections did not help: show it again instead of a third
+                ctx.say(ctx.voice.picker.pick(P.WORKOUT_REDEMO), "redemo")
             self.current = None
             done = outcome == "done"
+            completion = max(0.0, ctx.now - t_shown)
+            usual = ctx.recent_completion(WORKOUT)
             ctx.record("exercise", game=WORKOUT, gesture=g.name, position=None, t_start=t_shown,
-                       completion_s=max(0.0, ctx.now - t_shown), outcome="success" if done else "fail",
-                       feedback=attempt.feedback, prompts=attempt.prompts)
+                       completion_s=completion, outcome="success" if done else "fail",
+                       feedback=attempt.feedback, prompts=attempt.prompts, pace=round(attempt.pace, 3))
             if done:
+                ctx.note_completion(WORKOUT, completion)
                 ctx.state.workout_count += 1
-                ctx.emit(ctx.voice.praise())
+                ctx.emit(ctx.voice.praise(effort=attempt.feedback > 0,
+                                          improved=usual is not None and completion < 0.75 * usual,
+                                          both=g.left is not None and g.left == g.right))
                 self._maybe_report_score()
             else:
-                ctx.emit(ctx.voice.empathy("Let's try a different one."))
+                ctx.emit(ctx.voice.empathy(ctx.voice.picker.pick(P.WORKOUT_FAILED)))
             yield SPEECH
 
     def _maybe_report_score(self) -> None:
@@ -64,8 +74,10 @@ class Workout(Game):
         n = ctx.state.workout_count
         if n % ctx.config.timing.score_every:
             return
-        text = ctx.voice.picker.pick(P.SCORE).format(n=n)
+        text = ctx.voice.picker.pick(P.SCORE, n=n).format(n=n)
         best = ctx.history.high_scores.get(WORKOUT)
-        if ctx.config.continuity and best:  # previous high score is continuity (seed-coach §12 #25)
+        if ctx.config.continuity and best and WORKOUT not in ctx.state.record_mentioned:
+            # the best ever (seed-coach §12 #25), mentioned once a session, not at every report
+            ctx.state.record_mentioned.add(WORKOUT)
             text += " " + ctx.voice.picker.pick(P.SCORE_BEST).format(best=best)
         ctx.emit(ctx.voice.say(text, "score"))
