@@ -65,6 +65,7 @@ class UserProfile:
     p_imitation_pause: float = 0.03
     imitation_pause_s: tuple[float, float] = (5.5, 9.0)
     p_accept_break: float = 0.33
+    rest_s: tuple[float, float] = (20.0, 60.0)  # a rest she asked for lasts this long
     break_request_per_min: float = 0.01
     p_switch_game: float = 0.5
     favourite_weights: tuple[tuple[str, float], ...] = (
@@ -272,9 +273,16 @@ class SimulatedUser:
             if s.game == self._wanted_game(s.game):
                 self._press(Button.YES, self._reaction(0.8))
         elif c == "break_start":
+            if self.mode != "break":
+                self._aim(None, self.now + self._reaction())
+                self._fatigue_rest_min += 2.0
             self.mode, self._phase = "break", "wait"
-            self._aim(None, self.now + self._reaction())
-            self._fatigue_rest_min += 2.0
+            if "Press Yes" in s.text or "press Yes" in s.text:  # a rest until she is ready
+                if not any(b is Button.YES for _, b in self._presses):
+                    self._press(Button.YES, self.rng.uniform(*p.rest_s) * self._factor())
+        elif c == "check_in":  # "Are you all right?": a user who is fine says so
+            if "Are you all right" in s.text:
+                self._press(Button.YES, self._reaction(1.5))
         elif c == "farewell":
             self.mode = "idle"
             self._aim(None, self.now + self._reaction())

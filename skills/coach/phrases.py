@@ -73,7 +73,7 @@ PROMPT_IMITATION = (
 IMITATION_COMMENT = (  # relational: general commentary and humor, true whatever the user does (§4.3.3)
     "I'm following your lead!", "This one's tough for a robot!", "I like this one.", "Am I doing it right?",
     "My arms are getting a workout too!", "Good thing robots don't get tired.", "I could do this all day.",
-    "I'm watching closely.", "Robots love copying people.",
+    "I'm watching closely.", "Robots love copying people.", "Let's see where this goes.",
 )
 IMITATION_COMMENT_MOVING = (  # said only while the user is moving freely: never to someone struggling
     "You're a great teacher!", "You're very creative!", "You make this look easy.", "What a fun move!",

@@ -23,8 +23,9 @@ def pose_of(g: Gesture) -> tuple[ArmAngles, ArmAngles]:
 class Driver:
     """Steps a Session at 20 Hz with a scripted user and simulated speech."""
 
-    def __init__(self, session: Session) -> None:
+    def __init__(self, session: Session, fidget: bool = False) -> None:
         self.session = session
+        self.fidget = fidget  # a user who is fine: her elbow shifts 8° every 3 s (never "still")
         self.speech = SimulatedSpeech()
         self.t = 0.0
         self.steps = 0
@@ -42,7 +43,10 @@ class Driver:
 
     def step(self) -> list[Action]:
         self.speech.advance(self.t)
-        obs = Observation(self.left, self.right, tuple(self.pending), self.speech.speaking, self.speech.finished)
+        right = self.right
+        if self.fidget and right is not None and int(self.t / 3.0) % 2:
+            right = ArmAngles(right.shoulder_deg, right.elbow_deg + 8.0)
+        obs = Observation(self.left, right, tuple(self.pending), self.speech.speaking, self.speech.finished)
         self.pending = []
         out = self.session.step(self.t, obs)
         for a in out:
@@ -86,6 +90,9 @@ class Driver:
         return [a for t, a in self.trace if isinstance(a, Say) and t >= since
                 and (category is None or a.category == category)]
 
+    def demos(self, since: float = 0.0) -> list[Demonstrate]:
+        return [a for t, a in self.trace if isinstance(a, Demonstrate) and t >= since]
+
     def records(self, kind: str) -> list[Record]:
         return [a for _, a in self.trace if isinstance(a, Record) and a.kind == kind]
 
@@ -109,7 +116,7 @@ def is_say(category: str) -> Callable[[Action], bool]:
 def alice_history() -> History:
     return History("Alice", sessions_count=3, last_session_date="2026-12-10",
                    games_played=frozenset({"workout", "memory"}), high_scores={"memory": 4, "workout": 40},
-                   next_session="Thursday")
+                   next_session="Tuesday", last_session={"memory_max": 2})
 
 
 @pytest.fixture

@@ -92,7 +92,7 @@ def test_the_break_button_over_the_bus_pauses_the_session(tmp_path):
             return brk, ended
 
     brk, ended = run_virtual(main)
-    assert 70.0 <= brk.t_s <= 80.0, "30 s of rest after the press at 40 s"
+    assert 60.0 <= brk.t_s <= 120.0, "a rest after the press at 40 s, until the user pressed Yes (20-60 s)"
     assert ended.summary["session"]["break_button"] == 1
 
 

@@ -1,6 +1,8 @@
 """Each game's rules on scripted arm states (seed-coach §4.1–4.4; Fasola §4.3)."""
 from __future__ import annotations
 
+import re
+
 from bus_schemas.perception import ArmAngles
 from skills.coach import Button, Demonstrate, MirrorUser, Record, Say, gesture
 from skills.coach import phrases as P
@@ -25,20 +27,33 @@ def _wrong_pose(g):
 
 
 # ------------------------------------------------------------------- Workout
-def test_workout_pose_held_gives_praise_then_a_different_gesture(kit):
-    d = kit.Driver(kit.game_session("workout"))
-    demo = d.run_until(kit.is_demo("workout"))
-    assert demo.duration_s > 0 and demo.robot_left == (demo.right or ArmAngles(0, 0))  # mirror
-    d.pose(*kit.pose_of(gesture(demo.gesture)))
-    t_pose = d.t
-    rec = d.run_until(_exercise, 3.0)
-    assert rec.data["outcome"] == "success" and rec.data["feedback"] == 0
-    assert d.t - t_pose < 0.5, "done after a short dwell"
-    praise = d.run_until(kit.is_say("praise"), 0.2)
-    assert praise.text in P.PRAISE
-    nxt = d.run_until(kit.is_demo("workout"), 10.0)
-    assert nxt.gesture != demo.gesture
-    assert d.t - praise_t(d, praise) >= 0.8, "the next demonstration waits for the praise to finish"
+def _praise_text(text: str) -> bool:
+    """A line from one of the praise banks, with or without the user's name."""
+    plain = re.sub(r", [A-Z][a-z]+([!.])$", r"\1", text)
+    return plain in P.PRAISE + P.PRAISE_EFFORT + P.PRAISE_IMPROVED + P.PRAISE_BOTH + P.PRAISE_STEADY
+
+
+def test_workout_success_is_praised_on_a_varied_schedule_not_every_time(kit):
+    d = kit.Driver(kit.game_session("workout", seconds=140.0))
+    first = d.run_until(kit.is_demo("workout"))
+    demo, praised, successes = first, 0, 0
+    for _ in range(14):
+        d.pose(*kit.pose_of(gesture(demo.gesture)))
+        t_pose = d.t
+        rec = d.run_until(_exercise, 3.0)
+        assert rec.data["outcome"] == "success" and rec.data["feedback"] == 0
+        assert d.t - t_pose < 0.5, "done after a short dwell"
+        successes += 1
+        nxt = d.run_until(kit.is_demo("workout"), 10.0)
+        assert nxt.gesture != demo.gesture
+        said = [a for t, a in d.trace if isinstance(a, Say) and a.category == "praise" and t >= t_pose]
+        for p in said:
+            assert _praise_text(p.text), p.text
+            assert praise_t(d, nxt) - praise_t(d, p) >= 0.8, "the next demonstration waits for the praise"
+        praised += len(said)
+        d.pose(kit.REST, kit.REST)
+        demo = nxt
+    assert 3 <= praised <= successes - 4, f"{praised} praises for {successes} successes"
 
 
 def praise_t(d, say):
@@ -52,8 +67,13 @@ def test_workout_wrong_pose_draws_a_correction_naming_arm_and_direction(kit):
     (wl, wr), verbs = _wrong_pose(g)
     d.pose(wl, wr)
     c = d.run_until(kit.is_say("correction"), 8.0)
-    for side, verb in verbs.items():
-        assert f"{verb} your {side} arm" in c.text.lower()
+    words = {"raise": ("raise", "lift"), "lower": ("lower", "bring down")}
+    text = c.text.lower()
+    if len(verbs) == 2 and len(set(verbs.values())) == 1:
+        assert any(f"{w} both arms" in text for w in words[next(iter(verbs.values()))]), text
+    else:
+        for side, verb in verbs.items():
+            assert any(f"{w} your {side} arm" in text for w in words[verb]), text
     d.pose(*kit.pose_of(g))
     rec = d.run_until(_exercise, 5.0)
     assert rec.data["outcome"] == "success" and rec.data["feedback"] >= 1
@@ -69,11 +89,12 @@ def test_workout_wrong_arm_is_corrected_by_arm(kit):
             break
         d.pose(*kit.pose_of(g))
         d.run_until(_exercise, 3.0)
+        d.pose(kit.REST, kit.REST)
     side, other = ("left", "right") if g.left is not None else ("right", "left")
     pose = (g.left or g.right).angles
     d.pose(*((ArmAngles(0, 0), pose) if side == "left" else (pose, ArmAngles(0, 0))))  # wrong arm up
     c = d.run_until(kit.is_say("correction"), 8.0)
-    assert f"raise your {side} arm" in c.text.lower()
+    assert f"raise your {side} arm" in c.text.lower() or f"lift your {side} arm" in c.text.lower()
 
 
 def test_workout_no_movement_draws_a_prompt_not_a_correction(kit):
@@ -86,15 +107,25 @@ def test_workout_no_movement_draws_a_prompt_not_a_correction(kit):
     assert not d.says(t0, "correction")
 
 
-def test_workout_gives_up_after_the_timeout_with_empathy(kit):
+def test_workout_corrects_twice_then_shows_again_then_gives_up_with_empathy(kit):
     d = kit.Driver(kit.game_session("workout"))
     demo = d.run_until(kit.is_demo("workout"))
+    t0 = d.t
     (wl, wr), _ = _wrong_pose(gesture(demo.gesture))
-    d.pose(wl, wr)
-    rec = d.run_until(_exercise, 40.0)
-    assert rec.data["outcome"] == "fail" and rec.data["feedback"] >= 3
-    emp = d.run_until(kit.is_say("empathy"), 0.2)
-    assert emp.text.endswith("Let's try a different one.")
+    wiggle = ArmAngles(wl.shoulder_deg + 8.0, wl.elbow_deg)  # moving, but never right
+    while True:  # a user who keeps trying, wrongly: no check-in, corrections then a re-demonstration
+        d.pose(wiggle if int(d.t) % 6 < 3 else wl, wr)
+        done = [a for a in d.step() if _exercise(a)]
+        if done:
+            rec = done[0]
+            break
+        assert d.t - t0 < 60.0
+    assert rec.data["outcome"] == "fail" and rec.data["feedback"] == 3
+    assert len(d.says(t0, "correction")) == 2, "at most two corrections per gesture"
+    assert len(d.says(t0, "redemo")) == 1 and [a for a in d.demos(t0) if a.gesture == demo.gesture]
+    assert not d.says(t0, "check_in"), "a moving user is not asked whether she is all right"
+    emp = d.says(t0, "empathy")[-1]
+    assert any(emp.text.endswith(w) for w in P.WORKOUT_FAILED)
     assert d.run_until(kit.is_demo("workout"), 10.0).gesture != demo.gesture
 
 
@@ -126,9 +157,10 @@ def test_sequence_counts_three_repetitions_of_the_pair(kit):
         counts.append(next(s.text for s in reversed(d.says(category="count"))))
     assert counts == ["One!", "Two!", "Three!"]
     assert len(d.records("sequence_pair")) == 3 and len(d.records("sequence_done")) == 1
-    d.run_for(1.0)
-    assert d.says(category="praise")[-1].text in P.PRAISE
-    assert d.run_until(kit.is_demo("sequence", 1), 10.0), "a new pair follows"
+    t_done = d.t
+    d.run_for(10.0)
+    assert all(_praise_text(p.text) for p in d.says(category="praise"))
+    assert [x for x in d.demos(t_done - 1.0) if x.position == 1], "a new pair follows"
 
 
 def test_sequence_stuck_user_gets_the_gesture_again(kit):
@@ -211,13 +243,13 @@ def test_memory_adds_two_gestures_after_a_full_recall_and_helps_on_failure(kit):
     _collect_shown(d, kit, shown)
     assert sorted(shown) == [1, 2, 3, 4], "two more after an unaided recall"
     replies = _memory_round(d, kit, shown, wrong_at=3)
-    assert replies[2].endswith("Here is gesture three again.")
+    assert any(replies[2].endswith(w.format(k="three")) for w in P.MEMORY_AGAIN)
     assert any(replies[2].startswith(e) for e in P.EMPATHY)
     rnd = d.records("memory_round")[-1].data
     assert rnd == {"shown": 4, "score": 2, "helped": True, "complete": True}
     _collect_shown(d, kit, shown)  # the retry: same length, nothing new shown
     assert sorted(shown) == [1, 2, 3, 4]
-    assert any(s.text == "Let's try the whole sequence again from the start." for s in d.says())
+    assert any(s.text in P.MEMORY_RETRY for s in d.says())
     assert _memory_round(d, kit, shown) == ["One!", "Two!", "Three!", "Four!"]
     assert d.records("high_score")[-1].data["score"] == 4
     _collect_shown(d, kit, shown)
@@ -231,10 +263,22 @@ def test_memory_reminds_then_reshows_when_no_attempt_comes(kit):
     shown: dict[int, str] = {}
     _collect_shown(d, kit, shown)
     t0 = d.t
-    rem = d.run_until(kit.is_say("reminder"), 20.0)
-    assert rem.text == "Show me gesture one." and d.t - t0 >= 14.9
-    again = d.run_until(kit.is_demo("memory", 1), 20.0)
-    assert again.gesture == shown[1]
+    a, b = ArmAngles(30.0, 0.0), ArmAngles(50.0, 0.0)
+    while True:  # moving (thinking aloud with her arms) but never pressing
+        d.pose(a if int(d.t) % 4 < 2 else b, kit.REST)
+        said = [x for x in d.step() if isinstance(x, Say) and x.category == "reminder"]
+        if said:
+            rem = said[0]
+            break
+    assert rem.text in [w.format(k="one") for w in P.MEMORY_REMIND] and d.t - t0 >= 14.9
+    while True:
+        d.pose(a if int(d.t) % 4 < 2 else b, kit.REST)
+        again = [x for x in d.step() if isinstance(x, Demonstrate) and x.game == "memory" and x.position == 1]
+        if again:
+            break
+        assert d.t - t0 < 40.0
+    assert again[0].gesture == shown[1]
+    assert not d.says(t0, "check_in")
 
 
 def test_memory_in_the_plain_condition_helps_without_empathy(kit):
@@ -242,14 +286,21 @@ def test_memory_in_the_plain_condition_helps_without_empathy(kit):
     shown: dict[int, str] = {}
     _collect_shown(d, kit, shown)
     replies = _memory_round(d, kit, shown, wrong_at=1)
-    assert replies[0] == "Here is gesture one again."
+    assert replies[0] in [w.format(k="one") for w in P.MEMORY_AGAIN]
 
 
 def test_praise_raises_the_eyebrows_and_the_next_demonstration_relaxes_them(kit):
     from skills.coach import FaceExpression
     d = kit.Driver(kit.game_session("workout"))
-    demo = d.run_until(kit.is_demo("workout"))
-    d.pose(*kit.pose_of(gesture(demo.gesture)))
-    assert d.run_until(lambda a: isinstance(a, FaceExpression), 3.0).expression == "happy"
+    for _ in range(8):  # praise comes within a few successes
+        demo = d.run_until(kit.is_demo("workout"))
+        d.pose(*kit.pose_of(gesture(demo.gesture)))
+        d.run_until(_exercise, 3.0)
+        d.run_for(1.0)
+        d.pose(kit.REST, kit.REST)
+        happy = [t for t, a in d.trace if isinstance(a, FaceExpression) and a.expression == "happy"]
+        if happy:
+            break
+    assert happy, "praise within eight successes"
     assert d.run_until(lambda a: isinstance(a, FaceExpression), 10.0).expression == "neutral"
     assert d.run_until(kit.is_demo("workout"), 0.1), "relaxed as the next gesture is shown"

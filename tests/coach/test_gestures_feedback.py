@@ -125,8 +125,11 @@ def test_the_plain_condition_never_uses_the_name_nor_praise():
 
 def test_relational_praise_and_empathy_draw_from_their_banks():
     v = _voice(True)
-    praise = [a for a in v.praise() if isinstance(a, Say)][0]
-    assert praise.text in P.PRAISE and praise.category == "praise"
+    praise = [a for a in v.praise(effort=True) if isinstance(a, Say)][0]
+    assert praise.text.replace(", Alice", "") in P.PRAISE_EFFORT and praise.category == "praise"
+    said = [a for _ in range(12) for a in v.praise() if isinstance(a, Say)]
+    assert 2 <= len(said) <= 6, "plain successes are praised on a varied schedule, not every time"
+    assert all(s.text.replace(", Alice", "") in P.PRAISE + P.PRAISE_BOTH + P.PRAISE_STEADY for s in said)
     emp = [a for a in v.empathy("Here is gesture five again.") if isinstance(a, Say)][0]
     assert emp.category == "empathy" and emp.text.endswith("Here is gesture five again.")
     assert any(emp.text.startswith(e) for e in P.EMPATHY)
@@ -147,8 +150,9 @@ def test_speech_estimate_is_about_150_words_per_minute():
 
 
 def test_the_seed_utterances_are_in_the_banks():
-    for line in ("Awesome!", "Nice job!", "Fantastic!", "Great job!", "Now you've got the hang of it."):
+    for line in ("Awesome!", "Nice job!", "Fantastic!", "Great job!"):
         assert line in P.PRAISE
+    assert "Now you've got the hang of it." in P.PRAISE_IMPROVED
     assert "Oh, that's too bad!" in P.EMPATHY
     assert P.FILLERS == ("try to", "just")
     for bank in (P.PRAISE, P.EMPATHY, P.PROMPT_MOVE, P.PROMPT_IMITATION, P.IMITATION_COMMENT, P.TRANSITION,

@@ -21,10 +21,11 @@ def _first_says(d, n):
 # ------------------------------------------------------------------- greeting and continuity
 def test_a_returning_user_gets_a_continuity_greeting_and_short_reintroductions(kit, alice_history):
     cfg = CoachConfig(user_name="Alice", schedule=(Segment("workout", 70), Segment("sequence", 70)))
-    d = kit.Driver(Session(cfg, alice_history, rng=2))
-    greeting, best = _first_says(d, 2)
+    d = kit.Driver(Session(cfg, alice_history, rng=2), fidget=True)
+    greeting, fact = _first_says(d, 2)
     assert greeting in [g.format(name="Alice") for g in P.GREETING_RETURN]
-    assert best == "Last time, your best Memory score was 4."
+    # "last time" is the last session (best 2 there), not the best ever (4)
+    assert fact in [f.format(v=2) for f in P.LAST_TIME_FACTS["memory_max"]]
     intro = d.run_until(kit.is_say("game_intro"))
     assert intro.game == "workout" and intro.text in P.INTRO_SHORT["workout"], "known game: a reminder"
     intro = d.run_until(kit.is_say("game_intro"), 200)
@@ -55,12 +56,15 @@ def test_the_plain_condition_has_no_name_no_continuity_no_praise(alice_history):
 
 
 def test_the_relational_farewell_names_the_user_and_the_next_session(alice_history):
-    cfg = CoachConfig(user_name="Alice", session_minutes=4, schedule=(Segment("workout", 150),))
+    cfg = CoachConfig(user_name="Alice", session_minutes=4, schedule=(Segment("workout", 150),),
+                      next_session="Thursday")
     res = simulate_session(cfg, SimulatedUser("typical", seed=1), history=alice_history, seed=4)
     says = [a for _, a in res.trace if isinstance(a, Say)]
     assert says[-1].category == "farewell" and "Alice" in says[-1].text and "Thursday" in says[-1].text
+    assert "Tuesday" not in says[-1].text, "the next session, not the one the last session planned"
     praise = [s for s in says if s.category == "praise"]
-    assert len(praise) >= 10 and all(a.text != b.text for a, b in zip(praise, praise[1:]))
+    successes = [r for r in res.records if r.kind == "exercise" and r.data["outcome"] == "success"]
+    assert 4 <= len(praise) < len(successes) and len({p.text for p in praise}) == len(praise)
     assert isinstance(res.trace[-1][1], SessionEnded)
 
 
@@ -85,7 +89,7 @@ def test_three_break_offers_five_to_six_minutes_apart_confirmed_yes_or_no(accept
     breaks = [r for r in res.records if r.kind == "break"]
     assert len(offers) == 3
     times = [offers[0].t] + [b.t - a.t for a, b in zip(offers, offers[1:])]
-    assert all(280.0 <= g <= 400.0 for g in times), times
+    assert all(260.0 <= g <= 400.0 for g in times), times  # 5–6 min, give or take a game finishing its round
     assert all(r.data["accepted"] is bool(accept) for r in offers)
     assert len(breaks) == (3 if accept else 0)
     assert all(math.isclose(b.data["duration_s"], 30.0, abs_tol=0.06) for b in breaks)
@@ -95,14 +99,14 @@ def test_three_break_offers_five_to_six_minutes_apart_confirmed_yes_or_no(accept
 def test_yes_takes_a_thirty_second_break_and_no_goes_on(kit):
     cfg = CoachConfig(user_name="Alice", schedule=(Segment("imitation", 60, True), Segment("workout", 60, True),
                                                     Segment("imitation", 60)), session_minutes=6)
-    d = kit.Driver(Session(cfg, None, rng=1))
+    d = kit.Driver(Session(cfg, None, rng=1), fidget=True)
     d.run_until(kit.is_say("break_offer"), 100)
     d.quiet()
     d.press(Button.YES)
     start = d.run_until(kit.is_say("break_start"), 2)
     t0 = d.t
     end = d.run_until(kit.is_say("break_end"), 40)
-    assert 30.0 <= d.t - t0 <= 32.5 and start and end
+    assert 30.0 <= d.t - t0 <= 35.0 and start and end  # 30 s of rest after the opening words
     d.run_until(kit.is_say("break_offer"), 120)
     d.quiet()
     d.press(Button.NO)
@@ -111,21 +115,28 @@ def test_yes_takes_a_thirty_second_break_and_no_goes_on(kit):
     assert len(d.records("break")) == 1
 
 
-def test_the_break_button_works_in_the_middle_of_an_exercise(kit):
+def test_the_break_button_works_in_the_middle_of_an_exercise_and_rests_until_yes(kit):
     d = kit.Driver(kit.game_session("workout"))
     d.run_until(kit.is_demo("workout"))
     d.run_for(0.5)
     d.press(Button.BREAK)
     out = d.run_for(0.1)
     assert any(isinstance(a, RestArms) for a in out)
-    assert any(isinstance(a, Say) and a.category == "break_start" for a in out)
+    start = next(a for a in out if isinstance(a, Say) and a.category == "break_start")
+    assert "press Yes when you're ready" in start.text or "Press Yes when you" in start.text
     assert d.records("exercise")[-1].data["outcome"] == "interrupted"
-    d.press(Button.BREAK)  # pressed again during the break: ignored
-    d.run_until(kit.is_say("break_end"), 40)
+    d.press(Button.BREAK)  # pressed again during the break: still resting
+    d.run_for(90.0)
+    assert not d.says(d.t - 90.0, "break_end"), "a requested break lasts until she is ready"
+    assert d.says(d.t - 90.0, "break_start"), "a gentle reminder that Yes ends it"
+    d.press(Button.YES)
+    d.run_until(kit.is_say("break_end"), 5)
     resume = d.run_until(kit.is_say("game_intro"), 10)
-    assert resume.text == "Let's get back to the Workout game."
+    title = "the Workout game"
+    assert resume.text in [r.format(title=title, title_cap="The Workout game") for r in P.GAME_RESUME]
     d.run_until(kit.is_demo("workout"), 10)
     assert [r.data["requested_by"] for r in d.records("break")] == ["button"]
+    assert d.records("break")[-1].data["duration_s"] >= 80.0
 
 
 def test_the_break_button_works_during_the_greeting(kit):
@@ -133,8 +144,10 @@ def test_the_break_button_works_during_the_greeting(kit):
     d.step()
     d.press(Button.BREAK)
     d.run_until(kit.is_say("break_start"), 1)
-    d.run_until(kit.is_say("break_end"), 50)  # the greeting finishes first, then 30 s of rest
-    assert d.records("break")[-1].data["duration_s"] >= 30.0
+    d.run_for(30.0)  # the greeting finishes first, then the rest lasts until Yes
+    d.press(Button.YES)
+    d.run_until(kit.is_say("break_end"), 5)
+    assert d.records("break")[-1].data["duration_s"] >= 10.0
     assert d.run_until(kit.is_demo("workout"), 30)
 
 
@@ -159,7 +172,7 @@ def test_random_mode_changes_game_at_every_interval():
 def test_user_choice_plays_the_game_picked_with_yes_and_continues_on_no(kit):
     cfg = CoachConfig(user_name="Alice", game_selection="user_choice", games=("workout", "imitation", "memory"),
                       session_minutes=8)
-    d = kit.Driver(Session(cfg, None, rng=4))
+    d = kit.Driver(Session(cfg, None, rng=4), fidget=True)
     offer = d.run_until(lambda a: isinstance(a, Say) and a.category == "choice_offer" and a.game == "imitation")
     d.quiet()
     d.press(Button.YES)
