@@ -374,7 +374,7 @@ class Session:
         start = ctx.now
         ctx.clear_buttons(Button.YES)
         ctx.break_pressed = False
-        while not long and ctx.now < start + t.break_s:
+        while not long and ctx.now < start + t.break_s - 1e-6:
             if ctx.break_pressed:  # asked for more rest: until she is ready
                 ctx.break_pressed, long = False, True
                 ctx.say(ctx.voice.picker.pick(P.BREAK_BUTTON), "break_start")
