@@ -40,11 +40,17 @@ def coach_history(reply: HistoryResult):
     """The coach's ``skills.coach.config.History`` from a history reply (continuity, seed-coach §3.5)."""
     from skills.coach.config import GAMES, History
 
+    last = reply.last_session
+    facts: dict[str, int] = {}
+    if last is not None and last.ended_at:  # facts of a session that ended, for the greeting
+        facts = {k: v for k, v in (("total_exercises", last.total_exercises), ("memory_max", last.memory_max),
+                                   ("sequences", last.sequences)) if v}
     return History(user_name=reply.user, sessions_count=reply.sessions_count,
                    last_session_date=reply.last_session_date,
                    games_played=frozenset(g for g in reply.games_played if g in GAMES),
                    high_scores=dict(reply.high_scores), previous_orders=reply.previous_orders,
-                   next_session=reply.next_session)
+                   next_session=reply.next_session, last_session=facts,
+                   last_workout_completion_s=None if last is None else last.workout_mean_completion_s)
 
 
 def measures(report: SessionReport) -> SessionMeasures:
@@ -126,7 +132,8 @@ class DatabaseAgent(Agent):
         try:
             exclude = self.store.session_for_key(req.exclude_session) if req.exclude_session else None
             h = self.store.history(req.user, exclude_session=exclude)
-        except StoreError as exc:
+        except (StoreError, sqlite3.Error) as exc:  # a bad name, or a damaged file: say so, never "a stranger"
+            self.log.warning("database.history_failed", user=req.user, reason=str(exc))
             return HistoryResult(request_id=req.request_id, user=req.user, known=False, error=str(exc))
         return HistoryResult(
             request_id=req.request_id, user=h.user, known=h.known, sessions_count=h.sessions_count,
@@ -139,7 +146,7 @@ class DatabaseAgent(Agent):
     async def progress(self, req: ProgressRequest) -> ProgressResult:
         try:
             p = self.store.progress(req.user)
-        except StoreError as exc:  # includes UnknownUserError
+        except (StoreError, sqlite3.Error) as exc:  # includes UnknownUserError
             return ProgressResult(request_id=req.request_id, user=req.user, known=False, error=str(exc))
         return ProgressResult(request_id=req.request_id, user=p.user, known=True,
                               sessions=tuple(measures(r) for r in p.sessions), high_scores=dict(p.high_scores))

@@ -1,7 +1,7 @@
 """The coach's SQLite store (database agent, seed §4.4) and the data-folder rules every command shares."""
 from agents.store.history import Progress, SessionReport, UserHistory
 from agents.store.paths import DATABASE_NAME, DataDirError, data_dir, database_path
-from agents.store.records import RECORD_KINDS, StoreError, UnknownSessionError, UnknownUserError
+from agents.store.records import RECORD_KINDS, DatabaseDamagedError, StoreError, UnknownSessionError, UnknownUserError
 from agents.store.schema import LATEST_VERSION, SchemaVersionError
 from agents.store.sqlite_store import Store
 
@@ -10,6 +10,7 @@ __all__ = [
     "LATEST_VERSION",
     "RECORD_KINDS",
     "DataDirError",
+    "DatabaseDamagedError",
     "Progress",
     "SchemaVersionError",
     "SessionReport",

@@ -16,6 +16,10 @@ class StoreError(ValueError):
     """Bad input to the store: an unknown kind, a missing or mistyped field, a closed session."""
 
 
+class DatabaseDamagedError(StoreError):
+    """SQLite reports the database file as malformed (a damaged page): nothing can be trusted."""
+
+
 class UnknownUserError(StoreError, LookupError):
     """No user of that name in the database."""
 

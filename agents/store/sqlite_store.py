@@ -14,13 +14,14 @@ import sqlite3
 import threading
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
-from datetime import datetime, timedelta, timezone
+from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
 from agents.store import history as _history
 from agents.store.history import Progress, UserHistory
 from agents.store.records import (
+    DatabaseDamagedError,
     StoreError,
     UnknownSessionError,
     check_record,
@@ -104,9 +105,19 @@ class Store:
                 raise StoreError(f"{path}: could not switch to WAL journaling (got {mode})")
             conn.execute(f"PRAGMA synchronous={synchronous.upper()}")
             conn.execute("PRAGMA foreign_keys=ON")
+            verdict = ", ".join(row[0] for row in conn.execute("PRAGMA quick_check(5)"))
+            if verdict != "ok":  # a page is damaged: refuse it rather than read half a history
+                raise DatabaseDamagedError(f"the database {path} is damaged (SQLite: {verdict[:200]}); "
+                                           "move it aside or restore a backup")
             migrate(conn)
+        except DatabaseDamagedError:
+            conn.close()
+            raise
         except sqlite3.DatabaseError as exc:
             conn.close()
+            if "malformed" in str(exc) or "corrupt" in str(exc):
+                raise DatabaseDamagedError(f"the database {path} is damaged (SQLite: {exc}); "
+                                           "move it aside or restore a backup") from None
             raise StoreError(f"{path} is not a usable Hearth database: {exc}") from None
         except BaseException:
             conn.close()
@@ -195,12 +206,14 @@ class Store:
                             (session_id,)).fetchone()
             if row is None:
                 raise UnknownSessionError(f"no session with id {session_id}")
-            user_id, started_at, ended = row
+            user_id, _started_at, ended = row
             if ended is not None:
                 raise StoreError(f"session {session_id} has already ended; cannot record {kind}")
             cur = c.execute("INSERT INTO events(session_id, t_s, kind, data_json) VALUES (?, ?, ?, ?)",
                             (session_id, t, kind, to_json(fields, kind)))
-            at = iso(datetime.fromisoformat(started_at) + timedelta(seconds=t))
+            # Calendar times are wall-clock times, like started_at (a session on a virtual clock
+            # runs its 20 minutes in seconds; started_at + t_s would be a time that never was).
+            at = iso(self._now())
             _WRITERS[kind](c, session_id, user_id, t, at, fields)
             return int(cur.lastrowid)
 

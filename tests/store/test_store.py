@@ -91,7 +91,8 @@ def test_the_second_session_sees_the_first(store):
     assert h.previous_orders == (("workout", "memory"),)
     assert h.next_session == "Thursday"
     last = h.last_session
-    assert last.session_id == first and last.finished and last.ended_at == "2026-12-01T10:05:20+00:00"
+    # ended_at is the wall clock when session_end was stored (the fixture's clock stands at DAY1)
+    assert last.session_id == first and last.finished and last.ended_at == "2026-12-01T10:00:00+00:00"
     assert (last.exercises_completed, last.failures, last.prompts) == (2, 1, 1)
     assert last.workout_mean_completion_s == pytest.approx(2.5)
     assert last.feedback_pct == pytest.approx(100 * 2 / 3)  # g0 and gx needed correction, g1 did not
@@ -267,3 +268,42 @@ def test_property_any_record_is_stored_or_cleanly_refused(store, kind, data):
     except StoreError:
         pass
     assert store.integrity_check() == "ok"
+
+
+def test_start_and_end_times_are_both_wall_clock_times(tmp_path):
+    """A session run on a virtual clock stores t_s = 1200 in seconds of wall time: its end is the
+    wall-clock moment it ended, not start + 1200 s."""
+    wall = [datetime(2026, 12, 1, 10, 0, tzinfo=timezone.utc)]
+    with Store.open(tmp_path / "w.sqlite3", now=lambda: wall[0]) as s:
+        sid = s.start_session("Wanda")
+        wall[0] = wall[0].replace(second=7)  # seven wall seconds later the 20-minute session ends
+        s.end_session(sid, 1200.0, {"exercises": 1})
+        last = s.progress("Wanda").sessions[-1]
+    assert last.started_at == "2026-12-01T10:00:00+00:00" and last.ended_at == "2026-12-01T10:00:07+00:00"
+    assert last.duration_s == 1200.0
+
+
+def _damage_a_page(path):
+    """Overwrite the middle of one page of a real SQLite file (not its header) with garbage."""
+    import sqlite3
+    conn = sqlite3.connect(path)
+    page = conn.execute("PRAGMA page_size").fetchone()[0]
+    conn.execute("PRAGMA wal_checkpoint(TRUNCATE)")
+    conn.close()
+    size = path.stat().st_size
+    assert size >= 4 * page, "enough pages to damage one"
+    with open(path, "r+b") as f:
+        f.seek(2 * page + 8)  # page 3: a b-tree page of some table; keep its first bytes' layout plausible
+        f.write(b"\xff" * (page - 16))
+
+
+def test_a_database_damaged_inside_a_page_is_refused_with_a_clear_error(tmp_path):
+    from agents.store import DatabaseDamagedError
+    path = tmp_path / "d.sqlite3"
+    with Store.open(path, now=lambda: DAY1) as s:
+        for i in range(3):
+            play_session(s, "Alice", DAY1, memory_score=i + 1)
+    _damage_a_page(path)
+    with pytest.raises(DatabaseDamagedError, match="damaged"):
+        Store.open(path)
+
