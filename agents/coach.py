@@ -5,8 +5,14 @@ Binds the pure ``skills.coach.Session`` to keys. Listens: the user's arms
 session requests (``coach/start_session``). Says: speech requests (``speech/say``), arm actions
 (``coach/gesture``: demonstrate / rest; ``coach/mirror``: the Imitation stream; both for the
 ``action`` agent, see ``arm_cmd``), faces
-(``coach/expression``), progress (``coach/session``) and every record for the database
+(``coach/expression``), progress (``coach/session``), safety alerts (``coach/alert``: an
+unanswered "Are you all right?", for an operator or caregiver) and every record for the database
 (``database/record``, session times from 0, plus a ``summary`` with the Table 6.3 measures).
+
+A session starts when asked (``coach/start_session``: the user's device or ``hearth operator
+start``); ``autostart`` (off by default, so a deployed robot never begins a 20-minute session
+on its own) runs one at start-up, as ``hearth coach`` does. A request without a seed gets one
+drawn at random, logged and stored with the session so it can be replayed.
 
 At session start it asks the database for the user's history (continuity); with no database it
 carries on with a first-session history. The session is stepped at least every 50 ms of clock
@@ -20,6 +26,8 @@ from __future__ import annotations
 import asyncio
 import hashlib
 import math
+import random
+from datetime import datetime, timezone
 
 import msgspec
 
@@ -29,8 +37,8 @@ from bus_schemas import perception as PER
 from bus_schemas import speech as SP
 from bus_schemas.perception import ArmAngles
 from agents.runtime.agent import Agent, on
-from skills.coach import (Action, CoachConfig, Demonstrate, FaceExpression, History, MirrorUser, Observation,
-                          Record, RestArms, Say, Session, SessionEnded)
+from skills.coach import (Action, Alert, CoachConfig, Demonstrate, FaceExpression, History, MirrorUser,
+                          Observation, Record, RestArms, Say, Session, SessionEnded)
 from skills.coach.config import GAME_SELECTIONS
 from skills.coach.types import Button, CoachError
 
@@ -47,9 +55,10 @@ class CoachAgentConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     condition: str = "relational"  # relational | plain (Study 1)
     game_selection: str = "schedule"  # schedule | random | user_choice | fixed_cycle (Study 2)
     embodiment: str = "physical"  # physical | virtual (ch. 6), stored with the session
-    seed: int = 0
-    autostart: bool = True  # run one session at start-up; otherwise wait for coach/start_session
+    seed: int | None = None  # None: drawn per session (stored, replayable)
+    autostart: bool = False  # run one session at start-up; otherwise wait for coach/start_session
     history_timeout_s: float = 2.0
+    next_session: str | None = None  # the next planned session, for the autostarted one's farewell
 
     def __post_init__(self) -> None:
         if self.condition not in CONDITIONS:
@@ -62,7 +71,7 @@ class CoachAgentConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
 
 class CoachAgent(Agent):
     name = "coach"
-    publishes = (SP.SAY, C.GESTURE, C.MIRROR, C.EXPRESSION, C.SESSION, D.RECORD)
+    publishes = (SP.SAY, C.GESTURE, C.MIRROR, C.EXPRESSION, C.SESSION, C.ALERT, D.RECORD)
     Config = CoachAgentConfig
 
     def __init__(self, bus, clock=None, config: CoachAgentConfig | None = None):
@@ -78,6 +87,7 @@ class CoachAgent(Agent):
         self.session: Session | None = None
         self.session_key = ""
         self.summaries: list[dict] = []
+        self.alerts: list[C.AlertEvent] = []
         self._autostarted = False
 
     # -- inputs --------------------------------------------------------------------------------
@@ -110,7 +120,8 @@ class CoachAgent(Agent):
             self._autostarted = True
             await self.run_session(C.StartSessionCmd(user=cfg.user, minutes=cfg.minutes,
                                                   relational=CONDITIONS[cfg.condition],
-                                                  game_selection=cfg.game_selection, seed=cfg.seed))
+                                                  game_selection=cfg.game_selection, seed=cfg.seed,
+                                                  next_session=cfg.next_session))
         while True:
             req = await self._requests.get()
             try:
@@ -120,16 +131,18 @@ class CoachAgent(Agent):
 
     async def run_session(self, req: C.StartSessionCmd) -> dict:
         t0 = self.clock.now()
+        seed = req.seed if req.seed is not None else random.SystemRandom().randrange(2**31)
         # the agent instance's random epoch makes keys unique across runs (a virtual clock starts at 0 each time)
-        key = hashlib.sha1(f"{req.user}|{req.seed}|{t0:.6f}|{self._uid_base}|{self._epoch}".encode()).hexdigest()[:16]
+        key = hashlib.sha1(f"{req.user}|{seed}|{t0:.6f}|{self._uid_base}|{self._epoch}".encode()).hexdigest()[:16]
         history = await self._history(req.user, key)
         session = Session(CoachConfig(user_name=req.user, session_minutes=req.minutes, relational=req.relational,
-                                      game_selection=req.game_selection), history, rng=req.seed)
+                                      game_selection=req.game_selection, next_session=req.next_session),
+                          history, rng=seed)
         self.session, self.session_key = session, key
         base = self._uid_base = max(self._uid_base, self._finished_bus)
         self._buttons.clear()
         self.publish(C.SESSION, C.SessionEvent(session=key, kind="started", user=req.user))
-        self.log.info("coach.session_started", user=req.user, session=key, minutes=req.minutes)
+        self.log.info("coach.session_started", user=req.user, session=key, minutes=req.minutes, seed=seed)
         while not session.done:
             now = self.clock.now()
             finished = self._finished_bus - base if self._finished_bus > base else None
@@ -155,6 +168,8 @@ class CoachAgent(Agent):
         except (TimeoutError, RuntimeError, OSError) as exc:
             self.log.warning("coach.no_history", user=user, reason=str(exc))
             return History(user)
+        if reply.error:  # the database could not read her history: say so in the log, carry on fresh
+            self.log.warning("coach.history_unreadable", user=user, reason=reply.error)
         if not reply.known:
             return History(user)
         return coach_history(reply)
@@ -178,6 +193,13 @@ class CoachAgent(Agent):
             if a.kind in ("game_start", "game_end", "break"):
                 self.publish(C.SESSION, C.SessionEvent(session=key, kind=a.kind, user=user, t_s=a.t - t0,
                                                        game=data.get("game")))
+        elif isinstance(a, Alert):
+            alert = C.AlertEvent(user=user, session=key, reason=a.reason, t_s=max(0.0, a.t - t0),
+                                 time=datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                                 still_s=a.still_s)
+            self.alerts.append(alert)
+            self.publish(C.ALERT, alert)
+            self.log.warning("coach.alert", user=user, session=key, reason=a.reason, still_s=a.still_s)
         elif isinstance(a, SessionEnded):
             summary = dict(a.summary)
             self.publish(D.RECORD, D.RecordEvent(session=key, kind="summary", t_s=self.clock.now() - t0,

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import random
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
@@ -61,7 +62,7 @@ class CoachOptions:
     condition: str = "relational"  # relational | plain (Study 1)
     choice: bool = False  # the user picks the games by yes/no prompts (Study 2)
     virtual: bool = False  # the on-screen Bandit instead of the physical one (ch. 6)
-    seed: int = 0  # the session's and the simulated user's seed
+    seed: int | None = None  # the session's and the simulated user's seed; None: drawn (see ``seed_drawn``)
     perception: str = "auto"  # auto | camera | direct (see the module docstring)
     camera_hz: float = 10.0  # camera frames per clock second (a divisor of 20 Hz is exact)
     data: str | None = None  # data folder (--data), else $HEARTH_DATA, else the per-user folder
@@ -72,8 +73,24 @@ class CoachOptions:
     home: str = "coach1"  # the bus's {home} segment
     map: str = "apartment"  # the world the robot stands in (the coach never drives)
     game_selection: str | None = None  # override: schedule | random | user_choice | fixed_cycle
+    user_events: str = ""  # the simulated person's scripted behaviour (world2d.user_model.parse_user_events)
+    next_session: str | None = None  # the next planned session, named in the farewell
+    seed_drawn: bool = False  # set when no seed was given and one was drawn for this session
 
     def __post_init__(self) -> None:
+        from skills.coach.types import CoachError
+        from world2d.user_model import parse_user_events
+
+        if self.seed is None:  # every session different by default; the seed is printed and stored
+            object.__setattr__(self, "seed", random.SystemRandom().randrange(2**31))
+            object.__setattr__(self, "seed_drawn", True)
+        try:
+            parse_user_events(self.user_events)
+        except CoachError as exc:
+            raise CoachRunError(str(exc)) from None
+        self._check()
+
+    def _check(self) -> None:
         from agents.coach import CONDITIONS
         from skills.coach.config import GAME_SELECTIONS
         from world2d.user_model import PROFILES
@@ -137,10 +154,11 @@ def coach_agents(bus, clock, opts: CoachOptions) -> dict:
     agents = {
         "world": WorldAgent(bus, clock, world_cfg, world=physics),
         "user_sim": UserSimAgent(bus, clock, UserSimConfig(profile=opts.profile, seed=opts.seed, user=opts.user,
-                                                           perception=opts.perception_mode)),
+                                                           perception=opts.perception_mode,
+                                                           events=opts.user_events)),
         "coach": CoachAgent(bus, clock, CoachAgentConfig(
             user=opts.user, minutes=opts.minutes, condition=opts.condition, game_selection=opts.selection,
-            embodiment=opts.embodiment, seed=opts.seed)),
+            embodiment=opts.embodiment, seed=opts.seed, autostart=True, next_session=opts.next_session)),
         "speech": SpeechAgent(bus, clock, SpeechConfig(engine=opts.speech)),
         "database": DatabaseAgent(bus, clock, DatabaseConfig(data_dir=opts.data, synchronous="NORMAL")),
         "action": ActionAgent(bus, clock, ActionConfig(map=opts.map, embodiment=opts.embodiment,
@@ -158,8 +176,14 @@ def coach_agents(bus, clock, opts: CoachOptions) -> dict:
 
 def run_summary(opts: CoachOptions, agents: dict, watch, ended) -> dict:
     """The ``hearth coach --json`` document."""
+    from skills.coach.measures import speech_stats
+    from world2d.user_model import parse_user_events
+
     world, action = agents["world"], agents["action"]
     perception = agents.get("perception")
+    freezes = [e.start_s for e in parse_user_events(opts.user_events) if e.kind == "freeze"]
+    first_check_in = watch.check_ins[0] if watch.check_ins else None
+    after = [first_check_in - f for f in freezes if first_check_in is not None and f <= first_check_in]
     return {
         "user": opts.user,
         "session": ended.session,
@@ -167,12 +191,17 @@ def run_summary(opts: CoachOptions, agents: dict, watch, ended) -> dict:
         "sim_seconds": round(ended.t_s, 2),
         "profile": opts.profile,
         "seed": opts.seed,
+        "seed_drawn": opts.seed_drawn,
+        "user_events": opts.user_events,
         "condition": opts.condition,
         "game_selection": opts.selection,
         "embodiment": opts.embodiment,
         "perception": opts.perception_mode,
         "camera_hz": opts.effective_camera_hz if perception is not None else None,
-        "speech": opts.speech,
+        "speech": {"engine": opts.speech, **speech_stats(watch.said)},
+        "safety": {"check_ins": len(watch.check_ins), "alerts": len(watch.alerts),
+                   "first_check_in_after_s": round(after[0], 2) if after else None,
+                   "alert_reasons": [a.reason for a in watch.alerts]},
         "greeting": watch.greeting,
         "measures": dict(ended.summary),
         "pipeline": {

@@ -6,7 +6,9 @@ synchronously) to what the robot says as it starts saying it (``speech/audio``),
 the user's buttons, the exercise records (``database/record``) and the session events, and hands
 one line per event to ``say``, stamped with the session clock (mm:ss from the session start). It also keeps what a run
 summary needs: the session key, the greeting, the end event and whether the ``summary`` record
-reached the database; and for the physical body it checks every demonstration against the
+reached the database, everything said (``said``, for ``measures.speech_stats``: the repeat
+fraction is also the transcript's last line), the safety check-ins and the alerts (``coach/alert``);
+and for the physical body it checks every demonstration against the
 Bandit's joints in ``world/state`` (reached within ``REACH_TOL_DEG`` before the next arm command).
 """
 from __future__ import annotations
@@ -41,13 +43,16 @@ class SessionWatch:
         self.ended: asyncio.Future = asyncio.get_running_loop().create_future()
         self.summary_stored: asyncio.Future = asyncio.get_running_loop().create_future()
         self.records_refused: list[str] = []
+        self.said: list[str] = []
+        self.check_ins: list[float] = []  # session times of "Are you all right?" check-ins
+        self.alerts: list[C.AlertEvent] = []
         self.demonstrations = 0
         self.reached = 0
         self._pending: C.GestureCmd | None = None
         self.user = "user"
         self._mirroring = False
         handlers = {SP.AUDIO: self._audio, C.GESTURE: self._gesture, C.MIRROR: self._mirror,
-                    C.EXPRESSION: self._expression,
+                    C.EXPRESSION: self._expression, C.ALERT: self._alert,
                     C.BUTTON: self._button, C.SESSION: self._session, D.RECORD: self._record,
                     D.RECORD_RESULT: self._record_result}
         if watch_body:
@@ -77,7 +82,15 @@ class SessionWatch:
     def _audio(self, m: SP.AudioEvent) -> None:
         if self.greeting is None:  # the first thing the robot says: the greeting
             self.greeting = m.text
+        self.said.append(m.text)
         self._line(f"robot says: {m.text}")
+
+    def _alert(self, m: C.AlertEvent) -> None:
+        if m.session != self.session:
+            return
+        self.alerts.append(m)
+        self._line(f"ALERT for {m.user}: {m.reason} ({m.still_s:.0f} s without movement or a press), "
+                   f"sent to the caregiver at {m.time}")
 
     def _gesture(self, m: C.GestureCmd) -> None:
         self._pending = m if m.kind == "demonstrate" else None
@@ -111,7 +124,12 @@ class SessionWatch:
         elif m.kind == "break":
             self._line("break over")
         elif m.kind == "ended":
+            from skills.coach.measures import speech_stats
+
             self._line(f"session ends after {m.t_s / 60:.1f} min")
+            st = speech_stats(self.said)
+            self._line(f"speech: {st['utterances']} utterances, {st['exact_repeats']} exact repeats "
+                       f"(exact_repeat_fraction {st['exact_repeat_fraction']:.3f}; counts and \"Gesture N.\" not counted)")
             if not self.ended.done():
                 self.ended.set_result(m)
 
@@ -127,6 +145,11 @@ class SessionWatch:
             self._line(f"  memory gesture {d.get('position')}: {'right' if d.get('correct') else 'wrong'}")
         elif m.kind == "high_score":
             self._line(f"  new high score in {d.get('game')}: {d.get('score')}")
+        elif m.kind == "check_in":
+            self.check_ins.append(m.t_s)
+            self._line(f"  check-in: {self.user} showed no movement and pressed nothing for {d.get('still_s', 0):.0f} s")
+        elif m.kind == "check_in_answer":
+            self._line(f"  check-in answer: {d.get('answer')}")
 
     def _record_result(self, m: D.RecordResult) -> None:
         if m.session != self.session:

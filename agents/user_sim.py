@@ -16,6 +16,9 @@ once the speech agent reports them finished (``speech/state``) — the user reac
   vision error: a long session runs in seconds instead of minutes (see ``agents.coach_run``).
 
 Button presses the model decides on (yes / no / break / attempt) go to ``coach/button``.
+``events`` (``"freeze@300-660,absent@700-760,press:break@900"``, seconds from the first step)
+script what the person does on top of the model (``world2d.user_model.ScriptedUser``): freeze,
+leave the chair, press a button.
 """
 from __future__ import annotations
 
@@ -28,7 +31,7 @@ from bus_schemas import world as W
 from bus_schemas.perception import ArmAngles
 from agents.coach import heard_say, to_action
 from agents.runtime.agent import Agent, on
-from world2d.user_model import PROFILES, SimulatedUser
+from world2d.user_model import PROFILES, ScriptedUser, SimulatedUser, parse_user_events
 
 PERCEPTION_MODES = ("camera", "direct")
 RESEND_S = 1.0  # camera mode: unchanged arms are sent again after this long (a STATE refresh)
@@ -41,6 +44,7 @@ class UserSimConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     rate_hz: float = 20.0  # model steps per clock second (the seed's vision rate)
     user: str = "user"  # name carried on button presses
     present: bool = True  # the user sits in front of the camera
+    events: str = ""  # scripted behaviour, e.g. "freeze@300-660,absent@700-760,press:break@900"
 
     def __post_init__(self) -> None:
         if self.profile not in PROFILES:
@@ -49,6 +53,7 @@ class UserSimConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
             raise ValueError(f"perception must be one of {PERCEPTION_MODES}, got {self.perception!r}")
         if not 1.0 <= self.rate_hz <= 200.0:
             raise ValueError(f"rate_hz must be within 1..200, got {self.rate_hz}")
+        parse_user_events(self.events)  # CoachError (a ValueError) with the bad item
 
 
 class UserSimAgent(Agent):
@@ -59,6 +64,8 @@ class UserSimAgent(Agent):
     def __init__(self, bus, clock=None, config: UserSimConfig | None = None):
         super().__init__(bus, clock, config)
         self.user = SimulatedUser(self.config.profile, seed=self.config.seed)
+        if self.config.events:
+            self.user = ScriptedUser(self.user, parse_user_events(self.config.events))
         self._said: dict[int, SP.SayRequest] = {}
         self._last: tuple[ArmAngles, ArmAngles] | None = None
         self._last_sent = -1e9
@@ -71,6 +78,11 @@ class UserSimAgent(Agent):
         action = to_action(msg)
         if action is not None:
             self.user.observe(action, self.clock.now())
+
+    @on(C.SESSION)
+    async def on_session(self, msg: C.SessionEvent) -> None:
+        if msg.kind == "started" and isinstance(self.user, ScriptedUser):
+            self.user.start(self.clock.now())  # scripted event times are session seconds
 
     @on(SP.SAY)
     async def on_say(self, msg: SP.SayRequest) -> None:
@@ -101,12 +113,14 @@ class UserSimAgent(Agent):
         left, right, buttons = self.user.step(now, dt if self.steps else 0.0)
         self.steps += 1
         cfg = self.config
+        present = cfg.present and left is not None and right is not None  # a scripted absence: no arms
         if cfg.perception == "direct":
             self.publish(PER.ARM_POSE, PER.UserArmState(
-                present=cfg.present, left=left if cfg.present else None, right=right if cfg.present else None,
+                present=present, left=left if present else None, right=right if present else None,
                 face_detected=False, frame_seq=self.steps))
         elif (left, right) != self._last or now - self._last_sent >= RESEND_S:
-            self.publish(W.USER_ARMS, W.UserArmsCmd(left=left, right=right, present=cfg.present))
+            rest = ArmAngles(0.0, 0.0)
+            self.publish(W.USER_ARMS, W.UserArmsCmd(left=left or rest, right=right or rest, present=present))
             self._last, self._last_sent = (left, right), now
         for b in buttons:
             self.presses.append(b.value)

@@ -68,7 +68,21 @@ class StartSessionCmd(Message, frozen=True):
     minutes: float = 20.0
     relational: bool = True
     game_selection: str = "schedule"  # schedule | random | user_choice | fixed_cycle
-    seed: int = 0
+    seed: int | None = None  # None: the coach draws one (and stores it, so the session can be replayed)
+    next_session: str | None = None  # the next planned session, named in the farewell (e.g. "Thursday")
+
+
+class AlertEvent(Message, frozen=True):
+    """Someone should look in on the user now: she showed no movement, pressed nothing and did not
+    answer "Are you all right?" (``reason`` ``no_response``), or answered No (``not_ok``). The
+    session is paused until she moves or presses a button."""
+
+    user: str
+    session: str  # the coach's session key
+    reason: str
+    t_s: float  # s since the session started
+    time: str  # wall-clock time, ISO-8601 UTC
+    still_s: float = 0.0  # s without movement or a press before the alert
 
 
 GESTURE = Topic("coach", "gesture", GestureCmd, QoS.COMMAND, "demonstrations and rest")
@@ -76,6 +90,7 @@ MIRROR = Topic("coach", "mirror", GestureCmd, QoS.STATE, "Imitation game: the ro
 EXPRESSION = Topic("coach", "expression", ExpressionCmd, QoS.COMMAND, "praise / empathy faces")
 SESSION = Topic("coach", "session", SessionEvent, QoS.EVENT, "session and game events; summary at the end")
 START_SESSION = Topic("coach", "start_session", StartSessionCmd, QoS.COMMAND, "start a session (operator, demo)")
+ALERT = Topic("coach", "alert", AlertEvent, QoS.EVENT, "the user needs a person: an unanswered safety check-in")
 
 # -- the virtual embodiment (ch. 6): the action agent draws the on-screen Bandit -----------------
 from bus_schemas.world import CameraFrame as _Frame  # noqa: E402  (one frame type for every camera/screen)

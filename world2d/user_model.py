@@ -365,3 +365,100 @@ class SimulatedUser:
             hold = (self.rng.uniform(*p.imitation_pause_s) if self.rng.random() < p.p_imitation_pause
                     else self.rng.uniform(*p.imitation_change_s))
             self._phase, self._phase_t = "holding", now + hold
+
+
+# ---------------------------------------------------------------------------- scripted behaviours
+@dataclass(frozen=True)
+class UserEvent:
+    """Something the person does at a session time: ``freeze`` (arms still, no presses) or
+    ``absent`` (out of the camera's view) from ``start_s`` to ``end_s``; ``press`` of ``button``
+    at ``start_s``."""
+
+    kind: str
+    start_s: float
+    end_s: float
+    button: str | None = None
+
+
+EVENT_KINDS = ("freeze", "absent", "press")
+
+
+def parse_user_events(text: str) -> tuple[UserEvent, ...]:
+    """``"freeze@300-660,absent@700-760,press:break@900"`` → events (times in session seconds).
+
+    Raises ``CoachError`` with the offending item for anything else.
+    """
+    events: list[UserEvent] = []
+    for item in (part.strip() for part in text.split(",")):
+        if not item:
+            continue
+        head, at, when = item.partition("@")
+        kind, _, button = head.partition(":")
+        try:
+            if not at or kind not in EVENT_KINDS:
+                raise ValueError
+            if kind == "press":
+                if button not in {b.value for b in Button}:
+                    raise ValueError
+                t = float(when)
+                if not (math.isfinite(t) and t >= 0):
+                    raise ValueError
+                events.append(UserEvent("press", t, t, button))
+            else:
+                lo, dash, hi = when.partition("-")
+                start, end = float(lo), float(hi)
+                if button or not dash or not (math.isfinite(start) and math.isfinite(end) and 0 <= start < end):
+                    raise ValueError
+                events.append(UserEvent(kind, start, end))
+        except ValueError:
+            raise CoachError(
+                f"bad user event {item!r}: expected freeze@START-END, absent@START-END or "
+                f"press:BUTTON@T (buttons {', '.join(b.value for b in Button)}; seconds from the session start)"
+            ) from None
+    return tuple(sorted(events, key=lambda e: e.start_s))
+
+
+class ScriptedUser:
+    """A user model that follows ``events`` on top of another (e.g. ``SimulatedUser``).
+
+    While frozen the arms stay where they were and nothing is pressed; while absent no arms are
+    seen (``None``) and nothing is pressed; a ``press`` event adds that button. The inner model keeps
+    hearing the robot, so she carries on sensibly afterwards. Times are relative to ``start(t)``
+    (the session's start), else to the first step.
+    """
+
+    def __init__(self, inner, events: tuple[UserEvent, ...]) -> None:
+        self.inner, self.events = inner, tuple(events)
+        self._t0: float | None = None
+        self._held: tuple[ArmAngles | None, ArmAngles | None] | None = None
+        self._pressed: set[int] = set()
+
+    def start(self, now: float) -> None:
+        """Session time 0 is ``now`` (clock time)."""
+        self._t0 = now
+
+    def observe(self, action: Action, now: float) -> None:
+        self.inner.observe(action, now)
+
+    def active(self, t: float, kind: str) -> bool:
+        return any(e.kind == kind and e.start_s <= t < e.end_s for e in self.events)
+
+    def step(self, now: float, dt: float):
+        if self._t0 is None:
+            self._t0 = now
+        t = now - self._t0
+        left, right, buttons = self.inner.step(now, dt)
+        if self.active(t, "absent"):
+            self._held = None
+            left, right, buttons = None, None, ()
+        elif self.active(t, "freeze"):
+            if self._held is None:
+                self._held = (left, right)
+            left, right = self._held
+            buttons = ()
+        else:
+            self._held = None
+        extra = [Button(e.button) for i, e in enumerate(self.events)
+                 if e.kind == "press" and e.start_s <= t and i not in self._pressed]
+        self._pressed |= {i for i, e in enumerate(self.events) if e.kind == "press" and e.start_s <= t}
+        return left, right, tuple(buttons) + tuple(extra)

@@ -68,7 +68,8 @@ def _home_agents(bus, clock, index: int, minutes: float, data_dir: str) -> list:
     return [DatabaseAgent(bus, clock, DatabaseConfig(data_dir=data_dir)),
             SpeechAgent(bus, clock, SpeechConfig(engine="estimate")),
             UserSimAgent(bus, clock, UserSimConfig(perception="direct", seed=index, user=f"user{index}")),
-            CoachAgent(bus, clock, CoachAgentConfig(user=f"User {index}", minutes=minutes, seed=index))]
+            CoachAgent(bus, clock, CoachAgentConfig(user=f"User {index}", minutes=minutes, seed=index,
+                                                    autostart=True))]
 
 
 async def _worker(router: str, homes: list[str], speed: float, minutes: float, data_root: str) -> None:

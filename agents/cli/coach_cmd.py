@@ -3,6 +3,7 @@
     hearth coach --user NAME [--minutes 20] [--profile typical|frail|fit] [--condition relational|plain]
                  [--choice] [--virtual] [--seed N] [--json] [--data DIR]
                  [--perception auto|camera|direct] [--camera-hz HZ] [--record FILE.mcap]
+                 [--user-events "freeze@300-660,absent@700-760,press:break@900"] [--next-session TEXT]
     hearth coach history --user NAME [--data DIR] [--json]
 
 The session runs in one process on the virtual clock (``agents.coach_run``): world (Bandit and
@@ -11,6 +12,10 @@ robot says and does goes to stderr; ``--json`` prints one JSON document on stdou
 measures per game, the pipeline counts and the database path), otherwise the measures are set
 beside Table 6.3 on stdout. The session is stored in SQLite in the data folder, so a second run
 greets the user from their history; ``history`` prints their progress across sessions.
+Without ``--seed`` every session draws its own (printed, in ``--json`` and stored with the
+session; ``--seed N`` replays it). A database SQLite reports as damaged stops both commands before
+anything runs (one line, exit 2); a session whose records did not all reach the database says so
+(exit 1) instead of "stored".
 """
 from __future__ import annotations
 
@@ -42,7 +47,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     g.add_argument("--selection", choices=("schedule", "random", "user_choice", "fixed_cycle"),
                    help="game selection, overriding --choice (default: the session schedule)")
     g.add_argument("--virtual", action="store_true", help="an on-screen Bandit instead of the physical robot (ch. 6)")
-    g.add_argument("--seed", type=int, default=0, help="seed of the session and of the simulated user")
+    g.add_argument("--seed", type=int, default=None,
+                   help="seed of the session and of the simulated user (default: a new one, printed)")
+    g.add_argument("--user-events", default="", metavar="EVENTS",
+                   help="what the simulated person does, in session seconds: freeze@START-END (no movement, "
+                        "no press), absent@START-END (out of view), press:BUTTON@T; comma-separated")
+    g.add_argument("--next-session", metavar="TEXT", help="the next planned session, for the farewell (e.g. Thursday)")
     g.add_argument("--perception", default="auto", choices=("auto", "camera", "direct"), help=PERCEPTION_HELP)
     g.add_argument("--camera-hz", type=float, default=10.0, metavar="HZ",
                    help="camera frame rate for --perception camera (default 10; divisors of 20 are exact)")
@@ -62,6 +72,20 @@ def _run(args) -> int:
     return _session(args)
 
 
+def check_database(data: str | None) -> str | None:
+    """Open (and so check) the database the session will use; the one-line reason if unusable."""
+    from agents.store import DATABASE_NAME, DataDirError, SchemaVersionError, Store, StoreError, data_dir
+
+    try:
+        path = data_dir(data) / DATABASE_NAME
+        if path.exists():
+            with Store.open(path):
+                pass
+    except (DataDirError, StoreError, SchemaVersionError) as exc:
+        return str(exc)
+    return None
+
+
 def _session(args) -> int:
     import sqlite3
 
@@ -73,10 +97,17 @@ def _session(args) -> int:
                             choice=args.choice, virtual=args.virtual, seed=args.seed, perception=args.perception,
                             camera_hz=args.camera_hz, data=args.data, speech=args.speech, record=args.record,
                             rerun_save=args.rerun_save, rerun_connect=args.rerun_connect,
-                            game_selection=args.selection)
+                            game_selection=args.selection, user_events=args.user_events,
+                            next_session=args.next_session)
     except CoachRunError as exc:
         print(f"hearth coach: {exc}", file=sys.stderr)
         return 2
+    problem = check_database(opts.data)
+    if problem is not None:  # before the session: a damaged database would lose it and greet a stranger
+        print(f"hearth coach: {problem}; no session was run", file=sys.stderr)
+        return 2
+    print(f"hearth coach: seed {opts.seed}" + (" (drawn; replay with --seed " + str(opts.seed) + ")"
+                                                 if opts.seed_drawn else ""), file=sys.stderr)
     try:
         doc = run_coach(opts, say=lambda s: print(s, file=sys.stderr))
     except DataDirError as exc:
@@ -92,8 +123,13 @@ def _session(args) -> int:
         print(json.dumps(doc, indent=1))
     else:
         print(format_measures(doc))
+    if not doc["summary_stored"] or doc["records_refused"]:
+        first = doc["records_refused"][0] if doc["records_refused"] else "the summary was not confirmed"
+        print(f"hearth coach: the session was NOT stored completely in {doc['database']}: "
+              f"{len(doc['records_refused'])} record(s) refused ({first})", file=sys.stderr)
+        return 1
     print(f"hearth coach: session stored in {doc['database']} ({doc['wall_seconds']:.1f} s wall "
-          f"for {doc['sim_seconds'] / 60:.1f} min)", file=sys.stderr)
+          f"for {doc['sim_seconds'] / 60:.1f} min, seed {doc['seed']})", file=sys.stderr)
     return 0
 
 
@@ -104,6 +140,9 @@ def format_measures(doc: dict) -> str:
     rows = versus_table_6_3([doc["measures"]])
     lines = [f"{doc['user']}: {doc['sim_seconds'] / 60:.1f} min, {doc['condition']}, {doc['embodiment']} robot, "
              f"perception {doc['perception']}", "",
+             f"seed {doc['seed']}; speech: {doc['speech']['utterances']} utterances, exact_repeat_fraction "
+             f"{doc['speech']['exact_repeat_fraction']:.3f}; safety: {doc['safety']['check_ins']} check-ins, "
+             f"{doc['safety']['alerts']} alerts", "",
              f"{'measure':32s} {'this session':>12s} {'Table 6.3':>14s}"]
     for r in rows:
         ours = "-" if r["ours"] is None else f"{r['ours']:.2f}"

@@ -225,7 +225,8 @@ async def press(bus: Bus, button: str, *, timeout: float = 5.0, wait_s: float = 
 
 # -- start a coach session ------------------------------------------------------------------------
 async def start_session(bus: Bus, user: str, *, minutes: float = 20.0, relational: bool = True,
-                        game_selection: str = "schedule", seed: int = 0, timeout: float = 5.0) -> C.SessionEvent:
+                        game_selection: str = "schedule", seed: int | None = None,
+                        timeout: float = 5.0) -> C.SessionEvent:
     """Ask the coach to run an exercise session for ``user`` now; returns its "started" event.
 
     The coach ignores the request while a session runs: then nothing starts and ``NoAnswer`` says so.

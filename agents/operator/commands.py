@@ -64,7 +64,7 @@ def add_arguments(name: str, p: argparse.ArgumentParser) -> None:
         p.add_argument("--plain", action="store_true", help="the non-relational condition (Study 1)")
         p.add_argument("--selection", default="schedule", dest="game_selection",
                        help="game selection: schedule (default), random, user_choice, fixed_cycle (Study 2)")
-        p.add_argument("--seed", type=int, default=0)
+        p.add_argument("--seed", type=int, default=None, help="replay a session (default: the coach draws one)")
     else:
         raise ValueError(f"unknown operator command {name!r}")
 

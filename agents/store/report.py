@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import json as _json
 import os
+import sqlite3
 import sys
 from typing import IO
 
 from agents.store.history import Progress, SessionReport
 from agents.store.paths import DATABASE_NAME, DataDirError, data_dir as resolve_data_dir
-from agents.store.records import StoreError, UnknownUserError
+from agents.store.records import DatabaseDamagedError, StoreError, UnknownUserError
 from agents.store.schema import SchemaVersionError
 from agents.store.sqlite_store import Store
 
@@ -20,8 +21,8 @@ def print_history(user: str, data_dir: str | os.PathLike[str] | None = None, jso
                   out: IO[str] | None = None, err: IO[str] | None = None) -> int:
     """Print ``user``'s progress from the database in the data folder; returns the exit status.
 
-    0 on success; 1 when there is no database, no such user, or the database cannot be read (the
-    reason goes to ``err``). With ``json=True`` ``out`` receives exactly one JSON document.
+    0 on success; 1 when there is no database or no such user; 2 when SQLite reports the database
+    damaged (the reason, one line, goes to ``err``). With ``json=True`` ``out`` receives exactly one JSON document.
     """
     out = sys.stdout if out is None else out
     err = sys.stderr if err is None else err
@@ -40,6 +41,12 @@ def print_history(user: str, data_dir: str | os.PathLike[str] | None = None, jso
     except UnknownUserError:
         print(f"error: no user named {user!r} in {db}", file=err)
         return 1
+    except DatabaseDamagedError as exc:
+        print(f"error: {exc}", file=err)
+        return 2
+    except sqlite3.DatabaseError as exc:  # damage quick_check did not see, found while reading
+        print(f"error: the database {db} is damaged (SQLite: {exc}); move it aside or restore a backup", file=err)
+        return 2
     except (StoreError, SchemaVersionError) as exc:
         print(f"error: {exc}", file=err)
         return 1

@@ -24,7 +24,7 @@ def UserStub(bus, clock, seed: int = 0) -> UserSimAgent:
 def _two_sessions(tmp_path):
     async def main(clock):
         async with Harness(MemoryBus("coachtest"), clock) as h:
-            coach = CoachAgent(h.bus, clock, CoachAgentConfig(user="Alice", minutes=3.0, seed=2))
+            coach = CoachAgent(h.bus, clock, CoachAgentConfig(user="Alice", minutes=3.0, seed=2, autostart=True))
             await h.start(SpeechAgent(h.bus, clock, SpeechConfig(engine="estimate")),
                           DatabaseAgent(h.bus, clock, DatabaseConfig(data_dir=str(tmp_path))),
                           UserStub(h.bus, clock, seed=2), coach)
@@ -83,7 +83,7 @@ def test_the_agent_config_is_checked():
 def test_the_break_button_over_the_bus_pauses_the_session(tmp_path):
     async def main(clock):
         async with Harness(MemoryBus("coachbreak"), clock) as h:
-            coach = CoachAgent(h.bus, clock, CoachAgentConfig(user="Cy", minutes=2.0, seed=4))
+            coach = CoachAgent(h.bus, clock, CoachAgentConfig(user="Cy", minutes=2.0, seed=4, autostart=True))
             await h.start(SpeechAgent(h.bus, clock, SpeechConfig(engine="estimate")), UserStub(h.bus, clock, 4), coach)
             await clock.sleep(40.0)
             h.publish(C.BUTTON, C.ButtonEvent(button="break"))
@@ -105,7 +105,7 @@ def test_a_full_twenty_minute_session_over_the_bus_is_fast_and_plausible(tmp_pat
             await h.start(SpeechAgent(h.bus, clock, SpeechConfig(engine="estimate")),
                           DatabaseAgent(h.bus, clock, DatabaseConfig(data_dir=str(tmp_path))),
                           UserStub(h.bus, clock, seed=1),
-                          CoachAgent(h.bus, clock, CoachAgentConfig(user="Al", minutes=20.0, seed=1)))
+                          CoachAgent(h.bus, clock, CoachAgentConfig(user="Al", minutes=20.0, seed=1, autostart=True)))
             ended = await h.wait_for(C.SESSION, lambda m: m.kind == "ended", timeout_s=1500)
             return ended, h.outputs[D.RECORD_RESULT.key]
 

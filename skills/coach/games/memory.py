@@ -72,7 +72,8 @@ class Memory(Game):
         ctx = self.ctx
         yield from self.introduce(intro)
         best_before = ctx.state.high_scores.get(MEMORY, 0)
-        if best_before and ctx.config.continuity and MEMORY not in ctx.state.record_mentioned:
+        if (best_before and ctx.config.continuity and intro != "resume"
+                and MEMORY not in ctx.state.record_mentioned):
             ctx.state.record_mentioned.add(MEMORY)  # the record is mentioned once a session
             ctx.say(ctx.voice.picker.pick(P.MEMORY_BEST).format(best=best_before), "score")
             yield SPEECH
@@ -97,11 +98,11 @@ class Memory(Game):
             while True:  # rounds at this length until one is unaided
                 helped, score, complete = yield from self.recall(seq, shown)
                 ctx.record("memory_round", shown=shown, score=score, helped=helped, complete=complete)
-                new_best = self._score(score)
+                self._score(score)
                 if not complete:
                     break
                 if not helped:
-                    ctx.emit(ctx.voice.praise(improved=new_best))
+                    ctx.emit(ctx.voice.praise())  # on the schedule; the count of gestures follows anyway
                     bank = P.MEMORY_ALL if ctx.config.praise else P.MEMORY_PLAIN_ALL
                     ctx.say(ctx.voice.picker.pick(bank, n=shown).format(n=shown), "score")
                     yield SPEECH
