@@ -280,8 +280,8 @@ class SimulatedUser:
             if "Press Yes" in s.text or "press Yes" in s.text:  # a rest until she is ready
                 if not any(b is Button.YES for _, b in self._presses):
                     self._press(Button.YES, self.rng.uniform(*p.rest_s) * self._factor())
-        elif c == "check_in":  # "Are you all right?": a user who is fine says so
-            if "Are you all right" in s.text:
+        elif c == "check_in":  # "Are you all right?" / "press Yes to go on": a user who is fine says so
+            if "Are you all right" in s.text or "Press Yes" in s.text:
                 self._press(Button.YES, self._reaction(1.5))
         elif c == "farewell":
             self.mode = "idle"

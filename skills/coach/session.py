@@ -49,7 +49,7 @@ PRESENCE_PROMPT_S = (10.0, 20.0)  # IMPL: user unseen this long → ask them to 
 PRESENCE_PAUSE_S = 3.0  # IMPL: a game pauses once the user has been out of sight this long
 CHECK_IN_AFTER_S = 20.0  # no movement and no press this long while a response is expected → check in
 CHECK_IN_ANSWER_S = 15.0  # no answer to the check-in this long → pause and alert
-ALERT_REMIND_S = 60.0  # while paused after an alert, a gentle line this often
+ALERT_REMIND_S = 30.0  # while paused after an alert, a gentle line this often
 LONG_BREAK_MAX_S = 300.0  # a requested break lasts until Yes, at most this long
 BREAK_REMIND_S = 60.0
 CUT_AFTER_CORRECTION_S = 5.0  # a game is not cut sooner than this after a correction
@@ -79,6 +79,7 @@ class Session:
         self.check_ins = 0
         self.alerts = 0
         self._alert_open = False
+        self._was_present = True
         self.plan: tuple[Segment, ...] = ()
         if config.game_selection == "schedule":
             self.plan = config.schedule if config.schedule is not None else S.generate(
@@ -144,8 +145,9 @@ class Session:
         if obs.user_present:
             before = self._motion.last_move
             self._motion.update(now, obs)
-            if self._motion.last_move > before:
+            if self._motion.last_move > before or not self._was_present:  # moved, or came into view
                 ctx.last_activity = now
+        self._was_present = obs.user_present
         if obs.buttons:
             ctx.last_activity = now
         if Button.BREAK in obs.buttons:

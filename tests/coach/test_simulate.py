@@ -45,7 +45,7 @@ def test_every_game_is_played_in_its_share(typical_session):
     for g in ("workout", "sequence", "memory"):
         assert 0.18 <= m[g]["active_s"] / 1200.0 <= 0.34, g
     assert 0.07 <= m["imitation"]["active_s"] / 1200.0 <= 0.2
-    assert total / 1200.0 >= 0.82
+    assert total / 1200.0 >= 0.80  # rests the user asks for last until she presses Yes
 
 
 def test_the_same_seed_gives_the_same_session_and_another_seed_another():

@@ -153,6 +153,7 @@ class GestureAttempt:
         self.motion = MotionTracker(ctx.now, t.movement_deg)
         self.feedback = 0
         self.corrections = 0
+        self._corrected_at = -1e9
         self.redemos = 0
         self.prompts = 0
         self.last_comment = -1e9
@@ -195,7 +196,9 @@ class GestureAttempt:
         gap = now - self.last_comment
         settled = self.settle.still_for(now) >= t.settle_s
         overdue = since >= 2 * self.delay + t.settle_s if self.feedback == 0 else gap >= 2 * t.feedback_repeat_s
-        tried = self.motion.moved  # a correction answers an attempt; a still user is not corrected
+        # a correction answers an attempt (she moved since the gesture was asked); a user who never
+        # moved is not corrected, and nobody more than MAX_CORRECTIONS times
+        tried = self.motion.moved
         if tried and not ok and since >= self.delay and gap >= t.feedback_repeat_s and (settled or overdue):
             if self.corrections >= MAX_CORRECTIONS:
                 if self.redemos == 0:
@@ -209,6 +212,7 @@ class GestureAttempt:
                 ctx.emit(ctx.voice.correct(c))
                 self.feedback += 1
                 self.corrections += 1
+                self._corrected_at = now
                 self.last_comment = now
                 ctx.last_correction_t = now
                 return None
