@@ -37,6 +37,10 @@ from skills.coach.gestures import gesture as lookup
 from skills.coach.types import Action, Button, CoachError, Demonstrate, Say
 
 
+PACE_RANGE = (0.65, 1.5)  # fastest and slowest person relative to the profile
+RECALL_THINK_MAX_S = 12.0  # nobody thinks longer than this about one Memory pose without moving
+
+
 @dataclass(frozen=True)
 class UserProfile:
     """Parameters of one kind of user (times in s, angles in deg, rates per minute)."""
@@ -52,13 +56,16 @@ class UserProfile:
     fatigue_per_min: float = 0.012  # fractional slow-down per minute of exercise
     memory_span: float = 3.5  # items recalled reliably in the Memory game
     memory_span_sd: float = 0.8  # round-to-round variation of the span
-    between_users: float = 0.15  # each seeded user draws speed and reaction within ±this (1 SD, lognormal)
-    span_between_users: float = 0.6  # … and a span of their own (SD, items)
+    between_users: float = 0.33  # each seeded user draws speed and reaction within ±this (1 SD, lognormal)
+    span_between_users: float = 1.0  # … and a span of their own (SD, items)
+    think_between_users: float = 0.6  # … a Memory recall time of their own (1 SD, lognormal)
+    accept_between_users: float = 0.25  # … a readiness to rest of their own (SD of p_accept_break)
+    accuracy_between_users: float = 0.6  # … an aim and a share of mistakes of their own (1 SD, lognormal)
     p_recall_beyond: float = 0.3  # chance to get an item beyond the span right
     p_recall_helped: float = 0.6  # … an item the robot re-showed this game
     recall_think_s: float = 4.8  # to recall the next Memory pose
     press_delay_s: float = 1.0  # in the pose → press the attempt button
-    sequence_hold_s: float = 2.8  # each pose of the periodic Sequence movement
+    sequence_hold_s: float = 2.3  # each pose of the periodic Sequence movement
     sequence_think_s: float = 1.3
     p_sequence_forget: float = 0.08
     imitation_change_s: tuple[float, float] = (2.0, 4.5)
@@ -130,9 +137,20 @@ class SimulatedUser:
         p = profile(prof) if isinstance(prof, str) else prof
         self.rng = random.Random(seed)
         # One seed is one person: their own pace and memory around the profile's (Table 6.3's SDs).
-        pace = math.exp(self.rng.gauss(0.0, p.between_users))
-        self.p = replace(p, reaction_s=p.reaction_s * pace, speed_dps=p.speed_dps / pace,
-                         memory_span=max(1.5, self.rng.gauss(p.memory_span, p.span_between_users)))
+        # a person's pace: lognormal, kept within PACE_RANGE (no one is twice the study's slowest)
+        pace = min(max(math.exp(self.rng.gauss(0.0, p.between_users)), PACE_RANGE[0]), PACE_RANGE[1])
+        span = max(1.5, self.rng.gauss(p.memory_span, p.span_between_users))
+        think = math.exp(self.rng.gauss(0.0, p.think_between_users))
+        accept = min(0.95, max(0.0, self.rng.gauss(p.p_accept_break, p.accept_between_users)))
+        sloppy = math.exp(self.rng.gauss(0.0, p.accuracy_between_users))
+        tiring = math.exp(self.rng.gauss(0.0, 0.4))  # how quickly she tires: her own
+        self.p = replace(p, reaction_s=p.reaction_s * pace, speed_dps=p.speed_dps / pace, memory_span=span,
+                         recall_think_s=p.recall_think_s * think, p_accept_break=accept,
+                         sequence_think_s=p.sequence_think_s * pace, sequence_hold_s=p.sequence_hold_s * pace,
+                         angle_sd_deg=p.angle_sd_deg * sloppy ** 0.5, p_wrong_arm=p.p_wrong_arm * sloppy,
+                         p_wrong_direction=p.p_wrong_direction * sloppy,
+                         p_sequence_forget=min(0.5, p.p_sequence_forget * sloppy),
+                         fatigue_per_min=p.fatigue_per_min * tiring)
         self.profile = p
         self.left, self.right = _Arm(), _Arm()
         self.now = 0.0
@@ -315,7 +333,7 @@ class SimulatedUser:
         else:
             ok = self.rng.random() < p.p_recall_beyond
         g = true if ok else self.rng.choice([m for m in MEMORY_POOL if m is not true])
-        self._aim(g, self.now + self._reaction(p.recall_think_s))
+        self._aim(g, self.now + min(self._reaction(p.recall_think_s), RECALL_THINK_MAX_S))
         self._phase = "moving"
 
     # ---------------------------------------------------------------- stepping

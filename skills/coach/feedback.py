@@ -152,14 +152,17 @@ class PraiseSchedule:
         self.since = 0
         self.gap = rng.choice(self.GAPS)
         self.streak = 0
+        self.since_improved = 3
 
     def after_success(self, *, effort: bool = False, improved: bool = False, both: bool = False) -> tuple[str, ...] | None:
         self.since += 1
         self.streak += 1
+        self.since_improved += 1
         if effort:
             bank = P.PRAISE_EFFORT
-        elif improved:
+        elif improved and self.since_improved >= 3:  # "quicker!" now and then, not at every quick one
             bank = P.PRAISE_IMPROVED
+            self.since_improved = 0
         elif self.since >= self.gap:
             bank = (P.PRAISE_BOTH if both and self.rng.random() < 0.5
                     else P.PRAISE_STEADY if self.streak >= 6 and self.rng.random() < 0.3 else P.PRAISE)

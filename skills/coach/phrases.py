@@ -31,16 +31,20 @@ GAME_NAMES: Mapping[str, str] = {
 PRAISE = (
     "Awesome!", "Nice job!", "Fantastic!", "Great job!",  # TEXT
     "Excellent!", "Well done!", "Perfect!", "Wonderful!", "You're doing great!", "That's it!",
-    "Super!", "Terrific!", "Beautiful!", "Lovely!", "Very good!", "Brilliant!",
+    "Super!", "Terrific!", "Beautiful!", "Lovely!", "Very good!", "Brilliant!", "Good work!",
+    "Marvellous!", "Spot on!", "Splendid!",
 )
 # Praise tied to what the user just did (the schedule in ``feedback.PraiseSchedule`` picks one).
 PRAISE_EFFORT = (  # succeeded after a correction or a re-demonstration
     "There you go!", "Yes, that's it now!", "You got it!", "That's right, well done!",
-    "Nicely fixed!", "Much better!",
+    "Nicely fixed!", "Much better!", "Good correction!", "That's the way!", "You fixed it!",
+    "Right on now!",
 )
 PRAISE_IMPROVED = (  # faster than this user's own recent times
     "That was quicker!", "You're getting faster!", "Quick work!", "That was your fastest in a while!",
     "Now you've got the hang of it.",  # TEXT
+    "Faster than before!", "That was snappy!", "You're quicker each time!", "Nice and quick!",
+    "Speedy work!",
 )
 PRAISE_BOTH = (  # a gesture with both arms in the same pose
     "Both arms together, nice!", "Good, both arms at once!", "Both arms, well done!",
@@ -88,7 +92,8 @@ WORKOUT_DEMO = (
     "Do this.", "Now this one.", "Try this.", "Copy me.", "Like this.", "Follow me.",
     "Here's the next one.", "How about this?", "Next one.", "Your turn.", "Watch me.",
     "And this one.", "Let's try this.", "This one now.", "See if you can do this.",
-    "Here's another.", "Can you do this one?", "Let's do this one.",
+    "Here's another.", "Can you do this one?", "Let's do this one.", "Have a go at this.",
+    "Try this one.", "Copy this one.", "Here we go.", "Another one.", "Now like this.",
 )
 WORKOUT_REDEMO = (  # after two corrections: show the gesture again instead of a third
     "Let me show you again.", "Watch me once more.", "Here it is again.", "Let's look at it again.",
@@ -258,7 +263,9 @@ MEMORY_ALL = ("You remembered all {n}!", "All {n} right!", "That's all {n} in a 
 MEMORY_PLAIN_ALL = ("{n} correct.", "All {n} correct.", "{n} of {n} correct.")
 MEMORY_AGAIN = ("Here is gesture {k} again.", "Gesture {k} is this one.", "This is gesture {k}.",
                 "Watch gesture {k} again.")
-MEMORY_REMIND = ("Show me gesture {k}.", "What is gesture {k}?", "Now gesture {k}.", "Can you show me gesture {k}?")
+MEMORY_REMIND = ("Show me gesture {k}.", "What is gesture {k}?", "Now gesture {k}.", "Can you show me gesture {k}?",
+                 "Which one is gesture {k}?", "Gesture {k}, please.", "Do you remember gesture {k}?",
+                 "Let's see gesture {k}.")
 MEMORY_TIME_UP_WRONG = ("Not quite; gesture {k} was this one. We'll stop the Memory game here.",
                         "Gesture {k} was this one. That's the end of the Memory game for now.")
 MEMORY_RESHOW = ("Here is the sequence again, from the start.", "Let me show you the gestures again.",

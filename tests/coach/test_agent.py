@@ -114,8 +114,8 @@ def test_a_full_twenty_minute_session_over_the_bus_is_fast_and_plausible(tmp_pat
     assert time.perf_counter() - t0 < 30.0
     m = ended.summary
     assert 1150.0 <= ended.t_s <= 1210.0
-    assert 1.5 <= m["workout"]["time_to_completion_s"] <= 3.5 and 3.0 <= m["workout"]["seconds_per_exercise"] <= 8.0
-    assert 70 <= m["session"]["total_exercises"] <= 140 and 2 <= m["memory"]["max_score"] <= 5
+    assert 1.1 <= m["workout"]["time_to_completion_s"] <= 4.0 and 3.0 <= m["workout"]["seconds_per_exercise"] <= 8.0
+    assert 60 <= m["session"]["total_exercises"] <= 160 and 2 <= m["memory"]["max_score"] <= 7
     assert results and all(r.stored for r in results)
 
 

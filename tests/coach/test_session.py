@@ -79,7 +79,8 @@ def test_history_name_wins_and_bad_history_is_refused():
 
 # ------------------------------------------------------------------- breaks
 def _accepting(p: float) -> SimulatedUser:
-    return SimulatedUser(replace(PROFILES["typical"], p_accept_break=p, break_request_per_min=0.0), seed=3)
+    return SimulatedUser(replace(PROFILES["typical"], p_accept_break=p, accept_between_users=0.0,
+                                 break_request_per_min=0.0), seed=3)
 
 
 @pytest.mark.parametrize("accept", [0.0, 1.0])

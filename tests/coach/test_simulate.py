@@ -24,17 +24,17 @@ def test_a_twenty_minute_session_runs_fast_and_lands_near_table_6_3(typical_sess
     assert wall < 10.0
     assert 1150.0 <= m["session"]["duration_s"] <= 1205.0
     w, s, mem, im, ses = m["workout"], m["sequence"], m["memory"], m["imitation"], m["session"]
-    assert 1.5 <= w["time_to_completion_s"] <= 3.5  # Table 6.3: 2.18
+    assert 1.1 <= w["time_to_completion_s"] <= 3.5  # Table 6.3: 2.18 (0.54)
     assert 3.0 <= w["seconds_per_exercise"] <= 8.0  # 5.07
     assert w["feedback_pct"] <= 20.0 and w["failures"] <= 2 and w["prompts"] <= 2  # 5.2 %, 0, 0
-    assert 4.0 <= s["time_to_completion_s"] <= 9.0  # 5.95
-    assert 2 <= s["sequences"] <= 9 and 8 <= s["pairs"] <= 28  # 5.0, 15.1
+    assert 2.5 <= s["time_to_completion_s"] <= 10.0  # 5.95 (1.26)
+    assert 2 <= s["sequences"] <= 10 and 8 <= s["pairs"] <= 31  # 5.0 (1.41), 15.1 (4.06)
     assert s["pairs"] >= 3 * s["sequences"]
-    assert 5.0 <= s["feedback_pct"] <= 45.0  # 22.3 %
-    assert 2 <= mem["max_score"] <= 5  # 3.26
+    assert 0.0 < s["feedback_pct"] <= 50.0  # 22.3 % (11.8)
+    assert 2 <= mem["max_score"] <= 6  # 3.26 (1.31)
     assert 4.0 <= mem["time_per_attempt_s"] <= 12.0  # 7.64
     assert im["prompts"] <= 4  # 0.64
-    assert 70 <= ses["total_exercises"] <= 140  # 103.59
+    assert 60 <= ses["total_exercises"] <= 160  # 103.59 (27.3)
     assert ses["breaks_offered"] == 3 and ses["breaks_taken"] <= 4  # 1.08
 
 
@@ -132,7 +132,7 @@ def test_the_user_answers_break_offers_by_policy():
     from dataclasses import replace
     say = Say("Would you like to take a short break? Press Yes or No.", "break_offer", 1)
     for p, want in ((1.0, Button.YES), (0.0, Button.NO)):
-        u = SimulatedUser(replace(PROFILES["typical"], p_accept_break=p), seed=2)
+        u = SimulatedUser(replace(PROFILES["typical"], p_accept_break=p, accept_between_users=0.0), seed=2)
         u.observe(say, 0.0)
         pressed = [b for i in range(1, 200) for b in u.step(i * 0.05, 0.05)[2]]
         assert pressed == [want]
@@ -159,16 +159,67 @@ def test_games_change_every_one_to_two_and_a_half_minutes(typical_session):
     assert imitation and all(d <= 105.0 for d in imitation)
 
 
-@pytest.mark.slow
-def test_the_typical_profile_sits_within_one_sd_of_table_6_3():
+POPULATION_SEEDS = range(1, 21)  # 20 typical older adults, one session each
+
+
+@pytest.fixture(scope="module")
+def population():
+    return [simulate_session(CoachConfig(user_name="Alice"), SimulatedUser("typical", seed=s), seed=s).measures
+            for s in POPULATION_SEEDS]
+
+
+def test_the_simulated_population_is_as_varied_as_the_study_and_centred_on_it(population):
+    """Table 6.3 over 20 sessions: each mean within one of the table's SDs of its mean, each SD
+    within a factor 2 of the table's SD (a count the table has at 0 ± 0: mean and SD under 0.5)."""
     from skills.coach.measures import TABLE_6_3, versus_table_6_3
 
-    runs = [simulate_session(CoachConfig(user_name="Alice"), SimulatedUser("typical", seed=50 + s), seed=s).measures
-            for s in range(4)]
-    rows = {r["name"]: r for r in versus_table_6_3(runs)}
+    rows = {r["name"]: r for r in versus_table_6_3(population)}
     assert set(rows) == {name for name, *_ in TABLE_6_3}
+    assert all(r["sessions"] == len(POPULATION_SEEDS) for r in rows.values())
     missed = {n: (r["ours"], r["paper"], r["paper_sd"]) for n, r in rows.items() if not r["within_sd"]}
     assert missed == {}
+    spread = {n: (r["ours_sd"], r["paper_sd"]) for n, r in rows.items()
+              if not (r["paper_sd"] / 2 <= r["ours_sd"] <= 2 * r["paper_sd"] if r["paper_sd"] else r["ours_sd"] < 0.5)}
+    assert spread == {}, "SD outside a factor 2 of Table 6.3's"
+
+
+def test_every_simulated_session_is_a_plausible_older_adult(population):
+    """Each individual session within 3.5 of the table's SDs of its mean (the slowest and quickest of
+    a 33-person study sit about 2.5 SD out; a 0 ± 0 count: at most 2)."""
+    from skills.coach.measures import TABLE_6_3
+
+    for seed, m in zip(POPULATION_SEEDS, population):
+        for name, (group, key), mean, sd in TABLE_6_3:
+            v = m[group][key]
+            assert v is not None, (seed, name)
+            assert (abs(v - mean) <= 3.5 * sd) if sd else v <= 2, (seed, name, v, mean, sd)
+        assert m["safety"]["alerts"] == 0, "a typical user who is fine never raises an alert"
+
+
+def test_a_twenty_minute_session_repeats_itself_rarely(population):
+    fractions = [m["speech"]["exact_repeat_fraction"] for m in population]
+    assert max(fractions) <= 0.15, fractions
+    assert all(m["speech"]["utterances"] >= 100 for m in population), "and it still talks"
+
+
+def test_praise_comes_on_a_schedule_not_after_every_success():
+    res = simulate_session(CoachConfig(user_name="Alice"), SimulatedUser("typical", seed=4), seed=4)
+    praise = [a for _, a in res.trace if isinstance(a, Say) and a.category == "praise"]
+    successes = [r for r in res.records if r.kind == "exercise" and r.data["outcome"] == "success"]
+    assert 0.2 * len(successes) <= len(praise) <= 0.6 * len(successes)
+    named = [p for p in praise if "Alice" in p.text]
+    assert 1 <= len(named) <= len(praise) // 2, "her name now and then"
+
+
+def test_a_frail_user_gets_more_time_before_a_correction():
+    def paces(profile_name, seed):
+        res = simulate_session(CoachConfig(user_name="Alice", session_minutes=8), SimulatedUser(profile_name, seed=seed),
+                               seed=seed)
+        return [r.data["pace"] for r in res.records if r.kind == "exercise" and "pace" in r.data]
+
+    frail, typical = paces("frail", 3), paces("typical", 3)
+    later = lambda xs: sorted(xs[len(xs) // 2:])[len(xs[len(xs) // 2:]) // 2]  # noqa: E731
+    assert later(frail) >= 1.4 * later(typical), (later(frail), later(typical))
 
 
 def test_the_simulated_user_picks_games_in_the_choice_condition():
