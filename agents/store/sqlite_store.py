@@ -105,7 +105,7 @@ class Store:
                 raise StoreError(f"{path}: could not switch to WAL journaling (got {mode})")
             conn.execute(f"PRAGMA synchronous={synchronous.upper()}")
             conn.execute("PRAGMA foreign_keys=ON")
-            verdict = ", ".join(row[0] for row in conn.execute("PRAGMA quick_check(5)"))
+            verdict = " ".join(", ".join(row[0] for row in conn.execute("PRAGMA quick_check(5)")).split())
             if verdict != "ok":  # a page is damaged: refuse it rather than read half a history
                 raise DatabaseDamagedError(f"the database {path} is damaged (SQLite: {verdict[:200]}); "
                                            "move it aside or restore a backup")
@@ -116,7 +116,7 @@ class Store:
         except sqlite3.DatabaseError as exc:
             conn.close()
             if "malformed" in str(exc) or "corrupt" in str(exc):
-                raise DatabaseDamagedError(f"the database {path} is damaged (SQLite: {exc}); "
+                raise DatabaseDamagedError(f"the database {path} is damaged (SQLite: {' '.join(str(exc).split())}); "
                                            "move it aside or restore a backup") from None
             raise StoreError(f"{path} is not a usable Hearth database: {exc}") from None
         except BaseException:

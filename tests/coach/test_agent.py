@@ -129,3 +129,54 @@ def test_gesture_and_face_commands_map_onto_the_body():
     assert cmd.right == A(180, 0) and cmd.left == A(0, 0) and cmd.duration_s == 1.2  # mirrored
     assert to_action(gesture_cmd(d)) == d
     assert face_cmd(C.ExpressionCmd(expression="happy")).eyebrows == 1.0
+
+
+def test_a_frozen_user_raises_a_coach_alert_that_operator_watch_coach_shows(tmp_path):
+    import asyncio
+
+    from agents.operator.show import sample_line
+    from agents.operator.watch import watch, watch_keys
+
+    async def main(clock):
+        bus = MemoryBus("coachalert")
+        async with Harness(bus, clock) as h:
+            lines: list[str] = []
+            stop = asyncio.Event()
+            follower = asyncio.create_task(watch(bus, watch_keys(["coach"], home="coachalert"),
+                                                 lambda s, wall: lines.append(sample_line(s, "coachalert", wall)),
+                                                 stop=stop))
+            user = UserSimAgent(h.bus, clock, UserSimConfig(perception="direct", seed=2, events="freeze@40-400"))
+            coach = CoachAgent(h.bus, clock, CoachAgentConfig(user="Gil", minutes=4.0, seed=2))
+            await h.start(SpeechAgent(h.bus, clock, SpeechConfig(engine="estimate")), user, coach)
+            await clock.sleep(5.0)
+            assert not h.outputs[C.SESSION.key], "no session until someone asks for one"
+            h.publish(C.START_SESSION, C.StartSessionCmd(user="Gil", minutes=4.0, seed=2))
+            alert = await h.wait_for(C.ALERT, lambda m: True, timeout_s=300)
+            await h.wait_for(C.SESSION, lambda m: m.kind == "ended", timeout_s=400)
+            stop.set()
+            await follower
+            return alert, lines, coach
+
+    alert, lines, coach = run_virtual(main)
+    assert alert.user == "Gil" and alert.reason == "no_response" and alert.session
+    assert 40.0 + 20.0 <= alert.t_s <= 40.0 + 20.0 + 15.0 + 20.0 and alert.still_s >= 34.0
+    assert alert.time.endswith("+00:00"), "wall-clock time of the alert"
+    shown = [ln for ln in lines if "coach/alert" in ln]
+    assert len(shown) == 1 and "AlertEvent" in shown[0] and "no_response" in shown[0] and "Gil" in shown[0]
+    assert [(a.session, a.reason, a.t_s) for a in coach.alerts] == [(alert.session, alert.reason, alert.t_s)]
+
+
+def test_the_coach_agent_waits_to_be_asked_by_default_and_the_deploy_layouts_keep_it_so():
+    from pathlib import Path
+
+    from agents.deploy.layout import load_layout
+
+    assert CoachAgentConfig().autostart is False
+    assert CoachAgentConfig().seed is None, "a drawn seed per session unless one is given"
+    layouts = sorted(Path(__file__).resolve().parents[2].joinpath("deploy", "layouts").glob("*.toml"))
+    assert layouts
+    for path in layouts:
+        layout = load_layout(path, check_files=False)
+        coach = [p for p in layout.processes if "coach" in p.agents]
+        assert coach, path
+        assert not coach[0].config.get("coach", {}).get("autostart", False), f"{path.name} starts a session by itself"
