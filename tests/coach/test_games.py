@@ -4,9 +4,10 @@ from __future__ import annotations
 import re
 
 from bus_schemas.perception import ArmAngles
-from skills.coach import Button, Demonstrate, MirrorUser, Record, Say, gesture
+from skills.coach import Button, CoachConfig, Demonstrate, MirrorUser, Record, Say, Segment, gesture, simulate_session
 from skills.coach import phrases as P
 from skills.coach.gestures import MEMORY_POOL, same_target
+from world2d.user_model import SimulatedUser
 
 
 def _exercise(a) -> bool:
@@ -304,3 +305,106 @@ def test_praise_raises_the_eyebrows_and_the_next_demonstration_relaxes_them(kit)
     assert happy, "praise within eight successes"
     assert d.run_until(lambda a: isinstance(a, FaceExpression), 10.0).expression == "neutral"
     assert d.run_until(kit.is_demo("workout"), 0.1), "relaxed as the next gesture is shown"
+
+
+# ------------------------------------------------------------------- games end properly
+def test_after_a_break_the_same_sequence_pair_resumes_at_the_interrupted_repetition(kit):
+    d = kit.Driver(kit.game_session("sequence"))
+    a = d.run_until(kit.is_demo("sequence", 1))
+    b = d.run_until(kit.is_demo("sequence", 2))
+    d.run_until(kit.is_say("your_turn"), 10.0)
+    d.quiet()
+    for demo in (a, b):  # repetition one
+        d.pose(*kit.pose_of(gesture(demo.gesture)))
+        d.run_until(_exercise, 3.0)
+        d.run_for(0.5)
+    d.press(Button.BREAK)
+    d.run_until(kit.is_say("break_start"), 2.0)
+    d.run_for(25.0)
+    d.press(Button.YES)
+    d.run_until(kit.is_say("break_end"), 5.0)
+    again = [d.run_until(kit.is_demo("sequence", 1), 20.0), d.run_until(kit.is_demo("sequence", 2), 10.0)]
+    assert [x.gesture for x in again] == [a.gesture, b.gesture], "the same pair, not a new one"
+    assert any(s.text in P.SEQUENCE_RESUME for s in d.says(category="instruction"))
+    d.run_until(kit.is_say("your_turn"), 10.0)
+    d.quiet()
+    for demo in (a, b):
+        d.pose(*kit.pose_of(gesture(demo.gesture)))
+        d.run_until(_exercise, 3.0)
+        d.run_for(0.5)
+    assert [r.data["rep"] for r in d.records("sequence_pair")] == [1, 2], "the count carries on: two, not one"
+
+
+def test_after_a_break_the_same_memory_sequence_resumes(kit):
+    d = kit.Driver(kit.game_session("memory", seconds=400.0, minutes=12.0))
+    shown: dict[int, str] = {}
+    _collect_shown(d, kit, shown)
+    _memory_round(d, kit, shown)
+    _collect_shown(d, kit, shown)
+    assert sorted(shown) == [1, 2, 3, 4]
+    before = dict(shown)
+    d.press(Button.BREAK)
+    d.run_until(kit.is_say("break_start"), 2.0)
+    d.run_for(20.0)
+    d.press(Button.YES)
+    d.run_until(kit.is_say("break_end"), 5.0)
+    again: dict[int, str] = {}
+    t_back = d.t
+    _collect_shown(d, kit, again)
+    assert again == before, "the gestures shown so far, shown again in the same order"
+    assert any(s.text in P.MEMORY_RESHOW for s in d.says(t_back))
+    assert _memory_round(d, kit, again) == ["One!", "Two!", "Three!", "Four!"]
+
+
+def test_a_memory_round_is_played_to_its_end_and_a_wrong_answer_is_answered_at_time_up(kit):
+    d = kit.Driver(kit.game_session("memory", seconds=60.0, minutes=10.0))
+    shown: dict[int, str] = {}
+    _collect_shown(d, kit, shown)
+    _memory_round(d, kit, shown)
+    _collect_shown(d, kit, shown)  # round two starts before the game's minute is up
+    game_end = d.session._game.end_time
+    replies = []
+    for k in (1, 2, 3):  # slowly, so the game's time runs out in the middle of the round
+        d.run_for(9.0)
+        d.pose(*kit.pose_of(gesture(shown[k])) if k != 3 else (kit.REST, kit.REST))
+        d.run_for(0.3)
+        d.press(Button.ATTEMPT)
+        replies.append(d.run_until(lambda a: isinstance(a, Say) and a.category in ("count", "empathy"), 3.0))
+        d.quiet()
+    assert d.t > game_end, "the time is up by now"
+    assert [r.category for r in replies] == ["count", "count", "empathy"], "the wrong answer gets its answer"
+    assert any(replies[2].text.endswith(w.format(k="three")) for w in P.MEMORY_AGAIN)
+    assert d.session.current_game == "memory", "the round goes on after time-up"
+    d.pose(*kit.pose_of(gesture(shown[3])))
+    d.run_for(0.3)
+    d.press(Button.ATTEMPT)
+    assert d.run_until(kit.is_say("count"), 3.0).text == "Three!"
+    d.quiet()
+    d.pose(*kit.pose_of(gesture(shown[4])))
+    d.run_for(0.3)
+    d.press(Button.ATTEMPT)
+    assert d.run_until(kit.is_say("count"), 3.0).text == "Four!"
+    rounds = d.records("memory_round")
+    assert rounds[-1].data["shown"] == 4 and rounds[-1].data["complete"], "ended with the round, not in it"
+
+
+def test_the_record_is_mentioned_once_a_session(kit, alice_history):
+    cfg = CoachConfig(user_name="Alice", session_minutes=12,
+                      schedule=(Segment("workout", 140), Segment("memory", 90), Segment("workout", 140),
+                                Segment("memory", 90)))
+    res = simulate_session(cfg, SimulatedUser("typical", seed=2), history=alice_history, seed=2)
+    says = [a.text for _, a in res.trace if isinstance(a, Say)]
+    workout_record = [t for t in says if any(b.format(best=40) in t for b in P.SCORE_BEST)]
+    memory_record = [t for t in says if t in [m.format(best=4) for m in P.MEMORY_BEST]]
+    assert len(workout_record) == 1 and len(memory_record) == 1, (workout_record, memory_record)
+
+
+def test_the_session_does_not_end_right_after_a_correction(kit):
+    for seed in range(6):
+        res = simulate_session(CoachConfig(user_name="Alice", session_minutes=5),
+                               SimulatedUser("frail", seed=seed), seed=seed)
+        says = [(t, a) for t, a in res.trace if isinstance(a, Say)]
+        farewell_t = next(t for t, a in says if a.category == "farewell")
+        last_correction = [t for t, a in says if a.category == "correction"]
+        if last_correction:
+            assert farewell_t - last_correction[-1] >= 5.0, (seed, farewell_t, last_correction[-1])

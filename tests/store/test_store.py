@@ -307,3 +307,23 @@ def test_a_database_damaged_inside_a_page_is_refused_with_a_clear_error(tmp_path
     with pytest.raises(DatabaseDamagedError, match="damaged"):
         Store.open(path)
 
+
+
+def test_last_time_means_the_last_session_and_best_means_best_ever(store):
+    """The coach's history: the greeting's "last time" facts come from the last session (best 2),
+    "your best" from the best ever (4)."""
+    import asyncio
+
+    from bus_schemas.database import HistoryRequest
+    from agents.database import DatabaseAgent, DatabaseConfig, coach_history
+    from agents.runtime.memory_bus import MemoryBus
+
+    play_session(store, "Alice", DAY1, memory_score=4)
+    play_session(store, "Alice", DAY2, memory_score=2)
+    agent = DatabaseAgent(MemoryBus("hist"), None, DatabaseConfig())
+    agent.store = store
+    reply = asyncio.run(agent.history(HistoryRequest(request_id="r", user="Alice")))
+    h = coach_history(reply)
+    assert h.last_session["memory_max"] == 2 and h.high_scores["memory"] == 4
+    assert h.last_session["total_exercises"] == 2 + 1  # two Workout completions, one correct Memory gesture
+    assert h.last_workout_completion_s == pytest.approx(2.5)
