@@ -41,7 +41,7 @@ def test_secured_configs_use_tls_and_usrpwd_and_commit_no_secret():
     operator_rules = [rules[r] for r in policy["rules"]]
     allowed_puts = {k for r in operator_rules if r["permission"] == "allow" and "put" in r["messages"]
                     and "ingress" in r["flows"] for k in r["key_exprs"]}
-    assert allowed_puts == {"hearth/*/dialogue/utterance", "hearth/*/coach/button"}
+    assert allowed_puts == {"hearth/*/dialogue/utterance", "hearth/*/coach/button", "hearth/*/coach/start_session"}
     assert any(r["permission"] == "deny" and "hearth/*/action/**" in r["key_exprs"] and "put" in r["messages"]
                for r in operator_rules)
     for name in ("agent-secure.json5", "operator-secure.json5"):
