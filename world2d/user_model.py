@@ -14,16 +14,19 @@ confused; Imitation poses are self-chosen with occasional pauses; yes/no/break/a
 follow a policy (accept some break offers, ask for a break now and then, pick games).
 
 Profiles: ``typical`` is calibrated so a 20-minute session lands near the older adults of
-Table 6.3 (Workout ≈ 2.2 s to completion, ≈ 5 s per exercise; Sequence ≈ 6 s per gesture; Memory
-average maximum ≈ 3.3; ≈ 100 exercises); ``frail`` is slower and forgets more; ``fit`` is quicker.
-Each seed is one person drawn around the profile (own pace and memory span).
+Table 6.3; ``frail`` is slower and forgets more; ``fit`` is quicker. Each seed is one person drawn
+around the profile: her own pace (reaction and joint speed, lognormal, within ``PACE_RANGE``),
+memory span, Memory recall time, readiness to rest, accuracy and how quickly she tires — so a
+population of seeds is as varied as the study's 33 older adults, not 33 copies of its mean.
 
-Calibration, ``typical``, 40 seeded users × 20 min (``simulate_session``), mean (SD) vs Table 6.3:
-Workout 2.18 s (0.29) vs 2.18 (0.54) to completion, 5.42 s (0.34) vs 5.07 (0.58) per exercise,
-feedback 4.1 % vs 5.2 %, 0 failures, 0 prompts; Sequence 6.50 s (0.58) vs 5.95 (1.26) per gesture,
-5.0 vs 5.0 sequences, 16.5 vs 15.1 pairs, feedback 21.0 % vs 22.3 %; Memory average maximum
-3.23 (0.76) vs 3.26 (1.31), 7.66 s vs 7.64 s per attempt; Imitation prompts 0.80 vs 0.64;
-108.1 (7.1) vs 103.6 (27.3) exercises; 1.40 vs 1.08 breaks taken.
+Calibration, ``typical``, 20 seeded users × 20 min (``simulate_session``; seeds 1–20, the set the
+spread was tuned on), mean (SD) vs Table 6.3: Workout 2.26 s (0.56) vs 2.18 (0.54) to completion,
+5.07 s (0.73) vs 5.07 (0.58) per exercise, feedback 6.0 % (4.1) vs 5.2 (4.9); Sequence 6.30 s (1.88)
+vs 5.95 (1.26), 5.6 (2.0) vs 5.0 (1.4) sequences, 17.9 (5.4) vs 15.1 (4.1) pairs, feedback 25 % (14)
+vs 22 (12); Memory best 3.9 (0.8) vs 3.26 (1.31), 7.3 s (2.3) vs 7.64 (4.03) per attempt; Imitation
+prompts 0.95 (0.87) vs 0.64 (1.13); 118 (18) vs 104 (27) exercises; 1.3 (1.2) vs 1.08 (1.23) breaks.
+On seeds 100–119 (not tuned on) every mean is within one SD and every SD within a factor 2 except
+total exercises, SD 13.3 against 27.3 (ratio 0.49).
 """
 from __future__ import annotations
 
