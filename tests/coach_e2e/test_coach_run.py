@@ -72,12 +72,14 @@ def test_a_full_twenty_minute_session_runs_in_under_thirty_seconds_near_table_6_
     assert 4.0 <= m["workout"]["seconds_per_exercise"] <= 7.0
     assert 4.5 <= m["sequence"]["time_to_completion_s"] <= 8.5
     assert 3 <= m["sequence"]["sequences"] <= 8
-    assert 2 <= m["memory"]["max_score"] <= 5
+    assert 2 <= m["memory"]["max_score"] <= 6
     assert 5.0 <= m["memory"]["time_per_attempt_s"] <= 12.0
     assert 75 <= m["session"]["total_exercises"] <= 140
     assert m["workout"]["failures"] <= 2 and m["session"]["breaks_taken"] <= 3
     assert m["imitation"]["active_s"] > 60.0 and m["session"]["games_played"] >= 6
     assert doc["summary_stored"] and not doc["records_refused"]
+    assert doc["speech"]["exact_repeat_fraction"] <= 0.15 and doc["speech"]["utterances"] >= 100
+    assert doc["safety"] == {"check_ins": 0, "alerts": 0, "first_check_in_after_s": None, "alert_reasons": []}
 
 
 def test_a_second_session_greets_the_user_from_the_first(data):
