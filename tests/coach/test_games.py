@@ -408,3 +408,21 @@ def test_the_session_does_not_end_right_after_a_correction(kit):
         last_correction = [t for t, a in says if a.category == "correction"]
         if last_correction:
             assert farewell_t - last_correction[-1] >= 5.0, (seed, farewell_t, last_correction[-1])
+
+
+def test_imitation_never_praises_a_user_who_is_hardly_moving(kit):
+    """ "You make this look easy" is for someone moving freely; a user who changes pose rarely hears
+    neutral commentary at most, and a still one no more than two prompts in a row."""
+    d = kit.Driver(kit.game_session("imitation", seconds=90.0))
+    d.run_until(kit.is_say("game_intro"))
+    d.quiet()
+    t0 = d.t
+    poses = [ArmAngles(30, 0), ArmAngles(60, 0)]
+    while d.t - t0 < 85.0:  # one slow change every 12 s, and the check-in never due
+        p = poses[int((d.t - t0) / 12.0) % 2]
+        d.pose(p, ArmAngles(0, 0))
+        d.step()
+    said = d.says(t0)
+    assert not [s for s in said if s.text in P.IMITATION_COMMENT_MOVING], [s.text for s in said]
+    prompts = [s for s in said if s.category == "prompt"]
+    assert prompts and all(s.text in P.PROMPT_IMITATION for s in prompts)
