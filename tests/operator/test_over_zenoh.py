@@ -1,8 +1,9 @@
 """``hearth operator …`` as a subprocess against a system the test starts over Zenoh on loopback.
 
 One system process serves the whole module: the household robot (world grounding dialogue
-planning action), the exercise coach with its voice (coach speech; a 20-minute session starts at
-once, with nobody in front of the camera), and the database holding one session of Alice,
+planning action), the exercise coach with its voice (coach speech; it waits to be asked, and the
+break test asks with ``hearth operator start``; nobody sits in front of the camera), and the
+database holding one session of Alice,
 listening on a free port in a unique home.
 """
 from __future__ import annotations
@@ -149,6 +150,8 @@ async def test_history_prints_the_stored_session(system):
 
 async def test_press_break_makes_the_coach_take_a_break(system):
     home, port = system
+    rc, out, err = await operator("start", "--user", "Carol", port=port, home=home)  # no session by itself
+    assert rc == 0 and "started for Carol" in out, err
     rc, out, err = await operator("press", "break", "--wait", "3", "--json", port=port, home=home)
     assert rc == 0, err
     doc = json.loads(out)
