@@ -95,6 +95,10 @@ async def _fuzz(system_, batch) -> dict:
         for (kind, t), (pkind, payload) in batch:
             tp = t.type if kind == "topic" else t.request
             ok = decodes(tp, payload)
+            if ok and t.key == "coach/start_session":
+                # a well-formed start request is no fuzz: it runs a session of up to three hours on the
+                # shared system, and the tests after this one could not start theirs
+                continue
             bad[t.key] += not ok
             kinds[pkind, ok] += 1
             if kind == "topic":
