@@ -73,9 +73,11 @@ class StartSessionCmd(Message, frozen=True):
 
 
 class AlertEvent(Message, frozen=True):
-    """Someone should look in on the user now: she showed no movement, pressed nothing and did not
-    answer "Are you all right?" (``reason`` ``no_response``), or answered No (``not_ok``). The
-    session is paused until she moves or presses a button."""
+    """Someone should look in on the user now: a safety check-in went unanswered.
+
+    She showed no movement, pressed nothing and did not answer "Are you all right?" (``reason``
+    ``no_response``), or answered No (``not_ok``). The session is paused until she moves or
+    presses a button."""
 
     user: str
     session: str  # the coach's session key
