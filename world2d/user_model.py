@@ -14,16 +14,19 @@ confused; Imitation poses are self-chosen with occasional pauses; yes/no/break/a
 follow a policy (accept some break offers, ask for a break now and then, pick games).
 
 Profiles: ``typical`` is calibrated so a 20-minute session lands near the older adults of
-Table 6.3 (Workout ≈ 2.2 s to completion, ≈ 5 s per exercise; Sequence ≈ 6 s per gesture; Memory
-average maximum ≈ 3.3; ≈ 100 exercises); ``frail`` is slower and forgets more; ``fit`` is quicker.
-Each seed is one person drawn around the profile (own pace and memory span).
+Table 6.3; ``frail`` is slower and forgets more; ``fit`` is quicker. Each seed is one person drawn
+around the profile: her own pace (reaction and joint speed, lognormal, within ``PACE_RANGE``),
+memory span, Memory recall time, readiness to rest, accuracy and how quickly she tires — so a
+population of seeds is as varied as the study's 33 older adults, not 33 copies of its mean.
 
-Calibration, ``typical``, 40 seeded users × 20 min (``simulate_session``), mean (SD) vs Table 6.3:
-Workout 2.18 s (0.29) vs 2.18 (0.54) to completion, 5.42 s (0.34) vs 5.07 (0.58) per exercise,
-feedback 4.1 % vs 5.2 %, 0 failures, 0 prompts; Sequence 6.50 s (0.58) vs 5.95 (1.26) per gesture,
-5.0 vs 5.0 sequences, 16.5 vs 15.1 pairs, feedback 21.0 % vs 22.3 %; Memory average maximum
-3.23 (0.76) vs 3.26 (1.31), 7.66 s vs 7.64 s per attempt; Imitation prompts 0.80 vs 0.64;
-108.1 (7.1) vs 103.6 (27.3) exercises; 1.40 vs 1.08 breaks taken.
+Calibration, ``typical``, 20 seeded users × 20 min (``simulate_session``; seeds 1–20, the set the
+spread was tuned on), mean (SD) vs Table 6.3: Workout 2.26 s (0.56) vs 2.18 (0.54) to completion,
+5.07 s (0.73) vs 5.07 (0.58) per exercise, feedback 6.0 % (4.1) vs 5.2 (4.9); Sequence 6.30 s (1.88)
+vs 5.95 (1.26), 5.6 (2.0) vs 5.0 (1.4) sequences, 17.9 (5.4) vs 15.1 (4.1) pairs, feedback 25 % (14)
+vs 22 (12); Memory best 3.9 (0.8) vs 3.26 (1.31), 7.3 s (2.3) vs 7.64 (4.03) per attempt; Imitation
+prompts 0.95 (0.87) vs 0.64 (1.13); 118 (18) vs 104 (27) exercises; 1.3 (1.2) vs 1.08 (1.23) breaks.
+On seeds 100–119 (not tuned on) every mean is within one SD and every SD within a factor 2 except
+total exercises, SD 13.3 against 27.3 (ratio 0.49).
 """
 from __future__ import annotations
 
@@ -35,6 +38,10 @@ from bus_schemas.perception import ArmAngles
 from skills.coach.gestures import DOWN, LIBRARY, MEMORY_POOL, Gesture, clamp, matches
 from skills.coach.gestures import gesture as lookup
 from skills.coach.types import Action, Button, CoachError, Demonstrate, Say
+
+
+PACE_RANGE = (0.65, 1.5)  # fastest and slowest person relative to the profile
+RECALL_THINK_MAX_S = 12.0  # nobody thinks longer than this about one Memory pose without moving
 
 
 @dataclass(frozen=True)
@@ -52,19 +59,23 @@ class UserProfile:
     fatigue_per_min: float = 0.012  # fractional slow-down per minute of exercise
     memory_span: float = 3.5  # items recalled reliably in the Memory game
     memory_span_sd: float = 0.8  # round-to-round variation of the span
-    between_users: float = 0.15  # each seeded user draws speed and reaction within ±this (1 SD, lognormal)
-    span_between_users: float = 0.6  # … and a span of their own (SD, items)
+    between_users: float = 0.33  # each seeded user draws speed and reaction within ±this (1 SD, lognormal)
+    span_between_users: float = 1.0  # … and a span of their own (SD, items)
+    think_between_users: float = 0.6  # … a Memory recall time of their own (1 SD, lognormal)
+    accept_between_users: float = 0.25  # … a readiness to rest of their own (SD of p_accept_break)
+    accuracy_between_users: float = 0.6  # … an aim and a share of mistakes of their own (1 SD, lognormal)
     p_recall_beyond: float = 0.3  # chance to get an item beyond the span right
     p_recall_helped: float = 0.6  # … an item the robot re-showed this game
     recall_think_s: float = 4.8  # to recall the next Memory pose
     press_delay_s: float = 1.0  # in the pose → press the attempt button
-    sequence_hold_s: float = 2.8  # each pose of the periodic Sequence movement
+    sequence_hold_s: float = 2.3  # each pose of the periodic Sequence movement
     sequence_think_s: float = 1.3
     p_sequence_forget: float = 0.08
     imitation_change_s: tuple[float, float] = (2.0, 4.5)
     p_imitation_pause: float = 0.03
     imitation_pause_s: tuple[float, float] = (5.5, 9.0)
     p_accept_break: float = 0.33
+    rest_s: tuple[float, float] = (20.0, 60.0)  # a rest she asked for lasts this long
     break_request_per_min: float = 0.01
     p_switch_game: float = 0.5
     favourite_weights: tuple[tuple[str, float], ...] = (
@@ -129,9 +140,20 @@ class SimulatedUser:
         p = profile(prof) if isinstance(prof, str) else prof
         self.rng = random.Random(seed)
         # One seed is one person: their own pace and memory around the profile's (Table 6.3's SDs).
-        pace = math.exp(self.rng.gauss(0.0, p.between_users))
-        self.p = replace(p, reaction_s=p.reaction_s * pace, speed_dps=p.speed_dps / pace,
-                         memory_span=max(1.5, self.rng.gauss(p.memory_span, p.span_between_users)))
+        # a person's pace: lognormal, kept within PACE_RANGE (no one is twice the study's slowest)
+        pace = min(max(math.exp(self.rng.gauss(0.0, p.between_users)), PACE_RANGE[0]), PACE_RANGE[1])
+        span = max(1.5, self.rng.gauss(p.memory_span, p.span_between_users))
+        think = math.exp(self.rng.gauss(0.0, p.think_between_users))
+        accept = min(0.95, max(0.0, self.rng.gauss(p.p_accept_break, p.accept_between_users)))
+        sloppy = math.exp(self.rng.gauss(0.0, p.accuracy_between_users))
+        tiring = math.exp(self.rng.gauss(0.0, 0.4))  # how quickly she tires: her own
+        self.p = replace(p, reaction_s=p.reaction_s * pace, speed_dps=p.speed_dps / pace, memory_span=span,
+                         recall_think_s=p.recall_think_s * think, p_accept_break=accept,
+                         sequence_think_s=p.sequence_think_s * pace, sequence_hold_s=p.sequence_hold_s * pace,
+                         angle_sd_deg=p.angle_sd_deg * sloppy ** 0.5, p_wrong_arm=p.p_wrong_arm * sloppy,
+                         p_wrong_direction=p.p_wrong_direction * sloppy,
+                         p_sequence_forget=min(0.5, p.p_sequence_forget * sloppy),
+                         fatigue_per_min=p.fatigue_per_min * tiring)
         self.profile = p
         self.left, self.right = _Arm(), _Arm()
         self.now = 0.0
@@ -272,9 +294,16 @@ class SimulatedUser:
             if s.game == self._wanted_game(s.game):
                 self._press(Button.YES, self._reaction(0.8))
         elif c == "break_start":
+            if self.mode != "break":
+                self._aim(None, self.now + self._reaction())
+                self._fatigue_rest_min += 2.0
             self.mode, self._phase = "break", "wait"
-            self._aim(None, self.now + self._reaction())
-            self._fatigue_rest_min += 2.0
+            if "Press Yes" in s.text or "press Yes" in s.text:  # a rest until she is ready
+                if not any(b is Button.YES for _, b in self._presses):
+                    self._press(Button.YES, self.rng.uniform(*p.rest_s) * self._factor())
+        elif c == "check_in":  # "Are you all right?" / "press Yes to go on": a user who is fine says so
+            if "Are you all right" in s.text or "Press Yes" in s.text:
+                self._press(Button.YES, self._reaction(1.5))
         elif c == "farewell":
             self.mode = "idle"
             self._aim(None, self.now + self._reaction())
@@ -307,7 +336,7 @@ class SimulatedUser:
         else:
             ok = self.rng.random() < p.p_recall_beyond
         g = true if ok else self.rng.choice([m for m in MEMORY_POOL if m is not true])
-        self._aim(g, self.now + self._reaction(p.recall_think_s))
+        self._aim(g, self.now + min(self._reaction(p.recall_think_s), RECALL_THINK_MAX_S))
         self._phase = "moving"
 
     # ---------------------------------------------------------------- stepping
@@ -357,3 +386,100 @@ class SimulatedUser:
             hold = (self.rng.uniform(*p.imitation_pause_s) if self.rng.random() < p.p_imitation_pause
                     else self.rng.uniform(*p.imitation_change_s))
             self._phase, self._phase_t = "holding", now + hold
+
+
+# ---------------------------------------------------------------------------- scripted behaviours
+@dataclass(frozen=True)
+class UserEvent:
+    """Something the person does at a session time: ``freeze`` (arms still, no presses) or
+    ``absent`` (out of the camera's view) from ``start_s`` to ``end_s``; ``press`` of ``button``
+    at ``start_s``."""
+
+    kind: str
+    start_s: float
+    end_s: float
+    button: str | None = None
+
+
+EVENT_KINDS = ("freeze", "absent", "press")
+
+
+def parse_user_events(text: str) -> tuple[UserEvent, ...]:
+    """``"freeze@300-660,absent@700-760,press:break@900"`` → events (times in session seconds).
+
+    Raises ``CoachError`` with the offending item for anything else.
+    """
+    events: list[UserEvent] = []
+    for item in (part.strip() for part in text.split(",")):
+        if not item:
+            continue
+        head, at, when = item.partition("@")
+        kind, _, button = head.partition(":")
+        try:
+            if not at or kind not in EVENT_KINDS:
+                raise ValueError
+            if kind == "press":
+                if button not in {b.value for b in Button}:
+                    raise ValueError
+                t = float(when)
+                if not (math.isfinite(t) and t >= 0):
+                    raise ValueError
+                events.append(UserEvent("press", t, t, button))
+            else:
+                lo, dash, hi = when.partition("-")
+                start, end = float(lo), float(hi)
+                if button or not dash or not (math.isfinite(start) and math.isfinite(end) and 0 <= start < end):
+                    raise ValueError
+                events.append(UserEvent(kind, start, end))
+        except ValueError:
+            raise CoachError(
+                f"bad user event {item!r}: expected freeze@START-END, absent@START-END or "
+                f"press:BUTTON@T (buttons {', '.join(b.value for b in Button)}; seconds from the session start)"
+            ) from None
+    return tuple(sorted(events, key=lambda e: e.start_s))
+
+
+class ScriptedUser:
+    """A user model that follows ``events`` on top of another (e.g. ``SimulatedUser``).
+
+    While frozen the arms stay where they were and nothing is pressed; while absent no arms are
+    seen (``None``) and nothing is pressed; a ``press`` event adds that button. The inner model keeps
+    hearing the robot, so she carries on sensibly afterwards. Times are relative to ``start(t)``
+    (the session's start), else to the first step.
+    """
+
+    def __init__(self, inner, events: tuple[UserEvent, ...]) -> None:
+        self.inner, self.events = inner, tuple(events)
+        self._t0: float | None = None
+        self._held: tuple[ArmAngles | None, ArmAngles | None] | None = None
+        self._pressed: set[int] = set()
+
+    def start(self, now: float) -> None:
+        """Session time 0 is ``now`` (clock time)."""
+        self._t0 = now
+
+    def observe(self, action: Action, now: float) -> None:
+        self.inner.observe(action, now)
+
+    def active(self, t: float, kind: str) -> bool:
+        return any(e.kind == kind and e.start_s <= t < e.end_s for e in self.events)
+
+    def step(self, now: float, dt: float):
+        if self._t0 is None:
+            self._t0 = now
+        t = now - self._t0
+        left, right, buttons = self.inner.step(now, dt)
+        if self.active(t, "absent"):
+            self._held = None
+            left, right, buttons = None, None, ()
+        elif self.active(t, "freeze"):
+            if self._held is None:
+                self._held = (left, right)
+            left, right = self._held
+            buttons = ()
+        else:
+            self._held = None
+        extra = [Button(e.button) for i, e in enumerate(self.events)
+                 if e.kind == "press" and e.start_s <= t and i not in self._pressed]
+        self._pressed |= {i for i, e in enumerate(self.events) if e.kind == "press" and e.start_s <= t}
+        return left, right, tuple(buttons) + tuple(extra)
