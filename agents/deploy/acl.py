@@ -23,7 +23,7 @@ from collections.abc import Sequence
 AGENT_USER = "hearth-agent"
 ROLES = ("operator", "caregiver")
 
-OPERATOR_SENDS = ("dialogue/utterance", "coach/button")
+OPERATOR_SENDS = ("dialogue/utterance", "coach/button", "coach/start_session")  # say, press, start
 PRIVATE = {  # relative key -> why it is private
     "world/camera": "camera frames of the person",
     "database/record": "health records (exercise measures) on their way to the database",

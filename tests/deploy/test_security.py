@@ -105,6 +105,7 @@ async def test_operator_cannot_drive_or_move_arms_but_can_say_press_and_read(sec
     arms = robot.subscribe(world.ARMS)
     utterances = robot.subscribe(dialogue.UTTERANCE)
     buttons = robot.subscribe(coach.BUTTON)
+    starts = robot.subscribe(coach.START_SESSION)
     token = robot.declare_token("world")
     operator = bus("operator")
     seen_by_operator = operator.subscribe(dialogue.REPLY)
@@ -119,9 +120,12 @@ async def test_operator_cannot_drive_or_move_arms_but_can_say_press_and_read(sec
         # after the commands has arrived, the commands would have arrived before it had they passed
         operator.publish(dialogue.UTTERANCE, UtteranceEvent(text="bring me the cup", speaker="operator"))
         operator.publish(coach.BUTTON, ButtonEvent(button="yes"))
+        assert await operator.wait_for_matching(coach.START_SESSION, timeout=5)
+        operator.publish(coach.START_SESSION, coach.StartSessionCmd(user="Alice", minutes=20.0))
         said = await asyncio.wait_for(utterances.receive(), 5)
         pressed = await asyncio.wait_for(buttons.receive(), 5)
-        assert said.msg.text == "bring me the cup" and pressed.msg.button == "yes"
+        started = await asyncio.wait_for(starts.receive(), 5)  # a session starts when an operator asks
+        assert said.msg.text == "bring me the cup" and pressed.msg.button == "yes" and started.msg.user == "Alice"
         assert drives.receive_nowait() is None and arms.receive_nowait() is None
 
         # the agents' identity may drive: same subscriber, same router
