@@ -327,7 +327,10 @@ def _special(nouns: list[str], mods: list[str], base: Ground, ctx: GroundingCont
     if head in lx.WALL_NOUNS:
         return replace(base, kind="wall")
     if head in lx.DIRECTION_NOUNS or any(m in lx.DIRECTION_NOUNS for m in mods):
-        word = head if head in lx.DIRECTION_NOUNS else next(m for m in mods if m in lx.DIRECTION_NOUNS)
+        # "the left side", "the far end": a named side beats the generic part noun it qualifies
+        side = next((m for m in mods + nouns[:-1] if m in lx.DIRECTION_NOUNS), None)
+        word = side if side is not None and lx.DIRECTION_NOUNS.get(head, "near") == "near" else \
+            head if head in lx.DIRECTION_NOUNS else side
         return replace(base, kind="direction", region=lx.DIRECTION_NOUNS[word])
     generic = lx.GENERIC_NOUNS.get(_singular(head))
     if generic is None:

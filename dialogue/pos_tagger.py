@@ -59,7 +59,10 @@ def _words(text: str) -> list[tuple[str, int, int]]:
             out.append(("n't", e - 3, e))
         else:
             out.append((w, s, e))
-    return out
+    # "the right-hand side" is "the right side": "hand" here is no noun (nor the verb "hand").
+    return [x for k, x in enumerate(out)
+            if not (x[0] == "hand" and 0 < k < len(out) - 1 and out[k - 1][0] in ("left", "right")
+                    and out[k + 1][0] in ("side", "end", "corner", "edge"))]
 
 
 def _guess(word: str, known_nouns: frozenset[str]) -> tuple[str, ...]:

@@ -97,8 +97,9 @@ def root_preposition(word: str) -> str:
 
 
 def loose_modifiers(s: Sentence, ctx: GroundingContext) -> int:
-    """Root NPs whose PP modifier restricts nothing: the head is a pronoun, or picks out one entity
-    on its own ("[the remote next to the tv]" with one remote in the home). Such a PP is what the
+    """Root NPs whose PP modifier restricts nothing: the head is a pronoun, picks out one entity
+    on its own ("[the remote next to the tv]" with one remote in the home), or can be the object
+    the robot holds (the figure of "put the mug …" is the mug in the gripper). Such a PP is what the
     speaker wants, not which one they mean, so a parse that makes it the instruction's reference
     ("put [the remote] next to [the tv]") is the likelier one (``dialogue.sequence``)."""
     n = 0
@@ -106,7 +107,9 @@ def loose_modifiers(s: Sentence, ctx: GroundingContext) -> int:
         if np.child is None or np.head is None:
             continue
         g = ground_nbar(np.head, ctx)
-        if g.kind != "direction" and (g.anaphor is not None or (len(g.ids) == 1 and not g.flags)):
+        held = ctx.holding()
+        if g.kind != "direction" and (g.anaphor is not None or (len(g.ids) == 1 and not g.flags)
+                                      or (held is not None and g.flags == {MULTIPLE} and held in g.candidates)):
             n += 1
     return n
 

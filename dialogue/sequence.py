@@ -5,6 +5,21 @@ keep the valid one of highest probability, skip the words it covers; else move o
 Each tag array carries its own recent-references list, updated by the sentences it accepts
 (§9.1.2).
 
+THE RANKING RULE (ours; the most important one): at each index, readings are ranked by what the
+world allows *before* any probability decides.
+0. A reading the current state makes impossible loses to every possible one, valid or pending:
+   a put-down or release of an object the robot will not be holding (``possible``; the held
+   object is tracked through the utterance), a pick-up of furniture, a move of a room or a person
+   (Parameter Type, explained by ``dialogue.explain`` when nothing else is left). Only when no
+   possible reading exists does an impossible valid one stand (the executor then reports it).
+   The figure of put/place/set/leave is the held object unless the words name another: a head
+   noun that can be the held object picks it out, so its PP is no restriction but the
+   destination ("place the mug next to the sink", mug in hand: the mug goes to a sink — which
+   one is asked — never "put down [the mug next to the sink]" where the robot stands).
+1. Among possible readings, one with fewer loose PPs (below) wins, even over a valid one when
+   the tighter reading is only pending on a Multiple Ground (it asks which destination).
+2. Then valid before pending, then the seed's flags and probability.
+
 Two choices of ours inside that scan, both so that no decision rests on comparing the confidences
 of readings with different observations (each is its own normalised posterior, and two confident
 ones differ by noise):
@@ -209,8 +224,13 @@ def _run(tokens: Sequence[Token], tags: tuple[str, ...], ctx: SequenceContext, m
         else:
             readings = [evaluate(s, gctx, ctx.model, previous_room=ctx.previous_room, origins=ctx.origins,
                                  named_later=later) for s in sents if s.length == longest]
-        valid = [r for r in readings if r.valid]
-        pending = [r for r in readings if not r.valid and _clarifiable(r, ctx.model)]
+        holding = held if held_known else ctx.kb.holding()
+        possible_valid = [r for r in readings if r.valid and possible(r, holding)]
+        pending = [r for r in readings if not r.valid and _clarifiable(r, ctx.model) and possible(r, holding)]
+        valid = possible_valid or ([] if pending else [r for r in readings if r.valid])
+        if valid and pending and min(r.loose for r in valid) > min(r.loose for r in pending) \
+                and any(r.flags == {MULTIPLE} for r in pending):
+            valid = []  # "place [the mug next to the sink]" (held mug): the PP is the destination; ask which sink
         if valid:
             chosen = max(valid, key=lambda r: (-r.loose, r.probability))
             outcome = "valid"
@@ -264,6 +284,14 @@ def _explained(readings: Sequence[Reading], pending: Sequence[Reading], ctx: Seq
         if text:
             best, best_key = replace(r, explanation=text), key
     return best
+
+
+def possible(r: Reading, holding: str | None) -> bool:
+    """Whether the world allows the reading at all (rule 0 of step 3, module docstring): a
+    put-down or release of an object the robot will not be holding is not."""
+    if r.command == "object_action" and r.action in ("put_down", "release") and r.figure != ROBOT:
+        return r.figure == holding
+    return True
 
 
 def _meaning(r: Reading) -> tuple:
