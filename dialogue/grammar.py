@@ -15,7 +15,10 @@ Extensions, each needed by an utterance the seed quotes, and written down here:
     the table", "the side of the bed", "the middle of the room" name a region of the reference,
     one NP; "of" never relates a figure to a reference ("put the plate at [the end of the
     table]", not "put [the plate at the end] of [the table]"). Multi-word prepositions ending in
-    "of" ("in front of", "out of") are single tokens and keep their P tags.
+    "of" ("in front of", "out of") are single tokens and keep their P tags;
+  * NP → N' with NP, likewise NP-internal only (tag ``WITH``): "the jar with the red lid", and
+    object relatives rewritten by the tagger ("the shelf that the vase is on" → "the shelf with
+    the vase").
 Trees hold token indices only, so one parse of a tag array serves every utterance with it.
 """
 from __future__ import annotations
@@ -29,11 +32,12 @@ DET_TAGS = frozenset({"DET", "POSS"})
 
 PREP_TAGS = frozenset({"Ps", "Pp", "Psp", "Ppt", "Pspt"})
 OF_TAG = "OF"  # NP-internal only: NP → N' of NP
+WITH_TAG = "WITH"  # NP-internal only: NP → N' with NP ("the jar with the red lid")
 
 
 def is_np_internal(tag: str) -> bool:
-    """A preposition that may join an N' to an NP: a static one, or "of"."""
-    return tag == OF_TAG or is_static(tag)
+    """A preposition that may join an N' to an NP: a static one, "of" or "with"."""
+    return tag == OF_TAG or tag == WITH_TAG or is_static(tag)
 
 
 def is_prep(tag: str) -> bool:

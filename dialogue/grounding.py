@@ -186,6 +186,8 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
     head = replace(head, text=text)
     if np.child is None:
         return head
+    if ctx.tokens[np.prep].text == "with":
+        return _with(head, np, ctx)
     child = ground_np(np.child, ctx)
     ssr = lx.STATIC_SSR.get(ctx.tokens[np.prep].text, "near")
     if head.kind == "direction":  # "the left side of the counter": a region of the child
@@ -213,6 +215,42 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
     decided = _decide(replace(head, flags=head.flags - {MULTIPLE}), ranked)
     return replace(decided, confidence=decided.confidence * child.confidence,
                    attached=decided.attached + child.ppas + child.attached)
+
+
+def _with(head: Ground, np: NP, ctx: GroundingContext) -> Ground:
+    """"The jar with the red lid", "the shelf with the vase (on it)": a restriction that never
+    fails the NP. A named thing picks the candidates it rests on (else the nearest); a part we do
+    not know ("the red lid") still lends its colour. If nothing is left, the head stands alone."""
+    child = ground_np(np.child, ctx)
+    cands = list(head.candidates or head.ids)
+    if len(cands) <= 1:
+        return head
+    things = child.ids if child.ids and not child.flags else child.candidates if child.flags == {MULTIPLE} else ()
+    if things:
+        hosts = [c for c in cands if any(ctx.kb.entity(i).on == c for i in things if ctx.kind_of(i) == "mobile")]
+        if child.flags:  # "the table the bottle is on", several bottles: the tables holding one
+            if len(hosts) == 1:
+                return replace(head, ids=(hosts[0],), candidates=tuple(hosts), flags=head.flags - {MULTIPLE})
+            return replace(head, candidates=tuple(hosts)) if len(hosts) > 1 else head
+        if len(hosts) == 1:
+            return replace(head, ids=(hosts[0],), candidates=tuple(hosts), flags=head.flags - {MULTIPLE})
+        ranked = _rank(ctx, hosts or cands, (("near", child.ids),))
+        decided = _decide(replace(head, flags=head.flags - {MULTIPLE}), ranked)
+        return decided if not decided.flags & {LOW_PROBABLE, NO_GROUND} else head
+    words = ctx.tokens[np.child.start:np.child.end]
+    colors = [t.text for t in words if t.text in lx.COLORS]
+    coloured = [c for c in cands if ctx.kb.entity(c).color in colors] if colors else []
+    if coloured:
+        return _resolve(replace(head, flags=head.flags - {MULTIPLE}), coloured, [], ctx)
+    return head
+
+
+def restrict(g: Ground, ssr: str, refs: Sequence[str], ctx: GroundingContext) -> Ground:
+    """An ambiguous ground narrowed by a relation the sentence states outside its NP ("take the
+    book off the shelf": the book on the shelf), decided as a PP of the utterance."""
+    if g.flags != {MULTIPLE} or not refs:
+        return g
+    return _decide(replace(g, flags=frozenset()), _rank(ctx, g.candidates, ((ssr, tuple(refs)),)))
 
 
 def _implausible(head: Ground, ssr: str, child: Ground, ctx: GroundingContext) -> bool:
@@ -342,6 +380,8 @@ def _special(nouns: list[str], mods: list[str], base: Ground, ctx: GroundingCont
             if last is not None:
                 kind_label = ctx.kb.entity(last).type or ctx.kb.entity(last).names[0]
                 cands = [c for c in ctx.kb.lookup(kind_label) if c != last] if "other" in mods else [last]
+            elif head == "one":  # "the one by the window", nothing said before: any object, for its PP
+                cands = list(ctx.kb.entities("mobile"))
         elif "other" in mods and ctx.exclude:
             cands = [c for c in cands if c not in ctx.exclude]
     else:

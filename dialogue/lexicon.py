@@ -45,13 +45,19 @@ MULTIWORD_PREPOSITIONS: dict[tuple[str, ...], str] = {
     ("by", "way", "of"): "Pp",
 }
 
+# Multi-word verbs, read as their one-word sense ("let go of it" = "release it").
+VERB_PHRASES: dict[tuple[str, ...], str] = {
+    ("let", "go", "of"): "release", ("let", "go"): "release", ("get", "hold", "of"): "grab",
+    ("pick", "out"): "pick",
+}
+
 # Single-word prepositions: tag (flags s/p/t).
 PREPOSITIONS: dict[str, str] = {
     "to": "Pp", "into": "Pp", "onto": "Pp", "toward": "Pp", "towards": "Pp", "through": "Pp",
     "thru": "Pp", "throughout": "Pp", "across": "Pp", "along": "Pp", "alongside": "Psp", "past": "Pp",
     "via": "Pp", "from": "Psp", "in": "Psp", "on": "Psp", "upon": "Psp", "at": "Psp", "near": "Psp",
     "nearby": "Psp", "by": "Psp", "beside": "Psp", "besides": "Psp", "between": "Psp", "behind": "Psp",
-    "inside": "Psp", "within": "Psp", "outside": "Psp", "of": "OF", "around": "Pspt", "round": "Pspt",
+    "inside": "Psp", "within": "Psp", "outside": "Psp", "of": "OF", "with": "WITH", "around": "Pspt", "round": "Pspt",
     "up": "Ppt", "down": "Ppt", "back": "Ppt", "away": "Ppt", "over": "Pspt", "off": "Pspt",
     "out": "Ppt", "forward": "Ppt", "forwards": "Ppt", "backward": "Ppt", "backwards": "Ppt",
     "under": "Psp", "underneath": "Psp", "beneath": "Psp", "below": "Psp", "above": "Psp",
@@ -117,7 +123,7 @@ pls thanks thankyou kindly could would will shall should may might must can cann
 robot bandit hey hi hello ok okay now then also just maybe perhaps so if when while as
 ahead again too very really quite well oh um uh er like go-ahead sure yes yeah yep no nope but
 be is are am was were been being do does did have has had 'd 'll 're 've 's great nice good
-for with about what which who how why where soon later right-now quickly slowly carefully
+for about what which who how why where soon later right-now quickly slowly carefully
 gently first-of-all finally lastly afterwards after before until once already
 """.split()) - {"first"}
 # Adjectives the grounding uses as filters; unknown adjectives come from suffix rules.
@@ -154,9 +160,11 @@ STATIC_SSR: dict[str, str] = {
     "at": "at", "by": "near", "near": "near", "near to": "near", "nearby": "near", "next to": "near",
     "beside": "near", "besides": "near", "close to": "near", "closer to": "near", "alongside": "near",
     "against": "near", "around": "near", "under": "near", "underneath": "near", "beneath": "near",
-    "below": "near", "from": "near", "of": "near", "in line with": "near",
-    "away from": "away_from", "far from": "away_from", "off": "out", "off of": "out",
-    "outside": "out", "outside of": "out", "out of": "out",
+    "below": "near", "from": "near", "of": "near", "in line with": "near", "with": "near",
+    "away from": "away_from", "far from": "away_from",
+    # inside a noun phrase a source names where the thing is now: "the jug off the sideboard"
+    "off": "near", "off of": "near", "out of": "near",
+    "outside": "out", "outside of": "out",
     "between": "between", "in between": "between", "behind": "behind", "in back of": "behind",
     "in front of": "in_front_of", "front of": "in_front_of",
     "to the left of": "left_of", "on the left of": "left_of", "left of": "left_of",

@@ -60,9 +60,108 @@ def _words(text: str) -> list[tuple[str, int, int]]:
         else:
             out.append((w, s, e))
     # "the right-hand side" is "the right side": "hand" here is no noun (nor the verb "hand").
-    return [x for k, x in enumerate(out)
-            if not (x[0] == "hand" and 0 < k < len(out) - 1 and out[k - 1][0] in ("left", "right")
-                    and out[k + 1][0] in ("side", "end", "corner", "edge"))]
+    out = [x for k, x in enumerate(out)
+           if not (x[0] == "hand" and 0 < k < len(out) - 1 and out[k - 1][0] in ("left", "right")
+                   and out[k + 1][0] in ("side", "end", "corner", "edge"))]
+    return _relatives(_angles(_verb_phrases(out)))
+
+
+_Word = tuple[str, int, int]
+
+
+def _verb_phrases(words: list[_Word]) -> list[_Word]:
+    """Multi-word verbs the grammar has no rule for become their one-word sense: "let go (of)"
+    is "release" (its object follows, as "release it")."""
+    out: list[_Word] = []
+    k = 0
+    while k < len(words):
+        for phrase, verb in lx.VERB_PHRASES.items():
+            n = len(phrase)
+            if tuple(w for w, _, _ in words[k:k + n]) == phrase:
+                out.append((verb, words[k][1], words[k + n - 1][2]))
+                k += n
+                break
+        else:
+            out.append(words[k])
+            k += 1
+    return out
+
+
+def _angles(words: list[_Word]) -> list[_Word]:
+    """"turn (right) (by) 90 degrees": the angle is the turn the direction already names (a right
+    or left turn is a quarter turn); "180 degrees" is turning around. Other angles are dropped."""
+    out: list[_Word] = []
+    for k, x in enumerate(words):
+        if x[0] in ("degrees", "degree", "deg"):
+            continue
+        nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        after = words[k + 2][0] if k + 2 < len(words) else ""
+        if nxt in ("degrees", "degree", "deg") and (x[0].isdigit() or x[0] in lx.NUMBERS):
+            if x[0] in ("180", "one-eighty"):
+                out.append(("around", x[1], words[k + 1][2]))
+            continue
+        if x[0] == "by" and (nxt.isdigit() or nxt in lx.NUMBERS) and after in ("degrees", "degree", "deg"):
+            continue
+        out.append(x)
+    return out
+
+
+_COPULA = frozenset({"is", "are", "'s", "sits", "stands", "lies", "was"})
+_RELATIVE = frozenset({"that", "which", "who"})
+_PARTICIPLES = frozenset({"sitting", "lying", "standing", "resting", "placed", "located", "kept",
+                          "sat", "stored", "laying", "hanging", "waiting"})
+
+
+def _is_p(word: str) -> bool:
+    return word != "of" and (word in lx.PREPOSITIONS or any(k[0] == word for k in lx.MULTIWORD_PREPOSITIONS))
+
+
+def _relatives(words: list[_Word]) -> list[_Word]:
+    """Relative clauses and reduced relatives that restrict a noun, as the PP the grammar reads:
+    "the magazine sitting on the sofa" / "the one that's by the window" → "the magazine on the
+    sofa" / "the one by the window"; "the shelf (that) the vase is on" → "the shelf with the
+    vase" (what the vase is on; ``with`` is NP-internal, ``dialogue.grounding``)."""
+    w = [x[0] for x in words]
+    out: list[_Word] = []
+    k = 0
+    while k < len(words):
+        x = words[k]
+        prev = w[k - 1] if k > 0 else ""
+        noun_before = bool(prev) and prev not in lx.VERBS and prev not in lx.PREPOSITIONS \
+            and prev not in lx.DETERMINERS and prev not in lx.FILLERS and prev not in ("you", "i", "me")
+        nxt = w[k + 1] if k + 1 < len(w) else ""
+        # "that is by", "which are on", "that's near"
+        if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 2 < len(w) and _is_p(w[k + 2]):
+            k += 2
+            continue
+        if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 3 < len(w) and w[k + 2] in _PARTICIPLES \
+                and _is_p(w[k + 3]):
+            k += 3
+            continue
+        # "sitting on", "that is sitting on"
+        if x[0] in _PARTICIPLES and k > 0 and (noun_before or prev in _COPULA) and _is_p(nxt) \
+                and not (prev in lx.PRONOUNS and prev not in ("one",)):
+            k += 1
+            continue
+        if x[0] in _COPULA and prev in _RELATIVE and nxt in _PARTICIPLES:
+            k += 1
+            continue
+        # object relative: "(that) the vase is on" closing the noun phrase
+        start = k + 1 if x[0] in _RELATIVE else k
+        if start < len(w) and w[start] in ("the", "my", "a", "your") and noun_before:
+            j = start + 1
+            while j < len(w) and j < start + 5 and w[j] not in _COPULA and not _is_p(w[j]) and w[j] not in lx.VERBS:
+                j += 1
+            if j + 1 < len(w) and w[j] in _COPULA and _is_p(w[j + 1]) and w[j + 1] not in ("to", "into", "onto") \
+                    and (j + 2 >= len(w) or _is_p(w[j + 2]) or w[j + 2] in lx.CONJUNCTIONS
+                         or w[j + 2] in ".!?;," or w[j + 2] in lx.FILLERS):
+                out.append(("with", x[1], x[2]))
+                out.extend(words[start:j])
+                k = j + 2
+                continue
+        out.append(x)
+        k += 1
+    return out
 
 
 def _guess(word: str, known_nouns: frozenset[str]) -> tuple[str, ...]:

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 from bus_schemas.dialogue import Constraint
 from dialogue.grammar import NP, Sentence
 from dialogue.grounding import (LOW_PROBABLE, MULTIPLE, NO_GROUND, PARAM_COUNT, PARAM_TYPE, Ground,
-                                GroundingContext, ground_nbar, ground_np, prefer_context)
+                                GroundingContext, ground_nbar, ground_np, prefer_context, restrict)
 from dialogue.kb import ROBOT
 from dialogue.lexicon import PREPOSITION_VARIANTS
 from dialogue.naive_bayes import NONE, Inference, Label, NaiveBayesModel, Observation
@@ -23,6 +23,12 @@ COMMANDS = {"RM": "robot_movement", "RO": "robot_orientation", "OM": "object_mov
             "OR": "object_retrieval", "AO": "object_action"}
 MAX_ANAPHOR_TRIES = 16
 _GRASP_VERBS = {"grasp", "grip", "hold"}
+# Verbs of taking: with a source ("off the sideboard", "from the dresser", "out of the bookcase")
+# they are a pick-up from there, not a movement away from it (``_taking``).
+TAKE_VERBS = frozenset({"take", "grab", "get", "remove", "lift", "pick", "collect", "retrieve", "snatch"})
+SOURCE_PREPS = frozenset({"from", "off", "out of"})
+CARRY_VERB = "take"  # the trained verb of carrying, read for "bring X to <a place>"
+_HERE = {"here": "speaker", "there": "place"}
 _RELEASE_VERBS = {"release", "drop", "let"}
 
 
@@ -167,10 +173,45 @@ def evaluate(s: Sentence, ctx: GroundingContext, model: NaiveBayesModel, *, prev
     return first if first is not None else _interpret(s, tuple(grounds), ctx, model, previous_room, origins)
 
 
+def _taking(s: Sentence, grounds: tuple[Ground, ...], obs: Observation, inf: Inference, ctx: GroundingContext,
+            model: NaiveBayesModel) -> tuple[tuple[Ground, ...], Inference]:
+    """Everyday frames of taking and carrying the trained model reads as something else:
+    * "take the jug off the sideboard", "get the book out of the bookcase", "grab the pills from
+      the dresser": a pick-up of the object there (the source restricts it), unless the source
+      is a room ("take the towel out of the bathroom" carries it out);
+    * "get [the book out of the bookcase]" read as a retrieval: the same pick-up;
+    * "bring the paper to the study": a carry (object movement), as "take … to"."""
+    up = Label("object_action", "up", NONE)
+    verb = obs.verb
+    if verb in TAKE_VERBS and len(grounds) == 2 and obs.preposition in SOURCE_PREPS:
+        ref = grounds[1]
+        kinds = {ctx.kind_of(c) for c in (ref.ids or ref.candidates)}
+        if kinds and "room" not in kinds and grounds[0].anaphor is None:
+            fig = restrict(grounds[0], "near", ref.ids or ref.candidates, ctx)
+            return (fig,), replace(inf, label=up)
+    if (verb in TAKE_VERBS and verb != "take" and len(grounds) == 1 and inf.label.command == "object_retrieval"
+            and s.nps[0].prep is not None and ctx.tokens[s.nps[0].prep].text in ("from", "off", "off of", "out of")
+            and ctx.kb.speaker() is not None):
+        return grounds, replace(inf, label=up)
+    if (inf.label.command == "object_retrieval" and len(grounds) == 2 and s.root_prep is not None
+            and ctx.kind_of((grounds[1].ids or grounds[1].candidates or ("",))[0]) in ("room", "static")):
+        alt = model.infer(replace(obs, verb=CARRY_VERB))
+        if alt.label.command == "object_movement":
+            return grounds, alt
+    return grounds, inf
+
+
+def _here(np: NP, ctx: GroundingContext) -> bool:
+    return np.end - np.start == 1 and ctx.tokens[np.start].text == "here"
+
+
 def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, model: NaiveBayesModel,
                previous_room: str | None, origins: dict[str, str] | None) -> Reading:
     obs = observation(s, grounds, ctx)
     inf = model.infer(obs)
+    grounds, inf = _taking(s, grounds, obs, inf, ctx, model)
+    if len(grounds) != len(s.nps):
+        s = replace(s, nps=s.nps[:len(grounds)])
     cmd = inf.label.command
     if (cmd == "robot_movement" and inf.label.ssr == "out" and len(grounds) == 1 and grounds[0].flags == {MULTIPLE}
             and ctx.robot_room in grounds[0].candidates):
@@ -210,7 +251,9 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
                 flags.add(NO_GROUND)
             inf = replace(inf, label=replace(inf.label, dsr="to", ssr="in"))
     elif cmd == "object_retrieval":
-        if len(grounds) == 2 and s.root_prep is None:
+        if len(grounds) == 2 and s.root_prep is None and _here(s.nps[1], ctx):
+            figure_ids, recipient_ids = ids[0], ids[1]  # "bring it here": here is where the speaker is
+        elif len(grounds) == 2 and s.root_prep is None:
             recipient_ids, figure_ids = ids[0], ids[1]
         elif len(grounds) == 2:
             figure_ids, recipient_ids = ids[0], ids[1]
@@ -238,7 +281,8 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
                 else:
                     flags.add(PARAM_COUNT)
     if cmd not in ("robot_movement", "robot_orientation"):
-        fig_slot = 1 if cmd == "object_retrieval" and len(grounds) == 2 and s.root_prep is None else 0
+        fig_slot = 1 if (cmd == "object_retrieval" and len(grounds) == 2 and s.root_prep is None
+                         and not _here(s.nps[1], ctx)) else 0
         resolved = len(grounds) > fig_slot and bool(grounds[fig_slot].ids)
         if (figure == ROBOT and resolved) or (figure != ROBOT and ctx.kind_of(figure) != "mobile"):
             flags.add(PARAM_TYPE)  # the robot cannot carry itself, a room or the furniture
