@@ -24,7 +24,7 @@ from bus_schemas.dialogue import Constraint, Instruction
 from dialogue import lexicon as lx
 from dialogue.chart_parser import noun_phrases
 from dialogue.grounding import LOW_EPS, MULTIPLE, TIE_RATIO, ground_np
-from dialogue.kb import KnowledgeBase
+from dialogue.kb import ROBOT, KnowledgeBase
 from dialogue.naive_bayes import NaiveBayesModel
 from dialogue.pos_tagger import Token
 from dialogue.semantics import Reading, reinterpret
@@ -156,10 +156,18 @@ def assemble(readings: Sequence[Reading], seg_tokens: Sequence[Sequence[Token]],
         if loose:
             ins = replace(ins, constraints=ins.constraints + tuple(loose))
             loose = []
-        goals.append(ins)
-        kept.append(r)
-        ends.append(r.sentence.end)
+        for fig in referent_order(r.figures, kb) if r.figures else (ins.figure,):
+            goals.append(replace(ins, figure=fig))  # a plural figure: one instruction per referent
+            kept.append(r)
+            ends.append(r.sentence.end)
     return goals, kept, loose, ends
+
+
+def referent_order(ids: Sequence[str], kb: KnowledgeBase) -> list[str]:
+    """The referents of a plural figure in the order the robot fetches them: nearest first, so
+    no trip passes an object it will come back for."""
+    near = kb.relation_scores("near", list(ids), [ROBOT])
+    return sorted(ids, key=lambda i: -float(near.get(i, 0.0)))
 
 
 _PLACE_SSRS = frozenset({"in", "at", "near"})

@@ -73,6 +73,7 @@ class Ground:
     region: str | None = None  # "the left side of X": the NP is a region of X under this ssr
     confidence: float = 1.0
     indefinite: bool = False
+    quantity: int | None = None  # plural NP: how many referents it names (0 = all that fit)
 
     @property
     def resolved(self) -> bool:
@@ -186,6 +187,8 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
     head = replace(head, text=text)
     if np.child is None:
         return head
+    if head.quantity is not None and ctx.tokens[np.prep].text != "with":
+        return _plural_pp(head, np, ctx)
     if ctx.tokens[np.prep].text == "with":
         return _with(head, np, ctx)
     child = ground_np(np.child, ctx)
@@ -215,6 +218,51 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
     decided = _decide(replace(head, flags=head.flags - {MULTIPLE}), ranked)
     return replace(decided, confidence=decided.confidence * child.confidence,
                    attached=decided.attached + child.ppas + child.attached)
+
+
+def _quantity(det: Token | None, mods: Sequence[str], nouns: Sequence[str], cands: Sequence[str],
+              ctx: GroundingContext) -> int | None:
+    """How many referents a plural NP names: "both" 2, "all"/"every" all, "the two mugs" 2, "the
+    books" (a plural whose singular is the label) all; None for a singular NP."""
+    if det is not None and det.text in lx.QUANTIFIERS:
+        return lx.QUANTIFIERS[det.text]
+    counts = [lx.NUMBERS[m] for m in mods if m in lx.NUMBERS and lx.NUMBERS[m] > 1]
+    if counts:
+        return counts[0]
+    last = nouns[-1] if nouns else ""
+    label = " ".join(nouns)
+    if (det is not None and det.text in ("the", "these", "those", "my", "your") and _singular(last) != last
+            and len(cands) > 1 and not any(label in ctx.kb.entity(c).names for c in cands)):
+        return 0  # "the books"; not "my glasses", "the shoes" when that is one thing's name
+    return None
+
+
+def _plural(base: Ground, cands: Sequence[str]) -> Ground:
+    """A plural NP over the candidates that fit it: all of them when the count agrees, else a
+    question ("both glasses" with three glasses: which two?)."""
+    want = base.quantity or len(cands)
+    if not cands:
+        return replace(base, flags=base.flags | {NO_GROUND})
+    if len(cands) == want and want > 0:
+        return replace(base, ids=tuple(cands), candidates=tuple(cands), flags=base.flags - {MULTIPLE})
+    if len(cands) < want:
+        return replace(base, candidates=tuple(cands), flags=(base.flags - {MULTIPLE}) | {LOW_PROBABLE})
+    return replace(base, candidates=tuple(cands), flags=base.flags | {MULTIPLE}, confidence=want / len(cands))
+
+
+def _plural_pp(head: Ground, np: NP, ctx: GroundingContext) -> Ground:
+    """"All the books on the shelf": the candidates for which the PP holds."""
+    child = ground_np(np.child, ctx)
+    ssr = lx.STATIC_SSR.get(ctx.tokens[np.prep].text, "near")
+    refs = child.ids or (child.candidates if child.flags == {MULTIPLE} else ())
+    if not refs:
+        return replace(head, flags=head.flags | (child.flags or {NO_GROUND}))
+    scores = {c: 0.0 for c in head.candidates}
+    for ref in refs if len(refs) > 1 and ssr != "between" else [refs]:  # "on the tables": on any of them
+        for c, v in _rank(ctx, head.candidates, ((ssr, tuple(ref) if isinstance(ref, tuple) else (ref,)),)):
+            scores[c] = max(scores[c], v)
+    ranked = sorted(scores.items(), key=lambda kv: -kv[1])
+    return _plural(replace(head, ids=(), flags=frozenset()), [c for c, v in ranked if v >= PP_HOLDS_MIN])
 
 
 def _with(head: Ground, np: NP, ctx: GroundingContext) -> Ground:
@@ -302,6 +350,13 @@ def ground_nbar(nb: NBar, ctx: GroundingContext) -> Ground:
         cands = coloured or cands
     if "other" in mods and len(cands) > 1:
         cands = [c for c in cands if c not in (ctx.exclude or ctx.refs.recent(ctx.utterance)[:1])] or cands
+    quantity = _quantity(det, mods, nouns, cands, ctx)
+    if quantity is not None:
+        base = replace(base, quantity=quantity, indefinite=False)
+        if relations:
+            ranked = _rank(ctx, cands, relations)
+            cands = [c for c, v in ranked if v >= LOW_EPS]
+        return _plural(base, list(cands))
     return _resolve(base, list(cands), relations, ctx)
 
 

@@ -95,7 +95,9 @@ AMBIGUOUS: dict[str, tuple[str, ...]] = {
 }
 
 DETERMINERS: frozenset[str] = frozenset(
-    "the a an these those some any each every another either".split())
+    "the a an these those some any each every another either both all".split())
+# Quantifying determiners: how many referents the NP names (0 = all that fit).
+QUANTIFIERS: dict[str, int] = {"both": 2, "all": 0, "every": 0, "each": 0}
 POSSESSIVES: frozenset[str] = frozenset("my your his our their its mine".split())
 # Pronouns: (anaphor class, gender). Classes: object, person, speaker, robot, place, here.
 PRONOUNS: dict[str, tuple[str, str | None]] = {

@@ -63,7 +63,23 @@ def _words(text: str) -> list[tuple[str, int, int]]:
     out = [x for k, x in enumerate(out)
            if not (x[0] == "hand" and 0 < k < len(out) - 1 and out[k - 1][0] in ("left", "right")
                    and out[k + 1][0] in ("side", "end", "corner", "edge"))]
-    return _relatives(_angles(_verb_phrases(out)))
+    return _quantifiers(_relatives(_angles(_verb_phrases(out))))
+
+
+def _quantifiers(words: list[_Word]) -> list[_Word]:
+    """"all (of) the books", "both of the cups": the quantifier is the NP's determiner."""
+    out: list[_Word] = []
+    for k, x in enumerate(words):
+        if k + 1 < len(words) and words[k + 1][0] == "way":  # "all the way around"
+            out.append(x)
+            continue
+        if out and x[0] in ("the", "of", "my", "your", "these", "those") and out[-1][0] in lx.QUANTIFIERS:
+            continue
+        if len(out) > 1 and x[0] in ("the", "my", "your") and out[-1][0] == "of" and out[-2][0] in lx.QUANTIFIERS:
+            out.pop()
+            continue
+        out.append(x)
+    return out
 
 
 _Word = tuple[str, int, int]

@@ -56,6 +56,7 @@ class Reading:
     explanation: str = ""  # why it cannot be done, said instead of a question (dialogue.explain)
     resolved: tuple[int, ...] = ()  # NP slots that were anaphors, resolved from the recent references
     loose: int = 0  # root NPs whose PP restricts nothing (``loose_modifiers``)
+    figures: tuple[str, ...] = ()  # a plural figure ("both cups", "the cup and the book"): every referent
 
     @property
     def valid(self) -> bool:
@@ -292,6 +293,15 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
             flags.add(PARAM_TYPE)  # "pick up the table": whichever table, none can be carried
     if ROBOT in reference or (figure != ROBOT and figure in reference):
         flags.add(PARAM_TYPE)
+    figures: tuple[str, ...] = ()
+    if cmd not in ("robot_movement", "robot_orientation") and grounds:
+        fslot = 1 if (cmd == "object_retrieval" and len(grounds) == 2 and s.root_prep is None
+                      and not _here(s.nps[1], ctx)) else 0
+        fids = grounds[fslot].ids if fslot < len(grounds) else ()
+        if len(fids) > 1 and not flags:
+            figures = tuple(fids)
+            if any(ctx.kind_of(f) != "mobile" for f in figures) or set(figures) & set(reference):
+                flags.add(PARAM_TYPE)
     ssr_override = None
     ref_ground = grounds[-1] if grounds and cmd not in ("object_action",) else None
     if ref_ground is not None and ref_ground.kind == "direction":
@@ -319,7 +329,7 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
         pending = None
     return Reading(s, inf, figure, tuple(reference), recipient, frozenset(flags), inf.probability * conf,
                    grounds, tuple(mentioned), text, constraints, ssr_override, pending, obs, ctx, previous_room,
-                   loose=loose_modifiers(s, ctx))
+                   loose=loose_modifiers(s, ctx), figures=figures)
 
 
 def reinterpret(r: Reading, slot: int | None, gid: str | None, ctx: GroundingContext | None,
