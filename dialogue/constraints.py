@@ -7,6 +7,9 @@ apart; the rule written down here:
   * after a goal in the same utterance, a sentence with a constraint verb (stay, keep, avoid,
     remain), a path-shaping DSR (along, via, past) or introduced by "but"/"while" is a *prefer*
     constraint on that goal ("…but stay away from the TV", "…and walk along the wall");
+  * so is a movement through/around/across a place right after a goal unless a word orders it
+    in time ("…, and go through the dining room" qualifies the goal; "…, then go through the
+    hall" is a step of its own);
   * a trailing path PP with no verb of its own ("go to the kitchen via the hallway") is one too,
     and a trailing goal PP after a path-shaping sentence is its goal ("walk along the wall to the
     kitchen" = go to the kitchen, along the wall);
@@ -33,6 +36,10 @@ OBJECT_COMMANDS = frozenset({"object_action", "object_movement", "object_retriev
 
 CONSTRAINT_VERBS = frozenset({"stay", "keep", "avoid", "remain"})
 PATH_SHAPING = frozenset({"along", "via", "past"})
+# A movement through or around a place, right after a goal and not ordered after it in time
+# ("take the milk to the table, and go through the dining room"), is how to reach that goal.
+LATE_PATH = frozenset({"through", "around", "across"})
+SEQUENCERS = frozenset({"then", "after", "afterwards", "next", "later", "finally", "first", "once", "before"})
 INTRODUCERS = frozenset({"but", "while", "though", "although"})
 _PATH_DSR = {"through": "through", "thru": "through", "via": "via", "by way of": "via", "along": "along",
              "past": "past", "across": "across", "around": "around"}
@@ -64,6 +71,12 @@ def _negated(r: Reading, toks: Sequence[Token]) -> bool:
             return False
         k -= 1
     return False
+
+
+def _sequenced(r: Reading, toks: Sequence[Token], prev_end: int) -> bool:
+    """Whether a word between the previous goal and this sentence orders them in time ("…, then
+    go through the hall", "and after that"): then it is a step of its own, not the goal's path."""
+    return any(toks[k].text in SEQUENCERS for k in range(prev_end, r.sentence.start))
 
 
 def _introduced(r: Reading, toks: Sequence[Token]) -> bool:
@@ -135,7 +148,9 @@ def assemble(readings: Sequence[Reading], seg_tokens: Sequence[Sequence[Token]],
         verb = r.observation.verb if r.observation else ""
         neg = _negated(r, toks)
         after_goal = bool(goals)
-        shaping = verb in CONSTRAINT_VERBS or r.dsr in PATH_SHAPING or _introduced(r, toks)
+        shaping = verb in CONSTRAINT_VERBS or r.dsr in PATH_SHAPING or _introduced(r, toks) \
+            or (after_goal and r.command == "robot_movement" and r.dsr in LATE_PATH
+                and not _sequenced(r, toks, ends[-1]))
         goal = _trailing_goal(r, toks, utterance, loose) if not neg and not _introduced(r, toks) else None
         if goal is not None:
             goals.append(goal)

@@ -34,6 +34,7 @@ MULTIWORD_PREPOSITIONS: dict[tuple[str, ...], str] = {
     ("inside", "of"): "Psp",
     ("outside", "of"): "Psp",
     ("off", "of"): "Psp",
+    ("clear", "of"): "Psp",  # "keep clear of the chair" = away from it
     ("left", "of"): "Psp",
     ("right", "of"): "Psp",
     ("front", "of"): "Psp",
@@ -163,7 +164,7 @@ STATIC_SSR: dict[str, str] = {
     "beside": "near", "besides": "near", "close to": "near", "closer to": "near", "alongside": "near",
     "against": "near", "around": "near", "under": "near", "underneath": "near", "beneath": "near",
     "below": "near", "from": "near", "of": "near", "in line with": "near", "with": "near",
-    "away from": "away_from", "far from": "away_from",
+    "away from": "away_from", "far from": "away_from", "clear of": "away_from",
     # inside a noun phrase a source names where the thing is now: "the jug off the sideboard"
     "off": "near", "off of": "near", "out of": "near",
     "outside": "out", "outside of": "out",
@@ -185,8 +186,20 @@ PREPOSITION_VARIANTS: dict[str, str] = {
     "left of": "to the left of", "on the left of": "to the left of",
     "right of": "to the right of", "on the right of": "to the right of",
     "front of": "in front of", "inside of": "inside", "outside of": "outside", "off of": "off",
-    "near to": "near", "in between": "between",
+    "near to": "near", "in between": "between", "clear of": "away from",
 }
+
+
+def gerund_stem(word: str) -> str | None:
+    """The known verb a gerund comes from ("going" → "go", "putting" → "put", "taking" →
+    "take"), else None: "go to the kitchen, going through the hall"."""
+    if not word.endswith("ing") or len(word) < 5:
+        return None
+    stem = word[:-3]
+    for cand in (stem, stem + "e", stem[:-1] if len(stem) > 2 and stem[-1] == stem[-2] else ""):
+        if cand and cand in VERBS:
+            return cand
+    return None
 COLORS: frozenset[str] = frozenset(
     "blue red green pink yellow white black brown orange purple grey gray silver".split())
 WALL_NOUNS: frozenset[str] = frozenset({"wall", "walls"})

@@ -224,6 +224,8 @@ def _word_tags(word: str, known_nouns: frozenset[str]) -> tuple[str, ...]:
         tags = ("A", "N") if word in known_nouns else ("A",)
     elif word.endswith("'s") and len(word) > 2:
         tags = ("POSS",)
+    elif lx.gerund_stem(word) is not None and word not in known_nouns:
+        tags = ("V",)  # "…, going through the hall"
     else:
         return _guess(word, known_nouns)
     if word in known_nouns and "N" not in tags and tags[0] in ("V", "A", "NUM", "FIL") and word not in lx.FILLERS:

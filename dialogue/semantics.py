@@ -16,7 +16,7 @@ from dialogue.grammar import NP, Sentence
 from dialogue.grounding import (LOW_PROBABLE, MULTIPLE, NO_GROUND, PARAM_COUNT, PARAM_TYPE, Ground,
                                 GroundingContext, ground_nbar, ground_np, prefer_context, restrict)
 from dialogue.kb import ROBOT
-from dialogue.lexicon import PREPOSITION_VARIANTS
+from dialogue.lexicon import PREPOSITION_VARIANTS, gerund_stem
 from dialogue.naive_bayes import NONE, Inference, Label, NaiveBayesModel, Observation
 
 COMMANDS = {"RM": "robot_movement", "RO": "robot_orientation", "OM": "object_movement",
@@ -92,6 +92,9 @@ class Reading:
 
 def lemma(word: str) -> str:
     """Directive verbs come in the base form; fold the few inflections people still use."""
+    stem = gerund_stem(word)
+    if stem is not None:
+        return stem
     for suffix, repl in (("ies", "y"), ("es", ""), ("s", "")):
         if word.endswith(suffix) and len(word) > 4 and not word.endswith("ss"):
             return word[: -len(suffix)] + repl
