@@ -191,10 +191,18 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
         return _plural_pp(head, np, ctx)
     if ctx.tokens[np.prep].text == "with":
         return _with(head, np, ctx)
+    if ctx.tokens[np.prep].text == "of":  # a name with "of" in it: "the chest of drawers"
+        named = _named_with_of(np, ctx)
+        if named is not None:
+            return named
     child = ground_np(np.child, ctx)
     ssr = lx.STATIC_SSR.get(ctx.tokens[np.prep].text, "near")
-    if head.kind == "direction":  # "the left side of the counter": a region of the child
-        return replace(child, text=text, region=head.region or "near")
+    part = ctx.tokens[np.prep].text == "of" and ctx.tokens[np.head.end - 1].text in lx.DIRECTION_NOUNS
+    if head.kind == "direction" or part:  # "the left side of the counter", "the top shelf of the bookcase"
+        region = head.region if head.kind == "direction" else lx.DIRECTION_NOUNS[ctx.tokens[np.head.end - 1].text]
+        if child.kind == "room":
+            region = "near"  # "the back of the kitchen" is a place in the kitchen
+        return replace(child, text=text, region=region or "near")
     if child.kind == "direction" and not child.ids and head.candidates:
         # "the one on the left": a side of the robot's own frame (as "in front of you")
         relations = ((child.region or "near", (ROBOT,)),)
@@ -265,6 +273,19 @@ def _plural_pp(head: Ground, np: NP, ctx: GroundingContext) -> Ground:
     return _plural(replace(head, ids=(), flags=frozenset()), [c for c, v in ranked if v >= PP_HOLDS_MIN])
 
 
+def _named_with_of(np: NP, ctx: GroundingContext) -> Ground | None:
+    toks = ctx.tokens[np.start:np.end]
+    words = [t.text for t in toks]
+    if words and words[0] in lx.DETERMINERS | lx.POSSESSIVES:
+        words = words[1:]
+    label = " ".join(w for w in words if w not in lx.DETERMINERS)
+    ids = _lookup(ctx.kb, label)
+    if not ids:
+        return None
+    base = Ground(noun=label, text=_text(ctx, np.start, np.end), kind=ctx.kind_of(ids[0]))
+    return _resolve(base, list(ids), [], ctx)
+
+
 def _with(head: Ground, np: NP, ctx: GroundingContext) -> Ground:
     """"The jar with the red lid", "the shelf with the vase (on it)": a restriction that never
     fails the NP. A named thing picks the candidates it rests on (else the nearest); a part we do
@@ -330,7 +351,11 @@ def ground_nbar(nb: NBar, ctx: GroundingContext) -> Ground:
         nouns = [body[-1][0].text] if body else [text]
     indefinite = det is not None and det.text in ("a", "an", "any", "some", "another")
     base = Ground(noun=" ".join(nouns), text=text, indefinite=indefinite)
-    cands, used = _noun_candidates(nouns, det, ctx)
+    named = _lookup(ctx.kb, " ".join(t.text for t, _ in body)) if mods and len(body) > 1 else ()
+    if named:  # a name that includes its adjectives: "the round table", "the small table"
+        cands, used, mods = named, 0, []
+    else:
+        cands, used = _noun_candidates(nouns, det, ctx)
     if not cands:
         return _special(nouns, mods, base, ctx)
     kind = ctx.kind_of(cands[0])

@@ -155,7 +155,9 @@ GENERIC_NOUNS: dict[str, str] = {
 DIRECTION_NOUNS: dict[str, str] = {"left": "left_of", "right": "right_of", "front": "in_front_of",
                                    "back": "behind", "behind": "behind", "middle": "at",
                                    "center": "at", "centre": "at", "side": "near", "edge": "near",
-                                   "corner": "near", "end": "near"}
+                                   "corner": "near", "end": "near", "foot": "near", "head": "near",
+                                   "top": "on", "shelf": "on", "surface": "on", "part": "near",
+                                   "half": "near", "bit": "near"}
 # Static relation (DESIGN.md name) a preposition expresses inside an NP ("the cup on the table").
 STATIC_SSR: dict[str, str] = {
     "in": "in", "inside": "in", "inside of": "in", "within": "in", "into": "in",

@@ -268,7 +268,21 @@ def tokenize(text: str, known_nouns: Iterable[str] = ()) -> list[Token]:
             tags = ("FIL",) if w in {"'s", "'d", "'ll", "'re", "'ve"} else _word_tags(w, nouns)
             out.append(Token(w, s, e, tags, owner if tags == ("POSS",) else None))
             i += 1
-    return _imperative_guess(_particles_after_objects(out), nouns)
+    return _imperative_guess(_modifiers_after_determiners(_particles_after_objects(out)), nouns)
+
+
+_AFTER_DET = {"round": ("A",), "back": ("N",), "far": ("A",), "near": ("A",)}
+
+
+def _modifiers_after_determiners(tokens: list[Token]) -> list[Token]:
+    """Right after a determiner a word is no preposition: "the round table", "the back of the
+    room", "the far end", "the near side"."""
+    out = list(tokens)
+    for k in range(1, len(out)):
+        t, prev = out[k], out[k - 1]
+        if t.text in _AFTER_DET and prev.tags[0] in ("DET", "POSS") and " " not in t.text:
+            out[k] = Token(t.text, t.start, t.end, _AFTER_DET[t.text], t.owner, t.amount)
+    return out
 
 
 def _particles_after_objects(tokens: list[Token]) -> list[Token]:
