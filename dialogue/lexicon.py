@@ -72,7 +72,7 @@ step return approach visit turn face look rotate spin put place set take bring c
 deliver pick grab lift grasp hold drop release toss throw remove lay need want find wash follow
 pass proceed navigate hurry reach retrieve collect transfer drag push pull avoid remain sit
 park position situate deposit store shift slide rest drop dump hang pour hide clean show let
-thank see watch check meet join cross circle pack unload load milk wander detour
+thank see watch check meet join cross circle pack unload load milk wander detour pop stick plonk
 """.split())
 
 # Words that are nouns by default but also verbs in the domain lexicon (fork both, §9.1.1 step 1),
