@@ -17,7 +17,8 @@ from dataclasses import dataclass, field
 from msgspec.structs import replace
 
 from bus_schemas.dialogue import Clarification, Instruction, Interpretation
-from dialogue import clarify, phrasing
+from dialogue import clarify, normalize, phrasing, scope
+from dialogue import lexicon as lx
 from dialogue.anaphora import RecentReferences
 from dialogue.constraints import assemble, feedback_alteration, reading_instruction, settle_by_constraints
 from dialogue.explain import explanation
@@ -47,6 +48,8 @@ class _Work:
     done_readings: list[Reading] = field(default_factory=list)
     note: str = ""
     explained: list[str] = field(default_factory=list)  # why requests in it cannot be done, not yet said
+    tokens: list[Token] = field(default_factory=list)  # the utterance as read (a correction re-reads it)
+    before: tuple | None = None  # the discourse state before it: (room, held, held known, refs, came-from count)
 
 
 @dataclass
@@ -89,6 +92,10 @@ class Dialogue:
         self.origins: dict[str, str] = {}
         self.exhaustive = exhaustive  # benchmark baseline only (see sequence.SequenceContext)
         self._answer_text: str | None = None  # set while an answer completes an interrupted utterance
+        self._last_tokens: list[Token] = []  # the last utterance that issued instructions, as read
+        self._before_last: tuple | None = None  # the discourse state before it (a correction restores it)
+        self._cancels = False  # the utterance being interpreted replaces what the last one asked for
+        self.cancels_previous = False  # the last utterance called off what the robot was asked before
 
     # ------------------------------------------------------------------ public
     def interpret(self, text: str) -> Interpretation:
@@ -96,18 +103,100 @@ class Dialogue:
         if not isinstance(text, str):
             raise TypeError(f"utterance must be str, not {type(text).__name__}")
         self.turn += 1
-        tokens = tokenize(text, self._vocab)
+        self._cancels = self.cancels_previous = False
+        raw = tokenize(text, self._vocab)
+        tokens = normalize.clean(raw, text, self.kb, self._vocab)
+        if self.pending is not None and not [t for t in tokens if t.tags != ("END",)]:
+            tokens = raw  # "hmm": no answer, the question is asked again
         note = ""
         if len(tokens) > MAX_TOKENS:
             tokens = tokens[:MAX_TOKENS]
             note = f" (I only read the first {MAX_TOKENS} words.)"
         if not [t for t in tokens if t.tags != ("END",)]:
             return self._say(text, "I didn't catch that. What would you like me to do?")
+        if normalize.is_cancel(tokens):
+            return self._cancel(text)
+        cancelled, tokens = normalize.split_cancel(tokens)  # "forget that, put it back"
+        screened, declined = scope.screen(tokens, self.kb, self.model.known_verb)
+        if declined:
+            tokens = screened
+        if declined and not [t for t in tokens if t.tags != ("END",)]:
+            reply = " ".join(declined)
+            if self.pending is not None:  # the question still stands
+                reply += " " + self.pending.question
+            return self._say(text, reply)
+        if cancelled:
+            self.pending = None
+            self._cancels = True
         if self.pending is not None:
             answered = self._answer(text, tokens)
             if answered is not None:
-                return answered
-        return self._fresh(text, tokens, note)
+                return self._declined(answered, declined)
+        elif not cancelled:
+            corrected = self._correction(text, tokens)
+            if corrected is not None:
+                return self._declined(corrected, declined)
+        return self._declined(self._fresh(text, tokens, note), declined)
+
+    def _declined(self, interp: Interpretation, declined: list[str]) -> Interpretation:
+        """The interpretation, saying also which parts of the request the robot will not do, and
+        whether it replaces what the last utterance asked for (a correction, "forget that, …")."""
+        if declined:
+            interp = replace(interp, reply=(interp.reply + " " + " ".join(declined)).strip())
+        self.cancels_previous = self._cancels and interp.clarification is None
+        return interp
+
+    def _cancel(self, text: str) -> Interpretation:
+        """"Forget it": the question is dropped, the last request called off."""
+        asked, self.pending = self.pending is not None, None
+        self.last_instructions = ()
+        self._last_readings = []
+        if asked:
+            return self._say(text, "Okay, I'll leave it. What would you like me to do?")
+        self.cancels_previous = True
+        return self._say(text, "Okay, I won't do that.")
+
+    # ------------------------------------------------------------------ corrections
+    def _correction(self, text: str, tokens: list[Token], *, pending: _Pending | None = None) -> Interpretation | None:
+        """"No wait, the living room" / "sorry, I meant the study" / "the left one" after an
+        instruction: the last request (or the one a question interrupted) with that phrase put in
+        place of the phrase it corrects, re-read and issued instead. None when ``tokens`` are no
+        correction or there is nothing to correct."""
+        words = [t.text for t in tokens]
+        marker = normalize.correction_marker(words, 0)
+        k = len(marker) if marker else 0
+        if words[k:k + 1] == ["not"]:  # "not the kitchen, the living room"
+            k += 1
+            while k < len(words) and tokens[k].tags[0] in ("DET", "POSS", "N", "A", "NUM", "OF"):
+                k += 1
+        rest = [t for t in tokens[k:] if t.tags != ("END",)]
+        while rest and rest[0].text in ("instead", "then", "rather", "please"):
+            rest.pop(0)
+        if not rest or (marker is None and k == 0 and not _answer_like(rest)):
+            return None
+        if any(t.tags[0] == "V" and t.text in lx.VERBS for t in rest[:2]):
+            return None  # a new instruction after the marker: read as it is
+        if pending is not None:
+            source = tokenize(pending.work.utterance, self._vocab)
+            source = normalize.clean(source, pending.work.utterance, self.kb, self._vocab)
+            state = None
+        elif self.last_instructions and self._last_tokens:
+            source, state = self._last_tokens, self._before_last
+        else:
+            return None
+        cut = max((i + 1 for i, t in enumerate(source) if t.tags == ("END",)), default=0)
+        fixed = normalize.replace_phrase(list(source[cut:]), rest, self.kb, one_is_head=True)
+        if fixed is None:
+            return None
+        new_text = _join(source[:cut] + fixed)
+        if state is not None:  # read it as the last utterance was read, before it ran
+            self._expected_room, self._expected_held, self._held_known, self.refs, came = state
+            del self._came_from[came:]
+        self.pending = None
+        self._cancels = True
+        new_tokens = normalize.clean(tokenize(new_text, self._vocab), new_text, self.kb, self._vocab)
+        interp = self._fresh(new_text, new_tokens, "")
+        return replace(interp, utterance=text)
 
     @property
     def kb(self) -> KnowledgeBase:
@@ -158,7 +247,9 @@ class Dialogue:
     def _fresh(self, text: str, tokens, note: str) -> Interpretation:
         self.pending = None
         work = _Work(text, [list(tokens[a:b]) for a, b in segments(tokens)], self.refs, self._robot_room(),
-                     self._expected_held, self._held_known, note=note)
+                     self._expected_held, self._held_known, note=note, tokens=list(tokens),
+                     before=(self._expected_room, self._expected_held, self._held_known, self.refs,
+                             len(self._came_from)))
         return self._continue(work)
 
     def _continue(self, work: _Work) -> Interpretation:
@@ -279,6 +370,10 @@ class Dialogue:
         if ans.kind == "new":
             self.pending = None
             return None
+        if ans.kind in ("unclear", "narrow", "no") and normalize.correction_marker([t.text for t in tokens], 0):
+            corrected = self._correction(text, list(tokens), pending=p)  # "sorry, I meant the study"
+            if corrected is not None:
+                return corrected
         if p.kind == "confirm" and p.slot is not None and ans.kind == "yes":
             ans = clarify.Answer("choose", p.suggested)  # "Do you mean the bookcase?" - "yes"
         if p.kind == "confirm" and p.slot is None:
@@ -358,6 +453,7 @@ class Dialogue:
         self._expected_held, self._held_known = work.held, work.held_known
         self.last_instructions = tuple(instructions)
         self._last_readings = list(work.done_readings)
+        self._last_tokens, self._before_last = work.tokens, work.before
         phrases = [phrasing.verb_phrase(i, self.kb) for i in instructions]
         prefix = "Ok, " if self._answer_text else "Okay, "
         reply = prefix + "I'll " + ", then ".join(phrases) + "." + "".join(" " + e for e in work.explained) + work.note
@@ -388,3 +484,24 @@ class Dialogue:
                         continue
                     if info.kind == "mobile" and (info.on or info.room):
                         self.origins[gid] = info.on or info.room
+
+
+def _answer_like(tokens: list[Token]) -> bool:
+    """"the left one", "the one nearer the door", "the second one": a choice, without a verb."""
+    words = [t.text for t in tokens]
+    return bool(words) and words[0] in ("the", "that", "this") and any(
+        w in ("one", "ones", "other") or w in lx.ORDINALS for w in words) and not any(
+        t.tags == ("V",) for t in tokens)
+
+
+def _join(tokens: list[Token]) -> str:
+    """Words back into text that tokenizes to the same words ("do" + "n't" → "don't")."""
+    out: list[str] = []
+    for t in tokens:
+        if t.text in ("n't", "'s", "'d", "'ll", "'re", "'ve") and out:
+            out[-1] += t.text
+        elif t.tags == ("END",) and out:
+            out[-1] += t.text
+        else:
+            out.append(t.text)
+    return " ".join(out)

@@ -1,0 +1,443 @@
+"""Spoken language cleaned up before it is read: disfluency, self-corrections, synonyms.
+
+People, older adults especially, do not speak in the sentences our grammar was written for:
+"um, could you, you know, go, go to the kitchen for me, thanks". None of that changes what is
+asked, so it goes before tagging. Everything here works on tokens, which keep their character
+offsets into the original text: the words the user said stay what the robot quotes back.
+
+In order:
+ 1. **fillers**: "um", "uh", "er", "erm", "hmm", "you know" (not "do you know"), "I guess";
+ 2. **restarts**: a fragment broken off at a dash or "..." that ends in a word that cannot end
+    a phrase ("take the — bring me the cup"), or a determiner followed straight by a verb
+    ("take the bring me the cup"), is dropped;
+ 3. **repeats**: a word or a run of up to three words said twice in a row ("go, go to the",
+    "to the, to the kitchen") is said once;
+ 4. **self-corrections inside the utterance**: "go to the kitchen, no wait, the living room",
+    "bring me the cup — sorry, I mean the mug", "put it on the table, actually on the desk":
+    the phrase after the marker replaces the phrase of the same kind before it (a preposition
+    phrase replaces the last preposition phrase; a noun phrase the last noun phrase naming the
+    same kind of thing: a room for a room, furniture for furniture, an object for an object);
+    after a marker a new verb starts the instruction over;
+ 5. **put it back** phrasings: "return it to where it was", "put it back where you found it",
+    "take it back to where it came from" read as "put it back" (its recorded origin);
+ 6. **trailing politeness**: "please", "thanks", "thank you", "for me", "if you would",
+    "if you don't mind" at the end of an instruction;
+ 7. **synonyms** (``dialogue.synonyms``): a word the map does not use ("settee", "telly",
+    "kitchenette") becomes the map's word for the same thing ("couch", "tv", "kitchen").
+
+Each step is one pass over the tokens, so normalising costs microseconds, not milliseconds.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from dialogue import lexicon as lx
+from dialogue.kb import KnowledgeBase
+from dialogue.pos_tagger import Token, tokenize
+from dialogue.synonyms import map_word, split_plural
+
+FILLER_WORDS = frozenset("um umm uh uhh uhm er erm err hmm hm mm mmm ah eh ahh".split())
+FILLER_PHRASES: tuple[tuple[str, ...], ...] = (("you", "know"), ("i", "guess"), ("let", "me", "see"),
+                                               ("let", "me", "think"), ("kind", "of"), ("sort", "of"))
+_NOT_FILLER_BEFORE = frozenset({"do", "did", "if", "what", "would", "will", "can", "could", "a", "the", "that",
+                                "this", "some", "any", "what's"})
+RESTART_MARKS = ("—", "–", "--", " - ", "...", "…")
+# Markers of a self-correction; the longest match is taken.
+CORRECTION_MARKERS: tuple[tuple[str, ...], ...] = tuple(sorted((
+    ("no", "wait"), ("wait", "no"), ("no", "sorry"), ("sorry", "i", "mean"), ("sorry", "i", "meant"),
+    ("i", "mean"), ("i", "meant"), ("sorry",), ("actually",), ("or", "rather"), ("rather",), ("oops",),
+    ("no", "no"), ("no",), ("make", "that"), ("i", "said"), ("correction",), ("scratch", "that"),
+    ("sorry", "no"), ("no", "i", "mean"), ("no", "i", "meant"), ("no", "actually"), ("actually", "no"),
+    ("hang", "on"), ("oh", "no"), ("um", "no"), ("or", "actually"), ("sorry", "not"),
+    ("i", "meant", "to", "say"), ("what", "i", "meant", "was"), ("i", "should", "have", "said"),
+), key=len, reverse=True))
+_END_OF_PHRASE_BAD = ("DET", "POSS", "CC", "OF")
+_PUT_BACK_TAILS: tuple[tuple[str, ...], ...] = tuple(sorted((
+    ("to", "where", "it", "was"), ("where", "it", "was"), ("back", "where", "it", "was"),
+    ("back", "to", "where", "it", "was"), ("to", "where", "you", "found", "it"), ("where", "you", "found", "it"),
+    ("back", "where", "you", "found", "it"), ("back", "to", "where", "you", "found", "it"),
+    ("to", "where", "it", "came", "from"), ("where", "it", "came", "from"), ("back", "where", "it", "came", "from"),
+    ("back", "to", "where", "it", "came", "from"), ("to", "its", "place"), ("back", "to", "its", "place"),
+    ("back", "in", "its", "place"), ("in", "its", "place"), ("to", "where", "it", "belongs"),
+    ("where", "it", "belongs"), ("back", "where", "it", "belongs"), ("to", "where", "you", "got", "it"),
+    ("where", "you", "got", "it"), ("back", "where", "you", "got", "it"), ("back", "to", "where", "you", "got", "it"),
+    ("to", "where", "it", "was", "before"), ("where", "it", "was", "before"), ("to", "its", "original", "place"),
+    ("back", "to", "its", "original", "place"), ("to", "where", "it", "used", "to", "be"),
+    ("where", "it", "used", "to", "be"), ("back", "to", "where", "it", "was", "before"),
+    ("back", "where", "it", "was", "before"), ("to", "where", "it", "came", "from", "originally"),
+), key=len, reverse=True))
+_POLITE_TAILS: tuple[tuple[str, ...], ...] = tuple(sorted((
+    ("please",), ("thanks",), ("thank", "you"), ("thankyou",), ("for", "me"), ("if", "you", "would"),
+    ("if", "you", "could"), ("if", "you", "can"), ("if", "you", "do", "n't", "mind"), ("if", "you", "please"),
+    ("would", "you"), ("could", "you"), ("will", "you"), ("thanks", "a", "lot"), ("thank", "you", "very", "much"),
+    ("cheers",), ("dear",), ("love",), ("ta",), ("now",), ("for", "me", "please"), ("when", "you", "can"),
+    ("ok",), ("okay",), ("alright",), ("right", "away"), ("many", "thanks"), ("thanks", "so", "much"),
+    ("if", "possible"), ("that", "would", "be", "great"), ("that", "'d", "be", "great"), ("my", "dear"),
+), key=len, reverse=True))
+CANCEL_PHRASES = frozenset({
+    "forget it", "forget that", "forget about it", "forget about that", "never mind", "nevermind",
+    "cancel", "cancel it", "cancel that", "scratch that", "don't bother", "do n't bother", "don't do that",
+    "do n't do that", "stop that", "leave it", "no don't", "no do n't", "don't", "do n't", "abort",
+    "cancel the last one", "forget what i said", "ignore that", "ignore what i said", "no forget it",
+    "oh forget it", "actually forget it", "actually never mind", "no never mind", "never mind that",
+    "skip it", "skip that", "no thanks", "not now", "leave it for now", "don't worry about it",
+    "do n't worry about it", "don't worry", "do n't worry", "forget the last thing", "undo that",
+    "call it off", "stop", "stop it", "no stop", "wait stop", "hold on forget it",
+})
+
+
+# Cancellations that may be followed by what to do instead ("forget that, put it back"); not
+# "don't" ("don't go through the hall" is a constraint) nor "leave it" ("leave it on the table").
+CANCEL_LEADS = CANCEL_PHRASES - {"don't", "do n't", "no don't", "no do n't", "stop", "leave it", "not now",
+                                 "no thanks", "don't worry", "do n't worry", "leave it for now", "cancel"}
+
+
+def _retag(text: str, start: int, end: int, vocab: frozenset[str]) -> list[Token]:
+    """Tokens for replacement words, placed at the span of the words they replace."""
+    return [Token(t.text, start, end, t.tags, t.owner, t.amount) for t in tokenize(text, vocab)]
+
+
+def _words(tokens: Sequence[Token]) -> list[str]:
+    return [t.text for t in tokens]
+
+
+def _match(words: Sequence[str], k: int, phrases: Sequence[tuple[str, ...]]) -> tuple[str, ...] | None:
+    for p in phrases:
+        if tuple(words[k:k + len(p)]) == p:
+            return p
+    return None
+
+
+# --------------------------------------------------------------------------- steps
+def drop_fillers(tokens: Sequence[Token]) -> list[Token]:
+    out: list[Token] = []
+    words = _words(tokens)
+    k = 0
+    while k < len(tokens):
+        w = words[k]
+        if w in FILLER_WORDS:
+            k += 1
+            continue
+        p = _match(words, k, FILLER_PHRASES)
+        if p is not None and (k == 0 or words[k - 1] not in _NOT_FILLER_BEFORE) and \
+                not (p[0] in ("kind", "sort") and (k == 0 or words[k - 1] in lx.DETERMINERS)):
+            if not (p == ("you", "know") and k + 2 < len(words) and words[k + 2] in ("where", "what", "how")):
+                k += len(p)
+                continue
+        if w == "like" and (k == 0 or words[k - 1] not in ("would", "'d", "i", "you", "looks", "look")):
+            k += 1  # "bring me, like, the cup"; "I'd like the cup" keeps it
+            continue
+        out.append(tokens[k])
+        k += 1
+    return out
+
+
+def _restart_at(text: str, prev: Token, nxt: Token) -> bool:
+    gap = text[prev.end:nxt.start]
+    return any(m in gap for m in RESTART_MARKS)
+
+
+def drop_restarts(tokens: Sequence[Token], text: str) -> list[Token]:
+    """"take the — bring me the cup" → "bring me the cup"."""
+    out: list[Token] = []
+    frag = 0  # where the current fragment starts in ``out``
+    for k, t in enumerate(tokens):
+        if t.tags == ("END",):
+            out.append(t)
+            frag = len(out)
+            continue
+        if out and k > 0 and _restart_at(text, tokens[k - 1], t) and len(out) > frag:
+            last = out[-1]
+            broken = last.tags[0] in _END_OF_PHRASE_BAD or last.tags[0].startswith("P") and "t" not in last.tags[0] \
+                or (last.tags == ("V",) and len(out) - frag == 1 and "V" in t.tags)
+            if broken:
+                del out[frag:]
+            frag = len(out)
+        elif out and len(out) > frag and out[-1].tags[0] in ("DET", "POSS") and t.tags == ("V",) \
+                and t.text in lx.VERBS and out[-1].text not in ("that", "this"):
+            j = len(out) - 1  # "take the bring me the cup": back to the broken-off verb
+            while j > frag and "V" not in out[j].tags:
+                j -= 1
+            del out[j:]
+        out.append(t)
+    return out
+
+
+def drop_repeats(tokens: Sequence[Token]) -> list[Token]:
+    """"go, go to the", "to the, to the kitchen", "the the cup": said once."""
+    out = list(tokens)
+    changed = True
+    while changed:
+        changed = False
+        words = _words(out)
+        for n in (3, 2, 1):
+            for k in range(len(out) - 2 * n + 1):
+                if words[k:k + n] == words[k + n:k + 2 * n] and all(t.tags != ("END",) for t in out[k:k + n]) \
+                        and not (n == 1 and words[k] in ("no", "very", "far", "bye", "ha")):
+                    del out[k:k + n]
+                    changed = True
+                    break
+            if changed:
+                break
+    return out
+
+
+def put_back_phrases(tokens: Sequence[Token], vocab: frozenset[str]) -> list[Token]:
+    """"return it to where it was" → "return it back"; "put it back where you found it" → "put it back"."""
+    out: list[Token] = []
+    words = _words(tokens)
+    k = 0
+    while k < len(tokens):
+        p = _match(words, k, _PUT_BACK_TAILS)
+        if p is not None:
+            span = tokens[k:k + len(p)]
+            if not any(t.text == "back" for t in out[-3:]):
+                out += _retag("back", span[0].start, span[-1].end, vocab)
+            k += len(p)
+            continue
+        out.append(tokens[k])
+        k += 1
+    # "return it back" / "take it back": the verb of putting back is "put"
+    for i, t in enumerate(out):
+        if t.text in ("return", "take", "bring", "move", "carry", "get") and i + 2 < len(out) \
+                and out[i + 2].text == "back" and out[i + 1].tags[0] in ("PRO", "N") \
+                and (i + 3 == len(out) or out[i + 3].tags in (("END",),) or out[i + 3].text in ("and", "then")):
+            out[i] = _retag("put", t.start, t.end, vocab)[0]
+    return out
+
+
+def drop_polite_tails(tokens: Sequence[Token]) -> list[Token]:
+    """Trailing "please" / "thanks" / "for me" before a sentence end or the end of the utterance."""
+    out = list(tokens)
+    e = len(out)
+    while e > 0:
+        words = _words(out[:e])
+        p = next((p for p in _POLITE_TAILS if e - len(p) > 0 and tuple(words[e - len(p):e]) == p
+                  and out[e - len(p) - 1].tags != ("END",)
+                  and not (p == ("for", "me") and out[e - len(p) - 1].text in lx.PREPOSITIONS)), None)
+        if p is not None:
+            del out[e - len(p):e]
+            e -= len(p)
+            continue
+        e -= 1  # look at the end of the previous sentence
+        while e > 0 and out[e].tags != ("END",):
+            e -= 1
+    return out
+
+
+def synonyms(tokens: Sequence[Token], kb: KnowledgeBase, vocab: frozenset[str]) -> list[Token]:
+    """Words the map does not know, replaced by the map's word for the same thing."""
+    out: list[Token] = []
+    words = _words(tokens)
+    k = 0
+    while k < len(tokens):
+        t = tokens[k]
+        if "N" in t.tags and t.text not in lx.VERBS and t.text not in lx.PREPOSITIONS:
+            hit = None
+            for n in (3, 2, 1):
+                if k + n > len(tokens):
+                    continue
+                phrase = " ".join(words[k:k + n])
+                if n > 1 and kb.lookup(phrase):
+                    break
+                mapped = map_word(phrase, kb, vocab)
+                if mapped is not None:
+                    hit = (n, mapped)
+                    break
+            if hit is not None:
+                n, mapped = hit
+                span = tokens[k:k + n]
+                out += _retag(mapped, span[0].start, span[-1].end, vocab)
+                k += n
+                continue
+        out.append(t)
+        k += 1
+    return out
+
+
+# --------------------------------------------------------------------------- corrections
+def correction_marker(words: Sequence[str], k: int) -> tuple[str, ...] | None:
+    """The correction marker starting at word ``k`` ("no wait", "sorry, I meant"), if any."""
+    p = _match(words, k, CORRECTION_MARKERS)
+    if p is None:
+        return None
+    rest = words[k + len(p):]
+    if p in (("no",), ("wait",), ("no", "no")) and (not rest or rest[0] in ("more", "closer", "further", "thanks")):
+        return None
+    return p
+
+
+def _kind_of(tokens: Sequence[Token], kb: KnowledgeBase) -> str | None:
+    """The kind (room / static / mobile / person) of what a noun phrase names, from its last noun."""
+    words = [t.text for t in tokens if t.tags[0] in ("N", "A", "PRO") or "N" in t.tags]
+    for n in range(len(words), 0, -1):
+        for i in range(len(words) - n, -1, -1):
+            ids = kb.lookup(" ".join(words[i:i + n]))
+            if ids:
+                kinds = set()
+                for gid in ids:
+                    try:
+                        kinds.add(kb.entity(gid).kind)
+                    except KeyError:
+                        pass
+                if len(kinds) == 1:
+                    return kinds.pop()
+    if words and words[-1] in ("room",):
+        return "room"
+    return None
+
+
+def _np_starts(tokens: Sequence[Token]) -> list[int]:
+    """Where noun phrases start: a determiner or possessive, or a noun after a verb/preposition."""
+    out = []
+    for k, t in enumerate(tokens):
+        prev = tokens[k - 1].tags[0] if k else "V"
+        if t.tags[0] in ("DET", "POSS") and (k == 0 or tokens[k - 1].tags[0] not in ("DET", "POSS")):
+            out.append(k)
+        elif t.tags[0] in ("N", "A", "NUM") and (prev == "V" or prev.startswith("P") or prev == "CC"):
+            out.append(k)
+        elif t.tags[0] == "PRO" and t.text not in ("you", "u", "i"):
+            out.append(k)
+    return out
+
+
+def _np_end(tokens: Sequence[Token], k: int) -> int:
+    j = k + 1
+    while j < len(tokens) and (tokens[j].tags[0] in ("N", "A", "NUM", "OF") or
+                               (tokens[j].tags[0] in ("DET", "POSS") and tokens[j - 1].tags[0] == "OF")):
+        j += 1
+    return j
+
+
+def replace_phrase(before: list[Token], fix: list[Token], kb: KnowledgeBase, *,
+                   one_is_head: bool = False) -> list[Token] | None:
+    """``before`` with the phrase ``fix`` corrects put in place of the one it corrects, or None
+    when ``fix`` starts a new instruction (a verb), which then replaces ``before`` entirely.
+    ``one_is_head``: "the left one" refines the noun phrase whose head the map has several of,
+    and "one" becomes that head ("the left cup")."""
+    content = [t for t in fix if t.tags[0] != "FIL"]
+    if one_is_head and any(t.text in ("one", "ones") for t in content):
+        return _refine_one(before, content, kb)
+    if not content:
+        return list(before)
+    first = content[0]
+    if first.tags[0] == "V" and first.text in lx.VERBS or first.tags == ("V",):
+        return None
+    if first.tags[0].startswith("P") and first.tags[0] != "Ppt":
+        # a preposition phrase replaces the last preposition phrase
+        for k in range(len(before) - 1, -1, -1):
+            if before[k].tags[0].startswith("P") and before[k].text not in ("up", "down"):
+                return before[:k] + content
+        return before + content
+    if first.tags[0] == "NEG" or first.text == "not":
+        return list(before)
+    starts = _np_starts(before)
+    if not starts:
+        return before + content
+    want = _kind_of(content, kb)
+    pick = None
+    if want is not None:
+        for k in reversed(starts):
+            if _kind_of(before[k:_np_end(before, k)], kb) == want:
+                pick = k
+                break
+        if pick is None and want in ("mobile",):
+            pick = next((k for k in starts if before[k].tags[0] != "PRO"), None)
+    if pick is None:
+        pick = starts[-1]
+    end = _np_end(before, pick)
+    if before[pick].tags[0] == "PRO":
+        end = pick + 1
+    return before[:pick] + content + before[end:]
+
+
+def _refine_one(before: list[Token], content: list[Token], kb: KnowledgeBase) -> list[Token] | None:
+    starts = [k for k in _np_starts(before) if before[k].tags[0] != "PRO"]
+    best = None
+    for k in starts:
+        end = _np_end(before, k)
+        heads = [t for t in before[k:end] if t.tags[0] == "N" or "N" in t.tags]
+        if heads and len(kb.lookup(heads[-1].text)) > 1:
+            best = (k, end, heads[-1])
+    if best is None:
+        return None
+    k, end, head = best
+    swapped = [Token(head.text, t.start, t.end, head.tags) if t.text in ("one", "ones") else t for t in content]
+    return before[:k] + swapped + before[end:]
+
+
+def apply_corrections(tokens: Sequence[Token], kb: KnowledgeBase) -> list[Token]:
+    """Self-corrections inside one utterance (``replace_phrase``), left to right."""
+    out: list[Token] = []
+    words = _words(tokens)
+    k = 0
+    seg_start = 0
+    while k < len(tokens):
+        t = tokens[k]
+        if t.tags == ("END",):
+            out.append(t)
+            seg_start = len(out)
+            k += 1
+            continue
+        marker = correction_marker(words, k) if len(out) > seg_start else None
+        if marker is not None and _has_content(out[seg_start:]):
+            j = k + len(marker)
+            end = j
+            while end < len(tokens) and tokens[end].tags != ("END",) and correction_marker(words, end) is None:
+                end += 1
+            if words[k + len(marker) - 1] == "not" or (j < len(words) and words[j] == "not"):
+                # "the cup, not the mug": the phrase after "not" is what was not meant
+                k = end
+                continue
+            fixed = replace_phrase(out[seg_start:], list(tokens[j:end]), kb)
+            if fixed is None:
+                out = out[:seg_start] + list(tokens[j:end])
+            else:
+                out = out[:seg_start] + fixed
+            k = end
+            continue
+        out.append(t)
+        k += 1
+    return out
+
+
+def _has_content(tokens: Sequence[Token]) -> bool:
+    return any(t.tags[0] in ("N", "PRO") or "V" in t.tags[:1] for t in tokens)
+
+
+def is_cancel(tokens: Sequence[Token]) -> bool:
+    """"forget it", "never mind", "cancel that": the whole utterance calls the last request off."""
+    words = [t.text for t in tokens if t.tags != ("END",)]
+    return " ".join(words) in CANCEL_PHRASES
+
+
+def split_cancel(tokens: Sequence[Token]) -> tuple[bool, list[Token]]:
+    """"forget that — return it to where it was": (True, the tokens after the cancellation)."""
+    words = _words(tokens)
+    for n in range(min(5, len(words)), 0, -1):
+        head = [w for w in words[:n] if w not in (".", "!", ";")]
+        if " ".join(head) in CANCEL_LEADS and n < len(words):
+            rest = [t for t in tokens[n:]]
+            while rest and rest[0].tags == ("END",):
+                rest.pop(0)
+            if rest and (rest[0].text in ("and", "just") or "V" in rest[0].tags or rest[0].tags[0] == "FIL"):
+                while rest and rest[0].text in ("and", "just", "instead"):
+                    rest.pop(0)
+                return True, rest
+    return False, list(tokens)
+
+
+def clean(tokens: Sequence[Token], text: str, kb: KnowledgeBase, vocab: frozenset[str]) -> list[Token]:
+    """All steps of the module docstring, in order."""
+    out = drop_fillers(tokens)
+    out = drop_restarts(out, text)
+    out = drop_repeats(out)
+    out = synonyms(synonyms(out, kb, vocab), kb, vocab)  # twice: "telly remote" → "tv remote" → "remote"
+    out = apply_corrections(out, kb)
+    out = put_back_phrases(out, vocab)
+    out = drop_polite_tails(out)
+    return out
+
+
+__all__ = ["apply_corrections", "clean", "correction_marker", "is_cancel", "replace_phrase", "split_cancel",
+           "split_plural"]

@@ -1,0 +1,259 @@
+"""Requests the robot cannot do: found before interpretation, declined aloud, never acted on.
+
+The robot can go places, turn, pick things up, put them down, carry and hand them over. Anything
+else must not be bent into one of those ("switch on the lamp" is not a turn toward the lamp,
+"follow me" is not "go to me", "find my keys in the bedroom" is not a put). So each clause of an
+utterance — split where "and" / "then" start a new verb — is classified by what it asks for:
+
+  * **device control**: open / close / switch / lock / plug …, and "turn/put X on|off";
+  * **search** for something the map does not have ("find my keys", "look for my glasses");
+    searching for something on the map is the seed's "find the remote" = go to it;
+  * **accompanying a person**: follow / accompany / lead / guide me, "come with me";
+  * **questions** (a wh-word or auxiliary first, and no action verb): "what time is it",
+    "where are my glasses" — a "where is X" about a thing on the map is answered from the map;
+  * **other activities**: a clause headed by a verb of cooking, cleaning, communicating,
+    entertaining, caring (call, cook, wash, read, sing, help …), or by a verb neither the lexicon
+    nor the training data knows and followed by no spatial preposition ("vacuum the rug").
+    An unknown verb with a path ("scoot to the kitchen") is left to interpretation, which asks
+    the user to confirm an unfamiliar verb.
+
+A declined clause is removed from the tokens, with its connector; the rest is interpreted as
+usual, so in "go to the radio and switch it on" the robot goes and says it cannot switch it on.
+Every reply is one sentence and offers what the robot can do; none does anything.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from dialogue import lexicon as lx
+from dialogue.kb import KnowledgeBase
+from dialogue.pos_tagger import Token
+
+OFFER = "I can go places, and fetch, carry or put things down for you."
+
+DEVICE_VERBS = frozenset("switch open close shut lock unlock plug unplug dim brighten start boil heat "
+                         "microwave unmute mute ring".split())
+DEVICE_WITH_PARTICLE = frozenset({"turn", "put", "flip", "power", "shut"})  # "turn X on", "put the telly on"
+SEARCH_VERBS = frozenset({"find", "locate", "search", "seek"})
+SEARCH_PHRASES = (("look", "for"), ("search", "for"), ("hunt", "for"), ("look", "around", "for"))
+ACCOMPANY_VERBS = frozenset({"follow", "accompany", "lead", "guide", "escort", "chase"})
+ACTIVITY_VERBS = frozenset("""
+call phone ring text email e-mail message tell remind ask say speak talk chat sing play read write
+dance hug kiss wake cook make prepare bake fry brew microwave feed water wash clean vacuum hoover
+sweep mop dust tidy iron fold help fix repair order buy book pay charge record photograph film
+watch listen count check show teach explain translate lock dress undress bathe shower shave comb
+massage kill destroy break eat drink smoke milk pour unload load pack unpack sew knit
+paint draw type print scan search google tweet post schedule note
+""".split())
+ACTIVITY_REPLIES = {
+    "I can't make calls or pass on messages": "call phone ring text email e-mail message tell remind ask say "
+                                              "speak talk chat tweet post schedule note",
+    "I can't cook or make drinks": "cook make prepare bake fry brew microwave boil heat pour",
+    "I can't clean or tidy up": "wash clean vacuum hoover sweep mop dust tidy iron fold sew knit",
+    "I can't play, read or sing for you": "sing play read dance watch listen count teach explain translate "
+                                          "record photograph film paint draw write type print scan google",
+    "I can't help with personal care": "help feed dress undress bathe shower shave comb massage hug kiss wake",
+    "I can't buy or order things": "order buy book pay charge",
+}
+_ACTIVITY_REPLY = {v: reply for reply, verbs in ACTIVITY_REPLIES.items() for v in verbs.split()}
+QUESTION_WORDS = frozenset("what when who whom whose why how where which".split())
+AUXILIARIES = frozenset("is are am was were do does did have has will would can could should shall may "
+                        "might".split())
+POLITE_LEAD = frozenset({"please", "could", "would", "can", "will", "you", "u", "kindly", "just", "now", "hey",
+                         "robot", "ok", "okay", "so", "then", "and", "also", "first", "i", "need", "want",
+                         "like", "to", "'d", "mind", "maybe", "perhaps", "quickly", "um", "uh", "er", "well"})
+_NOT_A_QUESTION_AFTER = frozenset({"you", "u", "n't", "not", "never"})  # "can you bring me…": a request, not a question
+
+
+_OUT_OF_SCOPE = DEVICE_VERBS | SEARCH_VERBS | ACCOMPANY_VERBS | ACTIVITY_VERBS
+
+
+def _lemma(word: str) -> str:
+    """Cheap verb lemma for matching the lists: "opening" → "open", "switches" → "switch"."""
+    for suffix, repl in (("ing", ""), ("es", ""), ("s", "")):
+        if word.endswith(suffix) and len(word) - len(suffix) >= 3:
+            base = word[: -len(suffix)] + repl
+            if base in DEVICE_VERBS | SEARCH_VERBS | ACCOMPANY_VERBS | ACTIVITY_VERBS or base in lx.VERBS:
+                return base
+            if len(base) > 3 and base[-1] == base[-2] and base[:-1] in DEVICE_VERBS | ACTIVITY_VERBS:
+                return base[:-1]  # "shopping", "stopping"
+    return word
+
+
+def _clauses(tokens: Sequence[Token]) -> list[tuple[int, int, int]]:
+    """(connector start, clause start, end) per clause: a new clause starts after "and" / "then"
+    / sentence end when a verb follows ("…and switch it on"); "the cup and the plate" is one."""
+    cuts = [0]
+    for k, t in enumerate(tokens):
+        if t.tags == ("END",) or t.text in ("and", "&", "then"):
+            j = k + 1
+            while j < len(tokens) and tokens[j].text in ("then", "and", "also", "please", "after", "that"):
+                j += 1
+            if t.tags == ("END",) or (j < len(tokens) and (("V" in tokens[j].tags and tokens[j].tags[0] != "N")
+                                                           or _lemma(tokens[j].text) in _OUT_OF_SCOPE)):
+                cuts.append(k)
+    cuts.append(len(tokens))
+    out = []
+    for a, b in zip(cuts, cuts[1:]):
+        start = a
+        while start < b and (tokens[start].tags == ("END",) or tokens[start].text in ("and", "&", "then")):
+            start += 1
+        if start < b:
+            out.append((a, start, b))
+    return out
+
+
+def _head(words: list[str]) -> int:
+    """Index of the clause's main verb: after politeness and "I need you to", "would you mind"."""
+    k = 0
+    while k < len(words):
+        if words[k:k + 3] == ["go", "ahead", "and"]:
+            k += 3
+        elif words[k] in POLITE_LEAD:
+            k += 1
+        else:
+            break
+    return min(k, len(words) - 1)
+
+
+def _thing_phrase(words: list[str], start: int) -> str:
+    """"my keys" of "find my keys in the bedroom": the noun phrase, up to a preposition."""
+    rest = []
+    for w in words[start:]:
+        if w in lx.PREPOSITIONS or w in lx.CONJUNCTIONS or w in ("please", "for", "now", "thanks", "thank", "?"):
+            break
+        if w != "me":
+            rest.append(w)
+    return " ".join(rest)
+
+
+INTERJECTIONS = frozenset("sorry oops actually wait hmm hang cheers perfect lovely brilliant fine cool instead rather "
+                          "excellent super wonderful alright whoops".split())
+
+
+def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question: bool = False) -> str | None:
+    """The reply declining one clause, or None when the clause is something the robot can do.
+    ``question``: the clause ended with a question mark."""
+    words = [t.text for t in tokens if t.tags != ("END",)]
+    if not words:
+        return None
+    h = _head(words)
+    verb = _lemma(words[h])
+    nxt = words[h + 1] if h + 1 < len(words) else ""
+    acts = any(w in lx.VERBS and w not in ("see", "show", "watch", "check") for w in words)
+    # questions: "what time is it", "is it raining", "where are my glasses"
+    if words[0] in QUESTION_WORDS and not (words[0] == "how" and nxt == "about") and len(words) > 1:
+        if words[0] == "where" and len(words) > 2 and words[1] in ("is", "are", "'s"):
+            return _where(words[2:], kb)
+        if not acts or words[1] in ("time", "day", "date", "weather", "'s", "is", "are", "was", "do", "does"):
+            return "Sorry, I can't answer questions like that; " + OFFER
+    if words[0] in AUXILIARIES and words[0] not in ("can", "could", "would", "will") and len(words) > 1 \
+            and words[1] not in _NOT_A_QUESTION_AFTER:
+        return "Sorry, I can't answer questions like that; " + OFFER
+    if question and not acts:
+        return "Sorry, I can't answer questions like that; " + OFFER
+    # device control: "switch on the lamp", "open the window", "turn the tv off", "put the kettle on"
+    if verb in DEVICE_VERBS and not (verb == "close" and nxt in ("to", "by", "next", "in")) \
+            and not (verb == "start" and nxt in ("at", "from", "by")):
+        return "Sorry, I can't operate things like doors, windows, lights or switches; " + OFFER
+    if verb in DEVICE_WITH_PARTICLE:
+        if (nxt in ("on", "off") and verb != "put" and not _direction_after(words, h + 2)) \
+                or (words[-1] in ("on", "off") and len(words) - h > 2):
+            return "Sorry, I can't switch things on or off; " + OFFER
+    # accompanying a person
+    if verb in ACCOMPANY_VERBS or (verb in ("come", "walk", "go") and nxt == "with"):
+        return "Sorry, I can't follow or accompany you; I can go to a place you name, or come to you."
+    # search for something that is not on the map
+    if verb in SEARCH_VERBS or tuple(words[h:h + 2]) in SEARCH_PHRASES:
+        start = h + (2 if tuple(words[h:h + 2]) in SEARCH_PHRASES else 1)
+        if not _on_map(words[start:], kb):
+            thing = _thing_phrase(words, start) or "that"
+            thing = "your " + thing[3:] if thing.startswith("my ") else thing
+            verb_be = "are" if thing.endswith("s") and not thing.endswith("ss") else "is"
+            return f"Sorry, I can't search the house; I don't know where {thing} {verb_be}, only what is on my map."
+        return None
+    # other activities, and verbs nobody taught the robot
+    if verb in ACTIVITY_VERBS and (verb not in lx.VERBS or not _spatial_after(tokens, words[h])):
+        return f"Sorry, {_ACTIVITY_REPLY.get(verb, 'I can' + chr(39) + 't do that')}; " + OFFER
+    if (verb not in lx.VERBS and not known_verb(verb) and verb not in INTERJECTIONS and _unlisted(verb)
+            and (nxt == "" or nxt in lx.DETERMINERS or nxt in lx.POSSESSIVES or nxt in lx.PRONOUNS)
+            and len(words) > 1 and not _spatial_after(tokens, words[h]) and not kb.lookup(verb)
+            and verb not in kb.vocabulary()):
+        return f"Sorry, I don't know how to {verb} things; " + OFFER
+    return None
+
+
+def _direction_after(words: list[str], k: int) -> bool:
+    """"turn on your left": a direction, not a device."""
+    return k < len(words) and words[k] in ("left", "right", "your", "the") and \
+        any(w in ("left", "right", "spot", "heel") for w in words[k:k + 3])
+
+
+def _spatial_after(tokens: Sequence[Token], verb: str) -> bool:
+    """Whether a path or static preposition follows the verb ("water the plant on the desk" is
+    still watering; "scoot to the kitchen" moves)."""
+    seen = False
+    for t in tokens:
+        if t.text == verb:
+            seen = True
+            continue
+        if seen and t.tags[0].startswith("P") and t.text not in ("up", "down", "out", "off", "over"):
+            return True
+    return False
+
+
+def _unlisted(word: str) -> bool:
+    return not any(word in table for table in (lx.AMBIGUOUS, lx.PREPOSITIONS, lx.PRONOUNS, lx.DETERMINERS,
+                                                lx.POSSESSIVES, lx.CONJUNCTIONS, lx.NEGATIONS, lx.NUMBERS,
+                                                lx.ORDINALS, lx.FILLERS, lx.ADJECTIVES))
+
+
+def _on_map(words: list[str], kb: KnowledgeBase) -> bool:
+    """Whether the phrase's nouns name something the map has ("the remote", "my room")."""
+    stop = ("in", "on", "at", "by", "under", "near", "from", "inside")
+    np = []
+    for w in words:
+        if w in stop:
+            break
+        np.append(w)
+    np = [w for w in np if w not in lx.DETERMINERS and w not in lx.POSSESSIVES and w not in ("me", "please")]
+    if not np:
+        return True  # "find me": the speaker
+    return bool(kb.lookup(" ".join(np)) or kb.lookup(np[-1]) or np[-1] in ("me", "you", "it", "them", "him", "her"))
+
+
+def _where(words: list[str], kb: KnowledgeBase) -> str:
+    """Answer "where is the remote?" from the map, else decline."""
+    from dialogue import phrasing
+
+    np = [w for w in words if w not in lx.DETERMINERS and w not in ("?", "please", "now")]
+    ids = kb.lookup(" ".join(np)) if np else ()
+    if not ids and np:
+        ids = kb.lookup(np[-1])
+    if len(ids) == 1:
+        info = kb.entity(ids[0])
+        where = info.on or info.room
+        if where and info.kind in ("mobile", "static", "person"):
+            rel = "on" if info.on else "in"
+            return f"{phrasing.sentence_case(phrasing.name(kb, ids[0]))} is {rel} {phrasing.name(kb, where)}; " \
+                   "I can bring it to you if you like." if info.kind == "mobile" else \
+                f"{phrasing.sentence_case(phrasing.name(kb, ids[0]))} is {rel} {phrasing.name(kb, where)}."
+    return "Sorry, I can't answer questions like that; " + OFFER
+
+
+def screen(tokens: Sequence[Token], kb: KnowledgeBase, known_verb) -> tuple[list[Token], list[str]]:
+    """Remove the clauses the robot cannot do; return the rest and one reply per removed clause."""
+    kept: list[Token] = []
+    replies: list[str] = []
+    clauses = _clauses(tokens)
+    for n, (a, start, end) in enumerate(clauses):
+        asked = end < len(tokens) and tokens[end].text == "?"
+        reply = classify(tokens[start:end], kb, known_verb, question=asked)
+        if reply is None:
+            kept.extend(tokens[a:end] if kept or n == 0 else tokens[start:end])
+            continue
+        if reply not in replies:
+            replies.append(reply)
+    while kept and kept[-1].text in ("and", "&", "then"):
+        kept.pop()
+    return kept, replies

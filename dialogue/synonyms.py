@@ -1,0 +1,94 @@
+"""Synonyms of rooms, furniture and objects (``data/synonyms.toml``, sources cited there).
+
+A word the map does not use is read as the map's word for the same thing: "settee" is the couch,
+"telly" the tv, "kitchenette" the kitchen, "tablets" the medicine. Only unknown words are mapped:
+a word any map entity is named by means that entity, never its synonym's. A word with no group,
+or whose group has no word on this map, stays as it is, and grounding then asks about it.
+"""
+from __future__ import annotations
+
+import tomllib
+from functools import lru_cache
+from pathlib import Path
+
+from dialogue.kb import KnowledgeBase
+
+DATA = Path(__file__).with_name("data") / "synonyms.toml"
+TYPES = ("room", "furniture", "object")
+
+
+@lru_cache(maxsize=1)
+def groups() -> dict[str, tuple[tuple[str, str, tuple[str, ...]], ...]]:
+    """word -> the groups it belongs to, as (type, sense, words in order of preference)."""
+    with DATA.open("rb") as f:
+        doc = tomllib.load(f)
+    out: dict[str, list[tuple[str, str, tuple[str, ...]]]] = {}
+    for kind in TYPES:
+        for g in doc.get(kind, ()):
+            words = tuple(w.lower() for w in g["words"])
+            for w in words:
+                out.setdefault(w, []).append((kind, g["sense"], words))
+    return {w: tuple(gs) for w, gs in out.items()}
+
+
+def known_words() -> frozenset[str]:
+    """Every single word of the lexicon ("settee", "telly", "washbasin")."""
+    return frozenset(w for phrase in groups() for w in phrase.split())
+
+
+def split_plural(word: str) -> tuple[str, bool]:
+    """("tablet", True) for "tablets"; plural-insensitive lookup needs only the singular."""
+    w = word.lower()
+    if len(w) > 4 and w.endswith("ies"):
+        return w[:-3] + "y", True
+    if len(w) > 4 and w.endswith(("ches", "shes", "sses", "xes")):
+        return w[:-2], True
+    if len(w) > 3 and w.endswith("s") and not w.endswith(("ss", "us")):
+        return w[:-1], True
+    return w, False
+
+
+def _plural(phrase: str) -> str:
+    head = phrase.split()[-1]
+    if head.endswith("s"):
+        return phrase
+    if head.endswith(("ch", "sh", "x")):
+        return phrase + "es"
+    if head.endswith("y") and head[-2:-1] not in "aeiou":
+        return phrase[:-1] + "ies"
+    return phrase + "s"
+
+
+def map_word(phrase: str, kb: KnowledgeBase, vocab: frozenset[str]) -> str | None:
+    """The map's word for ``phrase`` when the map does not use ``phrase`` itself, else None."""
+    if kb.lookup(phrase):
+        return None
+    if " " not in phrase and phrase in vocab:
+        return None
+    table = groups()
+    found = table.get(phrase)
+    plural = False
+    if found is None:
+        words = phrase.split()
+        sing, plural = split_plural(words[-1])
+        found = table.get(" ".join(words[:-1] + [sing])) if plural else None
+        if found is None:
+            return None
+    for kind, _sense, words in found:
+        for w in words:
+            if w != phrase and _has_kind(kb, kb.lookup(w), _KIND[kind]):
+                return _plural(w) if plural and not split_plural(w)[1] else w
+    return None
+
+
+_KIND = {"room": "room", "furniture": "static", "object": "mobile"}
+
+
+def _has_kind(kb: KnowledgeBase, ids, kind: str) -> bool:
+    for gid in ids:
+        try:
+            if kb.entity(gid).kind == kind:
+                return True
+        except KeyError:
+            continue
+    return False
