@@ -21,6 +21,8 @@ apart; the rule written down here:
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace as replace_reading
+
 from msgspec.structs import replace
 
 from bus_schemas.dialogue import Constraint, Instruction
@@ -81,6 +83,20 @@ def _sequenced(r: Reading, toks: Sequence[Token], prev_end: int) -> bool:
 
 def _introduced(r: Reading, toks: Sequence[Token]) -> bool:
     return any(toks[k].text in INTRODUCERS for k in range(max(0, r.sentence.start - 3), r.sentence.start))
+
+
+def _keep_clear(r: Reading, toks: Sequence[Token]) -> bool:
+    """"keep clear of the chair": an avoid constraint on being near it."""
+    p = r.sentence.root_prep
+    return p is not None and toks[p].text == "clear of"
+
+
+def constraint_from(r: Reading, *, avoid: bool) -> Constraint:
+    """The constraint a sentence states; avoiding "away from" X is avoiding being near X."""
+    c = as_constraint(r, avoid=avoid)
+    if avoid and c.ssr == "away_from":
+        c = replace(c, ssr="near")
+    return c
 
 
 def as_constraint(r: Reading, *, avoid: bool) -> Constraint:
@@ -159,7 +175,13 @@ def assemble(readings: Sequence[Reading], seg_tokens: Sequence[Sequence[Token]],
             loose = []
             continue
         if neg or verb == "avoid" or (after_goal and shaping) or (not after_goal and r.dsr == "along" and last):
-            c = as_constraint(r, avoid=neg or verb == "avoid")
+            avoid = neg or verb == "avoid" or _keep_clear(r, toks)
+            if goals and r.flags == {MULTIPLE} and r.pending_slot is not None:
+                # "…but keep clear of the chair" with four chairs: ask which, then attach it to the goal
+                kept[-1] = replace_reading(r, constraint_of=kept[-1], avoid=avoid)
+                ends[-1] = r.sentence.end
+                continue
+            c = constraint_from(r, avoid=avoid)
             if goals:
                 goals[-1] = replace(goals[-1], constraints=goals[-1].constraints + (c,))
                 ends[-1] = r.sentence.end

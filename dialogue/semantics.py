@@ -57,6 +57,8 @@ class Reading:
     resolved: tuple[int, ...] = ()  # NP slots that were anaphors, resolved from the recent references
     loose: int = 0  # root NPs whose PP restricts nothing (``loose_modifiers``)
     figures: tuple[str, ...] = ()  # a plural figure ("both cups", "the cup and the book"): every referent
+    constraint_of: "Reading | None" = field(default=None, compare=False, repr=False)  # an ambiguous constraint's goal
+    avoid: bool = False  # as a constraint: avoid (else prefer)
 
     @property
     def valid(self) -> bool:
