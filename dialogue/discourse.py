@@ -20,7 +20,8 @@ from bus_schemas.dialogue import Clarification, Instruction, Interpretation
 from dialogue import clarify, normalize, phrasing, scope
 from dialogue import lexicon as lx
 from dialogue.anaphora import RecentReferences
-from dialogue.constraints import assemble, feedback_alteration, reading_instruction, settle_by_constraints
+from dialogue.constraints import (assemble, constraint_from, feedback_alteration, reading_instruction,
+                                  settle_by_constraints)
 from dialogue.explain import explanation
 from dialogue.grounding import LOW_PROBABLE, MULTIPLE, NO_GROUND
 from dialogue.kb import ROBOT, KnowledgeBase
@@ -393,6 +394,10 @@ class Dialogue:
             if why is not None:  # the chosen one cannot be moved: say so, the question is closed
                 self.pending = None
                 return self._say(text, why)
+            if fixed.valid and p.reading.constraint_of is not None:  # the answer named a constraint's reference
+                self.refs = self.refs.add(self.turn, [ans.choice])
+                filled = replace(p.draft, constraints=p.draft.constraints + (constraint_from(fixed, avoid=p.reading.avoid),))
+                return self._complete(text, filled, p.reading.constraint_of)
             if fixed.valid:
                 self.refs = self.refs.add(self.turn, [ans.choice])
                 extra = [c for c in p.draft.constraints if c not in p.reading.constraints]  # the goal's own
