@@ -29,6 +29,7 @@ from dialogue.pos_tagger import Token, segments, tokenize
 from dialogue.semantics import Reading, reinterpret
 from dialogue.sequence import SequenceContext, _held_after, _room_after, extract_segment
 
+CANCEL = "cancel"  # the alteration of an instruction that calls off the running or pending task
 MAX_TOKENS = 200  # longer input is read up to here (and the reply says so)
 CONFIRM_BELOW = 0.5  # command posterior under which the robot asks "Would you like me to …?"
 MIN_VERB_SUPPORT = 2  # a verb seen in fewer training examples is unfamiliar: confirm (§10.4.4)
@@ -95,7 +96,6 @@ class Dialogue:
         self._last_tokens: list[Token] = []  # the last utterance that issued instructions, as read
         self._before_last: tuple | None = None  # the discourse state before it (a correction restores it)
         self._cancels = False  # the utterance being interpreted replaces what the last one asked for
-        self.cancels_previous = False  # the last utterance called off what the robot was asked before
 
     # ------------------------------------------------------------------ public
     def interpret(self, text: str) -> Interpretation:
@@ -103,7 +103,7 @@ class Dialogue:
         if not isinstance(text, str):
             raise TypeError(f"utterance must be str, not {type(text).__name__}")
         self.turn += 1
-        self._cancels = self.cancels_previous = False
+        self._cancels = False
         raw = tokenize(text, self._vocab)
         tokens = normalize.clean(raw, text, self.kb, self._vocab)
         if self.pending is not None and not [t for t in tokens if t.tags != ("END",)]:
@@ -115,7 +115,7 @@ class Dialogue:
         if not [t for t in tokens if t.tags != ("END",)]:
             return self._say(text, "I didn't catch that. What would you like me to do?")
         if normalize.is_cancel(tokens):
-            return self._cancel(text)
+            return self._declined(self._cancel(text), [])
         cancelled, tokens = normalize.split_cancel(tokens)  # "forget that, put it back"
         screened, declined = scope.screen(tokens, self.kb, self.model.known_verb)
         if declined:
@@ -143,17 +143,18 @@ class Dialogue:
         whether it replaces what the last utterance asked for (a correction, "forget that, …")."""
         if declined:
             interp = replace(interp, reply=(interp.reply + " " + " ".join(declined)).strip())
-        self.cancels_previous = self._cancels and interp.clarification is None
+        if self._cancels:
+            interp = replace(interp, instructions=(cancel_instruction(interp.utterance), *interp.instructions))
         return interp
 
     def _cancel(self, text: str) -> Interpretation:
         """"Forget it": the question is dropped, the last request called off."""
         asked, self.pending = self.pending is not None, None
+        self._cancels = True
         self.last_instructions = ()
         self._last_readings = []
         if asked:
             return self._say(text, "Okay, I'll leave it. What would you like me to do?")
-        self.cancels_previous = True
         return self._say(text, "Okay, I won't do that.")
 
     # ------------------------------------------------------------------ corrections
@@ -505,3 +506,14 @@ def _join(tokens: list[Token]) -> str:
         else:
             out.append(t.text)
     return " ".join(out)
+
+
+def cancel_instruction(text: str) -> Instruction:
+    """First instruction of an utterance that calls off what the robot was doing or about to do
+    ("forget it", "no wait, the living room"): whoever runs instructions stops the running task
+    and drops the queued ones, and runs nothing for this one itself."""
+    return Instruction(command="robot_movement", alteration=CANCEL, text=text, probability=1.0)
+
+
+def is_cancel(ins: Instruction) -> bool:
+    return ins.alteration == CANCEL

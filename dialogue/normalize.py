@@ -34,7 +34,7 @@ from collections.abc import Sequence
 from dialogue import lexicon as lx
 from dialogue.kb import KnowledgeBase
 from dialogue.pos_tagger import Token, tokenize
-from dialogue.synonyms import map_word, split_plural
+from dialogue.synonyms import known_words, map_word, split_plural
 
 FILLER_WORDS = frozenset("um umm uh uhh uhm er erm err hmm hm mm mmm ah eh ahh".split())
 FILLER_PHRASES: tuple[tuple[str, ...], ...] = (("you", "know"), ("i", "guess"), ("let", "me", "see"),
@@ -90,6 +90,9 @@ CANCEL_PHRASES = frozenset({
 # "don't" ("don't go through the hall" is a constraint) nor "leave it" ("leave it on the table").
 CANCEL_LEADS = CANCEL_PHRASES - {"don't", "do n't", "no don't", "no do n't", "stop", "leave it", "not now",
                                  "no thanks", "don't worry", "do n't worry", "leave it for now", "cancel"}
+
+
+_SYNONYM_WORDS = known_words() - lx.FILLERS  # "telly": the suffix rules tag it a filler adverb
 
 
 def _retag(text: str, start: int, end: int, vocab: frozenset[str]) -> list[Token]:
@@ -232,7 +235,7 @@ def synonyms(tokens: Sequence[Token], kb: KnowledgeBase, vocab: frozenset[str]) 
     k = 0
     while k < len(tokens):
         t = tokens[k]
-        if "N" in t.tags and t.text not in lx.VERBS and t.text not in lx.PREPOSITIONS:
+        if ("N" in t.tags or t.text in _SYNONYM_WORDS) and t.text not in lx.VERBS and t.text not in lx.PREPOSITIONS:
             hit = None
             for n in (3, 2, 1):
                 if k + n > len(tokens):
@@ -401,8 +404,12 @@ def apply_corrections(tokens: Sequence[Token], kb: KnowledgeBase) -> list[Token]
     return out
 
 
+_INTERJECTIONS = frozenset("sorry oops actually no wait hmm well oh ok okay right whoops hang".split())
+
+
 def _has_content(tokens: Sequence[Token]) -> bool:
-    return any(t.tags[0] in ("N", "PRO") or "V" in t.tags[:1] for t in tokens)
+    """Whether there is an instruction to correct (not just "sorry" before "I meant")."""
+    return any((t.tags[0] in ("N", "PRO", "V")) and t.text not in _INTERJECTIONS for t in tokens)
 
 
 def is_cancel(tokens: Sequence[Token]) -> bool:

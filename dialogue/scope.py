@@ -163,12 +163,15 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
     # accompanying a person
     if verb in ACCOMPANY_VERBS or (verb in ("come", "walk", "go") and nxt == "with"):
         return "Sorry, I can't follow or accompany you; I can go to a place you name, or come to you."
-    # search for something that is not on the map
+    # search: for something the map does not have, or an object (said where it is, if known)
     if verb in SEARCH_VERBS or tuple(words[h:h + 2]) in SEARCH_PHRASES:
         start = h + (2 if tuple(words[h:h + 2]) in SEARCH_PHRASES else 1)
-        if not _on_map(words[start:], kb):
+        found = _on_map(words[start:], kb)
+        if found is None or found:
             thing = _thing_phrase(words, start) or "that"
             thing = "your " + thing[3:] if thing.startswith("my ") else thing
+            if found:
+                return f"Sorry, I can't search the house, but {_where_is(found[0], kb)}"
             verb_be = "are" if thing.endswith("s") and not thing.endswith("ss") else "is"
             return f"Sorry, I can't search the house; I don't know where {thing} {verb_be}, only what is on my map."
         return None
@@ -208,18 +211,49 @@ def _unlisted(word: str) -> bool:
                                                 lx.ORDINALS, lx.FILLERS, lx.ADJECTIVES))
 
 
-def _on_map(words: list[str], kb: KnowledgeBase) -> bool:
-    """Whether the phrase's nouns name something the map has ("the remote", "my room")."""
-    stop = ("in", "on", "at", "by", "under", "near", "from", "inside")
+def _on_map(words: list[str], kb: KnowledgeBase) -> tuple[str, ...] | None:
+    """What the phrase names: None for nothing on the map, () for a place or person (searching
+    for it is going there, the seed's "find the bathroom"), else the ids of the objects."""
+    stop = ("in", "on", "at", "by", "under", "near", "from", "inside", "for", "and", "then")
     np = []
     for w in words:
         if w in stop:
             break
         np.append(w)
-    np = [w for w in np if w not in lx.DETERMINERS and w not in lx.POSSESSIVES and w not in ("me", "please")]
-    if not np:
-        return True  # "find me": the speaker
-    return bool(kb.lookup(" ".join(np)) or kb.lookup(np[-1]) or np[-1] in ("me", "you", "it", "them", "him", "her"))
+    np = [w for w in np if w not in lx.DETERMINERS and w not in ("please", "?")]
+    if not np or np[-1] in ("me", "you", "him", "her", "us"):
+        return ()
+    ids = kb.lookup(" ".join(np)) or kb.lookup(" ".join(w for w in np if w not in lx.POSSESSIVES)) \
+        or kb.lookup(np[-1])
+    if not ids:
+        return None
+    objects = []
+    for gid in ids:
+        try:
+            if kb.entity(gid).kind == "mobile":
+                objects.append(gid)
+        except KeyError:
+            continue
+    return tuple(objects) if len(objects) == len(ids) else ()
+
+
+def _where_is(gid: str, kb: KnowledgeBase) -> str:
+    """"your keys are on the console in the hall; I can bring them to you." (an object)"""
+    from dialogue import phrasing
+
+    info = kb.entity(gid)
+    what = phrasing.name(kb, gid)
+    plural = what.endswith("s") and not what.endswith("ss")
+    where = []
+    if info.on:
+        where.append(f"on {phrasing.name(kb, info.on)}")
+    if info.room:
+        where.append(f"in {phrasing.name(kb, info.room)}")
+    it = "them" if plural else "it"
+    be = "are" if plural else "is"
+    if not where:
+        return f"I don't know where {what} {be} now."
+    return f"{what} {be} {' '.join(where)}; I can bring {it} to you if you like."
 
 
 def _where(words: list[str], kb: KnowledgeBase) -> str:
