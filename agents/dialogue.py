@@ -162,11 +162,15 @@ class DialogueAgent(Agent):
             return
         interp = msgspec.structs.replace(interp, turn=self._dialogue.turn)
         self._emit(interp)
-        if interp.instructions and interp.clarification is None:
-            self._turn_sizes[interp.turn] = len(interp.instructions)
+        runnable = tuple(i for i in interp.instructions if i.alteration != "cancel")  # dialogue.discourse.CANCEL
+        if len(runnable) < len(interp.instructions):  # "forget it", "no wait, the living room"
+            for t in self._open_turns():
+                self.publish(P.CANCEL, P.CancelRequest(turn=t, reason=text))
+        if runnable and interp.clarification is None:
+            self._turn_sizes[interp.turn] = len(runnable)
             self._turn_finals[interp.turn] = []
             self.publish(P.INSTRUCTIONS, P.InstructionSequence(turn=interp.turn, utterance=text,
-                                                               instructions=interp.instructions))
+                                                               instructions=runnable))
 
     def _emit(self, interp: D.Interpretation) -> None:
         self.publish(D.INTERPRETATION, interp)
