@@ -197,11 +197,12 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
             return named
     child = ground_np(np.child, ctx)
     ssr = lx.STATIC_SSR.get(ctx.tokens[np.prep].text, "near")
-    part = ctx.tokens[np.prep].text == "of" and ctx.tokens[np.head.end - 1].text in lx.DIRECTION_NOUNS
+    part = ctx.tokens[np.prep].text == "of" and (ctx.tokens[np.head.end - 1].text in lx.DIRECTION_NOUNS
+                                                 or (bool(head.ids) and set(head.ids) <= set(child.ids)))
     if head.kind == "direction" or part:  # "the left side of the counter", "the top shelf of the bookcase"
-        region = head.region if head.kind == "direction" else lx.DIRECTION_NOUNS[ctx.tokens[np.head.end - 1].text]
-        if child.kind == "room":
-            region = "near"  # "the back of the kitchen" is a place in the kitchen
+        region = head.region if head.kind == "direction" else lx.DIRECTION_NOUNS.get(ctx.tokens[np.head.end - 1].text)
+        if child.kind == "room" or set(head.ids) & set(child.ids):
+            region = "near"  # "the back of the kitchen" is a place in it; "the middle (shelf) of the bookcase" is on it
         return replace(child, text=text, region=region or "near")
     if child.kind == "direction" and not child.ids and head.candidates:
         # "the one on the left": a side of the robot's own frame (as "in front of you")
@@ -460,8 +461,8 @@ def _special(nouns: list[str], mods: list[str], base: Ground, ctx: GroundingCont
             if last is not None:
                 kind_label = ctx.kb.entity(last).type or ctx.kb.entity(last).names[0]
                 cands = [c for c in ctx.kb.lookup(kind_label) if c != last] if "other" in mods else [last]
-            elif head == "one":  # "the one by the window", nothing said before: any object, for its PP
-                cands = list(ctx.kb.entities("mobile"))
+            elif head == "one":  # "the one by the window", nothing said before: any thing, for its PP
+                cands = list(ctx.kb.entities("mobile")) + list(ctx.kb.entities("static"))
         elif "other" in mods and ctx.exclude:
             cands = [c for c in cands if c not in ctx.exclude]
     else:

@@ -27,6 +27,7 @@ _GRASP_VERBS = {"grasp", "grip", "hold"}
 # they are a pick-up from there, not a movement away from it (``_taking``).
 TAKE_VERBS = frozenset({"take", "grab", "get", "remove", "lift", "pick", "collect", "retrieve", "snatch"})
 SOURCE_PREPS = frozenset({"from", "off", "out of"})
+FETCH_VERBS = frozenset({"fetch", "bring"})  # with a source: a retrieval from there
 CARRY_VERB = "take"  # the trained verb of carrying, read for "bring X to <a place>"
 _HERE = {"here": "speaker", "there": "place"}
 _RELEASE_VERBS = {"release", "drop", "let"}
@@ -186,6 +187,7 @@ def _taking(s: Sentence, grounds: tuple[Ground, ...], obs: Observation, inf: Inf
       the dresser": a pick-up of the object there (the source restricts it), unless the source
       is a room ("take the towel out of the bathroom" carries it out);
     * "get [the book out of the bookcase]" read as a retrieval: the same pick-up;
+    * "fetch the keys from the hall table": a retrieval of the keys there, to the speaker;
     * "bring the paper to the study": a carry (object movement), as "take … to"."""
     up = Label("object_action", "up", NONE)
     verb = obs.verb
@@ -195,6 +197,12 @@ def _taking(s: Sentence, grounds: tuple[Ground, ...], obs: Observation, inf: Inf
         if kinds and "room" not in kinds and grounds[0].anaphor is None:
             fig = restrict(grounds[0], "near", ref.ids or ref.candidates, ctx)
             return (fig,), replace(inf, label=up)
+    if verb in FETCH_VERBS and len(grounds) == 2 and obs.preposition in SOURCE_PREPS and grounds[0].anaphor is None \
+            and ctx.kb.speaker() is not None:  # "fetch the keys from the hall table": bring them to me
+        ref = grounds[1]
+        fig = restrict(grounds[0], "in" if ctx.kind_of((ref.ids or ref.candidates or ("",))[0]) == "room" else "near",
+                       ref.ids or ref.candidates, ctx)
+        return (fig,), replace(inf, label=Label("object_retrieval", "to", "at"))
     if (verb in TAKE_VERBS and verb != "take" and len(grounds) == 1 and inf.label.command == "object_retrieval"
             and s.nps[0].prep is not None and ctx.tokens[s.nps[0].prep].text in ("from", "off", "off of", "out of")
             and ctx.kb.speaker() is not None):
@@ -205,6 +213,26 @@ def _taking(s: Sentence, grounds: tuple[Ground, ...], obs: Observation, inf: Inf
         if alt.label.command == "object_movement":
             return grounds, alt
     return grounds, inf
+
+
+def _movable_figure(s: Sentence, grounds: tuple[Ground, ...], cmd: str, ctx: GroundingContext
+                    ) -> tuple[Ground, ...]:
+    """The figure of an object command can only be something movable (the ranking rule of
+    ``dialogue.sequence``): "pick up the one by the window" chooses among the objects there, not
+    the chair beside them."""
+    if cmd in ("robot_movement", "robot_orientation") or not grounds:
+        return grounds
+    slot = 1 if cmd == "object_retrieval" and len(grounds) == 2 and s.root_prep is None and not _here(s.nps[1], ctx) \
+        else 0
+    g = grounds[slot] if slot < len(grounds) else None
+    if g is None or g.flags != {MULTIPLE} or g.anaphor is not None:
+        return grounds
+    movable = tuple(c for c in g.candidates if ctx.kind_of(c) == "mobile")
+    if not movable or len(movable) == len(g.candidates):
+        return grounds
+    fixed = replace(g, ids=movable, candidates=movable, flags=frozenset(), kind="mobile") if len(movable) == 1 \
+        else replace(g, candidates=movable, kind="mobile")
+    return grounds[:slot] + (fixed,) + grounds[slot + 1:]
 
 
 def _here(np: NP, ctx: GroundingContext) -> bool:
@@ -219,6 +247,7 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
     if len(grounds) != len(s.nps):
         s = replace(s, nps=s.nps[:len(grounds)])
     cmd = inf.label.command
+    grounds = _movable_figure(s, grounds, cmd, ctx)
     if (cmd == "robot_movement" and inf.label.ssr == "out" and len(grounds) == 1 and grounds[0].flags == {MULTIPLE}
             and ctx.robot_room in grounds[0].candidates):
         # "Leave the room": the room to leave is the one the robot is in.
@@ -312,8 +341,9 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
     if ref_ground is not None and ref_ground.kind == "direction":
         ssr_override = ref_ground.region
         reference = ()
-    elif ref_ground is not None and ref_ground.region and ref_ground.region != "near":
-        ssr_override = ref_ground.region
+    elif (ref_ground is not None and ref_ground.region and ref_ground.region != "near"
+          and not (prep in ("on", "onto", "upon", "on top of") and ref_ground.kind == "static")):
+        ssr_override = ref_ground.region  # "on the left side of the desk" stays on the desk
     ssr = ssr_override or (None if inf.label.ssr == NONE else inf.label.ssr)
     if ssr == "between" and len(reference) < 2:
         flags.add(PARAM_COUNT)

@@ -38,7 +38,7 @@ ones differ by noise):
 
 Step 5, ranking the tag arrays' candidates (``Candidate.score``, compared lexicographically):
 1. the most sentences to act on or ask about (the seed: "instruction sequences of greater length
-   are favored"; only equal lengths are compared further), then the most explained ones;
+   are favored"; only equal lengths are compared further);
 2. then the most instruction content accounted for: the tokens inside accepted sentences, not
    counting words the lexicon lets stand as fillers (``content``: "please", "can", "that"...),
    which §9.1.1 exists to skip. Tokens no candidate parses (chatter, "thank you") count for none;
@@ -49,6 +49,9 @@ Step 5, ranking the tag arrays' candidates (``Candidate.score``, compared lexico
    a sentence pending on a No or Low Probable Ground accounts for no words, since they describe
    nothing we know: "go stand by the coffee table" is "stand by the coffee table" ("go" left
    over), not "go to [stand by the coffee table]" with "stand" a noun;
+   then the most explained (impossible) sentences — after content, so that by rule 0 an
+   impossible reading of words loses to a possible reading of the same words: "bring me the
+   book on the side table" is one retrieval, not "bring me" (can't carry you) + "book on …";
 3. then the most valid sentences: a pending one (below) is our addition, kept so the robot can ask;
    in the seed only valid sentences form candidates, so where another tag array reads the same
    words validly ("the main/N area" = the hallway, not an unknown "main/A area"), that one wins;
@@ -110,8 +113,8 @@ class Candidate:
 
     @property
     def score(self) -> tuple[int, int, int, int, float]:
-        """Most sentences to act on or ask about, then most explained ones, then the most
-        instruction content accounted for, then the most valid sentences, then the most probable
+        """Most sentences to act on or ask about, then the most instruction content accounted
+        for, then most explained ones, then the most valid sentences, then the most probable
         (the module docstring says why)."""
         p = 1.0
         n = 0
@@ -119,7 +122,7 @@ class Candidate:
             if not r.explanation:
                 p *= r.probability
                 n += 1
-        return (n, len(self.readings) - n, self.covered, sum(r.valid for r in self.readings), p)
+        return (n, self.covered, len(self.readings) - n, sum(r.valid for r in self.readings), p)
 
 
 @dataclass
