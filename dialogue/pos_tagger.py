@@ -63,7 +63,25 @@ def _words(text: str) -> list[tuple[str, int, int]]:
     out = [x for k, x in enumerate(out)
            if not (x[0] == "hand" and 0 < k < len(out) - 1 and out[k - 1][0] in ("left", "right")
                    and out[k + 1][0] in ("side", "end", "corner", "edge"))]
-    return _quantifiers(_relatives(_angles(_verb_phrases(out))))
+    return _quantifiers(_relatives(_intensifiers(_angles(_verb_phrases(out)))))
+
+
+_INTENSIFIERS = frozenset({"well", "just", "directly", "straight", "exactly", "right", "immediately", "safely"})
+
+
+def _intensifiers(words: list[_Word]) -> list[_Word]:
+    """Degree words in front of a preposition say nothing the grammar reads: "well clear of",
+    "right next to", "just by", "straight to". "Right" after a verb is a direction ("turn right
+    into the hall") and stays."""
+    out: list[_Word] = []
+    for k, x in enumerate(words):
+        nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        prev = out[-1][0] if out else ""
+        if x[0] in _INTENSIFIERS and (_is_p(nxt) or nxt == "clear") and nxt not in ("of",) \
+                and not (x[0] == "right" and (prev in lx.VERBS or prev in lx.AMBIGUOUS or prev in ("the", "your", "my"))):
+            continue
+        out.append(x)
+    return out
 
 
 def _quantifiers(words: list[_Word]) -> list[_Word]:

@@ -319,7 +319,8 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
         fig_slot = 1 if (cmd == "object_retrieval" and len(grounds) == 2 and s.root_prep is None
                          and not _here(s.nps[1], ctx)) else 0
         resolved = len(grounds) > fig_slot and bool(grounds[fig_slot].ids)
-        if (figure == ROBOT and resolved) or (figure != ROBOT and ctx.kind_of(figure) != "mobile"):
+        if (figure == ROBOT and resolved) or (figure != ROBOT and ctx.kind_of(figure) != "mobile") \
+                or (len(grounds) > fig_slot and grounds[fig_slot].kind in ("direction", "wall")):
             flags.add(PARAM_TYPE)  # the robot cannot carry itself, a room or the furniture
         elif figure == ROBOT and len(grounds) > fig_slot and grounds[fig_slot].anaphor is None \
                 and grounds[fig_slot].candidates \
