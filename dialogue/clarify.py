@@ -14,7 +14,7 @@ from dialogue import lexicon as lx
 from dialogue.chart_parser import noun_phrases
 from dialogue.describe import match_description
 from dialogue.grounding import GroundingContext, ground_np
-from dialogue.kb import KnowledgeBase
+from dialogue.kb import ROBOT, KnowledgeBase
 from dialogue.pos_tagger import Token, tag_assignments
 
 YES = frozenset("yes yeah yep yup sure ok okay correct right please affirmative definitely absolutely".split())
@@ -58,6 +58,10 @@ def parse_answer(tokens: Sequence[Token], candidates: Sequence[str], kb: Knowled
             return Answer("choose", candidates[idx])
     if has_instruction and not yes and not no:
         return Answer("new")
+    if not open_choice and len(candidates) > 1 and _EARLY & set(words):
+        related = relational_choice(words, candidates, kb)  # before grounding reads "farthest from" as "from"
+        if related is not None:
+            return Answer("choose", related)
     choice = _ground_choice(tokens, candidates, kb, open_choice)
     if isinstance(choice, str):
         return Answer("choose", choice)
@@ -67,6 +71,9 @@ def parse_answer(tokens: Sequence[Token], candidates: Sequence[str], kb: Knowled
     holder = _holder_choice(tokens, candidates, kb) if "with" in words and not open_choice else None
     if holder is not None:
         return Answer("choose", holder)
+    related = relational_choice(words, candidates, kb) if not open_choice and len(candidates) > 1 else None
+    if related is not None:
+        return Answer("choose", related)
     if isinstance(choice, tuple):
         return Answer("narrow", narrowed=choice)
     if yes and not no:
@@ -74,6 +81,103 @@ def parse_answer(tokens: Sequence[Token], candidates: Sequence[str], kb: Knowled
     if no:
         return Answer("no")
     return Answer("unclear")
+
+
+_LEFT = frozenset({"left", "leftmost", "lefthand"})
+_RIGHT = frozenset({"right", "rightmost", "righthand"})
+_NEARER = frozenset({"nearer", "nearest", "closer", "closest", "near", "nearby", "by", "beside", "next",
+                     "close"})
+_FARTHER = frozenset({"farther", "further", "furthest", "farthest", "far"})
+_HOLDING = ("holding", "supporting", "carrying", "has", "having", "under", "underneath", "below", "beneath")
+_EARLY = _LEFT | _RIGHT | (_NEARER - {"near", "nearby", "by", "beside", "next", "close"}) | _FARTHER \
+    | frozenset(_HOLDING)
+_SKIP = frozenset("the a an to from of away one ones that this is 's which".split())
+
+
+def relational_choice(words: Sequence[str], candidates: Sequence[str], kb: KnowledgeBase) -> str | None:
+    """Answers that pick a candidate by where it is rather than by what it is called:
+    "the left one" / "the one on the right" (seen from the robot), "the one nearer the door",
+    "the closest one" (to the robot), "the one farthest from the bed", "the one holding the lamp",
+    "the one the cup is on". The candidate that fits clearly best, else None."""
+    ws = list(words)
+    side = next((w for w in ws if w in _LEFT | _RIGHT), None)
+    if side is not None and "of" not in ws[ws.index(side):ws.index(side) + 2]:
+        lateral = _lateral(candidates, kb)
+        if lateral is None:
+            return None
+        sign = 1.0 if side in _LEFT else -1.0
+        return _clear_best({c: sign * v for c, v in lateral.items()}, margin=0.1)
+    k = next((i for i, w in enumerate(ws) if w in _NEARER or w in _FARTHER), None)
+    if k is not None:
+        far = ws[k] in _FARTHER
+        refs = _referents(ws[k + 1:], kb, exclude=candidates)
+        if refs is None:
+            return None
+        best: dict[str, float] = {c: 0.0 for c in candidates}
+        for ref in refs:
+            for c, v in kb.relation_scores("near", list(candidates), [ref]).items():
+                best[c] = max(best[c], v)
+        if far:
+            best = {c: -v for c, v in best.items()}
+        return _clear_best(best, margin=1e-3)
+    k = next((i for i, w in enumerate(ws) if w in _HOLDING), None)
+    if k is None and "is" in ws[2:] and ws[-1] in ("on", "in", "under") and ws[:2] in (["the", "one"], ["that", "one"]):
+        thing = ws[2:ws.index("is", 2)]  # "the one the cup is on"
+    elif k is not None:
+        thing = ws[k + 1:]
+    else:
+        return None
+    things = _referents(thing, kb, exclude=candidates) or ()
+    held = set()
+    for x in things:
+        try:
+            info = kb.entity(x)
+        except KeyError:
+            continue
+        held |= {c for c in candidates if c in (info.on, info.room)}
+    return held.pop() if len(held) == 1 else None
+
+
+def _lateral(candidates: Sequence[str], kb: KnowledgeBase) -> dict[str, float] | None:
+    """How far each candidate is to the left (positive, metres) as seen from the robot looking
+    at the candidates together: the view of someone standing where the robot is."""
+    where = getattr(kb, "position", None)
+    me = kb.robot_pose()
+    if where is None or me is None:
+        return None
+    pts = {c: where(c) for c in candidates}
+    if any(p is None for p in pts.values()):
+        return None
+    cx = sum(p[0] for p in pts.values()) / len(pts)
+    cy = sum(p[1] for p in pts.values()) / len(pts)
+    dx, dy = cx - me[0], cy - me[1]
+    norm = (dx * dx + dy * dy) ** 0.5
+    if norm < 1e-6:
+        return None
+    return {c: (dx * (p[1] - me[1]) - dy * (p[0] - me[0])) / norm for c, p in pts.items()}
+
+
+def _clear_best(scores: dict[str, float], margin: float) -> str | None:
+    ranked = sorted(scores.items(), key=lambda kv: -kv[1])
+    if len(ranked) >= 2 and ranked[0][1] - ranked[1][1] > margin:
+        return ranked[0][0]
+    return None
+
+
+def _referents(words: Sequence[str], kb: KnowledgeBase, exclude: Sequence[str] = ()) -> tuple[str, ...] | None:
+    """Ids a short phrase names ("the door", "you", "me", "the window on it"); None for none."""
+    ws = [w for w in words if w not in _SKIP and w not in ("on", "in", "it", "them")]
+    if not ws or ws[0] in ("you", "yourself", "robot"):
+        return (ROBOT,)
+    if ws[0] in ("me", "i", "myself", "us"):
+        me = kb.speaker()
+        return (me,) if me else None
+    for n in range(len(ws), 0, -1):
+        for i in range(0, len(ws) - n + 1):
+            ids = tuple(x for x in kb.lookup(" ".join(ws[i:i + n])) if x not in exclude)
+            if ids:
+                return ids
+    return None
 
 
 def _ground_choice(tokens: Sequence[Token], candidates: Sequence[str], kb: KnowledgeBase,

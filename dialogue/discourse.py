@@ -19,6 +19,7 @@ from msgspec.structs import replace
 from bus_schemas.dialogue import Clarification, Instruction, Interpretation
 from dialogue import clarify, normalize, phrasing, scope
 from dialogue import lexicon as lx
+from dialogue.synonyms import known_words as synonym_words
 from dialogue.anaphora import RecentReferences
 from dialogue.constraints import assemble, feedback_alteration, reading_instruction, settle_by_constraints
 from dialogue.explain import explanation
@@ -29,6 +30,7 @@ from dialogue.pos_tagger import Token, segments, tokenize
 from dialogue.semantics import Reading, reinterpret
 from dialogue.sequence import SequenceContext, _held_after, _room_after, extract_segment
 
+_SYNONYMS = synonym_words()
 CANCEL = "cancel"  # the alteration of an instruction that calls off the running or pending task
 MAX_TOKENS = 200  # longer input is read up to here (and the reply says so)
 CONFIRM_BELOW = 0.5  # command posterior under which the robot asks "Would you like me to …?"
@@ -164,12 +166,16 @@ class Dialogue:
         place of the phrase it corrects, re-read and issued instead. None when ``tokens`` are no
         correction or there is nothing to correct."""
         words = [t.text for t in tokens]
-        marker = normalize.correction_marker(words, 0)
-        k = len(marker) if marker else 0
+        marker, k = None, 0
+        while (m := normalize.correction_marker(words, k)) is not None:  # "no, sorry, I meant …"
+            marker, k = m, k + len(m)
         if words[k:k + 1] == ["not"]:  # "not the kitchen, the living room"
             k += 1
-            while k < len(words) and tokens[k].tags[0] in ("DET", "POSS", "N", "A", "NUM", "OF"):
+            if k < len(words) and tokens[k].tags[0] in ("DET", "POSS"):
                 k += 1
+            while k < len(words) and tokens[k].tags[0] in ("N", "A", "NUM"):
+                k += 1
+            marker = marker or ("not",)
         rest = [t for t in tokens[k:] if t.tags != ("END",)]
         while rest and rest[0].text in ("instead", "then", "rather", "please"):
             rest.pop(0)
@@ -183,11 +189,17 @@ class Dialogue:
             state = None
         elif self.last_instructions and self._last_tokens:
             source, state = self._last_tokens, self._before_last
+        elif _answer_like(rest):
+            return self._say(text, "I haven't asked which one, so I'm not sure what you mean. "
+                                   "What would you like me to do?")
         else:
             return None
         cut = max((i + 1 for i, t in enumerate(source) if t.tags == ("END",)), default=0)
         fixed = normalize.replace_phrase(list(source[cut:]), rest, self.kb, one_is_head=True)
         if fixed is None:
+            if _answer_like(rest):  # "the left one" when there was only one
+                return self._say(text, "I haven't asked which one, so I'm not sure what you mean. "
+                                       "What would you like me to do?")
             return None
         new_text = _join(source[:cut] + fixed)
         if state is not None:  # read it as the last utterance was read, before it ran
@@ -339,11 +351,24 @@ class Dialogue:
             if g.anaphor is not None:  # "bring it to me" with nothing mentioned yet
                 who = "who" if g.anaphor[0] == "person" else "what"
                 return "which", f"Sorry, {who} do you mean by \"{g.text}\"?", (), slot
+            if g.noun and self._unknown_word(g.noun):  # "credenza": ask about the word itself
+                if role == "place" and r.command == "object_movement" and r.ssr in ("on", "in", "near", None):
+                    role = "piece of furniture"
+                article = "an" if g.noun[0] in "aeiou" else "a"
+                return "which", f"I don't know what {article} '{g.noun}' is — which {role} do you mean?", (), slot
             return "which", f"Sorry, I don't know {g.text or 'that'}. Which {role} do you mean?", (), slot
         if not r.flags and (r.tied or r.inference.p_command < CONFIRM_BELOW
                             or self.model.verb_support(r.observation.verb) < MIN_VERB_SUPPORT):
             return "confirm", "", (), None
         return None
+
+    def _unknown_word(self, noun: str) -> bool:
+        """A head noun neither the map, the synonym lexicon nor the grammar's lexicon knows."""
+        words = noun.split()
+        head = words[-1] if words else noun
+        return not (head in self._vocab or head in _SYNONYMS or head in lx.GENERIC_NOUNS
+                    or head in lx.DIRECTION_NOUNS or head in lx.WALL_NOUNS or self.kb.lookup(head)
+                    or (head.endswith("s") and head[:-1] in self._vocab))
 
     def _ask(self, work: _Work, draft: Instruction, r: Reading, question) -> Interpretation:
         kind, qtext, cands, slot = question

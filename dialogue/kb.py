@@ -152,6 +152,12 @@ class FakeKnowledgeBase:
     def relation_scores(self, ssr: str, candidates: Sequence[str], references: Sequence[str]) -> dict[str, float]:
         return {c: self._score(ssr, c, references) for c in candidates}
 
+    def position(self, entity_id: str) -> tuple[float, float] | None:
+        """Where an entity is (its centre), for answers such as "the left one"."""
+        if entity_id != ROBOT and entity_id not in self._by_id:
+            return None
+        return self._point(entity_id)
+
     # -- helpers
     def with_robot(self, pose: tuple[float, float, float], held: str | None = None) -> FakeKnowledgeBase:
         return replace(self, robot=pose, held=held)

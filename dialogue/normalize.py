@@ -127,6 +127,10 @@ def drop_fillers(tokens: Sequence[Token]) -> list[Token]:
             if not (p == ("you", "know") and k + 2 < len(words) and words[k + 2] in ("where", "what", "how")):
                 k += len(p)
                 continue
+        if w == "hand" and k > 0 and words[k - 1] in ("left", "right") and k + 1 < len(words) \
+                and words[k + 1] not in lx.PRONOUNS:
+            k += 1  # "the right-hand one", "the left hand side"
+            continue
         if w == "like" and (k == 0 or words[k - 1] not in ("would", "'d", "i", "you", "looks", "look")):
             k += 1  # "bring me, like, the cup"; "I'd like the cup" keeps it
             continue
@@ -385,6 +389,8 @@ def apply_corrections(tokens: Sequence[Token], kb: KnowledgeBase) -> list[Token]
         marker = correction_marker(words, k) if len(out) > seg_start else None
         if marker is not None and _has_content(out[seg_start:]):
             j = k + len(marker)
+            while (more := correction_marker(words, j)) is not None:  # "no, sorry, I meant"
+                j += len(more)
             end = j
             while end < len(tokens) and tokens[end].tags != ("END",) and correction_marker(words, end) is None:
                 end += 1

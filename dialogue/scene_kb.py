@@ -97,6 +97,16 @@ class SceneKnowledgeBase:
     def robot_room(self) -> str | None:
         return self.scene.room_at(self.pose[:2])
 
+    def position(self, entity_id: str) -> tuple[float, float] | None:
+        """Where an entity is (its centroid), for answers such as "the left one"."""
+        if entity_id == ROBOT:
+            return tuple(self.pose[:2])
+        try:
+            x, y = self.scene.get(entity_id).centroid
+        except SceneError:
+            return None
+        return float(x), float(y)
+
     def robot_pose(self) -> tuple[float, float, float] | None:
         return self.pose
 
