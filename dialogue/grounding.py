@@ -73,6 +73,7 @@ class Ground:
     region: str | None = None  # "the left side of X": the NP is a region of X under this ssr
     confidence: float = 1.0
     indefinite: bool = False
+    quantity: int | None = None  # plural NP: how many referents it names (0 = all that fit)
 
     @property
     def resolved(self) -> bool:
@@ -186,10 +187,22 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
     head = replace(head, text=text)
     if np.child is None:
         return head
+    if head.quantity is not None and ctx.tokens[np.prep].text != "with":
+        return _plural_pp(head, np, ctx)
+    if ctx.tokens[np.prep].text == "with":
+        return _with(head, np, ctx)
+    if ctx.tokens[np.prep].text == "of":  # a name with "of" in it: "the chest of drawers"
+        named = _named_with_of(np, ctx)
+        if named is not None:
+            return named
     child = ground_np(np.child, ctx)
     ssr = lx.STATIC_SSR.get(ctx.tokens[np.prep].text, "near")
-    if head.kind == "direction":  # "the left side of the counter": a region of the child
-        return replace(child, text=text, region=head.region or "near")
+    part = ctx.tokens[np.prep].text == "of" and ctx.tokens[np.head.end - 1].text in lx.DIRECTION_NOUNS
+    if head.kind == "direction" or part:  # "the left side of the counter", "the top shelf of the bookcase"
+        region = head.region if head.kind == "direction" else lx.DIRECTION_NOUNS[ctx.tokens[np.head.end - 1].text]
+        if child.kind == "room":
+            region = "near"  # "the back of the kitchen" is a place in the kitchen
+        return replace(child, text=text, region=region or "near")
     if child.kind == "direction" and not child.ids and head.candidates:
         # "the one on the left": a side of the robot's own frame (as "in front of you")
         relations = ((child.region or "near", (ROBOT,)),)
@@ -213,6 +226,100 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
     decided = _decide(replace(head, flags=head.flags - {MULTIPLE}), ranked)
     return replace(decided, confidence=decided.confidence * child.confidence,
                    attached=decided.attached + child.ppas + child.attached)
+
+
+def _quantity(det: Token | None, mods: Sequence[str], nouns: Sequence[str], cands: Sequence[str],
+              ctx: GroundingContext) -> int | None:
+    """How many referents a plural NP names: "both" 2, "all"/"every" all, "the two mugs" 2, "the
+    books" (a plural whose singular is the label) all; None for a singular NP."""
+    if det is not None and det.text in lx.QUANTIFIERS:
+        return lx.QUANTIFIERS[det.text]
+    counts = [lx.NUMBERS[m] for m in mods if m in lx.NUMBERS and lx.NUMBERS[m] > 1]
+    if counts:
+        return counts[0]
+    last = nouns[-1] if nouns else ""
+    label = " ".join(nouns)
+    if (det is not None and det.text in ("the", "these", "those", "my", "your") and _singular(last) != last
+            and len(cands) > 1 and not any(label in ctx.kb.entity(c).names for c in cands)):
+        return 0  # "the books"; not "my glasses", "the shoes" when that is one thing's name
+    return None
+
+
+def _plural(base: Ground, cands: Sequence[str]) -> Ground:
+    """A plural NP over the candidates that fit it: all of them when the count agrees, else a
+    question ("both glasses" with three glasses: which two?)."""
+    want = base.quantity or len(cands)
+    if not cands:
+        return replace(base, flags=base.flags | {NO_GROUND})
+    if len(cands) == want and want > 0:
+        return replace(base, ids=tuple(cands), candidates=tuple(cands), flags=base.flags - {MULTIPLE})
+    if len(cands) < want:
+        return replace(base, candidates=tuple(cands), flags=(base.flags - {MULTIPLE}) | {LOW_PROBABLE})
+    return replace(base, candidates=tuple(cands), flags=base.flags | {MULTIPLE}, confidence=want / len(cands))
+
+
+def _plural_pp(head: Ground, np: NP, ctx: GroundingContext) -> Ground:
+    """"All the books on the shelf": the candidates for which the PP holds."""
+    child = ground_np(np.child, ctx)
+    ssr = lx.STATIC_SSR.get(ctx.tokens[np.prep].text, "near")
+    refs = child.ids or (child.candidates if child.flags == {MULTIPLE} else ())
+    if not refs:
+        return replace(head, flags=head.flags | (child.flags or {NO_GROUND}))
+    scores = {c: 0.0 for c in head.candidates}
+    for ref in refs if len(refs) > 1 and ssr != "between" else [refs]:  # "on the tables": on any of them
+        for c, v in _rank(ctx, head.candidates, ((ssr, tuple(ref) if isinstance(ref, tuple) else (ref,)),)):
+            scores[c] = max(scores[c], v)
+    ranked = sorted(scores.items(), key=lambda kv: -kv[1])
+    return _plural(replace(head, ids=(), flags=frozenset()), [c for c, v in ranked if v >= PP_HOLDS_MIN])
+
+
+def _named_with_of(np: NP, ctx: GroundingContext) -> Ground | None:
+    toks = ctx.tokens[np.start:np.end]
+    words = [t.text for t in toks]
+    if words and words[0] in lx.DETERMINERS | lx.POSSESSIVES:
+        words = words[1:]
+    label = " ".join(w for w in words if w not in lx.DETERMINERS)
+    ids = _lookup(ctx.kb, label)
+    if not ids:
+        return None
+    base = Ground(noun=label, text=_text(ctx, np.start, np.end), kind=ctx.kind_of(ids[0]))
+    return _resolve(base, list(ids), [], ctx)
+
+
+def _with(head: Ground, np: NP, ctx: GroundingContext) -> Ground:
+    """"The jar with the red lid", "the shelf with the vase (on it)": a restriction that never
+    fails the NP. A named thing picks the candidates it rests on (else the nearest); a part we do
+    not know ("the red lid") still lends its colour. If nothing is left, the head stands alone."""
+    child = ground_np(np.child, ctx)
+    cands = list(head.candidates or head.ids)
+    if len(cands) <= 1:
+        return head
+    things = child.ids if child.ids and not child.flags else child.candidates if child.flags == {MULTIPLE} else ()
+    if things:
+        hosts = [c for c in cands if any(ctx.kb.entity(i).on == c for i in things if ctx.kind_of(i) == "mobile")]
+        if child.flags:  # "the table the bottle is on", several bottles: the tables holding one
+            if len(hosts) == 1:
+                return replace(head, ids=(hosts[0],), candidates=tuple(hosts), flags=head.flags - {MULTIPLE})
+            return replace(head, candidates=tuple(hosts)) if len(hosts) > 1 else head
+        if len(hosts) == 1:
+            return replace(head, ids=(hosts[0],), candidates=tuple(hosts), flags=head.flags - {MULTIPLE})
+        ranked = _rank(ctx, hosts or cands, (("near", child.ids),))
+        decided = _decide(replace(head, flags=head.flags - {MULTIPLE}), ranked)
+        return decided if not decided.flags & {LOW_PROBABLE, NO_GROUND} else head
+    words = ctx.tokens[np.child.start:np.child.end]
+    colors = [t.text for t in words if t.text in lx.COLORS]
+    coloured = [c for c in cands if ctx.kb.entity(c).color in colors] if colors else []
+    if coloured:
+        return _resolve(replace(head, flags=head.flags - {MULTIPLE}), coloured, [], ctx)
+    return head
+
+
+def restrict(g: Ground, ssr: str, refs: Sequence[str], ctx: GroundingContext) -> Ground:
+    """An ambiguous ground narrowed by a relation the sentence states outside its NP ("take the
+    book off the shelf": the book on the shelf), decided as a PP of the utterance."""
+    if g.flags != {MULTIPLE} or not refs:
+        return g
+    return _decide(replace(g, flags=frozenset()), _rank(ctx, g.candidates, ((ssr, tuple(refs)),)))
 
 
 def _implausible(head: Ground, ssr: str, child: Ground, ctx: GroundingContext) -> bool:
@@ -244,7 +351,11 @@ def ground_nbar(nb: NBar, ctx: GroundingContext) -> Ground:
         nouns = [body[-1][0].text] if body else [text]
     indefinite = det is not None and det.text in ("a", "an", "any", "some", "another")
     base = Ground(noun=" ".join(nouns), text=text, indefinite=indefinite)
-    cands, used = _noun_candidates(nouns, det, ctx)
+    named = _lookup(ctx.kb, " ".join(t.text for t, _ in body)) if mods and len(body) > 1 else ()
+    if named:  # a name that includes its adjectives: "the round table", "the small table"
+        cands, used, mods = named, 0, []
+    else:
+        cands, used = _noun_candidates(nouns, det, ctx)
     if not cands:
         return _special(nouns, mods, base, ctx)
     kind = ctx.kind_of(cands[0])
@@ -264,6 +375,13 @@ def ground_nbar(nb: NBar, ctx: GroundingContext) -> Ground:
         cands = coloured or cands
     if "other" in mods and len(cands) > 1:
         cands = [c for c in cands if c not in (ctx.exclude or ctx.refs.recent(ctx.utterance)[:1])] or cands
+    quantity = _quantity(det, mods, nouns, cands, ctx)
+    if quantity is not None:
+        base = replace(base, quantity=quantity, indefinite=False)
+        if relations:
+            ranked = _rank(ctx, cands, relations)
+            cands = [c for c, v in ranked if v >= LOW_EPS]
+        return _plural(base, list(cands))
     return _resolve(base, list(cands), relations, ctx)
 
 
@@ -327,7 +445,10 @@ def _special(nouns: list[str], mods: list[str], base: Ground, ctx: GroundingCont
     if head in lx.WALL_NOUNS:
         return replace(base, kind="wall")
     if head in lx.DIRECTION_NOUNS or any(m in lx.DIRECTION_NOUNS for m in mods):
-        word = head if head in lx.DIRECTION_NOUNS else next(m for m in mods if m in lx.DIRECTION_NOUNS)
+        # "the left side", "the far end": a named side beats the generic part noun it qualifies
+        side = next((m for m in mods + nouns[:-1] if m in lx.DIRECTION_NOUNS), None)
+        word = side if side is not None and lx.DIRECTION_NOUNS.get(head, "near") == "near" else \
+            head if head in lx.DIRECTION_NOUNS else side
         return replace(base, kind="direction", region=lx.DIRECTION_NOUNS[word])
     generic = lx.GENERIC_NOUNS.get(_singular(head))
     if generic is None:
@@ -339,6 +460,8 @@ def _special(nouns: list[str], mods: list[str], base: Ground, ctx: GroundingCont
             if last is not None:
                 kind_label = ctx.kb.entity(last).type or ctx.kb.entity(last).names[0]
                 cands = [c for c in ctx.kb.lookup(kind_label) if c != last] if "other" in mods else [last]
+            elif head == "one":  # "the one by the window", nothing said before: any object, for its PP
+                cands = list(ctx.kb.entities("mobile"))
         elif "other" in mods and ctx.exclude:
             cands = [c for c in cands if c not in ctx.exclude]
     else:

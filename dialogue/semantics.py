@@ -14,15 +14,21 @@ from dataclasses import dataclass, field, replace
 from bus_schemas.dialogue import Constraint
 from dialogue.grammar import NP, Sentence
 from dialogue.grounding import (LOW_PROBABLE, MULTIPLE, NO_GROUND, PARAM_COUNT, PARAM_TYPE, Ground,
-                                GroundingContext, ground_nbar, ground_np, prefer_context)
+                                GroundingContext, ground_nbar, ground_np, prefer_context, restrict)
 from dialogue.kb import ROBOT
-from dialogue.lexicon import PREPOSITION_VARIANTS
+from dialogue.lexicon import PREPOSITION_VARIANTS, gerund_stem
 from dialogue.naive_bayes import NONE, Inference, Label, NaiveBayesModel, Observation
 
 COMMANDS = {"RM": "robot_movement", "RO": "robot_orientation", "OM": "object_movement",
             "OR": "object_retrieval", "AO": "object_action"}
 MAX_ANAPHOR_TRIES = 16
 _GRASP_VERBS = {"grasp", "grip", "hold"}
+# Verbs of taking: with a source ("off the sideboard", "from the dresser", "out of the bookcase")
+# they are a pick-up from there, not a movement away from it (``_taking``).
+TAKE_VERBS = frozenset({"take", "grab", "get", "remove", "lift", "pick", "collect", "retrieve", "snatch"})
+SOURCE_PREPS = frozenset({"from", "off", "out of"})
+CARRY_VERB = "take"  # the trained verb of carrying, read for "bring X to <a place>"
+_HERE = {"here": "speaker", "there": "place"}
 _RELEASE_VERBS = {"release", "drop", "let"}
 
 
@@ -50,6 +56,9 @@ class Reading:
     explanation: str = ""  # why it cannot be done, said instead of a question (dialogue.explain)
     resolved: tuple[int, ...] = ()  # NP slots that were anaphors, resolved from the recent references
     loose: int = 0  # root NPs whose PP restricts nothing (``loose_modifiers``)
+    figures: tuple[str, ...] = ()  # a plural figure ("both cups", "the cup and the book"): every referent
+    constraint_of: "Reading | None" = field(default=None, compare=False, repr=False)  # an ambiguous constraint's goal
+    avoid: bool = False  # as a constraint: avoid (else prefer)
 
     @property
     def valid(self) -> bool:
@@ -85,6 +94,9 @@ class Reading:
 
 def lemma(word: str) -> str:
     """Directive verbs come in the base form; fold the few inflections people still use."""
+    stem = gerund_stem(word)
+    if stem is not None:
+        return stem
     for suffix, repl in (("ies", "y"), ("es", ""), ("s", "")):
         if word.endswith(suffix) and len(word) > 4 and not word.endswith("ss"):
             return word[: -len(suffix)] + repl
@@ -97,8 +109,9 @@ def root_preposition(word: str) -> str:
 
 
 def loose_modifiers(s: Sentence, ctx: GroundingContext) -> int:
-    """Root NPs whose PP modifier restricts nothing: the head is a pronoun, or picks out one entity
-    on its own ("[the remote next to the tv]" with one remote in the home). Such a PP is what the
+    """Root NPs whose PP modifier restricts nothing: the head is a pronoun, picks out one entity
+    on its own ("[the remote next to the tv]" with one remote in the home), or can be the object
+    the robot holds (the figure of "put the mug …" is the mug in the gripper). Such a PP is what the
     speaker wants, not which one they mean, so a parse that makes it the instruction's reference
     ("put [the remote] next to [the tv]") is the likelier one (``dialogue.sequence``)."""
     n = 0
@@ -106,7 +119,9 @@ def loose_modifiers(s: Sentence, ctx: GroundingContext) -> int:
         if np.child is None or np.head is None:
             continue
         g = ground_nbar(np.head, ctx)
-        if g.kind != "direction" and (g.anaphor is not None or (len(g.ids) == 1 and not g.flags)):
+        held = ctx.holding()
+        if g.kind != "direction" and (g.anaphor is not None or (len(g.ids) == 1 and not g.flags)
+                                      or (held is not None and g.flags == {MULTIPLE} and held in g.candidates)):
             n += 1
     return n
 
@@ -164,10 +179,45 @@ def evaluate(s: Sentence, ctx: GroundingContext, model: NaiveBayesModel, *, prev
     return first if first is not None else _interpret(s, tuple(grounds), ctx, model, previous_room, origins)
 
 
+def _taking(s: Sentence, grounds: tuple[Ground, ...], obs: Observation, inf: Inference, ctx: GroundingContext,
+            model: NaiveBayesModel) -> tuple[tuple[Ground, ...], Inference]:
+    """Everyday frames of taking and carrying the trained model reads as something else:
+    * "take the jug off the sideboard", "get the book out of the bookcase", "grab the pills from
+      the dresser": a pick-up of the object there (the source restricts it), unless the source
+      is a room ("take the towel out of the bathroom" carries it out);
+    * "get [the book out of the bookcase]" read as a retrieval: the same pick-up;
+    * "bring the paper to the study": a carry (object movement), as "take … to"."""
+    up = Label("object_action", "up", NONE)
+    verb = obs.verb
+    if verb in TAKE_VERBS and len(grounds) == 2 and obs.preposition in SOURCE_PREPS:
+        ref = grounds[1]
+        kinds = {ctx.kind_of(c) for c in (ref.ids or ref.candidates)}
+        if kinds and "room" not in kinds and grounds[0].anaphor is None:
+            fig = restrict(grounds[0], "near", ref.ids or ref.candidates, ctx)
+            return (fig,), replace(inf, label=up)
+    if (verb in TAKE_VERBS and verb != "take" and len(grounds) == 1 and inf.label.command == "object_retrieval"
+            and s.nps[0].prep is not None and ctx.tokens[s.nps[0].prep].text in ("from", "off", "off of", "out of")
+            and ctx.kb.speaker() is not None):
+        return grounds, replace(inf, label=up)
+    if (inf.label.command == "object_retrieval" and len(grounds) == 2 and s.root_prep is not None
+            and ctx.kind_of((grounds[1].ids or grounds[1].candidates or ("",))[0]) in ("room", "static")):
+        alt = model.infer(replace(obs, verb=CARRY_VERB))
+        if alt.label.command == "object_movement":
+            return grounds, alt
+    return grounds, inf
+
+
+def _here(np: NP, ctx: GroundingContext) -> bool:
+    return np.end - np.start == 1 and ctx.tokens[np.start].text == "here"
+
+
 def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, model: NaiveBayesModel,
                previous_room: str | None, origins: dict[str, str] | None) -> Reading:
     obs = observation(s, grounds, ctx)
     inf = model.infer(obs)
+    grounds, inf = _taking(s, grounds, obs, inf, ctx, model)
+    if len(grounds) != len(s.nps):
+        s = replace(s, nps=s.nps[:len(grounds)])
     cmd = inf.label.command
     if (cmd == "robot_movement" and inf.label.ssr == "out" and len(grounds) == 1 and grounds[0].flags == {MULTIPLE}
             and ctx.robot_room in grounds[0].candidates):
@@ -207,7 +257,9 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
                 flags.add(NO_GROUND)
             inf = replace(inf, label=replace(inf.label, dsr="to", ssr="in"))
     elif cmd == "object_retrieval":
-        if len(grounds) == 2 and s.root_prep is None:
+        if len(grounds) == 2 and s.root_prep is None and _here(s.nps[1], ctx):
+            figure_ids, recipient_ids = ids[0], ids[1]  # "bring it here": here is where the speaker is
+        elif len(grounds) == 2 and s.root_prep is None:
             recipient_ids, figure_ids = ids[0], ids[1]
         elif len(grounds) == 2:
             figure_ids, recipient_ids = ids[0], ids[1]
@@ -235,7 +287,8 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
                 else:
                     flags.add(PARAM_COUNT)
     if cmd not in ("robot_movement", "robot_orientation"):
-        fig_slot = 1 if cmd == "object_retrieval" and len(grounds) == 2 and s.root_prep is None else 0
+        fig_slot = 1 if (cmd == "object_retrieval" and len(grounds) == 2 and s.root_prep is None
+                         and not _here(s.nps[1], ctx)) else 0
         resolved = len(grounds) > fig_slot and bool(grounds[fig_slot].ids)
         if (figure == ROBOT and resolved) or (figure != ROBOT and ctx.kind_of(figure) != "mobile"):
             flags.add(PARAM_TYPE)  # the robot cannot carry itself, a room or the furniture
@@ -245,6 +298,15 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
             flags.add(PARAM_TYPE)  # "pick up the table": whichever table, none can be carried
     if ROBOT in reference or (figure != ROBOT and figure in reference):
         flags.add(PARAM_TYPE)
+    figures: tuple[str, ...] = ()
+    if cmd not in ("robot_movement", "robot_orientation") and grounds:
+        fslot = 1 if (cmd == "object_retrieval" and len(grounds) == 2 and s.root_prep is None
+                      and not _here(s.nps[1], ctx)) else 0
+        fids = grounds[fslot].ids if fslot < len(grounds) else ()
+        if len(fids) > 1 and not flags:
+            figures = tuple(fids)
+            if any(ctx.kind_of(f) != "mobile" for f in figures) or set(figures) & set(reference):
+                flags.add(PARAM_TYPE)
     ssr_override = None
     ref_ground = grounds[-1] if grounds and cmd not in ("object_action",) else None
     if ref_ground is not None and ref_ground.kind == "direction":
@@ -272,7 +334,7 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
         pending = None
     return Reading(s, inf, figure, tuple(reference), recipient, frozenset(flags), inf.probability * conf,
                    grounds, tuple(mentioned), text, constraints, ssr_override, pending, obs, ctx, previous_room,
-                   loose=loose_modifiers(s, ctx))
+                   loose=loose_modifiers(s, ctx), figures=figures)
 
 
 def reinterpret(r: Reading, slot: int | None, gid: str | None, ctx: GroundingContext | None,
