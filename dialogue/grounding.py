@@ -197,8 +197,11 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
             return named
     child = ground_np(np.child, ctx)
     ssr = lx.STATIC_SSR.get(ctx.tokens[np.prep].text, "near")
-    part = ctx.tokens[np.prep].text == "of" and (ctx.tokens[np.head.end - 1].text in lx.DIRECTION_NOUNS
-                                                 or (bool(head.ids) and set(head.ids) <= set(child.ids)))
+    # a part of a piece of furniture: a part noun, the piece itself ("the middle shelf of the
+    # bookcase", a shelf being the bookcase), or furniture "of" furniture ("the seat of the armchair")
+    part = ctx.tokens[np.prep].text == "of" and (
+        ctx.tokens[np.head.end - 1].text in lx.DIRECTION_NOUNS or (bool(head.ids) and set(head.ids) <= set(child.ids))
+        or (head.kind == "static" and child.kind == "static" and bool(child.ids)))
     if head.kind == "direction" or part:  # "the left side of the counter", "the top shelf of the bookcase"
         region = head.region if head.kind == "direction" else lx.DIRECTION_NOUNS.get(ctx.tokens[np.head.end - 1].text)
         if child.kind == "room" or set(head.ids) & set(child.ids):

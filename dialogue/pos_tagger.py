@@ -142,6 +142,7 @@ def _angles(words: list[_Word]) -> list[_Word]:
 
 _COPULA = frozenset({"is", "are", "'s", "sits", "stands", "lies", "was"})
 _RELATIVE = frozenset({"that", "which", "who"})
+_HOLDING = frozenset({"holding", "having", "carrying", "containing", "supporting", "bearing"})
 _PARTICIPLES = frozenset({"sitting", "lying", "standing", "resting", "placed", "located", "kept",
                           "sat", "stored", "laying", "hanging", "waiting"})
 
@@ -179,6 +180,24 @@ def _relatives(words: list[_Word]) -> list[_Word]:
             continue
         if x[0] in _COPULA and prev in _RELATIVE and nxt in _PARTICIPLES:
             k += 1
+            continue
+        # "the one holding the cup", "the shelf carrying the vase": "with"
+        if x[0] in _HOLDING and noun_before:
+            out.append(("with", x[1], x[2]))
+            k += 1
+            continue
+        # "the jar that has the red lid", "the side table that has the cup on it": "with"
+        if x[0] in _RELATIVE and noun_before and nxt in ("has", "have", "holds", "carries") and k + 2 < len(w):
+            out.append(("with", x[1], words[k + 1][2]))
+            j = k + 2
+            while j < len(w) and not (_is_p(w[j]) and j + 1 < len(w) and w[j + 1] in ("it", "them")):
+                if w[j] in lx.VERBS or w[j] in ".!?;" or w[j] in lx.CONJUNCTIONS:
+                    break
+                out.append(words[j])
+                j += 1
+            if j + 1 < len(w) and _is_p(w[j]) and w[j + 1] in ("it", "them"):
+                j += 2  # "… on it"
+            k = j
             continue
         # object relative: "(that) the vase is on" closing the noun phrase
         start = k + 1 if x[0] in _RELATIVE else k
@@ -276,7 +295,8 @@ def tokenize(text: str, known_nouns: Iterable[str] = ()) -> list[Token]:
             continue
         for n in range(min(_MW_MAX, len(words) - i), 0, -1):
             key = tuple(x[0] for x in words[i:i + n])
-            if key in _MULTI:
+            if key in _MULTI and not (out and out[-1].tags[0] in ("DET", "POSS") and key[0] in lx.DIRECTION_NOUNS):
+                # ("the front of the counter" is a part of it, not "the" + "front of")
                 tag, amount = _MULTI[key]
                 out.append(Token(" ".join(key), s, words[i + n - 1][2], (tag,), amount=amount))
                 i += n
@@ -294,12 +314,17 @@ _AFTER_DET = {"round": ("A",), "back": ("N",), "far": ("A",), "near": ("A",)}
 
 def _modifiers_after_determiners(tokens: list[Token]) -> list[Token]:
     """Right after a determiner a word is no preposition: "the round table", "the back of the
-    room", "the far end", "the near side"."""
+    room", "the far end", "the near side"; and after "of", a determiner or a preposition that
+    is no particle, no verb."""
     out = list(tokens)
     for k in range(1, len(out)):
         t, prev = out[k], out[k - 1]
         if t.text in _AFTER_DET and prev.tags[0] in ("DET", "POSS") and " " not in t.text:
             out[k] = Token(t.text, t.start, t.end, _AFTER_DET[t.text], t.owner, t.amount)
+        elif "V" in t.tags and len(t.tags) > 1 and (prev.tags == ("OF",) or prev.tags[0] in ("DET", "POSS")
+                                                    or (prev.tags[0] in ("Ps", "Pp", "Psp") and prev.text != "to")):
+            # no verb right after "of", a determiner or a non-particle preposition: "a glass of water"
+            out[k] = Token(t.text, t.start, t.end, tuple(x for x in t.tags if x != "V"), t.owner, t.amount)
     return out
 
 

@@ -82,7 +82,7 @@ from dialogue.grounding import LOW_PROBABLE, MULTIPLE, NO_GROUND, GroundingConte
 from dialogue.kb import ROBOT, KnowledgeBase
 from dialogue.naive_bayes import NaiveBayesModel
 from dialogue.pos_tagger import Token, tag_assignments
-from dialogue.semantics import Reading, evaluate
+from dialogue.semantics import FETCH_VERBS, TAKE_VERBS, Reading, evaluate, lemma
 
 MIN_CLARIFY_COMMAND_P = 0.5  # a pending No/Low Probable Ground needs a command inferred this surely
 _GROUND_RANK = {"": 0, MULTIPLE: 1, NO_GROUND: 2, LOW_PROBABLE: 3}  # how badly a reading's words ground
@@ -232,7 +232,7 @@ def _run(tokens: Sequence[Token], tags: tuple[str, ...], ctx: SequenceContext, m
         pending = [r for r in readings if not r.valid and _clarifiable(r, ctx.model) and possible(r, holding)]
         valid = possible_valid or ([] if pending else [r for r in readings if r.valid])
         if valid and pending and min(r.loose for r in valid) > min(r.loose for r in pending) \
-                and any(r.flags == {MULTIPLE} for r in pending):
+                and any(r.flags == {MULTIPLE} for r in pending) and not _taking_verb(tokens, i):
             valid = []  # "place [the mug next to the sink]" (held mug): the PP is the destination; ask which sink
         if valid:
             chosen = max(valid, key=lambda r: (-r.loose, r.probability))
@@ -291,10 +291,25 @@ def _explained(readings: Sequence[Reading], pending: Sequence[Reading], ctx: Seq
 
 def possible(r: Reading, holding: str | None) -> bool:
     """Whether the world allows the reading at all (rule 0 of step 3, module docstring): a
-    put-down or release of an object the robot will not be holding is not."""
+    put-down or release of an object the robot will not be holding is not, nor a taking of an
+    object to where it already is ("grab the remote that's on the armchair" is no movement onto
+    the armchair: the PP says which remote)."""
     if r.command == "object_action" and r.action in ("put_down", "release") and r.figure != ROBOT:
         return r.figure == holding
+    if r.command == "object_movement" and r.figure not in (ROBOT, holding) and len(r.reference) == 1 \
+            and r.ssr in ("on", "in", "at", "near", None) and r.context is not None and not r.explanation \
+            and r.observation is not None and r.observation.verb in TAKE_VERBS | FETCH_VERBS:
+        try:
+            info = r.context.kb.entity(r.figure)
+        except KeyError:
+            return True
+        return info.on != r.reference[0] and not (r.ssr == "in" and info.room == r.reference[0] and info.on is None)
     return True
+
+
+def _taking_verb(tokens: Sequence[Token], i: int) -> bool:
+    """A verb of taking ("grab", "take", "get", "bring"): its PP says where the object is."""
+    return lemma(tokens[i].text) in TAKE_VERBS | FETCH_VERBS
 
 
 def _meaning(r: Reading) -> tuple:
