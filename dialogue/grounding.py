@@ -43,6 +43,7 @@ from dialogue.anaphora import RecentReferences
 from dialogue.grammar import NP, NBar
 from dialogue.kb import ROBOT, KnowledgeBase
 from dialogue.pos_tagger import Token
+from skills.grounding import singular
 
 NO_GROUND = "no_ground"
 LOW_PROBABLE = "low_probable_ground"
@@ -109,6 +110,8 @@ class GroundingContext:
 
 
 def _singular(w: str) -> str:
+    if w in ("knives", "shelves", "loaves", "wives", "leaves"):
+        return singular(w)
     if w.endswith("ies") and len(w) > 4:
         return w[:-3] + "y"
     if w.endswith(("ches", "shes", "sses", "xes")):
@@ -427,7 +430,9 @@ def prefer_context(g: Ground, ctx: GroundingContext) -> Ground:
 def _local_context(cands: Sequence[str], ctx: GroundingContext) -> str | None:
     """The candidate the discourse or the robot's (future) local context singles out: the object
     in its gripper, else the only one mentioned in the last utterances, else the only one in the
-    room the robot is in, or will be in by then (beyond the seed: its ch. 11 limitation)."""
+    room the robot will be in by then (beyond the seed: its ch. 11 limitation) — for furniture
+    also the room it stands in now ("put it on the counter" in the bathroom), but not for
+    objects: "grab the bottle" with one bottle here and one next door is asked about."""
     held = ctx.holding()
     if held in cands:
         return held
@@ -439,6 +444,8 @@ def _local_context(cands: Sequence[str], ctx: GroundingContext) -> str | None:
     kinds = {ctx.kind_of(c) for c in cands}
     if not kinds <= {"mobile", "static"}:
         return None
+    if "mobile" in kinds and ctx.robot_room == ctx.kb.robot_room():
+        return None  # the robot's own room does not say which object ("grab the bottle": ask); where it is sent does
     here = [c for c in cands if ctx.kb.entity(c).room == ctx.robot_room]
     return here[0] if len(here) == 1 else None
 

@@ -48,8 +48,12 @@ MULTIWORD_PREPOSITIONS: dict[tuple[str, ...], str] = {
 
 # Multi-word verbs, read as their one-word sense ("let go of it" = "release it").
 VERB_PHRASES: dict[tuple[str, ...], str] = {
-    ("let", "go", "of"): "release", ("let", "go"): "release", ("get", "hold", "of"): "grab",
+    ("let", "go", "of"): "release", ("let", "go"): "release it", ("get", "hold", "of"): "grab",
     ("pick", "out"): "pick",
+    # requests in the first person: "can I have the remote" = "bring me the remote"
+    ("can", "i", "have"): "bring me", ("could", "i", "have"): "bring me", ("may", "i", "have"): "bring me",
+    ("can", "i", "get"): "bring me", ("could", "i", "get"): "bring me", ("can", "you", "get", "me"): "bring me",
+    ("i", "'d", "like"): "bring me", ("i", "would", "like"): "bring me",
 }
 
 # Single-word prepositions: tag (flags s/p/t).

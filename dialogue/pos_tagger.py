@@ -63,7 +63,41 @@ def _words(text: str) -> list[tuple[str, int, int]]:
     out = [x for k, x in enumerate(out)
            if not (x[0] == "hand" and 0 < k < len(out) - 1 and out[k - 1][0] in ("left", "right")
                    and out[k + 1][0] in ("side", "end", "corner", "edge"))]
-    return _quantifiers(_relatives(_intensifiers(_angles(_verb_phrases(out)))))
+    out = _dislocated(out, text)
+    return _quantifiers(_relatives(_intensifiers(_angles(_ellipsis(_verb_phrases(out))))))
+
+
+def _dislocated(words: list[_Word], text: str) -> list[_Word]:
+    """"The mug that's in the study, bring it to me": a noun phrase said first and taken up by
+    "it" later is read in the pronoun's place ("bring the mug that's in the study to me")."""
+    comma = text.find(",")
+    if comma < 0:
+        return words
+    head = [x for x in words if x[2] <= comma]
+    rest = words[len(head):]
+    if len(head) < 2 or head[0][0] not in lx.DETERMINERS | lx.POSSESSIVES or not rest:
+        return words
+    if any(w in lx.VERBS and w not in ("left", "set") for w, _, _ in head):
+        return words
+    k = next((i for i, x in enumerate(rest) if x[0] in ("it", "them") and i > 0), None)
+    if k is None:
+        return words
+    return rest[:k] + head + rest[k + 1:]
+
+
+def _ellipsis(words: list[_Word]) -> list[_Word]:
+    """"go to the living room and then to the bedroom": a goal with no verb of its own after
+    "then" repeats the last verb (said where "then" ends)."""
+    out: list[_Word] = []
+    verb: _Word | None = None
+    for k, x in enumerate(words):
+        out.append(x)
+        if x[0] in lx.VERBS:
+            verb = x
+        nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        if x[0] == "then" and verb is not None and nxt in ("to", "into", "onto", "over", "back"):
+            out.append((verb[0], x[2], x[2]))
+    return out
 
 
 _INTENSIFIERS = frozenset({"well", "just", "directly", "straight", "exactly", "right", "immediately", "safely"})
@@ -104,15 +138,16 @@ _Word = tuple[str, int, int]
 
 
 def _verb_phrases(words: list[_Word]) -> list[_Word]:
-    """Multi-word verbs the grammar has no rule for become their one-word sense: "let go (of)"
-    is "release" (its object follows, as "release it")."""
+    """Multi-word verbs the grammar has no rule for become their sense: "let go of" is "release"
+    (its object follows), "let go" alone "release it", "can I have" "bring me"."""
     out: list[_Word] = []
     k = 0
     while k < len(words):
         for phrase, verb in lx.VERB_PHRASES.items():
             n = len(phrase)
             if tuple(w for w, _, _ in words[k:k + n]) == phrase:
-                out.append((verb, words[k][1], words[k + n - 1][2]))
+                a, b = words[k][1], words[k + n - 1][2]
+                out.extend((v, a, b) for v in verb.split())
                 k += n
                 break
         else:

@@ -235,6 +235,18 @@ def _movable_figure(s: Sentence, grounds: tuple[Ground, ...], cmd: str, ctx: Gro
     return grounds[:slot] + (fixed,) + grounds[slot + 1:]
 
 
+def _not_there_yet(grounds: tuple[Ground, ...], ctx: GroundingContext) -> tuple[Ground, ...]:
+    """"Take the cup to the round table" with one cup on it already: the other cup is meant."""
+    fig, ref = grounds
+    if fig.flags != {MULTIPLE} or fig.anaphor is not None or len(ref.ids) != 1 or ref.flags:
+        return grounds
+    away = tuple(c for c in fig.candidates if ctx.kind_of(c) != "mobile" or ctx.kb.entity(c).on != ref.ids[0])
+    if not away or len(away) == len(fig.candidates):
+        return grounds
+    fixed = replace(fig, ids=away, candidates=away, flags=frozenset()) if len(away) == 1 else replace(fig, candidates=away)
+    return (fixed, ref)
+
+
 def _here(np: NP, ctx: GroundingContext) -> bool:
     return np.end - np.start == 1 and ctx.tokens[np.start].text == "here"
 
@@ -248,6 +260,8 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
         s = replace(s, nps=s.nps[:len(grounds)])
     cmd = inf.label.command
     grounds = _movable_figure(s, grounds, cmd, ctx)
+    if cmd == "object_movement" and len(grounds) == 2:
+        grounds = _not_there_yet(grounds, ctx)
     if (cmd == "robot_movement" and inf.label.ssr == "out" and len(grounds) == 1 and grounds[0].flags == {MULTIPLE}
             and ctx.robot_room in grounds[0].candidates):
         # "Leave the room": the room to leave is the one the robot is in.

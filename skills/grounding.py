@@ -76,8 +76,18 @@ class Grounding:
     flags: GroundingFlags = GroundingFlags()
 
 
+_IRREGULAR_PLURALS = {"glasses": "glass", "dishes": "dish", "people": "person", "men": "man", "women": "woman",
+                      "children": "child", "teeth": "tooth", "feet": "foot", "mice": "mouse"}
+
+
 def singular(word: str) -> str:
     w = word.lower()
+    if w in _IRREGULAR_PLURALS:
+        return _IRREGULAR_PLURALS[w]
+    if len(w) > 5 and w.endswith("ives"):  # knives, wives
+        return w[:-3] + "fe"
+    if len(w) > 4 and w.endswith(("lves", "aves", "eaves")):  # shelves, loaves, leaves
+        return w[:-3] + "f"
     if len(w) > 4 and w.endswith("ies"):
         return w[:-3] + "y"
     if len(w) > 4 and w.endswith(("ches", "shes", "sses", "xes")):

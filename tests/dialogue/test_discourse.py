@@ -240,7 +240,8 @@ def test_observe_replaces_the_expected_context(scene_kb, model):
     seen = Dialogue(scene_kb("home"), model)
     seen.interpret("Go to the bathroom")
     seen.observe(scene_kb("home", robot_pose=(2.0, 7.0, 0.0)))  # it went to the bedroom instead
-    assert seen.interpret("Pick up the medicine").instructions[0].figure == "M1"
+    out = seen.interpret("Pick up the medicine")  # not the bathroom's: the robot's own room settles no object
+    assert out.instructions == () and set(out.clarification.candidates) == {"M1", "M2"}
 
 
 def test_the_rest_of_an_utterance_is_read_after_the_answer(home_kb, talk):
