@@ -238,7 +238,7 @@ def _movable_figure(s: Sentence, grounds: tuple[Ground, ...], cmd: str, ctx: Gro
 def _not_there_yet(grounds: tuple[Ground, ...], ctx: GroundingContext) -> tuple[Ground, ...]:
     """"Take the cup to the round table" with one cup on it already: the other cup is meant."""
     fig, ref = grounds
-    if fig.flags != {MULTIPLE} or fig.anaphor is not None or len(ref.ids) != 1 or ref.flags:
+    if fig.flags != {MULTIPLE} or fig.anaphor is not None or len(ref.ids) != 1 or ref.flags or fig.quantity is not None:
         return grounds
     away = tuple(c for c in fig.candidates if ctx.kind_of(c) != "mobile" or ctx.kb.entity(c).on != ref.ids[0])
     if not away or len(away) == len(fig.candidates):
