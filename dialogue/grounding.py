@@ -31,6 +31,9 @@ Expert choices where the seed is silent (seed-spatial §18.7):
   "the one on the left" (a choice among candidates already named, whose distance from the robot
   is no part of the meaning) — only order candidates and keep the floor ``LOW_EPS`` = 1e-8.
 - A runner-up within ``TIE_RATIO`` of the best is a Multiple Ground.
+- "Near"/"at" between things in different rooms counts a tenth (``_WALL_BETWEEN``): a wall
+  between them is not "next to" as people say it ("the counter next to the stove" is the
+  kitchen's, not the bathroom's a metre away behind the wall).
 """
 from __future__ import annotations
 
@@ -136,8 +139,22 @@ def _rank(ctx: GroundingContext, cands: Sequence[str], relations: Sequence[tuple
             continue
         got = ctx.kb.relation_scores(ssr, list(scores), list(refs))
         for c in scores:
-            scores[c] *= float(got.get(c, 0.0))
+            scores[c] *= float(got.get(c, 0.0)) * (_WALL_BETWEEN if ssr in ("near", "at") and _other_room(c, refs, ctx)
+                                                   else 1.0)
     return sorted(scores.items(), key=lambda kv: -kv[1])
+
+
+_WALL_BETWEEN = 0.1  # "the counter next to the stove": not the one behind the wall, in the bathroom
+
+
+def _other_room(cand: str, refs: Sequence[str], ctx: GroundingContext) -> bool:
+    """A thing and a reference in different rooms are not near each other as people say it."""
+    try:
+        room = ctx.kb.entity(cand).room
+        ref_rooms = {ctx.kb.entity(r).room for r in refs if ctx.kind_of(r) in ("static", "mobile")}
+    except KeyError:
+        return False
+    return bool(room) and bool(ref_rooms) and None not in ref_rooms and room not in ref_rooms
 
 
 def _decide(base: Ground, ranked: list[tuple[str, float]], floor: float = PP_HOLDS_MIN) -> Ground:

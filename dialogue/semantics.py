@@ -117,8 +117,8 @@ def loose_modifiers(s: Sentence, ctx: GroundingContext) -> int:
     ("put [the remote] next to [the tv]") is the likelier one (``dialogue.sequence``)."""
     n = 0
     for np in s.nps:
-        if np.child is None or np.head is None:
-            continue
+        if np.child is None or np.head is None or ctx.tags[np.prep] in ("OF", "WITH"):
+            continue  # "the bottom shelf of the bookcase", "the jar with the red lid": never a destination
         g = ground_nbar(np.head, ctx)
         held = ctx.holding()
         if g.kind != "direction" and (g.anaphor is not None or (len(g.ids) == 1 and not g.flags)
