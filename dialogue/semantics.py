@@ -188,7 +188,8 @@ def _taking(s: Sentence, grounds: tuple[Ground, ...], obs: Observation, inf: Inf
       is a room ("take the towel out of the bathroom" carries it out);
     * "get [the book out of the bookcase]" read as a retrieval: the same pick-up;
     * "fetch the keys from the hall table": a retrieval of the keys there, to the speaker;
-    * "bring the paper to the study": a carry (object movement), as "take … to"."""
+    * "bring the paper to the study": a carry (object movement), as "take … to";
+    * "take the bottle to Mary": a carry to a person is a hand-over (object retrieval)."""
     up = Label("object_action", "up", NONE)
     verb = obs.verb
     if verb in TAKE_VERBS and len(grounds) == 2 and obs.preposition in SOURCE_PREPS:
@@ -207,6 +208,10 @@ def _taking(s: Sentence, grounds: tuple[Ground, ...], obs: Observation, inf: Inf
             and s.nps[0].prep is not None and ctx.tokens[s.nps[0].prep].text in ("from", "off", "off of", "out of")
             and ctx.kb.speaker() is not None):
         return grounds, replace(inf, label=up)
+    if (inf.label.command == "object_movement" and len(grounds) == 2 and s.root_prep is not None
+            and inf.label.dsr == "to" and inf.label.ssr in ("at", "near", NONE)
+            and ctx.kind_of((grounds[1].ids or ("",))[0]) == "person" and not grounds[1].flags):
+        return grounds, replace(inf, label=Label("object_retrieval", "to", "at"))  # "take the bottle to Mary"
     if (inf.label.command == "object_retrieval" and len(grounds) == 2 and s.root_prep is not None
             and ctx.kind_of((grounds[1].ids or grounds[1].candidates or ("",))[0]) in ("room", "static")):
         alt = model.infer(replace(obs, verb=CARRY_VERB))
