@@ -78,6 +78,7 @@ class Ground:
     confidence: float = 1.0
     indefinite: bool = False
     quantity: int | None = None  # plural NP: how many referents it names (0 = all that fit)
+    parts: tuple["Ground", ...] = ()  # "the bottle and the cup": the conjuncts' own grounds
 
     @property
     def resolved(self) -> bool:
@@ -198,6 +199,8 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
         if anaphor is not None:
             flags = flags | {NO_GROUND}
         ids = tuple(i for p in parts for i in p.ids)
+        if flags == {MULTIPLE}:
+            return conjunction(tuple(parts), _text(ctx, np.start, np.end))
         return Ground(ids=ids if not flags else (), candidates=ids, flags=flags, noun=parts[0].noun,
                       text=_text(ctx, np.start, np.end), kind=parts[0].kind,
                       ppas=tuple(a for p in parts for a in p.ppas),
@@ -250,6 +253,24 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
     decided = _decide(replace(head, flags=head.flags - {MULTIPLE}), ranked)
     return replace(decided, confidence=decided.confidence * child.confidence,
                    attached=decided.attached + child.ppas + child.attached)
+
+
+def conjunction(parts: tuple[Ground, ...], text: str) -> Ground:
+    """"The bottle and the cup" with two bottles: a question about the first ambiguous conjunct
+    (its candidates and noun), the others kept; ``choose_part`` settles it."""
+    amb = next((p for p in parts if p.flags == {MULTIPLE}), None)
+    if amb is None:
+        ids = tuple(i for p in parts for i in p.ids)
+        return Ground(ids=ids, candidates=ids, noun=parts[0].noun, text=text, kind=parts[0].kind, parts=parts)
+    return Ground(candidates=amb.candidates, flags=frozenset({MULTIPLE}), noun=amb.noun, text=text, kind=amb.kind,
+                  parts=parts, confidence=amb.confidence)
+
+
+def choose_part(g: Ground, gid: str, kind: str) -> Ground:
+    """The conjunction with its first ambiguous conjunct grounded to ``gid`` (the answer)."""
+    k = next(i for i, p in enumerate(g.parts) if p.flags == {MULTIPLE})
+    chosen = replace(g.parts[k], ids=(gid,), candidates=(gid,), flags=frozenset(), kind=kind)
+    return conjunction(g.parts[:k] + (chosen,) + g.parts[k + 1:], g.text)
 
 
 def _quantity(det: Token | None, mods: Sequence[str], nouns: Sequence[str], cands: Sequence[str],

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 from bus_schemas.dialogue import Constraint
 from dialogue.grammar import NP, Sentence
 from dialogue.grounding import (LOW_PROBABLE, MULTIPLE, NO_GROUND, PARAM_COUNT, PARAM_TYPE, Ground,
-                                GroundingContext, ground_nbar, ground_np, prefer_context, restrict)
+                                GroundingContext, choose_part, ground_nbar, ground_np, prefer_context, restrict)
 from dialogue.kb import ROBOT
 from dialogue.lexicon import PREPOSITION_VARIANTS, gerund_stem
 from dialogue.naive_bayes import NONE, Inference, Label, NaiveBayesModel, Observation
@@ -392,7 +392,9 @@ def reinterpret(r: Reading, slot: int | None, gid: str | None, ctx: GroundingCon
     """The reading with NP ``slot`` grounded to ``gid`` (a clarification answer), re-validated."""
     ctx = ctx or r.context
     grounds = list(r.grounds)
-    if slot is not None and gid is not None:
+    if slot is not None and gid is not None and grounds[slot].parts:
+        grounds[slot] = choose_part(grounds[slot], gid, ctx.kind_of(gid))  # one conjunct of several
+    elif slot is not None and gid is not None:
         grounds[slot] = replace(grounds[slot], ids=(gid,), candidates=(gid,), flags=frozenset(),
                                 kind=ctx.kind_of(gid), anaphor=None, ppas=(), confidence=1.0)  # the user said so
     return _interpret(r.sentence, tuple(grounds), ctx, model, r.previous_room, None)
