@@ -22,7 +22,7 @@ from dialogue import lexicon as lx
 from dialogue.synonyms import known_words as synonym_words
 from dialogue.anaphora import RecentReferences
 from dialogue.constraints import (assemble, constraint_from, feedback_alteration, reading_instruction,
-                                  settle_by_constraints)
+                                  referent_order, settle_by_constraints)
 from dialogue.explain import explanation
 from dialogue.grounding import LOW_PROBABLE, MULTIPLE, NO_GROUND
 from dialogue.kb import ROBOT, KnowledgeBase
@@ -456,8 +456,9 @@ class Dialogue:
         assert p is not None
         self.pending = None
         work = p.work
-        work.done.append(filled)
-        work.done_readings.append(reading)
+        figures = referent_order(reading.figures, self.kb) if len(reading.figures) > 1 else [filled.figure]
+        work.done.extend(replace(filled, figure=f) for f in figures)  # a plural figure: one per referent
+        work.done_readings.extend([reading] * len(figures))
         work.refs = work.refs.add(self.turn, reading.mentioned)
         work.room = _room_after(reading, self.kb, work.room)
         work.held, work.held_known = _held_after(reading, work.held), True
