@@ -218,3 +218,50 @@ def test_an_ambiguous_constraint_reference_is_asked_and_the_answer_attaches_it(s
     ins = _one(done)
     assert ins.reference == ("F-window",)
     assert [(c.polarity, c.reference) for c in ins.constraints] == [("avoid", (q.clarification.candidates[0],))]
+
+
+# -- more frames, found while generalising -----------------------------------------------------------
+def test_a_conjunct_that_fits_several_is_asked_about_and_the_rest_kept(scene_kb, talk):
+    q, done = talk(scene_kb("home"), "bring me the remote and the cup", "the red one")
+    assert q.clarification is not None and set(q.clarification.candidates) == {"C1", "C2"}
+    assert sorted(i.figure for i in done.instructions) == ["C1", "R1"]
+    assert all(i.command == "object_retrieval" for i in done.instructions)
+
+
+def test_taking_something_to_a_person_is_a_hand_over(scene_kb, talk):
+    ins = _one(talk(scene_kb("lab"), "take the water bottle to mary")[0])
+    assert (ins.command, ins.figure, ins.recipient) == ("object_retrieval", "B1", "mary")
+
+
+def test_next_to_does_not_reach_through_a_wall(scene_kb, talk):
+    # the bathroom counter is a metre from the stove, behind the kitchen wall
+    ins = _one(talk(scene_kb("apartment", holding="C1"), "place it on the counter next to the stove")[0])
+    assert ins.reference == ("F-kcounter",)
+
+
+@pytest.mark.parametrize("utterance", ["can I have the remote", "could I have the remote please"])
+def test_asking_to_have_something_is_a_retrieval(scene_kb, talk, utterance):
+    ins = _one(talk(scene_kb("flat"), utterance)[0])
+    assert (ins.command, ins.figure, ins.recipient) == ("object_retrieval", "REMOTE", "user")
+
+
+def test_let_go_alone_releases_what_is_held(scene_kb, talk):
+    ins = _one(talk(scene_kb("flat", holding="TRAY"), "ok you can let go")[0])
+    assert (ins.action, ins.figure) == ("release", "TRAY")
+
+
+def test_a_noun_phrase_said_first_is_what_it_refers_to(scene_kb, talk):
+    ins = _one(talk(scene_kb("flat"), "the knife on the kitchen table, take it to the kitchen counter")[0])
+    assert (ins.command, ins.figure, ins.reference) == ("object_movement", "KN2", ("F-kcounter",))
+
+
+def test_a_verbless_goal_after_then_repeats_the_verb(scene_kb, talk):
+    out, = talk(scene_kb("flat"), "walk to the study and then to the kitchen")
+    assert [(i.command, i.reference) for i in out.instructions] == [
+        ("robot_movement", ("study",)), ("robot_movement", ("kitchen",))]
+
+
+def test_the_robots_own_room_does_not_pick_an_object(scene_kb, talk):
+    # one bottle in the lab where the robot stands, one in the pen: ask
+    out, = talk(scene_kb("lab"), "grab the bottle")
+    assert out.instructions == () and set(out.clarification.candidates) == {"B1", "B2"}
