@@ -108,7 +108,7 @@ class Dialogue:
         self.turn += 1
         self._cancels = False
         raw = tokenize(text, self._vocab)
-        tokens = normalize.clean(raw, text, self.kb, self._vocab)
+        tokens = normalize.clean(raw, text, self.kb, self._vocab, self.model.verb_support)
         if self.pending is not None and not [t for t in tokens if t.tags != ("END",)]:
             tokens = raw  # "hmm": no answer, the question is asked again
         note = ""
@@ -186,7 +186,7 @@ class Dialogue:
             return None  # a new instruction after the marker: read as it is
         if pending is not None:
             source = tokenize(pending.work.utterance, self._vocab)
-            source = normalize.clean(source, pending.work.utterance, self.kb, self._vocab)
+            source = normalize.clean(source, pending.work.utterance, self.kb, self._vocab, self.model.verb_support)
             state = None
         elif self.last_instructions and self._last_tokens:
             source, state = self._last_tokens, self._before_last
@@ -208,7 +208,8 @@ class Dialogue:
             del self._came_from[came:]
         self.pending = None
         self._cancels = True
-        new_tokens = normalize.clean(tokenize(new_text, self._vocab), new_text, self.kb, self._vocab)
+        new_tokens = normalize.clean(tokenize(new_text, self._vocab), new_text, self.kb, self._vocab,
+                                     self.model.verb_support)
         interp = self._fresh(new_text, new_tokens, "")
         return replace(interp, utterance=text)
 
@@ -388,7 +389,9 @@ class Dialogue:
     def _answer(self, text: str, tokens) -> Interpretation | None:
         p = self.pending
         assert p is not None
-        has_instruction = self._parses_as_instruction(tokens)
+        words = [t.text for t in tokens]
+        choosing = bool(words) and words[0] in ("the", "that", "this") and ("one" in words[:4] or "ones" in words[:4])
+        has_instruction = not choosing and self._parses_as_instruction(tokens)  # "the one holding the cup"
         described = phrasing.describe_candidates(self.kb, p.noun or "one", p.candidates[:6]) \
             if p.kind == "which" and len(p.candidates) > 1 else []
         ans = clarify.parse_answer(tokens, p.candidates, self.kb, suggested=p.suggested,

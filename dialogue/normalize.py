@@ -23,7 +23,9 @@ In order:
  6. **trailing politeness**: "please", "thanks", "thank you", "for me", "if you would",
     "if you don't mind" at the end of an instruction;
  7. **synonyms** (``dialogue.synonyms``): a word the map does not use ("settee", "telly",
-    "kitchenette") becomes the map's word for the same thing ("couch", "tv", "kitchen").
+    "kitchenette") becomes the map's word for the same thing ("couch", "tv", "kitchen"), and a
+    verb training has hardly seen the common verb of its frame ("hang X in Y" → put, "nip to
+    the kitchen" → go).
 
 Each step is one pass over the tokens, so normalising costs microseconds, not milliseconds.
 """
@@ -34,7 +36,7 @@ from collections.abc import Sequence
 from dialogue import lexicon as lx
 from dialogue.kb import KnowledgeBase
 from dialogue.pos_tagger import Token, tokenize
-from dialogue.synonyms import known_words, map_word, split_plural
+from dialogue.synonyms import known_words, map_verb, map_word, split_plural
 
 FILLER_WORDS = frozenset("um umm uh uhh uhm er erm err hmm hm mm mmm ah eh ahh".split())
 FILLER_PHRASES: tuple[tuple[str, ...], ...] = (("you", "know"), ("i", "guess"), ("let", "me", "see"),
@@ -74,25 +76,60 @@ _POLITE_TAILS: tuple[tuple[str, ...], ...] = tuple(sorted((
     ("ok",), ("okay",), ("alright",), ("right", "away"), ("many", "thanks"), ("thanks", "so", "much"),
     ("if", "possible"), ("that", "would", "be", "great"), ("that", "'d", "be", "great"), ("my", "dear"),
 ), key=len, reverse=True))
-CANCEL_PHRASES = frozenset({
-    "forget it", "forget that", "forget about it", "forget about that", "never mind", "nevermind",
-    "cancel", "cancel it", "cancel that", "scratch that", "don't bother", "do n't bother", "don't do that",
-    "do n't do that", "stop that", "leave it", "no don't", "no do n't", "don't", "do n't", "abort",
-    "cancel the last one", "forget what i said", "ignore that", "ignore what i said", "no forget it",
-    "oh forget it", "actually forget it", "actually never mind", "no never mind", "never mind that",
-    "skip it", "skip that", "no thanks", "not now", "leave it for now", "don't worry about it",
-    "do n't worry about it", "don't worry", "do n't worry", "forget the last thing", "undo that",
-    "call it off", "stop", "stop it", "no stop", "wait stop", "hold on forget it",
-})
+# Cancellations: optional lead words, a core phrase, optional trailing politeness. A core that may
+# be followed by what to do instead ("forget that, put it back") is a lead core; "leave it",
+# "stop" or "don't" only cancel on their own ("leave it on the table" is a put).
+_CANCEL_LEAD_WORDS = frozenset("oh ah actually no nah ok okay sorry well um erm er wait hmm right look just "
+                               "please oops honestly alright".split())
+_CANCEL_LEAD_PHRASES: tuple[tuple[str, ...], ...] = (("on", "second", "thought"), ("on", "second", "thoughts"),
+                                                     ("hang", "on"), ("hold", "on"), ("you", "know", "what"))
+_CANCEL_CORES: tuple[tuple[str, ...], ...] = tuple(sorted({tuple(p.split()) for p in """
+forget it|forget that|forget this|forget about it|forget about that|forget about this|forget the last one
+forget what i said|forget the whole thing|forget all that|forget all of that|forget everything|forget the last thing
+never mind|never mind that|never mind it|nevermind|nevermind that|cancel it|cancel that|cancel this
+cancel the last one|cancel everything|cancel the request|cancel the last request|cancel my request
+scrap it|scrap that|scrap this|scratch it|scratch that|scratch this|ignore it|ignore that|ignore this
+ignore me|ignore what i said|do n't bother|do n't do it|do n't do that|do n't worry|do n't worry about it
+do n't worry about that|abort|abort that|undo it|undo that|call it off|skip it|skip that|drop that
+i changed my mind|i 've changed my mind|i have changed my mind|changed my mind|i change my mind
+let 's not|let us not|no need|there 's no need|not needed|that 's not needed|no need for that
+""".replace("\n", "|").split("|") if p.strip()}, key=len, reverse=True))
+_CANCEL_ALONE = frozenset({("leave", "it"), ("leave", "it", "for", "now"), ("stop",), ("stop", "it"),
+                           ("stop", "that"), ("cancel",), ("do", "n't"), ("no", "thanks"), ("not", "now"),
+                           ("no", "thank", "you"), ("leave", "that"), ("do", "n't", "then")})
+_CANCEL_TAIL_WORDS = frozenset("please then thanks thank you for now after all anyway love dear actually instead "
+                               "sorry ok okay too either".split())
 
 
-# Cancellations that may be followed by what to do instead ("forget that, put it back"); not
-# "don't" ("don't go through the hall" is a constraint) nor "leave it" ("leave it on the table").
-CANCEL_LEADS = CANCEL_PHRASES - {"don't", "do n't", "no don't", "no do n't", "stop", "leave it", "not now",
-                                 "no thanks", "don't worry", "do n't worry", "leave it for now", "cancel"}
+def _cancel_core(words: Sequence[str], k: int) -> tuple[int, bool] | None:
+    """(index after the cancellation, whether something may follow) for a cancellation at ``k``."""
+    while k < len(words):
+        lead = _match(words, k, _CANCEL_LEAD_PHRASES)
+        if lead is not None:
+            k += len(lead)
+        elif words[k] in _CANCEL_LEAD_WORDS:
+            k += 1
+        else:
+            break
+    core = _match(words, k, _CANCEL_CORES)
+    if core is not None:
+        return k + len(core), True
+    alone = next((p for p in sorted(_CANCEL_ALONE, key=len, reverse=True) if tuple(words[k:k + len(p)]) == p), None)
+    if alone is not None:
+        return k + len(alone), False
+    return None
+
+
+def _only_tail(words: Sequence[str]) -> bool:
+    return all(w in _CANCEL_TAIL_WORDS or w in (".", "!", ";", "?") for w in words)
 
 
 _SYNONYM_WORDS = known_words() - lx.FILLERS  # "telly": the suffix rules tag it a filler adverb
+
+
+def _is_prep(tag: str) -> bool:
+    """Preposition tags are P + flags (Pp, Psp, Ppt…); PRO and POSS only look alike."""
+    return tag.startswith("P") and tag not in ("PRO", "POSS")
 
 
 def _retag(text: str, start: int, end: int, vocab: frozenset[str]) -> list[Token]:
@@ -155,7 +192,7 @@ def drop_restarts(tokens: Sequence[Token], text: str) -> list[Token]:
             continue
         if out and k > 0 and _restart_at(text, tokens[k - 1], t) and len(out) > frag:
             last = out[-1]
-            broken = last.tags[0] in _END_OF_PHRASE_BAD or last.tags[0].startswith("P") and "t" not in last.tags[0] \
+            broken = last.tags[0] in _END_OF_PHRASE_BAD or _is_prep(last.tags[0]) and "t" not in last.tags[0] \
                 or (last.tags == ("V",) and len(out) - frag == 1 and "V" in t.tags)
             if broken:
                 del out[frag:]
@@ -204,6 +241,12 @@ def put_back_phrases(tokens: Sequence[Token], vocab: frozenset[str]) -> list[Tok
             continue
         out.append(tokens[k])
         k += 1
+    for i, t in enumerate(out):  # "put that back": "that" is the thing, not a determiner
+        if t.text in ("that", "this") and i + 1 < len(out) and out[i + 1].text == "back" and i > 0 \
+                and "V" in out[i - 1].tags:
+            out[i] = Token(t.text, t.start, t.end, ("PRO",))
+            b = out[i + 1]
+            out[i + 1] = Token(b.text, b.start, b.end, ("Ppt",))
     # "return it back" / "take it back": the verb of putting back is "put"
     for i, t in enumerate(out):
         if t.text in ("return", "take", "bring", "move", "carry", "get") and i + 2 < len(out) \
@@ -254,7 +297,9 @@ def synonyms(tokens: Sequence[Token], kb: KnowledgeBase, vocab: frozenset[str]) 
             if hit is not None:
                 n, mapped = hit
                 span = tokens[k:k + n]
-                out += _retag(mapped, span[0].start, span[-1].end, vocab)
+                # a map name is one noun phrase: its words are nouns, never verbs ("water glass")
+                out += [Token(x.text, x.start, x.end, ("N",)) if "N" in x.tags else x
+                        for x in _retag(mapped, span[0].start, span[-1].end, vocab)]
                 k += n
                 continue
         out.append(t)
@@ -301,7 +346,7 @@ def _np_starts(tokens: Sequence[Token]) -> list[int]:
         prev = tokens[k - 1].tags[0] if k else "V"
         if t.tags[0] in ("DET", "POSS") and (k == 0 or tokens[k - 1].tags[0] not in ("DET", "POSS")):
             out.append(k)
-        elif t.tags[0] in ("N", "A", "NUM") and (prev == "V" or prev.startswith("P") or prev == "CC"):
+        elif t.tags[0] in ("N", "A", "NUM") and (prev == "V" or _is_prep(prev) or prev == "CC"):
             out.append(k)
         elif t.tags[0] == "PRO" and t.text not in ("you", "u", "i"):
             out.append(k)
@@ -330,10 +375,10 @@ def replace_phrase(before: list[Token], fix: list[Token], kb: KnowledgeBase, *,
     first = content[0]
     if first.tags[0] == "V" and first.text in lx.VERBS or first.tags == ("V",):
         return None
-    if first.tags[0].startswith("P") and first.tags[0] != "Ppt":
+    if _is_prep(first.tags[0]) and first.tags[0] != "Ppt":
         # a preposition phrase replaces the last preposition phrase
         for k in range(len(before) - 1, -1, -1):
-            if before[k].tags[0].startswith("P") and before[k].text not in ("up", "down"):
+            if _is_prep(before[k].tags[0]) and before[k].text not in ("up", "down"):
                 return before[:k] + content
         return before + content
     if first.tags[0] == "NEG" or first.text == "not":
@@ -419,29 +464,57 @@ def _has_content(tokens: Sequence[Token]) -> bool:
 
 
 def is_cancel(tokens: Sequence[Token]) -> bool:
-    """"forget it", "never mind", "cancel that": the whole utterance calls the last request off."""
-    words = [t.text for t in tokens if t.tags != ("END",)]
-    return " ".join(words) in CANCEL_PHRASES
+    """"forget it", "never mind", "oh, cancel that, please": the utterance calls the last request off."""
+    words = _words(tokens)
+    got = _cancel_core(words, 0)
+    if got is None:
+        return False
+    end, _ = got
+    if _only_tail(words[end:]):
+        return True
+    rest = [w for w in words[end:] if w not in ("and", "just", ".", "!", ";")]
+    again = _cancel_core(rest, 0)  # "never mind, leave it"
+    return again is not None and _only_tail(rest[again[0]:])
 
 
 def split_cancel(tokens: Sequence[Token]) -> tuple[bool, list[Token]]:
     """"forget that — return it to where it was": (True, the tokens after the cancellation)."""
     words = _words(tokens)
-    for n in range(min(5, len(words)), 0, -1):
-        head = [w for w in words[:n] if w not in (".", "!", ";")]
-        if " ".join(head) in CANCEL_LEADS and n < len(words):
-            rest = [t for t in tokens[n:]]
-            while rest and rest[0].tags == ("END",):
-                rest.pop(0)
-            if rest and (rest[0].text in ("and", "just") or "V" in rest[0].tags or rest[0].tags[0] == "FIL"):
-                while rest and rest[0].text in ("and", "just", "instead"):
-                    rest.pop(0)
-                return True, rest
+    got = _cancel_core(words, 0)
+    if got is None or not got[1] or got[0] >= len(words):
+        return False, list(tokens)
+    rest = list(tokens[got[0]:])
+    while rest and (rest[0].tags == ("END",) or rest[0].text in ("and", "just", "instead", "then", "please")):
+        rest.pop(0)
+    if rest and ("V" in rest[0].tags or rest[0].tags[0] == "FIL"):
+        return True, rest
     return False, list(tokens)
 
 
-def clean(tokens: Sequence[Token], text: str, kb: KnowledgeBase, vocab: frozenset[str]) -> list[Token]:
-    """All steps of the module docstring, in order."""
+def verbs(tokens: Sequence[Token], support, vocab: frozenset[str]) -> list[Token]:
+    """An unfamiliar verb first in its instruction read as the common verb of its frame
+    ("hang my slippers in the closet" → put; "nip to the kitchen" → go)."""
+    out = list(tokens)
+    first = True
+    for k, t in enumerate(out):
+        if t.tags == ("END",) or t.text in ("and", "then"):
+            first = True
+            continue
+        if t.tags[0] == "FIL" or t.text in ("you", "please"):
+            continue
+        if first and k + 1 < len(out):
+            nxt = out[k + 1].tags[0]
+            frame = "object" if nxt in ("DET", "POSS", "PRO", "N", "A", "NUM") else "path" if _is_prep(nxt) else ""
+            mapped = map_verb(t.text, frame, support) if frame else None
+            if mapped is not None:
+                out[k] = Token(mapped, t.start, t.end, ("V",))
+        first = False
+    return out
+
+
+def clean(tokens: Sequence[Token], text: str, kb: KnowledgeBase, vocab: frozenset[str],
+          verb_support=None) -> list[Token]:
+    """All steps of the module docstring, in order (and ``verbs`` when ``verb_support`` is given)."""
     out = drop_fillers(tokens)
     out = drop_restarts(out, text)
     out = drop_repeats(out)
@@ -449,6 +522,8 @@ def clean(tokens: Sequence[Token], text: str, kb: KnowledgeBase, vocab: frozense
     out = apply_corrections(out, kb)
     out = put_back_phrases(out, vocab)
     out = drop_polite_tails(out)
+    if verb_support is not None:
+        out = verbs(out, verb_support, vocab)
     return out
 
 

@@ -200,7 +200,7 @@ def _spatial_after(tokens: Sequence[Token], verb: str) -> bool:
         if t.text == verb:
             seen = True
             continue
-        if seen and t.tags[0].startswith("P") and t.text not in ("up", "down", "out", "off", "over"):
+        if seen and t.tags[0].startswith("P") and t.tags[0] not in ("PRO", "POSS") and t.text not in ("up", "down", "out", "off", "over"):
             return True
     return False
 

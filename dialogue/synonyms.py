@@ -15,6 +15,7 @@ from dialogue.kb import KnowledgeBase
 
 DATA = Path(__file__).with_name("data") / "synonyms.toml"
 TYPES = ("room", "furniture", "object")
+MIN_SUPPORT = 2  # a verb seen fewer times in training is read as its group's common verb
 
 
 @lru_cache(maxsize=1)
@@ -29,6 +30,33 @@ def groups() -> dict[str, tuple[tuple[str, str, tuple[str, ...]], ...]]:
             for w in words:
                 out.setdefault(w, []).append((kind, g["sense"], words))
     return {w: tuple(gs) for w, gs in out.items()}
+
+
+@lru_cache(maxsize=1)
+def verb_groups() -> dict[str, tuple[tuple[str, tuple[str, ...]], ...]]:
+    """verb -> its groups, as (frame, words in order of preference): frame "object" or "path"."""
+    with DATA.open("rb") as f:
+        doc = tomllib.load(f)
+    out: dict[str, list[tuple[str, tuple[str, ...]]]] = {}
+    for g in doc.get("verb", ()):
+        words = tuple(w.lower() for w in g["words"])
+        for w in words:
+            out.setdefault(w, []).append((g["frame"], words))
+    return {w: tuple(gs) for w, gs in out.items()}
+
+
+def map_verb(verb: str, frame: str, support) -> str | None:
+    """The common verb for a verb training has (almost) never seen, in this frame ("object": a noun
+    phrase follows; "path": a preposition follows), else None. ``support(verb)`` counts training
+    examples of a verb."""
+    if support(verb) >= MIN_SUPPORT:
+        return None
+    for f, words in verb_groups().get(verb, ()):
+        if f == frame:
+            best = max(words, key=support)
+            if best != verb and support(best) >= MIN_SUPPORT:
+                return best
+    return None
 
 
 def known_words() -> frozenset[str]:
@@ -75,9 +103,13 @@ def map_word(phrase: str, kb: KnowledgeBase, vocab: frozenset[str]) -> str | Non
         if found is None:
             return None
     for kind, _sense, words in found:
-        for w in words:
-            if w != phrase and _has_kind(kb, kb.lookup(w), _KIND[kind]):
-                return _plural(w) if plural and not split_plural(w)[1] else w
+        # the group's words the map uses; the most specific (fewest entities) wins, then group order:
+        # "tumbler" is the water glass, not also the reading glasses that "glass" would match
+        on_map = [(len(ids), n, w) for n, w in enumerate(words)
+                  if w != phrase and _has_kind(kb, ids := kb.lookup(w), _KIND[kind])]
+        if on_map:
+            w = min(on_map)[2]
+            return _plural(w) if plural and not split_plural(w)[1] else w
     return None
 
 
