@@ -36,11 +36,16 @@ from collections.abc import Sequence
 from dialogue import lexicon as lx
 from dialogue.kb import KnowledgeBase
 from dialogue.pos_tagger import Token, tokenize
-from dialogue.synonyms import known_words, map_verb, map_word, split_plural
+from dialogue.synonyms import first_words, in_lexicon, known_words, map_verb, map_word, split_plural
 
 FILLER_WORDS = frozenset("um umm uh uhh uhm er erm err hmm hm mm mmm ah eh ahh".split())
-FILLER_PHRASES: tuple[tuple[str, ...], ...] = (("you", "know"), ("i", "guess"), ("let", "me", "see"),
-                                               ("let", "me", "think"), ("kind", "of"), ("sort", "of"))
+FILLER_PHRASES: tuple[tuple[str, ...], ...] = tuple(sorted((
+    ("you", "know"), ("i", "guess"), ("let", "me", "see"), ("let", "me", "think"), ("kind", "of"), ("sort", "of"),
+    ("what", "'s", "it", "called"), ("what", "is", "it", "called"), ("what", "do", "you", "call", "it"),
+    ("what", "'s", "the", "word"), ("what", "do", "you", "call", "them"), ("what", "'s", "its", "name"),
+    ("whatchamacallit",), ("whatsit",), ("how", "do", "you", "say"), ("where", "was", "i"),
+    ("what", "was", "i", "saying"), ("if", "you", "see", "what", "i", "mean"), ("bless", "you"),
+), key=len, reverse=True))
 _NOT_FILLER_BEFORE = frozenset({"do", "did", "if", "what", "would", "will", "can", "could", "a", "the", "that",
                                 "this", "some", "any", "what's"})
 RESTART_MARKS = ("—", "–", "--", " - ", "...", "…")
@@ -125,6 +130,7 @@ def _only_tail(words: Sequence[str]) -> bool:
 
 
 _SYNONYM_WORDS = known_words() - lx.FILLERS  # "telly": the suffix rules tag it a filler adverb
+_FIRST_WORDS = first_words()  # words a synonym phrase may start with (and their plurals' singulars)
 
 
 def _is_prep(tag: str) -> bool:
@@ -141,8 +147,20 @@ def _words(tokens: Sequence[Token]) -> list[str]:
     return [t.text for t in tokens]
 
 
+_BY_FIRST: dict[int, dict[str, tuple[tuple[str, ...], ...]]] = {}
+
+
 def _match(words: Sequence[str], k: int, phrases: Sequence[tuple[str, ...]]) -> tuple[str, ...] | None:
-    for p in phrases:
+    """The longest of ``phrases`` that starts at word ``k`` (phrases indexed by their first word)."""
+    if k >= len(words):
+        return None
+    index = _BY_FIRST.get(id(phrases))
+    if index is None:
+        grouped: dict[str, list[tuple[str, ...]]] = {}
+        for p in phrases:
+            grouped.setdefault(p[0], []).append(p)
+        index = _BY_FIRST[id(phrases)] = {w: tuple(sorted(ps, key=len, reverse=True)) for w, ps in grouped.items()}
+    for p in index.get(words[k], ()):
         if tuple(words[k:k + len(p)]) == p:
             return p
     return None
@@ -159,7 +177,7 @@ def drop_fillers(tokens: Sequence[Token]) -> list[Token]:
             k += 1
             continue
         p = _match(words, k, FILLER_PHRASES)
-        if p is not None and (k == 0 or words[k - 1] not in _NOT_FILLER_BEFORE) and \
+        if p is not None and (k == 0 or words[k - 1] not in _NOT_FILLER_BEFORE or len(p) > 2) and \
                 not (p[0] in ("kind", "sort") and (k == 0 or words[k - 1] in lx.DETERMINERS)):
             if not (p == ("you", "know") and k + 2 < len(words) and words[k + 2] in ("where", "what", "how")):
                 k += len(p)
@@ -194,8 +212,14 @@ def drop_restarts(tokens: Sequence[Token], text: str) -> list[Token]:
             last = out[-1]
             broken = last.tags[0] in _END_OF_PHRASE_BAD or _is_prep(last.tags[0]) and "t" not in last.tags[0] \
                 or (last.tags == ("V",) and len(out) - frag == 1 and "V" in t.tags)
-            if broken:
-                del out[frag:]
+            if broken and t.tags[0] == "V":
+                del out[frag:]  # "take the — bring me the cup": start over
+            elif broken and (_is_prep(t.tags[0]) or t.tags[0] in ("DET", "POSS")):
+                # "put the jug on the — on the counter", "bring me the — the remote": the phrase again
+                while len(out) > frag and out[-1].tags[0] in ("DET", "POSS", "A", "NUM"):
+                    out.pop()
+                if _is_prep(t.tags[0]) and len(out) > frag and _is_prep(out[-1].tags[0]):
+                    out.pop()
             frag = len(out)
         elif out and len(out) > frag and out[-1].tags[0] in ("DET", "POSS") and t.tags == ("V",) \
                 and t.text in lx.VERBS and out[-1].text not in ("that", "this"):
@@ -210,19 +234,91 @@ def drop_restarts(tokens: Sequence[Token], text: str) -> list[Token]:
 def drop_repeats(tokens: Sequence[Token]) -> list[Token]:
     """"go, go to the", "to the, to the kitchen", "the the cup": said once."""
     out = list(tokens)
-    changed = True
-    while changed:
-        changed = False
-        words = _words(out)
+    words = _words(out)
+    i = 0
+    while i < len(out):
         for n in (3, 2, 1):
-            for k in range(len(out) - 2 * n + 1):
-                if words[k:k + n] == words[k + n:k + 2 * n] and all(t.tags != ("END",) for t in out[k:k + n]) \
-                        and not (n == 1 and words[k] in ("no", "very", "far", "bye", "ha")):
-                    del out[k:k + n]
-                    changed = True
-                    break
-            if changed:
+            if words[i:i + n] == words[i + n:i + 2 * n] and len(words) >= i + 2 * n \
+                    and all(t.tags != ("END",) for t in out[i:i + n]) \
+                    and not (n == 1 and words[i] in ("no", "very", "far", "bye", "ha")):
+                del out[i:i + n]
+                del words[i:i + n]
+                i = max(0, i - 2)  # a repeat may complete an earlier one ("go, go, go to")
                 break
+        else:
+            i += 1
+    return out
+
+
+_INDIRECT_LEADS: tuple[tuple[str, ...], ...] = tuple(sorted((
+    ("would", "you", "be", "able", "to"), ("would", "you", "be", "so", "kind", "as", "to"),
+    ("do", "you", "think", "you", "could"), ("i", "was", "wondering", "if", "you", "could"),
+    ("i", "wonder", "if", "you", "could"), ("is", "it", "possible", "for", "you", "to"),
+    ("is", "it", "possible", "to"), ("be", "a", "dear", "and"), ("be", "a", "love", "and"),
+    ("i", "'d", "like", "you", "to"), ("i", "would", "like", "you", "to"), ("i", "want", "you", "to"),
+    ("i", "need", "you", "to"), ("i", "'d", "like", "to"), ("i", "would", "like", "to"),
+    ("could", "you", "possibly"), ("would", "you", "kindly"), ("can", "you", "please"),
+    ("could", "you", "please"), ("would", "you", "please"), ("will", "you", "please"), ("do", "me", "a", "favour", "and"),
+    ("do", "me", "a", "favor", "and"), ("i", "'d", "be", "grateful", "if", "you", "could"),
+    ("would", "you", "mind"), ("do", "you", "mind"), ("if", "you", "could"), ("if", "you", "would"),
+), key=len, reverse=True))
+_GIVE_ME_LEADS: tuple[tuple[str, ...], ...] = tuple(sorted((
+    ("can", "i", "have"), ("could", "i", "have"), ("may", "i", "have"), ("can", "i", "get"), ("could", "i", "get"),
+    ("can", "we", "have"), ("could", "we", "have"), ("i", "'d", "like"), ("i", "would", "like"),
+    ("i", "'d", "love"), ("i", "could", "do", "with"), ("i", "could", "use"),
+    ("can", "i", "please", "have"), ("could", "i", "please", "have"), ("may", "i", "please", "have"),
+), key=len, reverse=True))
+
+
+def _base_verb(word: str) -> str | None:
+    """"bringing" → "bring", "putting" → "put", "taking" → "take": a known verb's -ing form."""
+    if not word.endswith("ing") or len(word) < 5:
+        return None
+    stem = word[:-3]
+    for cand in (stem, stem + "e", stem[:-1] if len(stem) > 2 and stem[-1] == stem[-2] else None):
+        if cand and cand in lx.VERBS:
+            return cand
+    return None
+
+
+def indirect_requests(tokens: Sequence[Token], vocab: frozenset[str]) -> list[Token]:
+    """"Would you mind bringing me the cup" → "bringing me the cup" read as "bring me the cup";
+    "could I have my book" / "I'd like the paper" → "bring me my book" / "bring me the paper"."""
+    out: list[Token] = []
+    words = _words(tokens)
+    k = 0
+    start = True
+    while k < len(tokens):
+        t = tokens[k]
+        if t.tags == ("END",) or t.text in ("and", "then"):
+            out.append(t)
+            start = True
+            k += 1
+            continue
+        if start:
+            lead = _match(words, k, _INDIRECT_LEADS)
+            if lead is not None and k + len(lead) < len(words):
+                k += len(lead)
+                nxt = tokens[k]
+                base = _base_verb(nxt.text)
+                if base is not None:
+                    out.append(Token(base, nxt.start, nxt.end, ("V",)))
+                    k += 1
+                start = False
+                continue
+            give = _match(words, k, _GIVE_ME_LEADS)
+            if give is not None and k + len(give) < len(words):
+                nxt = tokens[k + len(give)]
+                if nxt.tags[0] in ("DET", "POSS", "N", "A", "NUM") or nxt.text in ("it", "that", "them", "this"):
+                    span = tokens[k:k + len(give)]
+                    out += _retag("bring me", span[0].start, span[-1].end, vocab)
+                    k += len(give)
+                    start = False
+                    continue
+        if t.tags[0] != "FIL" and t.text not in ("please", "you"):
+            start = False
+        out.append(t)
+        k += 1
     return out
 
 
@@ -282,18 +378,19 @@ def synonyms(tokens: Sequence[Token], kb: KnowledgeBase, vocab: frozenset[str]) 
     k = 0
     while k < len(tokens):
         t = tokens[k]
-        if ("N" in t.tags or t.text in _SYNONYM_WORDS) and t.text not in lx.VERBS and t.text not in lx.PREPOSITIONS:
+        if t.text in _FIRST_WORDS and ("N" in t.tags or t.text in _SYNONYM_WORDS) \
+                and t.text not in lx.VERBS and t.text not in lx.PREPOSITIONS:
             hit = None
             for n in (3, 2, 1):
                 if k + n > len(tokens):
                     continue
                 phrase = " ".join(words[k:k + n])
-                if n > 1 and kb.lookup(phrase):
-                    break
-                mapped = map_word(phrase, kb, vocab)
+                if not in_lexicon(phrase):
+                    continue
+                mapped = map_word(phrase, kb, vocab)  # None also when the map uses the phrase itself
                 if mapped is not None:
                     hit = (n, mapped)
-                    break
+                break
             if hit is not None:
                 n, mapped = hit
                 span = tokens[k:k + n]
@@ -517,6 +614,7 @@ def clean(tokens: Sequence[Token], text: str, kb: KnowledgeBase, vocab: frozense
     """All steps of the module docstring, in order (and ``verbs`` when ``verb_support`` is given)."""
     out = drop_fillers(tokens)
     out = drop_restarts(out, text)
+    out = indirect_requests(out, vocab)
     out = drop_repeats(out)
     out = synonyms(synonyms(out, kb, vocab), kb, vocab)  # twice: "telly remote" → "tv remote" → "remote"
     out = apply_corrections(out, kb)

@@ -175,6 +175,9 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
             verb_be = "are" if thing.endswith("s") and not thing.endswith("ss") else "is"
             return f"Sorry, I can't search the house; I don't know where {thing} {verb_be}, only what is on my map."
         return None
+    # household chores worded with verbs the robot knows ("take out the rubbish", "set the table")
+    if _chore(words, h):
+        return "Sorry, I can't do housework like that; " + OFFER
     # other activities, and verbs nobody taught the robot
     if verb in ACTIVITY_VERBS and (verb not in lx.VERBS or not _spatial_after(tokens, words[h])):
         return f"Sorry, {_ACTIVITY_REPLY.get(verb, 'I can' + chr(39) + 't do that')}; " + OFFER
@@ -184,6 +187,30 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
             and verb not in kb.vocabulary()):
         return f"Sorry, I don't know how to {verb} things; " + OFFER
     return None
+
+
+CHORES: dict[str, frozenset[str]] = {  # verb -> objects that make it a chore, not a carry
+    "take": frozenset("rubbish trash garbage bin bins recycling rubbish bin".split()),
+    "put": frozenset("rubbish trash garbage bin bins recycling washing kettle".split()),
+    "set": frozenset({"table"}), "lay": frozenset({"table"}), "clear": frozenset({"table", "dishes", "plates"}),
+    "make": frozenset({"bed", "beds", "tea", "coffee", "dinner", "lunch", "breakfast"}),
+    "do": frozenset("dishes laundry washing ironing hoovering vacuuming cleaning shopping washing-up".split()),
+    "empty": frozenset("bin bins dishwasher rubbish trash".split()),
+    "load": frozenset("dishwasher washing machine".split()), "walk": frozenset({"dog"}),
+    "change": frozenset("sheets bed bulb channel".split()),
+}
+
+
+def _chore(words: list[str], h: int) -> bool:
+    """"take out the rubbish", "set the table", "make the bed": nothing that names a place follows."""
+    objects = CHORES.get(words[h])
+    if objects is None:
+        return False
+    rest = [w for w in words[h + 1:] if w not in lx.DETERMINERS and w not in lx.POSSESSIVES
+            and w not in ("out", "up", "please", "for", "me", "now")]
+    if not rest or rest[0] not in objects:
+        return False
+    return not any(w in lx.PREPOSITIONS and w not in ("out", "up") for w in rest[1:])
 
 
 def _direction_after(words: list[str], k: int) -> bool:

@@ -59,6 +59,22 @@ def map_verb(verb: str, frame: str, support) -> str | None:
     return None
 
 
+def in_lexicon(phrase: str) -> bool:
+    """Whether the phrase (or its singular) is a word of some group: a cheap test before lookups."""
+    table = groups()
+    if phrase in table:
+        return True
+    head = phrase.rsplit(" ", 1)
+    sing, plural = split_plural(head[-1])
+    return plural and (" ".join(head[:-1] + [sing]) in table)
+
+
+def first_words() -> frozenset[str]:
+    """First words of the lexicon's phrases, and plural forms of one-word entries ("tablets")."""
+    firsts = {p.split()[0] for p in groups()}
+    return frozenset(firsts | {_plural(w) for w in firsts})
+
+
 def known_words() -> frozenset[str]:
     """Every single word of the lexicon ("settee", "telly", "washbasin")."""
     return frozenset(w for phrase in groups() for w in phrase.split())
