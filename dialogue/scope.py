@@ -32,7 +32,7 @@ from dialogue.pos_tagger import Token
 OFFER = "I can go places, and fetch, carry or put things down for you."
 
 DEVICE_VERBS = frozenset("switch open close shut lock unlock plug unplug dim brighten start boil heat "
-                         "microwave unmute mute ring".split())
+                         "microwave unmute mute charge defrost".split())
 DEVICE_WITH_PARTICLE = frozenset({"turn", "put", "flip", "power", "shut"})  # "turn X on", "put the telly on"
 SEARCH_VERBS = frozenset({"find", "locate", "search", "seek"})
 SEARCH_PHRASES = (("look", "for"), ("search", "for"), ("hunt", "for"), ("look", "around", "for"))
@@ -40,20 +40,22 @@ ACCOMPANY_VERBS = frozenset({"follow", "accompany", "lead", "guide", "escort", "
 ACTIVITY_VERBS = frozenset("""
 call phone ring text email e-mail message tell remind ask say speak talk chat sing play read write
 dance hug kiss wake cook make prepare bake fry brew microwave feed water wash clean vacuum hoover
-sweep mop dust tidy iron fold help fix repair order buy book pay charge record photograph film
+sweep mop dust tidy iron fold help fix repair mend order buy book pay record photograph film send contact
 watch listen count check show teach explain translate lock dress undress bathe shower shave comb
 massage kill destroy break eat drink smoke milk pour unload load pack unpack sew knit
 paint draw type print scan search google tweet post schedule note
 """.split())
 ACTIVITY_REPLIES = {
     "I can't make calls or pass on messages": "call phone ring text email e-mail message tell remind ask say "
-                                              "speak talk chat tweet post schedule note",
+                                              "speak talk chat tweet post schedule note send contact",
     "I can't cook or make drinks": "cook make prepare bake fry brew microwave boil heat pour",
     "I can't clean or tidy up": "wash clean vacuum hoover sweep mop dust tidy iron fold sew knit",
     "I can't play, read or sing for you": "sing play read dance watch listen count teach explain translate "
                                           "record photograph film paint draw write type print scan google",
-    "I can't help with personal care": "help feed dress undress bathe shower shave comb massage hug kiss wake",
-    "I can't buy or order things": "order buy book pay charge",
+    "I can't help with personal care": "help dress undress bathe shower shave comb massage hug kiss wake",
+    "I can't buy or order things": "order buy book pay",
+    "I can't repair things": "fix repair mend",
+    "I can't look after plants or pets": "water feed",
 }
 _ACTIVITY_REPLY = {v: reply for reply, verbs in ACTIVITY_REPLIES.items() for v in verbs.split()}
 QUESTION_WORDS = frozenset("what when who whom whose why how where which".split())
@@ -62,7 +64,7 @@ AUXILIARIES = frozenset("is are am was were do does did have has will would can 
 POLITE_LEAD = frozenset({"please", "could", "would", "can", "will", "you", "u", "kindly", "just", "now", "hey",
                          "robot", "ok", "okay", "so", "then", "and", "also", "first", "i", "need", "want",
                          "like", "to", "'d", "mind", "maybe", "perhaps", "quickly", "um", "uh", "er", "well"})
-_NOT_A_QUESTION_AFTER = frozenset({"you", "u", "n't", "not", "never"})  # "can you bring me…": a request, not a question
+_NOT_A_QUESTION_AFTER = frozenset({"n't", "not", "never"})  # "don't go through the hall": a request
 
 
 _OUT_OF_SCOPE = DEVICE_VERBS | SEARCH_VERBS | ACCOMPANY_VERBS | ACTIVITY_VERBS
@@ -131,41 +133,76 @@ INTERJECTIONS = frozenset("sorry oops actually wait hmm hang cheers perfect love
                           "excellent super wonderful alright whoops".split())
 
 
+QUESTION_REPLY = "Sorry, I can't answer questions like that; " + OFFER
+DEVICE_REPLY = "Sorry, I can't operate things like doors, windows, lights or switches; " + OFFER
+SWITCH_REPLY = "Sorry, I can't switch things on or off; " + OFFER
+ACCOMPANY_REPLY = "Sorry, I can't walk with you, follow or guide you; I can go to a place you name, or come to you."
+DEVICE_OBJECTS = frozenset("curtains curtain blinds blind shutters window windows door doors light lights lamp "
+                           "heating radiator tap taps volume thermostat fan kettle oven stove tv telly radio "
+                           "television music alarm".split())
+SUBJECTS = frozenset({"i", "we", "you", "it", "he", "she", "they", "that", "this", "there"})
+GREETINGS = frozenset({"hello", "hi", "hey", "morning", "evening", "afternoon", "goodnight", "night", "bye",
+                       "goodbye", "cheerio", "hiya", "howdy"})
+
+
 def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question: bool = False) -> str | None:
     """The reply declining one clause, or None when the clause is something the robot can do.
     ``question``: the clause ended with a question mark."""
     words = [t.text for t in tokens if t.tags != ("END",)]
     if not words:
         return None
+    if words[0] in GREETINGS or words[:2] in (["good", "morning"], ["good", "night"], ["good", "evening"],
+                                              ["good", "afternoon"], ["see", "you"]):
+        if len(words) <= 3:
+            return "Hello! " + OFFER[0].upper() + OFFER[1:] if words[0] not in ("bye", "goodbye", "cheerio") \
+                and words[:2] != ["good", "night"] else "Goodbye! Call me whenever you need something."
     h = _head(words)
     verb = _lemma(words[h])
     nxt = words[h + 1] if h + 1 < len(words) else ""
     acts = any(w in lx.VERBS and w not in ("see", "show", "watch", "check") for w in words)
-    # questions: "what time is it", "is it raining", "where are my glasses"
-    if words[0] in QUESTION_WORDS and not (words[0] == "how" and nxt == "about") and len(words) > 1:
-        if words[0] == "where" and len(words) > 2 and words[1] in ("is", "are", "'s"):
-            return _where(words[2:], kb)
-        if not acts or words[1] in ("time", "day", "date", "weather", "'s", "is", "are", "was", "do", "does"):
-            return "Sorry, I can't answer questions like that; " + OFFER
-    if words[0] in AUXILIARIES and words[0] not in ("can", "could", "would", "will") and len(words) > 1 \
-            and words[1] not in _NOT_A_QUESTION_AFTER:
-        return "Sorry, I can't answer questions like that; " + OFFER
+    # household chores and idioms worded with verbs the robot knows ("take out the rubbish", "get the door")
+    chore = _chore(words, h)
+    if chore is not None:
+        return chore
+    # questions: "what time is it", "is it raining", "where are my glasses", "have you seen my keys"
+    first = words[0].split("'")[0]
+    if first in QUESTION_WORDS and not (first == "how" and nxt == "about") and len(words) > 1:
+        second = words[1] if words[0] == first else "'s"
+        if first == "where":
+            return _where(words[1:], kb)
+        if not acts or second in AUXILIARIES or second in ("time", "day", "date", "weather", "'s", "old", "far"):
+            return QUESTION_REPLY
+    if words[0] in AUXILIARIES and len(words) > 1 and words[1] not in _NOT_A_QUESTION_AFTER and not (
+            words[0] in ("can", "could", "would", "will") and words[1] in ("you", "u")):
+        if words[1] in ("you", "u") and any(w in ("seen", "know", "find", "found") for w in words[2:4]):
+            return _where(words[2:], kb)  # "have you seen my keys", "do you know where my phone is"
+        return QUESTION_REPLY
     if question and not acts:
-        return "Sorry, I can't answer questions like that; " + OFFER
+        return QUESTION_REPLY
     # device control: "switch on the lamp", "open the window", "turn the tv off", "put the kettle on"
     if verb in DEVICE_VERBS and not (verb == "close" and nxt in ("to", "by", "next", "in")) \
             and not (verb == "start" and nxt in ("at", "from", "by")):
-        return "Sorry, I can't operate things like doors, windows, lights or switches; " + OFFER
+        return DEVICE_REPLY
     if verb in DEVICE_WITH_PARTICLE:
         if (nxt in ("on", "off") and verb != "put" and not _direction_after(words, h + 2)) \
                 or (words[-1] in ("on", "off") and len(words) - h > 2):
-            return "Sorry, I can't switch things on or off; " + OFFER
-    # accompanying a person
-    if verb in ACCOMPANY_VERBS or (verb in ("come", "walk", "go") and nxt == "with"):
-        return "Sorry, I can't follow or accompany you; I can go to a place you name, or come to you."
+            return SWITCH_REPLY
+        if verb == "turn" and (nxt in ("up", "down") and not _room_after(words[h + 2:], kb)
+                               or words[-1] in ("up", "down") and len(words) - h > 2):
+            return SWITCH_REPLY  # "turn up the volume", "turn the radio down" (not "turn down the hall")
+    if verb in ("pull", "draw", "shut", "push") and any(w in DEVICE_OBJECTS for w in words[h + 1:h + 4]):
+        return DEVICE_REPLY
+    # accompanying a person: "follow me", "come with me", "walk me to the bathroom", "stay with me"
+    if verb in ACCOMPANY_VERBS or (verb in ("come", "walk", "go", "stay", "sit", "wait", "be") and nxt == "with"):
+        return ACCOMPANY_REPLY
+    if verb in ("walk", "lead", "help", "guide", "show") and nxt in ("me", "us") \
+            and h + 2 < len(words) and words[h + 2] in ("to", "into", "through", "over", "up", "down", "back", "out"):
+        return ACCOMPANY_REPLY
     # search: for something the map does not have, or an object (said where it is, if known)
     if verb in SEARCH_VERBS or tuple(words[h:h + 2]) in SEARCH_PHRASES:
         start = h + (2 if tuple(words[h:h + 2]) in SEARCH_PHRASES else 1)
+        if "for" in words[start:]:  # "search the bedroom for my slippers"
+            start = start + words[start:].index("for") + 1
         found = _on_map(words[start:], kb)
         if found is None or found:
             thing = _thing_phrase(words, start) or "that"
@@ -175,42 +212,70 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
             verb_be = "are" if thing.endswith("s") and not thing.endswith("ss") else "is"
             return f"Sorry, I can't search the house; I don't know where {thing} {verb_be}, only what is on my map."
         return None
-    # household chores worded with verbs the robot knows ("take out the rubbish", "set the table")
-    if _chore(words, h):
-        return "Sorry, I can't do housework like that; " + OFFER
     # other activities, and verbs nobody taught the robot
     if verb in ACTIVITY_VERBS and (verb not in lx.VERBS or not _spatial_after(tokens, words[h])):
         return f"Sorry, {_ACTIVITY_REPLY.get(verb, 'I can' + chr(39) + 't do that')}; " + OFFER
     if (verb not in lx.VERBS and not known_verb(verb) and verb not in INTERJECTIONS and _unlisted(verb)
             and (nxt == "" or nxt in lx.DETERMINERS or nxt in lx.POSSESSIVES or nxt in lx.PRONOUNS)
             and len(words) > 1 and not _spatial_after(tokens, words[h]) and not kb.lookup(verb)
-            and verb not in kb.vocabulary()):
+            and verb not in kb.vocabulary() and (h == 0 or words[h - 1] not in SUBJECTS)):
         return f"Sorry, I don't know how to {verb} things; " + OFFER
     return None
 
 
-CHORES: dict[str, frozenset[str]] = {  # verb -> objects that make it a chore, not a carry
-    "take": frozenset("rubbish trash garbage bin bins recycling rubbish bin".split()),
-    "put": frozenset("rubbish trash garbage bin bins recycling washing kettle".split()),
-    "set": frozenset({"table"}), "lay": frozenset({"table"}), "clear": frozenset({"table", "dishes", "plates"}),
-    "make": frozenset({"bed", "beds", "tea", "coffee", "dinner", "lunch", "breakfast"}),
-    "do": frozenset("dishes laundry washing ironing hoovering vacuuming cleaning shopping washing-up".split()),
-    "empty": frozenset("bin bins dishwasher rubbish trash".split()),
-    "load": frozenset("dishwasher washing machine".split()), "walk": frozenset({"dog"}),
-    "change": frozenset("sheets bed bulb channel".split()),
+def _room_after(words: list[str], kb: KnowledgeBase) -> bool:
+    """Whether the words name a room ("turn down the hall" moves; "turn down the radio" does not)."""
+    ws = [w for w in words if w not in lx.DETERMINERS and w not in lx.POSSESSIVES]
+    for n in range(len(ws), 0, -1):
+        for gid in kb.lookup(" ".join(ws[:n])):
+            try:
+                if kb.entity(gid).kind == "room":
+                    return True
+            except KeyError:
+                continue
+    return False
+
+
+HOUSEWORK_REPLY = "Sorry, I can't do housework like that; " + OFFER
+CHORES: dict[str, dict[str, str]] = {  # verb -> object -> reply: a chore or idiom, not a carry or a goal
+    "take": dict.fromkeys("rubbish trash garbage bin bins recycling".split(), HOUSEWORK_REPLY),
+    "put": {**dict.fromkeys("rubbish trash garbage bin bins recycling washing".split(), HOUSEWORK_REPLY),
+            "kettle": SWITCH_REPLY},
+    "set": {"table": HOUSEWORK_REPLY, **dict.fromkeys("alarm timer reminder".split(),
+                                                      "Sorry, I can't set alarms or reminders; " + OFFER)},
+    "lay": {"table": HOUSEWORK_REPLY},
+    "clear": dict.fromkeys("table dishes plates".split(), HOUSEWORK_REPLY),
+    "make": {**dict.fromkeys("bed beds".split(), HOUSEWORK_REPLY),
+             **dict.fromkeys("tea coffee dinner lunch breakfast cup sandwich toast".split(),
+                             "Sorry, I can't cook or make drinks; " + OFFER)},
+    "do": dict.fromkeys("dishes laundry washing ironing hoovering vacuuming cleaning shopping washing-up "
+                        "housework".split(), HOUSEWORK_REPLY),
+    "empty": dict.fromkeys("bin bins dishwasher rubbish trash".split(), HOUSEWORK_REPLY),
+    "load": dict.fromkeys("dishwasher washing machine".split(), HOUSEWORK_REPLY),
+    "walk": {"dog": HOUSEWORK_REPLY},
+    "change": {**dict.fromkeys("sheets bed bulb".split(), HOUSEWORK_REPLY), "channel": SWITCH_REPLY},
+    "get": dict.fromkeys("door phone".split(), "Sorry, I can't answer the door or the phone; " + OFFER),
+    "answer": dict.fromkeys("door phone".split(), "Sorry, I can't answer the door or the phone; " + OFFER),
+    "give": dict.fromkeys("hand hug kiss cuddle massage lift call ring bath".split(),
+                          "Sorry, I can't help with that myself; " + OFFER),
+    "keep": {"company": ACCOMPANY_REPLY},
+    "hold": {"hand": ACCOMPANY_REPLY},
 }
 
 
-def _chore(words: list[str], h: int) -> bool:
-    """"take out the rubbish", "set the table", "make the bed": nothing that names a place follows."""
+def _chore(words: list[str], h: int) -> str | None:
+    """"take out the rubbish", "set the table", "get the door": the reply, when nothing that names a
+    place follows (then it is a carry: "take the bin to the hall")."""
     objects = CHORES.get(words[h])
     if objects is None:
-        return False
+        return None
     rest = [w for w in words[h + 1:] if w not in lx.DETERMINERS and w not in lx.POSSESSIVES
-            and w not in ("out", "up", "please", "for", "me", "now")]
+            and w not in ("out", "up", "please", "for", "me", "us", "now")]
     if not rest or rest[0] not in objects:
-        return False
-    return not any(w in lx.PREPOSITIONS and w not in ("out", "up") for w in rest[1:])
+        return None
+    if any(w in lx.PREPOSITIONS and w not in ("out", "up", "for") for w in rest[1:]):
+        return None
+    return objects[rest[0]]
 
 
 def _direction_after(words: list[str], k: int) -> bool:
@@ -284,22 +349,65 @@ def _where_is(gid: str, kb: KnowledgeBase) -> str:
 
 
 def _where(words: list[str], kb: KnowledgeBase) -> str:
-    """Answer "where is the remote?" from the map, else decline."""
+    """Answer "where is the remote?", "where did I leave my glasses", "have you seen my keys" from
+    the map, else decline. Only the thing's place is said; nothing is done."""
     from dialogue import phrasing
 
-    np = [w for w in words if w not in lx.DETERMINERS and w not in ("?", "please", "now")]
-    ids = kb.lookup(" ".join(np)) if np else ()
-    if not ids and np:
-        ids = kb.lookup(np[-1])
-    if len(ids) == 1:
+    ws = [w for w in words if w not in lx.DETERMINERS and w not in ("?", "please", "now")]
+    ids: tuple[str, ...] = ()
+    for n in range(min(3, len(ws)), 0, -1):  # the longest phrase the map knows
+        for i in range(len(ws) - n, -1, -1):
+            phrase = ws[i:i + n]
+            if phrase[0] in lx.POSSESSIVES:
+                continue
+            ids = kb.lookup(" ".join(phrase))
+            if phrase[-1] in PLURALIA_TANTUM:  # "glasses" are not two drinking glasses
+                ids = tuple(g for g in ids if phrase[-1] in kb.entity(g).names or kb.entity(g).type == phrase[-1])
+            if ids:
+                break
+        if ids:
+            break
+    objects = [g for g in ids if _kind(kb, g) == "mobile"]
+    if len(objects) == 1:
+        return phrasing.sentence_case(_where_is(objects[0], kb))
+    if objects:
+        places = list(dict.fromkeys(f"on {phrasing.name(kb, kb.entity(g).on)}" if kb.entity(g).on else
+                                    f"in {phrasing.name(kb, kb.entity(g).room)}" for g in objects[:4]
+                                    if kb.entity(g).on or kb.entity(g).room))
+        if places:
+            where = places[0] if len(places) == 1 else ", ".join(places[:-1]) + " and " + places[-1]
+            return f"I know of {len(objects)}, {'all ' if len(places) == 1 else ''}{where}; " \
+                   "tell me which one you would like."
+    if len(ids) == 1 and _kind(kb, ids[0]) == "room":
+        return f"{phrasing.sentence_case(phrasing.name(kb, ids[0]))} is one of the rooms I know; " \
+               "I can go there if you like."
+    if len(ids) == 1 and _kind(kb, ids[0]) in ("static", "person"):
         info = kb.entity(ids[0])
-        where = info.on or info.room
-        if where and info.kind in ("mobile", "static", "person"):
-            rel = "on" if info.on else "in"
-            return f"{phrasing.sentence_case(phrasing.name(kb, ids[0]))} is {rel} {phrasing.name(kb, where)}; " \
-                   "I can bring it to you if you like." if info.kind == "mobile" else \
-                f"{phrasing.sentence_case(phrasing.name(kb, ids[0]))} is {rel} {phrasing.name(kb, where)}."
-    return "Sorry, I can't answer questions like that; " + OFFER
+        if info.room:
+            return f"{phrasing.sentence_case(phrasing.name(kb, ids[0]))} is in {phrasing.name(kb, info.room)}."
+    if not ids and any(w in ("my", "your", "our", "the") for w in words):
+        k = max(i for i, w in enumerate(words) if w in ("my", "your", "our", "the"))
+        thing = []
+        for w in words[k + 1:]:
+            if w in AUXILIARIES or w in lx.VERBS or w in lx.PREPOSITIONS or w in ("?", "."):
+                break
+            thing.append(w)
+        if thing:
+            owner = {"my": "your", "your": "my", "our": "your", "the": "the"}[words[k]]
+            be = "are" if thing[-1].endswith("s") and not thing[-1].endswith("ss") else "is"
+            return f"Sorry, I don't know where {owner} {' '.join(thing)} {be}; I only know what is on my map."
+    return QUESTION_REPLY
+
+
+PLURALIA_TANTUM = frozenset("glasses spectacles scissors trousers pants jeans tongs pliers binoculars headphones "
+                            "slippers shorts tweezers".split())
+
+
+def _kind(kb: KnowledgeBase, gid: str) -> str | None:
+    try:
+        return kb.entity(gid).kind
+    except KeyError:
+        return None
 
 
 def screen(tokens: Sequence[Token], kb: KnowledgeBase, known_verb) -> tuple[list[Token], list[str]]:
