@@ -32,6 +32,7 @@ from dialogue.semantics import Reading, reinterpret
 from dialogue.sequence import SequenceContext, _held_after, _room_after, extract_segment
 
 _SYNONYMS = synonym_words()
+_CORRECTION_LEADS = frozenset("oh wait hmm um er erm well ah ok okay so right".split())
 CANCEL = "cancel"  # the alteration of an instruction that calls off the running or pending task
 MAX_TOKENS = 200  # longer input is read up to here (and the reply says so)
 CONFIRM_BELOW = 0.5  # command posterior under which the robot asks "Would you like me to …?"
@@ -168,8 +169,14 @@ class Dialogue:
         correction or there is nothing to correct."""
         words = [t.text for t in tokens]
         marker, k = None, 0
-        while (m := normalize.correction_marker(words, k)) is not None:  # "no, sorry, I meant …"
-            marker, k = m, k + len(m)
+        while True:  # "oh, no, sorry, I meant …"
+            m = normalize.correction_marker(words, k)
+            if m is not None:
+                marker, k = m, k + len(m)
+            elif k < len(words) and words[k] in _CORRECTION_LEADS:
+                k += 1
+            else:
+                break
         if words[k:k + 1] == ["not"]:  # "not the kitchen, the living room"
             k += 1
             if k < len(words) and tokens[k].tags[0] in ("DET", "POSS"):
@@ -180,10 +187,20 @@ class Dialogue:
         rest = [t for t in tokens[k:] if t.tags != ("END",)]
         while rest and rest[0].text in ("instead", "then", "rather", "please"):
             rest.pop(0)
-        if not rest or (marker is None and k == 0 and not _answer_like(rest)):
+        if rest and rest[-1].text in ("instead", "rather"):  # "the study instead"
+            rest.pop()
+            marker = marker or ("instead",)
+        nots = [i for i, t in enumerate(rest) if t.text == "not"]
+        if nots and nots[-1] > 0 and all(t.tags[0] in ("DET", "POSS", "N", "A", "NUM") for t in rest[nots[-1] + 1:]):
+            rest = rest[:nots[-1]]  # "the study, not the kitchen"
+            marker = marker or ("not",)
+        if not rest or (marker is None and not _answer_like(rest)):
             return None
         if any(t.tags[0] == "V" and t.text in lx.VERBS for t in rest[:2]):
-            return None  # a new instruction after the marker: read as it is
+            # "actually, put it back": a new instruction instead of the last one
+            self._cancels = bool(self.last_instructions) or pending is not None
+            self.pending = None
+            return self._fresh(text, rest, "")
         if pending is not None:
             source = tokenize(pending.work.utterance, self._vocab)
             source = normalize.clean(source, pending.work.utterance, self.kb, self._vocab, self.model.verb_support)

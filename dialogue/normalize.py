@@ -57,6 +57,8 @@ CORRECTION_MARKERS: tuple[tuple[str, ...], ...] = tuple(sorted((
     ("sorry", "no"), ("no", "i", "mean"), ("no", "i", "meant"), ("no", "actually"), ("actually", "no"),
     ("hang", "on"), ("oh", "no"), ("um", "no"), ("or", "actually"), ("sorry", "not"),
     ("i", "meant", "to", "say"), ("what", "i", "meant", "was"), ("i", "should", "have", "said"),
+    ("how", "about"), ("what", "about"), ("make", "it"), ("better", "make", "that"), ("let", "'s", "say"),
+    ("let", "us", "say"), ("change", "that", "to"), ("change", "it", "to"),
 ), key=len, reverse=True))
 _END_OF_PHRASE_BAD = ("DET", "POSS", "CC", "OF")
 _PUT_BACK_TAILS: tuple[tuple[str, ...], ...] = tuple(sorted((

@@ -166,7 +166,7 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
         return chore
     # questions: "what time is it", "is it raining", "where are my glasses", "have you seen my keys"
     first = words[0].split("'")[0]
-    if first in QUESTION_WORDS and not (first == "how" and nxt == "about") and len(words) > 1:
+    if first in QUESTION_WORDS and not (first in ("how", "what") and words[1:2] == ["about"]) and len(words) > 1:
         second = words[1] if words[0] == first else "'s"
         if first == "where":
             return _where(words[1:], kb)
