@@ -38,7 +38,10 @@ from dialogue.kb import KnowledgeBase
 from dialogue.pos_tagger import Token, tokenize
 from dialogue.synonyms import first_words, in_lexicon, known_words, map_verb, map_word, split_plural
 
-FILLER_WORDS = frozenset("um umm uh uhh uhm er erm err hmm hm mm mmm ah eh ahh".split())
+FILLER_WORDS = frozenset("um umm uh uhh uhm er erm err hmm hm mm mmm ah eh ahh oh ooh".split())
+# Placeholder nouns said while searching for a word; before another noun phrase they are an aside.
+PLACEHOLDERS = frozenset("thingy thingummy thingamajig thingamabob whatsit whatchamacallit doodah doohickey "
+                         "gizmo thing".split())
 FILLER_PHRASES: tuple[tuple[str, ...], ...] = tuple(sorted((
     ("you", "know"), ("i", "guess"), ("let", "me", "see"), ("let", "me", "think"), ("kind", "of"), ("sort", "of"),
     ("what", "'s", "it", "called"), ("what", "is", "it", "called"), ("what", "do", "you", "call", "it"),
@@ -48,7 +51,7 @@ FILLER_PHRASES: tuple[tuple[str, ...], ...] = tuple(sorted((
 ), key=len, reverse=True))
 _NOT_FILLER_BEFORE = frozenset({"do", "did", "if", "what", "would", "will", "can", "could", "a", "the", "that",
                                 "this", "some", "any", "what's"})
-RESTART_MARKS = ("—", "–", "--", " - ", "...", "…")
+RESTART_MARKS = ("—", "–", "--", " - ", "..", "…")
 # Markers of a self-correction; the longest match is taken.
 CORRECTION_MARKERS: tuple[tuple[str, ...], ...] = tuple(sorted((
     ("no", "wait"), ("wait", "no"), ("no", "sorry"), ("sorry", "i", "mean"), ("sorry", "i", "meant"),
@@ -82,6 +85,8 @@ _POLITE_TAILS: tuple[tuple[str, ...], ...] = tuple(sorted((
     ("cheers",), ("dear",), ("love",), ("ta",), ("now",), ("for", "me", "please"), ("when", "you", "can"),
     ("ok",), ("okay",), ("alright",), ("right", "away"), ("many", "thanks"), ("thanks", "so", "much"),
     ("if", "possible"), ("that", "would", "be", "great"), ("that", "'d", "be", "great"), ("my", "dear"),
+    ("that'd", "be", "great"), ("that'd", "be", "lovely"), ("that'd", "be", "nice"), ("that", "would", "be", "lovely"),
+    ("that", "would", "be", "nice"), ("if", "you", "would", "be", "so", "kind"), ("ta", "very", "much"),
 ), key=len, reverse=True))
 # Cancellations: optional lead words, a core phrase, optional trailing politeness. A core that may
 # be followed by what to do instead ("forget that, put it back") is a lead core; "leave it",
@@ -184,6 +189,10 @@ def drop_fillers(tokens: Sequence[Token]) -> list[Token]:
             if not (p == ("you", "know") and k + 2 < len(words) and words[k + 2] in ("where", "what", "how")):
                 k += len(p)
                 continue
+        if w in PLACEHOLDERS and k + 1 < len(words) and tokens[k + 1].tags[0] in ("DET", "POSS") \
+                and k > 0 and tokens[k - 1].tags[0] in ("DET", "POSS"):
+            k += 1  # "get me the thingy, the remote"
+            continue
         if w == "hand" and k > 0 and words[k - 1] in ("left", "right") and k + 1 < len(words) \
                 and words[k + 1] not in lx.PRONOUNS:
             k += 1  # "the right-hand one", "the left hand side"
@@ -207,6 +216,8 @@ def drop_restarts(tokens: Sequence[Token], text: str) -> list[Token]:
     frag = 0  # where the current fragment starts in ``out``
     for k, t in enumerate(tokens):
         if t.tags == ("END",):
+            if t.text == "." and (text[t.start - 1:t.start] == "." or text[t.end:t.end + 1] == "."):
+                continue  # an ellipsis ("go to the... the bathroom") ends no sentence
             out.append(t)
             frag = len(out)
             continue
@@ -239,7 +250,7 @@ def drop_repeats(tokens: Sequence[Token]) -> list[Token]:
     words = _words(out)
     i = 0
     while i < len(out):
-        for n in (3, 2, 1):
+        for n in (6, 5, 4, 3, 2, 1):
             if words[i:i + n] == words[i + n:i + 2 * n] and len(words) >= i + 2 * n \
                     and all(t.tags != ("END",) for t in out[i:i + n]) \
                     and not (n == 1 and words[i] in ("no", "very", "far", "bye", "ha")):
