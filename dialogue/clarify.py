@@ -56,6 +56,8 @@ def parse_answer(tokens: Sequence[Token], candidates: Sequence[str], kb: Knowled
         idx = ordinal - 1 if ordinal > 0 else len(candidates) - 1
         if 0 <= idx < len(candidates):
             return Answer("choose", candidates[idx])
+    if candidates and not open_choice and _any_will_do(words):
+        return Answer("choose", candidates[0])  # "either", "I don't mind", "whichever"
     if has_instruction and not yes and not no:
         return Answer("new")
     if not open_choice and len(candidates) > 1 and _EARLY & set(words):
@@ -92,6 +94,18 @@ _HOLDING = ("holding", "supporting", "carrying", "has", "having", "under", "unde
 _EARLY = _LEFT | _RIGHT | (_NEARER - {"near", "nearby", "by", "beside", "next", "close"}) | _FARTHER \
     | frozenset(_HOLDING)
 _SKIP = frozenset("the a an to from of away one ones that this is 's which".split())
+
+
+_ANY = frozenset({"either", "whichever", "any", "anyone", "either one", "any one", "whichever one", "any of them",
+                  "either of them", "it does n't matter", "does n't matter", "doesn't matter", "i do n't mind",
+                  "i don't mind", "do n't mind", "i do n't care", "you choose", "you pick", "your choice",
+                  "you decide", "whatever", "whichever you like", "any will do", "either will do", "up to you",
+                  "it 's up to you"})
+
+
+def _any_will_do(words: Sequence[str]) -> bool:
+    ws = [w for w in words if w not in ("oh", "well", "um", "er", "please", "really", "just", "honestly", "one", ".")]
+    return " ".join(ws) in _ANY or " ".join(words) in _ANY
 
 
 def relational_choice(words: Sequence[str], candidates: Sequence[str], kb: KnowledgeBase) -> str | None:
