@@ -391,7 +391,14 @@ def synonyms(tokens: Sequence[Token], kb: KnowledgeBase, vocab: frozenset[str]) 
     k = 0
     while k < len(tokens):
         t = tokens[k]
-        if t.text in _FIRST_WORDS and ("N" in t.tags or t.text in _SYNONYM_WORDS) \
+        if t.text in vocab:  # a longer name the map uses ("glass of water", "rubbish bin") stays whole
+            n = next((n for n in (4, 3, 2) if k + n <= len(tokens) and kb.lookup(" ".join(words[k:k + n]))), 0)
+            if n:
+                out += tokens[k:k + n]
+                k += n
+                continue
+        verb_here = "V" in t.tags and (k == 0 or tokens[k - 1].tags[0] not in ("DET", "POSS", "A", "N", "NUM"))
+        if t.text in _FIRST_WORDS and ("N" in t.tags or t.text in _SYNONYM_WORDS) and not verb_here \
                 and t.text not in lx.VERBS and t.text not in lx.PREPOSITIONS:
             hit = None
             for n in (3, 2, 1):

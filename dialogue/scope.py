@@ -28,6 +28,7 @@ from collections.abc import Sequence
 from dialogue import lexicon as lx
 from dialogue.kb import KnowledgeBase
 from dialogue.pos_tagger import Token
+from dialogue.synonyms import PLURALIA_TANTUM
 
 OFFER = "I can go places, and fetch, carry or put things down for you."
 
@@ -398,9 +399,6 @@ def _where(words: list[str], kb: KnowledgeBase) -> str:
             return f"Sorry, I don't know where {owner} {' '.join(thing)} {be}; I only know what is on my map."
     return QUESTION_REPLY
 
-
-PLURALIA_TANTUM = frozenset("glasses spectacles scissors trousers pants jeans tongs pliers binoculars headphones "
-                            "slippers shorts tweezers".split())
 
 
 def _kind(kb: KnowledgeBase, gid: str) -> str | None:

@@ -106,9 +106,7 @@ def _plural(phrase: str) -> str:
 def map_word(phrase: str, kb: KnowledgeBase, vocab: frozenset[str]) -> str | None:
     """The map's word for ``phrase`` when the map does not use ``phrase`` itself, else None."""
     if kb.lookup(phrase):
-        return None
-    if " " not in phrase and phrase in vocab:
-        return None
+        return None  # the map's own word (a word used only inside a longer name, "rubbish bin", is not)
     table = groups()
     found = table.get(phrase)
     plural = False
@@ -122,7 +120,7 @@ def map_word(phrase: str, kb: KnowledgeBase, vocab: frozenset[str]) -> str | Non
         # the group's words the map uses; the most specific (fewest entities) wins, then group order:
         # "tumbler" is the water glass, not also the reading glasses that "glass" would match
         on_map = [(len(ids), n, w) for n, w in enumerate(words)
-                  if w != phrase and _has_kind(kb, ids := kb.lookup(w), _KIND[kind])]
+                  if w != phrase and _has_kind(kb, ids := _lookup(kb, w), _KIND[kind])]
         if on_map:
             w = min(on_map)[2]
             return _plural(w) if plural and not split_plural(w)[1] else w
@@ -130,6 +128,24 @@ def map_word(phrase: str, kb: KnowledgeBase, vocab: frozenset[str]) -> str | Non
 
 
 _KIND = {"room": "room", "furniture": "static", "object": "mobile"}
+# Plural-only nouns: "glasses" (spectacles) must not find two drinking glasses through "glass".
+PLURALIA_TANTUM = frozenset("glasses spectacles specs eyeglasses scissors trousers pants jeans tongs pliers "
+                            "binoculars headphones slippers shorts tweezers".split())
+
+
+def _lookup(kb: KnowledgeBase, word: str) -> tuple[str, ...]:
+    ids = kb.lookup(word)
+    if word.split()[-1] in PLURALIA_TANTUM:
+        ids = tuple(g for g in ids if _named(kb, g, word))
+    return ids
+
+
+def _named(kb: KnowledgeBase, gid: str, word: str) -> bool:
+    try:
+        info = kb.entity(gid)
+    except KeyError:
+        return False
+    return word in info.names or info.type == word
 
 
 def _has_kind(kb: KnowledgeBase, ids, kind: str) -> bool:
