@@ -23,7 +23,9 @@ In order:
  6. **trailing politeness**: "please", "thanks", "thank you", "for me", "if you would",
     "if you don't mind" at the end of an instruction;
  7. **synonyms** (``dialogue.synonyms``): a word the map does not use ("settee", "telly",
-    "kitchenette") becomes the map's word for the same thing ("couch", "tv", "kitchen").
+    "kitchenette") becomes the map's word for the same thing ("couch", "tv", "kitchen"), and a
+    verb training has hardly seen the common verb of its frame ("hang X in Y" → put, "nip to
+    the kitchen" → go).
 
 Each step is one pass over the tokens, so normalising costs microseconds, not milliseconds.
 """
@@ -34,14 +36,22 @@ from collections.abc import Sequence
 from dialogue import lexicon as lx
 from dialogue.kb import KnowledgeBase
 from dialogue.pos_tagger import Token, tokenize
-from dialogue.synonyms import known_words, map_word, split_plural
+from dialogue.synonyms import first_words, in_lexicon, known_words, map_verb, map_word, split_plural
 
-FILLER_WORDS = frozenset("um umm uh uhh uhm er erm err hmm hm mm mmm ah eh ahh".split())
-FILLER_PHRASES: tuple[tuple[str, ...], ...] = (("you", "know"), ("i", "guess"), ("let", "me", "see"),
-                                               ("let", "me", "think"), ("kind", "of"), ("sort", "of"))
+FILLER_WORDS = frozenset("um umm uh uhh uhm er erm err hmm hm mm mmm ah eh ahh oh ooh".split())
+# Placeholder nouns said while searching for a word; before another noun phrase they are an aside.
+PLACEHOLDERS = frozenset("thingy thingummy thingamajig thingamabob whatsit whatchamacallit doodah doohickey "
+                         "gizmo thing".split())
+FILLER_PHRASES: tuple[tuple[str, ...], ...] = tuple(sorted((
+    ("you", "know"), ("i", "guess"), ("let", "me", "see"), ("let", "me", "think"), ("kind", "of"), ("sort", "of"),
+    ("what", "'s", "it", "called"), ("what", "is", "it", "called"), ("what", "do", "you", "call", "it"),
+    ("what", "'s", "the", "word"), ("what", "do", "you", "call", "them"), ("what", "'s", "its", "name"),
+    ("whatchamacallit",), ("whatsit",), ("how", "do", "you", "say"), ("where", "was", "i"),
+    ("what", "was", "i", "saying"), ("if", "you", "see", "what", "i", "mean"), ("bless", "you"),
+), key=len, reverse=True))
 _NOT_FILLER_BEFORE = frozenset({"do", "did", "if", "what", "would", "will", "can", "could", "a", "the", "that",
                                 "this", "some", "any", "what's"})
-RESTART_MARKS = ("—", "–", "--", " - ", "...", "…")
+RESTART_MARKS = ("—", "–", "--", " - ", "..", "…")
 # Markers of a self-correction; the longest match is taken.
 CORRECTION_MARKERS: tuple[tuple[str, ...], ...] = tuple(sorted((
     ("no", "wait"), ("wait", "no"), ("no", "sorry"), ("sorry", "i", "mean"), ("sorry", "i", "meant"),
@@ -50,6 +60,8 @@ CORRECTION_MARKERS: tuple[tuple[str, ...], ...] = tuple(sorted((
     ("sorry", "no"), ("no", "i", "mean"), ("no", "i", "meant"), ("no", "actually"), ("actually", "no"),
     ("hang", "on"), ("oh", "no"), ("um", "no"), ("or", "actually"), ("sorry", "not"),
     ("i", "meant", "to", "say"), ("what", "i", "meant", "was"), ("i", "should", "have", "said"),
+    ("how", "about"), ("what", "about"), ("make", "it"), ("better", "make", "that"), ("let", "'s", "say"),
+    ("let", "us", "say"), ("change", "that", "to"), ("change", "it", "to"),
 ), key=len, reverse=True))
 _END_OF_PHRASE_BAD = ("DET", "POSS", "CC", "OF")
 _PUT_BACK_TAILS: tuple[tuple[str, ...], ...] = tuple(sorted((
@@ -73,26 +85,64 @@ _POLITE_TAILS: tuple[tuple[str, ...], ...] = tuple(sorted((
     ("cheers",), ("dear",), ("love",), ("ta",), ("now",), ("for", "me", "please"), ("when", "you", "can"),
     ("ok",), ("okay",), ("alright",), ("right", "away"), ("many", "thanks"), ("thanks", "so", "much"),
     ("if", "possible"), ("that", "would", "be", "great"), ("that", "'d", "be", "great"), ("my", "dear"),
+    ("that'd", "be", "great"), ("that'd", "be", "lovely"), ("that'd", "be", "nice"), ("that", "would", "be", "lovely"),
+    ("that", "would", "be", "nice"), ("if", "you", "would", "be", "so", "kind"), ("ta", "very", "much"),
 ), key=len, reverse=True))
-CANCEL_PHRASES = frozenset({
-    "forget it", "forget that", "forget about it", "forget about that", "never mind", "nevermind",
-    "cancel", "cancel it", "cancel that", "scratch that", "don't bother", "do n't bother", "don't do that",
-    "do n't do that", "stop that", "leave it", "no don't", "no do n't", "don't", "do n't", "abort",
-    "cancel the last one", "forget what i said", "ignore that", "ignore what i said", "no forget it",
-    "oh forget it", "actually forget it", "actually never mind", "no never mind", "never mind that",
-    "skip it", "skip that", "no thanks", "not now", "leave it for now", "don't worry about it",
-    "do n't worry about it", "don't worry", "do n't worry", "forget the last thing", "undo that",
-    "call it off", "stop", "stop it", "no stop", "wait stop", "hold on forget it",
-})
+# Cancellations: optional lead words, a core phrase, optional trailing politeness. A core that may
+# be followed by what to do instead ("forget that, put it back") is a lead core; "leave it",
+# "stop" or "don't" only cancel on their own ("leave it on the table" is a put).
+_CANCEL_LEAD_WORDS = frozenset("oh ah actually no nah ok okay sorry well um erm er wait hmm right look just "
+                               "please oops honestly alright".split())
+_CANCEL_LEAD_PHRASES: tuple[tuple[str, ...], ...] = (("on", "second", "thought"), ("on", "second", "thoughts"),
+                                                     ("hang", "on"), ("hold", "on"), ("you", "know", "what"))
+_CANCEL_CORES: tuple[tuple[str, ...], ...] = tuple(sorted({tuple(p.split()) for p in """
+forget it|forget that|forget this|forget about it|forget about that|forget about this|forget the last one
+forget what i said|forget the whole thing|forget all that|forget all of that|forget everything|forget the last thing
+never mind|never mind that|never mind it|nevermind|nevermind that|cancel it|cancel that|cancel this
+cancel the last one|cancel everything|cancel the request|cancel the last request|cancel my request
+scrap it|scrap that|scrap this|scratch it|scratch that|scratch this|ignore it|ignore that|ignore this
+ignore me|ignore what i said|do n't bother|do n't do it|do n't do that|do n't worry|do n't worry about it
+do n't worry about that|abort|abort that|undo it|undo that|call it off|skip it|skip that|drop that
+i changed my mind|i 've changed my mind|i have changed my mind|changed my mind|i change my mind
+let 's not|let us not|no need|there 's no need|not needed|that 's not needed|no need for that
+""".replace("\n", "|").split("|") if p.strip()}, key=len, reverse=True))
+_CANCEL_ALONE = frozenset({("leave", "it"), ("leave", "it", "for", "now"), ("stop",), ("stop", "it"),
+                           ("stop", "that"), ("cancel",), ("do", "n't"), ("no", "thanks"), ("not", "now"),
+                           ("no", "thank", "you"), ("leave", "that"), ("do", "n't", "then")})
+_CANCEL_TAIL_WORDS = frozenset("please then thanks thank you for now after all anyway love dear actually instead "
+                               "sorry ok okay too either".split())
 
 
-# Cancellations that may be followed by what to do instead ("forget that, put it back"); not
-# "don't" ("don't go through the hall" is a constraint) nor "leave it" ("leave it on the table").
-CANCEL_LEADS = CANCEL_PHRASES - {"don't", "do n't", "no don't", "no do n't", "stop", "leave it", "not now",
-                                 "no thanks", "don't worry", "do n't worry", "leave it for now", "cancel"}
+def _cancel_core(words: Sequence[str], k: int) -> tuple[int, bool] | None:
+    """(index after the cancellation, whether something may follow) for a cancellation at ``k``."""
+    while k < len(words):
+        lead = _match(words, k, _CANCEL_LEAD_PHRASES)
+        if lead is not None:
+            k += len(lead)
+        elif words[k] in _CANCEL_LEAD_WORDS:
+            k += 1
+        else:
+            break
+    core = _match(words, k, _CANCEL_CORES)
+    if core is not None:
+        return k + len(core), True
+    alone = next((p for p in sorted(_CANCEL_ALONE, key=len, reverse=True) if tuple(words[k:k + len(p)]) == p), None)
+    if alone is not None:
+        return k + len(alone), False
+    return None
+
+
+def _only_tail(words: Sequence[str]) -> bool:
+    return all(w in _CANCEL_TAIL_WORDS or w in (".", "!", ";", "?") for w in words)
 
 
 _SYNONYM_WORDS = known_words() - lx.FILLERS  # "telly": the suffix rules tag it a filler adverb
+_FIRST_WORDS = first_words()  # words a synonym phrase may start with (and their plurals' singulars)
+
+
+def _is_prep(tag: str) -> bool:
+    """Preposition tags are P + flags (Pp, Psp, Ppt…); PRO and POSS only look alike."""
+    return tag.startswith("P") and tag not in ("PRO", "POSS")
 
 
 def _retag(text: str, start: int, end: int, vocab: frozenset[str]) -> list[Token]:
@@ -104,8 +154,20 @@ def _words(tokens: Sequence[Token]) -> list[str]:
     return [t.text for t in tokens]
 
 
+_BY_FIRST: dict[int, dict[str, tuple[tuple[str, ...], ...]]] = {}
+
+
 def _match(words: Sequence[str], k: int, phrases: Sequence[tuple[str, ...]]) -> tuple[str, ...] | None:
-    for p in phrases:
+    """The longest of ``phrases`` that starts at word ``k`` (phrases indexed by their first word)."""
+    if k >= len(words):
+        return None
+    index = _BY_FIRST.get(id(phrases))
+    if index is None:
+        grouped: dict[str, list[tuple[str, ...]]] = {}
+        for p in phrases:
+            grouped.setdefault(p[0], []).append(p)
+        index = _BY_FIRST[id(phrases)] = {w: tuple(sorted(ps, key=len, reverse=True)) for w, ps in grouped.items()}
+    for p in index.get(words[k], ()):
         if tuple(words[k:k + len(p)]) == p:
             return p
     return None
@@ -122,11 +184,15 @@ def drop_fillers(tokens: Sequence[Token]) -> list[Token]:
             k += 1
             continue
         p = _match(words, k, FILLER_PHRASES)
-        if p is not None and (k == 0 or words[k - 1] not in _NOT_FILLER_BEFORE) and \
+        if p is not None and (k == 0 or words[k - 1] not in _NOT_FILLER_BEFORE or len(p) > 2) and \
                 not (p[0] in ("kind", "sort") and (k == 0 or words[k - 1] in lx.DETERMINERS)):
             if not (p == ("you", "know") and k + 2 < len(words) and words[k + 2] in ("where", "what", "how")):
                 k += len(p)
                 continue
+        if w in PLACEHOLDERS and k + 1 < len(words) and tokens[k + 1].tags[0] in ("DET", "POSS") \
+                and k > 0 and tokens[k - 1].tags[0] in ("DET", "POSS"):
+            k += 1  # "get me the thingy, the remote"
+            continue
         if w == "hand" and k > 0 and words[k - 1] in ("left", "right") and k + 1 < len(words) \
                 and words[k + 1] not in lx.PRONOUNS:
             k += 1  # "the right-hand one", "the left hand side"
@@ -150,15 +216,23 @@ def drop_restarts(tokens: Sequence[Token], text: str) -> list[Token]:
     frag = 0  # where the current fragment starts in ``out``
     for k, t in enumerate(tokens):
         if t.tags == ("END",):
+            if t.text == "." and (text[t.start - 1:t.start] == "." or text[t.end:t.end + 1] == "."):
+                continue  # an ellipsis ("go to the... the bathroom") ends no sentence
             out.append(t)
             frag = len(out)
             continue
         if out and k > 0 and _restart_at(text, tokens[k - 1], t) and len(out) > frag:
             last = out[-1]
-            broken = last.tags[0] in _END_OF_PHRASE_BAD or last.tags[0].startswith("P") and "t" not in last.tags[0] \
+            broken = last.tags[0] in _END_OF_PHRASE_BAD or _is_prep(last.tags[0]) and "t" not in last.tags[0] \
                 or (last.tags == ("V",) and len(out) - frag == 1 and "V" in t.tags)
-            if broken:
-                del out[frag:]
+            if broken and t.tags[0] == "V":
+                del out[frag:]  # "take the — bring me the cup": start over
+            elif broken and (_is_prep(t.tags[0]) or t.tags[0] in ("DET", "POSS")):
+                # "put the jug on the — on the counter", "bring me the — the remote": the phrase again
+                while len(out) > frag and out[-1].tags[0] in ("DET", "POSS", "A", "NUM"):
+                    out.pop()
+                if _is_prep(t.tags[0]) and len(out) > frag and _is_prep(out[-1].tags[0]):
+                    out.pop()
             frag = len(out)
         elif out and len(out) > frag and out[-1].tags[0] in ("DET", "POSS") and t.tags == ("V",) \
                 and t.text in lx.VERBS and out[-1].text not in ("that", "this"):
@@ -173,19 +247,91 @@ def drop_restarts(tokens: Sequence[Token], text: str) -> list[Token]:
 def drop_repeats(tokens: Sequence[Token]) -> list[Token]:
     """"go, go to the", "to the, to the kitchen", "the the cup": said once."""
     out = list(tokens)
-    changed = True
-    while changed:
-        changed = False
-        words = _words(out)
-        for n in (3, 2, 1):
-            for k in range(len(out) - 2 * n + 1):
-                if words[k:k + n] == words[k + n:k + 2 * n] and all(t.tags != ("END",) for t in out[k:k + n]) \
-                        and not (n == 1 and words[k] in ("no", "very", "far", "bye", "ha")):
-                    del out[k:k + n]
-                    changed = True
-                    break
-            if changed:
+    words = _words(out)
+    i = 0
+    while i < len(out):
+        for n in (6, 5, 4, 3, 2, 1):
+            if words[i:i + n] == words[i + n:i + 2 * n] and len(words) >= i + 2 * n \
+                    and all(t.tags != ("END",) for t in out[i:i + n]) \
+                    and not (n == 1 and words[i] in ("no", "very", "far", "bye", "ha")):
+                del out[i:i + n]
+                del words[i:i + n]
+                i = max(0, i - 2)  # a repeat may complete an earlier one ("go, go, go to")
                 break
+        else:
+            i += 1
+    return out
+
+
+_INDIRECT_LEADS: tuple[tuple[str, ...], ...] = tuple(sorted((
+    ("would", "you", "be", "able", "to"), ("would", "you", "be", "so", "kind", "as", "to"),
+    ("do", "you", "think", "you", "could"), ("i", "was", "wondering", "if", "you", "could"),
+    ("i", "wonder", "if", "you", "could"), ("is", "it", "possible", "for", "you", "to"),
+    ("is", "it", "possible", "to"), ("be", "a", "dear", "and"), ("be", "a", "love", "and"),
+    ("i", "'d", "like", "you", "to"), ("i", "would", "like", "you", "to"), ("i", "want", "you", "to"),
+    ("i", "need", "you", "to"), ("i", "'d", "like", "to"), ("i", "would", "like", "to"),
+    ("could", "you", "possibly"), ("would", "you", "kindly"), ("can", "you", "please"),
+    ("could", "you", "please"), ("would", "you", "please"), ("will", "you", "please"), ("do", "me", "a", "favour", "and"),
+    ("do", "me", "a", "favor", "and"), ("i", "'d", "be", "grateful", "if", "you", "could"),
+    ("would", "you", "mind"), ("do", "you", "mind"), ("if", "you", "could"), ("if", "you", "would"),
+), key=len, reverse=True))
+_GIVE_ME_LEADS: tuple[tuple[str, ...], ...] = tuple(sorted((
+    ("can", "i", "have"), ("could", "i", "have"), ("may", "i", "have"), ("can", "i", "get"), ("could", "i", "get"),
+    ("can", "we", "have"), ("could", "we", "have"), ("i", "'d", "like"), ("i", "would", "like"),
+    ("i", "'d", "love"), ("i", "could", "do", "with"), ("i", "could", "use"),
+    ("can", "i", "please", "have"), ("could", "i", "please", "have"), ("may", "i", "please", "have"),
+), key=len, reverse=True))
+
+
+def _base_verb(word: str) -> str | None:
+    """"bringing" → "bring", "putting" → "put", "taking" → "take": a known verb's -ing form."""
+    if not word.endswith("ing") or len(word) < 5:
+        return None
+    stem = word[:-3]
+    for cand in (stem, stem + "e", stem[:-1] if len(stem) > 2 and stem[-1] == stem[-2] else None):
+        if cand and cand in lx.VERBS:
+            return cand
+    return None
+
+
+def indirect_requests(tokens: Sequence[Token], vocab: frozenset[str]) -> list[Token]:
+    """"Would you mind bringing me the cup" → "bringing me the cup" read as "bring me the cup";
+    "could I have my book" / "I'd like the paper" → "bring me my book" / "bring me the paper"."""
+    out: list[Token] = []
+    words = _words(tokens)
+    k = 0
+    start = True
+    while k < len(tokens):
+        t = tokens[k]
+        if t.tags == ("END",) or t.text in ("and", "then"):
+            out.append(t)
+            start = True
+            k += 1
+            continue
+        if start:
+            lead = _match(words, k, _INDIRECT_LEADS)
+            if lead is not None and k + len(lead) < len(words):
+                k += len(lead)
+                nxt = tokens[k]
+                base = _base_verb(nxt.text)
+                if base is not None:
+                    out.append(Token(base, nxt.start, nxt.end, ("V",)))
+                    k += 1
+                start = False
+                continue
+            give = _match(words, k, _GIVE_ME_LEADS)
+            if give is not None and k + len(give) < len(words):
+                nxt = tokens[k + len(give)]
+                if nxt.tags[0] in ("DET", "POSS", "N", "A", "NUM") or nxt.text in ("it", "that", "them", "this"):
+                    span = tokens[k:k + len(give)]
+                    out += _retag("bring me", span[0].start, span[-1].end, vocab)
+                    k += len(give)
+                    start = False
+                    continue
+        if t.tags[0] != "FIL" and t.text not in ("please", "you"):
+            start = False
+        out.append(t)
+        k += 1
     return out
 
 
@@ -204,6 +350,12 @@ def put_back_phrases(tokens: Sequence[Token], vocab: frozenset[str]) -> list[Tok
             continue
         out.append(tokens[k])
         k += 1
+    for i, t in enumerate(out):  # "put that back": "that" is the thing, not a determiner
+        if t.text in ("that", "this") and i + 1 < len(out) and out[i + 1].text == "back" and i > 0 \
+                and "V" in out[i - 1].tags:
+            out[i] = Token(t.text, t.start, t.end, ("PRO",))
+            b = out[i + 1]
+            out[i + 1] = Token(b.text, b.start, b.end, ("Ppt",))
     # "return it back" / "take it back": the verb of putting back is "put"
     for i, t in enumerate(out):
         if t.text in ("return", "take", "bring", "move", "carry", "get") and i + 2 < len(out) \
@@ -239,22 +391,32 @@ def synonyms(tokens: Sequence[Token], kb: KnowledgeBase, vocab: frozenset[str]) 
     k = 0
     while k < len(tokens):
         t = tokens[k]
-        if ("N" in t.tags or t.text in _SYNONYM_WORDS) and t.text not in lx.VERBS and t.text not in lx.PREPOSITIONS:
+        if t.text in vocab:  # a longer name the map uses ("glass of water", "rubbish bin") stays whole
+            n = next((n for n in (4, 3, 2) if k + n <= len(tokens) and kb.lookup(" ".join(words[k:k + n]))), 0)
+            if n:
+                out += tokens[k:k + n]
+                k += n
+                continue
+        verb_here = "V" in t.tags and (k == 0 or tokens[k - 1].tags[0] not in ("DET", "POSS", "A", "N", "NUM"))
+        if t.text in _FIRST_WORDS and ("N" in t.tags or t.text in _SYNONYM_WORDS) and not verb_here \
+                and t.text not in lx.VERBS and t.text not in lx.PREPOSITIONS:
             hit = None
             for n in (3, 2, 1):
                 if k + n > len(tokens):
                     continue
                 phrase = " ".join(words[k:k + n])
-                if n > 1 and kb.lookup(phrase):
-                    break
-                mapped = map_word(phrase, kb, vocab)
+                if not in_lexicon(phrase):
+                    continue
+                mapped = map_word(phrase, kb, vocab)  # None also when the map uses the phrase itself
                 if mapped is not None:
                     hit = (n, mapped)
-                    break
+                break
             if hit is not None:
                 n, mapped = hit
                 span = tokens[k:k + n]
-                out += _retag(mapped, span[0].start, span[-1].end, vocab)
+                # a map name is one noun phrase: its words are nouns, never verbs ("water glass")
+                out += [Token(x.text, x.start, x.end, ("N",)) if "N" in x.tags else x
+                        for x in _retag(mapped, span[0].start, span[-1].end, vocab)]
                 k += n
                 continue
         out.append(t)
@@ -301,7 +463,7 @@ def _np_starts(tokens: Sequence[Token]) -> list[int]:
         prev = tokens[k - 1].tags[0] if k else "V"
         if t.tags[0] in ("DET", "POSS") and (k == 0 or tokens[k - 1].tags[0] not in ("DET", "POSS")):
             out.append(k)
-        elif t.tags[0] in ("N", "A", "NUM") and (prev == "V" or prev.startswith("P") or prev == "CC"):
+        elif t.tags[0] in ("N", "A", "NUM") and (prev == "V" or _is_prep(prev) or prev == "CC"):
             out.append(k)
         elif t.tags[0] == "PRO" and t.text not in ("you", "u", "i"):
             out.append(k)
@@ -330,10 +492,10 @@ def replace_phrase(before: list[Token], fix: list[Token], kb: KnowledgeBase, *,
     first = content[0]
     if first.tags[0] == "V" and first.text in lx.VERBS or first.tags == ("V",):
         return None
-    if first.tags[0].startswith("P") and first.tags[0] != "Ppt":
+    if _is_prep(first.tags[0]) and first.tags[0] != "Ppt":
         # a preposition phrase replaces the last preposition phrase
         for k in range(len(before) - 1, -1, -1):
-            if before[k].tags[0].startswith("P") and before[k].text not in ("up", "down"):
+            if _is_prep(before[k].tags[0]) and before[k].text not in ("up", "down"):
                 return before[:k] + content
         return before + content
     if first.tags[0] == "NEG" or first.text == "not":
@@ -419,36 +581,67 @@ def _has_content(tokens: Sequence[Token]) -> bool:
 
 
 def is_cancel(tokens: Sequence[Token]) -> bool:
-    """"forget it", "never mind", "cancel that": the whole utterance calls the last request off."""
-    words = [t.text for t in tokens if t.tags != ("END",)]
-    return " ".join(words) in CANCEL_PHRASES
+    """"forget it", "never mind", "oh, cancel that, please": the utterance calls the last request off."""
+    words = _words(tokens)
+    got = _cancel_core(words, 0)
+    if got is None:
+        return False
+    end, _ = got
+    if _only_tail(words[end:]):
+        return True
+    rest = [w for w in words[end:] if w not in ("and", "just", ".", "!", ";")]
+    again = _cancel_core(rest, 0)  # "never mind, leave it"
+    return again is not None and _only_tail(rest[again[0]:])
 
 
 def split_cancel(tokens: Sequence[Token]) -> tuple[bool, list[Token]]:
     """"forget that — return it to where it was": (True, the tokens after the cancellation)."""
     words = _words(tokens)
-    for n in range(min(5, len(words)), 0, -1):
-        head = [w for w in words[:n] if w not in (".", "!", ";")]
-        if " ".join(head) in CANCEL_LEADS and n < len(words):
-            rest = [t for t in tokens[n:]]
-            while rest and rest[0].tags == ("END",):
-                rest.pop(0)
-            if rest and (rest[0].text in ("and", "just") or "V" in rest[0].tags or rest[0].tags[0] == "FIL"):
-                while rest and rest[0].text in ("and", "just", "instead"):
-                    rest.pop(0)
-                return True, rest
+    got = _cancel_core(words, 0)
+    if got is None or not got[1] or got[0] >= len(words):
+        return False, list(tokens)
+    rest = list(tokens[got[0]:])
+    while rest and (rest[0].tags == ("END",) or rest[0].text in ("and", "just", "instead", "then", "please")):
+        rest.pop(0)
+    if rest and ("V" in rest[0].tags or rest[0].tags[0] == "FIL"):
+        return True, rest
     return False, list(tokens)
 
 
-def clean(tokens: Sequence[Token], text: str, kb: KnowledgeBase, vocab: frozenset[str]) -> list[Token]:
-    """All steps of the module docstring, in order."""
+def verbs(tokens: Sequence[Token], support, vocab: frozenset[str]) -> list[Token]:
+    """An unfamiliar verb first in its instruction read as the common verb of its frame
+    ("hang my slippers in the closet" → put; "nip to the kitchen" → go)."""
+    out = list(tokens)
+    first = True
+    for k, t in enumerate(out):
+        if t.tags == ("END",) or t.text in ("and", "then"):
+            first = True
+            continue
+        if t.tags[0] == "FIL" or t.text in ("you", "please"):
+            continue
+        if first and k + 1 < len(out):
+            nxt = out[k + 1].tags[0]
+            frame = "object" if nxt in ("DET", "POSS", "PRO", "N", "A", "NUM") else "path" if _is_prep(nxt) else ""
+            mapped = map_verb(t.text, frame, support) if frame else None
+            if mapped is not None:
+                out[k] = Token(mapped, t.start, t.end, ("V",))
+        first = False
+    return out
+
+
+def clean(tokens: Sequence[Token], text: str, kb: KnowledgeBase, vocab: frozenset[str],
+          verb_support=None) -> list[Token]:
+    """All steps of the module docstring, in order (and ``verbs`` when ``verb_support`` is given)."""
     out = drop_fillers(tokens)
     out = drop_restarts(out, text)
+    out = indirect_requests(out, vocab)
     out = drop_repeats(out)
     out = synonyms(synonyms(out, kb, vocab), kb, vocab)  # twice: "telly remote" → "tv remote" → "remote"
     out = apply_corrections(out, kb)
     out = put_back_phrases(out, vocab)
     out = drop_polite_tails(out)
+    if verb_support is not None:
+        out = verbs(out, verb_support, vocab)
     return out
 
 

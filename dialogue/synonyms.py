@@ -15,6 +15,7 @@ from dialogue.kb import KnowledgeBase
 
 DATA = Path(__file__).with_name("data") / "synonyms.toml"
 TYPES = ("room", "furniture", "object")
+MIN_SUPPORT = 2  # a verb seen fewer times in training is read as its group's common verb
 
 
 @lru_cache(maxsize=1)
@@ -29,6 +30,49 @@ def groups() -> dict[str, tuple[tuple[str, str, tuple[str, ...]], ...]]:
             for w in words:
                 out.setdefault(w, []).append((kind, g["sense"], words))
     return {w: tuple(gs) for w, gs in out.items()}
+
+
+@lru_cache(maxsize=1)
+def verb_groups() -> dict[str, tuple[tuple[str, tuple[str, ...]], ...]]:
+    """verb -> its groups, as (frame, words in order of preference): frame "object" or "path"."""
+    with DATA.open("rb") as f:
+        doc = tomllib.load(f)
+    out: dict[str, list[tuple[str, tuple[str, ...]]]] = {}
+    for g in doc.get("verb", ()):
+        words = tuple(w.lower() for w in g["words"])
+        for w in words:
+            out.setdefault(w, []).append((g["frame"], words))
+    return {w: tuple(gs) for w, gs in out.items()}
+
+
+def map_verb(verb: str, frame: str, support) -> str | None:
+    """The common verb for a verb training has (almost) never seen, in this frame ("object": a noun
+    phrase follows; "path": a preposition follows), else None. ``support(verb)`` counts training
+    examples of a verb."""
+    if support(verb) >= MIN_SUPPORT:
+        return None
+    for f, words in verb_groups().get(verb, ()):
+        if f == frame:
+            best = max(words, key=support)
+            if best != verb and support(best) >= MIN_SUPPORT:
+                return best
+    return None
+
+
+def in_lexicon(phrase: str) -> bool:
+    """Whether the phrase (or its singular) is a word of some group: a cheap test before lookups."""
+    table = groups()
+    if phrase in table:
+        return True
+    head = phrase.rsplit(" ", 1)
+    sing, plural = split_plural(head[-1])
+    return plural and (" ".join(head[:-1] + [sing]) in table)
+
+
+def first_words() -> frozenset[str]:
+    """First words of the lexicon's phrases, and plural forms of one-word entries ("tablets")."""
+    firsts = {p.split()[0] for p in groups()}
+    return frozenset(firsts | {_plural(w) for w in firsts})
 
 
 def known_words() -> frozenset[str]:
@@ -62,9 +106,7 @@ def _plural(phrase: str) -> str:
 def map_word(phrase: str, kb: KnowledgeBase, vocab: frozenset[str]) -> str | None:
     """The map's word for ``phrase`` when the map does not use ``phrase`` itself, else None."""
     if kb.lookup(phrase):
-        return None
-    if " " not in phrase and phrase in vocab:
-        return None
+        return None  # the map's own word (a word used only inside a longer name, "rubbish bin", is not)
     table = groups()
     found = table.get(phrase)
     plural = False
@@ -75,13 +117,35 @@ def map_word(phrase: str, kb: KnowledgeBase, vocab: frozenset[str]) -> str | Non
         if found is None:
             return None
     for kind, _sense, words in found:
-        for w in words:
-            if w != phrase and _has_kind(kb, kb.lookup(w), _KIND[kind]):
-                return _plural(w) if plural and not split_plural(w)[1] else w
+        # the group's words the map uses; the most specific (fewest entities) wins, then group order:
+        # "tumbler" is the water glass, not also the reading glasses that "glass" would match
+        on_map = [(len(ids), n, w) for n, w in enumerate(words)
+                  if w != phrase and _has_kind(kb, ids := _lookup(kb, w), _KIND[kind])]
+        if on_map:
+            w = min(on_map)[2]
+            return _plural(w) if plural and not split_plural(w)[1] else w
     return None
 
 
 _KIND = {"room": "room", "furniture": "static", "object": "mobile"}
+# Plural-only nouns: "glasses" (spectacles) must not find two drinking glasses through "glass".
+PLURALIA_TANTUM = frozenset("glasses spectacles specs eyeglasses scissors trousers pants jeans tongs pliers "
+                            "binoculars headphones slippers shorts tweezers".split())
+
+
+def _lookup(kb: KnowledgeBase, word: str) -> tuple[str, ...]:
+    ids = kb.lookup(word)
+    if word.split()[-1] in PLURALIA_TANTUM:
+        ids = tuple(g for g in ids if _named(kb, g, word))
+    return ids
+
+
+def _named(kb: KnowledgeBase, gid: str, word: str) -> bool:
+    try:
+        info = kb.entity(gid)
+    except KeyError:
+        return False
+    return word in info.names or info.type == word
 
 
 def _has_kind(kb: KnowledgeBase, ids, kind: str) -> bool:
