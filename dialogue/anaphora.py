@@ -16,6 +16,7 @@ HISTORY = 3  # utterances (seed: "a history size of three utterances")
 @dataclass(frozen=True, slots=True)
 class RecentReferences:
     entries: tuple[tuple[int, str], ...] = ()  # (utterance index, id), most recent first
+    group: tuple[int, tuple[str, ...]] | None = None  # the last plural figure ("both cups"): what "them" is
 
     def add(self, utterance: int, ids: Iterable[str]) -> RecentReferences:
         """Add ids in textual order: the last added ends on top."""
@@ -23,7 +24,16 @@ class RecentReferences:
         for gid in ids:
             entries = [e for e in entries if e[1] != gid]
             entries.insert(0, (utterance, gid))
-        return RecentReferences(tuple(entries))
+        return RecentReferences(tuple(entries), self.group)
+
+    def with_group(self, utterance: int, ids: Iterable[str]) -> RecentReferences:
+        return RecentReferences(self.entries, (utterance, tuple(ids)))
+
+    def plural(self, utterance: int) -> tuple[str, ...]:
+        """The last plural figure, if it was named within the last ``HISTORY`` utterances."""
+        if self.group is None or utterance - self.group[0] >= HISTORY:
+            return ()
+        return self.group[1]
 
     def recent(self, utterance: int) -> tuple[str, ...]:
         """Ids mentioned within the last ``HISTORY`` utterances, most recent first."""

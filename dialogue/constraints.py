@@ -162,6 +162,8 @@ def assemble(readings: Sequence[Reading], seg_tokens: Sequence[Sequence[Token]],
     ends: list[int] = []
     for r, toks in zip(readings, seg_tokens):
         verb = r.observation.verb if r.observation else ""
+        if goals and verb in ("need", "want") and r.resolved and r.figure == goals[-1].figure:
+            continue  # "fetch me the knife, I need it for the bread": a reason, not a second request
         neg = _negated(r, toks)
         after_goal = bool(goals)
         shaping = verb in CONSTRAINT_VERBS or r.dsr in PATH_SHAPING or _introduced(r, toks) \
@@ -197,7 +199,21 @@ def assemble(readings: Sequence[Reading], seg_tokens: Sequence[Sequence[Token]],
             goals.append(replace(ins, figure=fig))  # a plural figure: one instruction per referent
             kept.append(r)
             ends.append(r.sentence.end)
-    return goals, kept, loose, ends
+    drop = _carried_groups(kept)
+    return ([g for i, g in enumerate(goals) if i not in drop], [r for i, r in enumerate(kept) if i not in drop],
+            loose, [e for i, e in enumerate(ends) if i not in drop])
+
+
+def _carried_groups(kept: Sequence[Reading]) -> set[int]:
+    """"Pick up both cups and put them on the desk": one hand carries one cup, so each cup is a
+    movement of its own; the group's pick-ups are part of those movements, not steps before."""
+    drop = set()
+    for i, r in enumerate(kept):
+        if len(r.figures) > 1 and r.action == "pick_up" and any(
+                set(q.figures) == set(r.figures) and q.command in ("object_movement", "object_retrieval")
+                for q in kept[i + 1:]):
+            drop.add(i)
+    return drop
 
 
 def referent_order(ids: Sequence[str], kb: KnowledgeBase) -> list[str]:

@@ -250,6 +250,9 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
     if not head.candidates:
         return head
     ranked = _rank(ctx, head.candidates, relations)
+    if ctx.tokens[np.prep].text == "nearest to" and ranked and ranked[0][1] >= LOW_EPS and \
+            (len(ranked) < 2 or ranked[1][1] < ranked[0][1]):  # a superlative picks the best, however close the next
+        return replace(head, ids=(ranked[0][0],), candidates=tuple(c for c, _ in ranked), flags=head.flags - {MULTIPLE})
     decided = _decide(replace(head, flags=head.flags - {MULTIPLE}), ranked)
     return replace(decided, confidence=decided.confidence * child.confidence,
                    attached=decided.attached + child.ppas + child.attached)
@@ -549,6 +552,9 @@ def _pronoun(word: str, ctx: GroundingContext) -> Ground:
     else:
         def accept(g: str) -> bool:
             return ctx.kind_of(g) not in ("person", "robot", "unknown")
+    group = ctx.refs.plural(ctx.utterance) if word in ("them", "they", "those", "these") else ()
+    if len(group) > 1:  # "pick up both cups and put them on the table": the group
+        return replace(base, ids=group, candidates=group, kind=ctx.kind_of(group[0]), quantity=0)
     cands = ctx.refs.candidates(ctx.utterance, accept)
     if cls == "object":
         # "it" names a thing before a place: "go to the bathroom and pick up the medicine ... put it

@@ -66,7 +66,7 @@ PREPOSITIONS: dict[str, str] = {
     "up": "Ppt", "down": "Ppt", "back": "Ppt", "away": "Ppt", "over": "Pspt", "off": "Pspt",
     "out": "Ppt", "forward": "Ppt", "forwards": "Ppt", "backward": "Ppt", "backwards": "Ppt",
     "under": "Psp", "underneath": "Psp", "beneath": "Psp", "below": "Psp", "above": "Psp",
-    "against": "Psp", "beyond": "Pp", "toward's": "Pp",
+    "against": "Psp", "beyond": "Pp", "toward's": "Pp", "nearest to": "Ps",
 }
 
 # Verbs the robot knows (its training vocabulary is wider than this; unknown verbs get suffix rules).
@@ -77,6 +77,7 @@ deliver pick grab lift grasp hold drop release toss throw remove lay need want f
 pass proceed navigate hurry reach retrieve collect transfer drag push pull avoid remain sit
 park position situate deposit store shift slide rest drop dump hang pour hide clean show let
 thank see watch check meet join cross circle pack unload load milk wander detour pop stick plonk
+gather
 """.split())
 
 # Words that are nouns by default but also verbs in the domain lexicon (fork both, §9.1.1 step 1),
@@ -169,7 +170,7 @@ STATIC_SSR: dict[str, str] = {
     "at": "at", "by": "near", "near": "near", "near to": "near", "nearby": "near", "next to": "near",
     "beside": "near", "besides": "near", "close to": "near", "closer to": "near", "alongside": "near",
     "against": "near", "around": "near", "under": "near", "underneath": "near", "beneath": "near",
-    "below": "near", "from": "near", "of": "near", "in line with": "near", "with": "near",
+    "below": "near", "from": "near", "of": "near", "in line with": "near", "with": "near", "nearest to": "near",
     "away from": "away_from", "far from": "away_from", "clear of": "away_from",
     # inside a noun phrase a source names where the thing is now: "the jug off the sideboard"
     "off": "near", "off of": "near", "out of": "near",

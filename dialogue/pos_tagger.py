@@ -64,7 +64,28 @@ def _words(text: str) -> list[tuple[str, int, int]]:
            if not (x[0] == "hand" and 0 < k < len(out) - 1 and out[k - 1][0] in ("left", "right")
                    and out[k + 1][0] in ("side", "end", "corner", "edge"))]
     out = _dislocated(out, text)
-    return _quantifiers(_relatives(_intensifiers(_angles(_ellipsis(_verb_phrases(out))))))
+    return _quantifiers(_relatives(_intensifiers(_angles(_ellipsis(_verb_phrases(_wanted_done(out)))))))
+
+
+_DONE = frozenset({"brought", "taken", "put", "moved", "carried", "placed", "set", "left"})
+_WANT = (("i", "'d", "like"), ("i", "would", "like"), ("i", "want"), ("i", "need"), ("we", "need"),
+         ("she", "wants"), ("he", "wants"), ("mum", "wants"), ("dad", "wants"))
+
+
+def _wanted_done(words: list[_Word]) -> list[_Word]:
+    """"I'd like the bottle brought to the dining table" = "take the bottle to the dining table"."""
+    w = [x[0] for x in words]
+    for k in range(len(w)):
+        for phrase in _WANT:
+            n = len(phrase)
+            if tuple(w[k:k + n]) != phrase:
+                continue
+            j = next((j for j in range(k + n + 1, len(w) - 1) if w[j] in _DONE and _is_p(w[j + 1])), None)
+            if j is None:
+                return words
+            a, b = words[k][1], words[k + n - 1][2]
+            return words[:k] + [("take", a, b)] + words[k + n:j] + words[j + 1:]
+    return words
 
 
 def _dislocated(words: list[_Word], text: str) -> list[_Word]:
@@ -177,6 +198,8 @@ def _angles(words: list[_Word]) -> list[_Word]:
 
 _COPULA = frozenset({"is", "are", "'s", "sits", "stands", "lies", "was"})
 _RELATIVE = frozenset({"that", "which", "who"})
+_LEFT_VERBS = frozenset({"left", "put", "placed", "set", "dropped", "keeps", "keep", "kept", "stored", "leaves",
+                         "puts", "hid", "hides"})
 _HOLDING = frozenset({"holding", "having", "carrying", "containing", "supporting", "bearing"})
 _PARTICIPLES = frozenset({"sitting", "lying", "standing", "resting", "placed", "located", "kept",
                           "sat", "stored", "laying", "hanging", "waiting"})
@@ -216,6 +239,11 @@ def _relatives(words: list[_Word]) -> list[_Word]:
         if x[0] in _COPULA and prev in _RELATIVE and nxt in _PARTICIPLES:
             k += 1
             continue
+        # "the nightstand nearest (to) the wardrobe": a superlative relation (``dialogue.grounding``)
+        if x[0] in ("nearest", "closest") and noun_before and nxt not in ("one",):
+            out.append(("nearest to", x[1], words[k + 1][2] if nxt == "to" else x[2]))
+            k += 2 if nxt == "to" else 1
+            continue
         # "the one holding the cup", "the shelf carrying the vase": "with"
         if x[0] in _HOLDING and noun_before:
             out.append(("with", x[1], x[2]))
@@ -234,6 +262,16 @@ def _relatives(words: list[_Word]) -> list[_Word]:
                 j += 2  # "… on it"
             k = j
             continue
+        # "the cup (that) my daughter left on the coffee table": the place it was left is where it is
+        start2 = k + 1 if x[0] in _RELATIVE else k
+        if noun_before and start2 < len(w) and w[start2] in ("the", "my", "a", "your", "his", "her", "our", "i", "you",
+                                                             "she", "he", "we", "they"):
+            j = start2 + (1 if w[start2] in ("i", "you", "she", "he", "we", "they") else 2)
+            while j < len(w) and j < start2 + 4 and w[j] not in _LEFT_VERBS and not _is_p(w[j]):
+                j += 1
+            if j + 1 < len(w) and w[j] in _LEFT_VERBS and _is_p(w[j + 1]) and w[j + 1] not in ("to", "into", "onto"):
+                k = j + 1
+                continue
         # object relative: "(that) the vase is on" closing the noun phrase
         start = k + 1 if x[0] in _RELATIVE else k
         if start < len(w) and w[start] in ("the", "my", "a", "your") and noun_before:

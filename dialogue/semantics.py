@@ -29,7 +29,7 @@ TAKE_VERBS = frozenset({"take", "grab", "get", "remove", "lift", "pick", "collec
 SOURCE_PREPS = frozenset({"from", "off", "out of"})
 FETCH_VERBS = frozenset({"fetch", "bring"})  # with a source: a retrieval from there
 CARRY_VERB = "take"  # the trained verb of carrying, read for "bring X to <a place>"
-_HERE = {"here": "speaker", "there": "place"}
+_OBJECT_VERBS = frozenset({"move", "shift", "push", "pull", "carry", "lift", "drag", "slide"})
 _RELEASE_VERBS = {"release", "drop", "let"}
 
 
@@ -293,6 +293,9 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
             cmd = "object_movement"
             ssr_back = "in" if ctx.kind_of(origin) == "room" else "on"
             inf = replace(inf, label=Label(cmd, "to", ssr_back))
+    if cmd == "robot_movement" and s.root_prep is None and len(grounds) == 1 and s.nps[0].head is not None \
+            and ctx.tags[s.nps[0].head.start] == "PRO" and obs.verb in _OBJECT_VERBS and grounds[0].kind != "person":
+        flags.add(PARAM_TYPE)  # "move it": the thing is to be moved, not the robot to it
     if cmd in ("robot_movement", "robot_orientation"):
         if grounds:
             reference = ids[-1]

@@ -257,6 +257,8 @@ def _run(tokens: Sequence[Token], tags: tuple[str, ...], ctx: SequenceContext, m
         cand.steps.append(Step(i, outcome, chosen.sentence.length))
         cand.steps.extend(Step(k, "skip") for k in range(i + 1, chosen.sentence.end))
         cand.refs = cand.refs.add(ctx.utterance, chosen.mentioned)
+        if len(chosen.figures) > 1:
+            cand.refs = cand.refs.with_group(ctx.utterance, chosen.figures)
         if not chosen.explanation:  # an impossible request moves nothing
             room = _room_after(chosen, ctx.kb, room)
         if chosen.valid:
