@@ -335,7 +335,7 @@ def _word_tags(word: str, known_nouns: frozenset[str]) -> tuple[str, ...]:
     elif word.endswith("'s") and len(word) > 2:
         tags = ("POSS",)
     elif lx.gerund_stem(word) is not None and word not in known_nouns:
-        tags = ("V",)  # "…, going through the hall"
+        tags = ("V", "N")  # "…, going through the hall"; "the meeting room" (N after a determiner)
     else:
         return _guess(word, known_nouns)
     if word in known_nouns and "N" not in tags and tags[0] in ("V", "A", "NUM", "FIL") and word not in lx.FILLERS:
