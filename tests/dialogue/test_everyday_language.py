@@ -265,3 +265,35 @@ def test_the_robots_own_room_does_not_pick_an_object(scene_kb, talk):
     # one bottle in the lab where the robot stands, one in the pen: ask
     out, = talk(scene_kb("lab"), "grab the bottle")
     assert out.instructions == () and set(out.clarification.candidates) == {"B1", "B2"}
+
+
+def test_them_is_the_group_and_each_is_carried_on_its_own(scene_kb, talk):
+    out, = talk(scene_kb("flat"), "pick up both mugs and put them on the coffee table")
+    assert sorted((i.command, i.figure) for i in out.instructions) == [
+        ("object_movement", "MUG1"), ("object_movement", "MUG2")]
+    assert {i.reference for i in out.instructions} == {("F-ctable",)}
+
+
+def test_a_superlative_picks_the_best_however_close_the_next(scene_kb, talk):
+    ins = _one(talk(scene_kb("carehome", holding="M1"), "put the pills on the nightstand closest to the wardrobe")[0])
+    assert ins.reference == ("F-nstand2",)
+
+
+def test_wanting_something_brought_is_a_carry(scene_kb, talk):
+    ins = _one(talk(scene_kb("flat"), "I'd like the jug taken to the kitchen")[0])
+    assert (ins.command, ins.figure, ins.reference) == ("object_movement", "JUG", ("kitchen",))
+
+
+def test_where_someone_left_it_restricts_it(scene_kb, talk):
+    ins = _one(talk(scene_kb("flat"), "bring me the book I left on the desk")[0])
+    assert (ins.command, ins.figure) == ("object_retrieval", "BK2")
+
+
+def test_moving_furniture_is_explained_not_driven_to(scene_kb, talk):
+    out, = talk(scene_kb("flat"), "lift the sofa and move it")
+    assert out.instructions == () and "sofa" in out.reply
+
+
+def test_a_reason_after_the_request_is_no_second_request(scene_kb, talk):
+    ins = _one(talk(scene_kb("flat"), "could you bring me the radio, I want it for the news")[0])
+    assert (ins.command, ins.figure) == ("object_retrieval", "RADIO")
