@@ -54,6 +54,11 @@ VERB_PHRASES: dict[tuple[str, ...], str] = {
     ("can", "i", "have"): "bring me", ("could", "i", "have"): "bring me", ("may", "i", "have"): "bring me",
     ("can", "i", "get"): "bring me", ("could", "i", "get"): "bring me", ("can", "you", "get", "me"): "bring me",
     ("i", "'d", "like"): "bring me", ("i", "would", "like"): "bring me",
+    # openers that ask nothing themselves
+    ("when", "you", "get", "a", "chance"): "", ("if", "you", "get", "a", "chance"): "",
+    ("when", "you", "have", "a", "moment"): "", ("if", "you", "have", "a", "moment"): "",
+    ("if", "you", "do", "n't", "mind"): "", ("if", "you", "would"): "", ("if", "you", "could"): "",
+    ("if", "you", "can"): "", ("when", "you", "can"): "", ("if", "possible"): "",
 }
 
 # Single-word prepositions: tag (flags s/p/t).

@@ -27,8 +27,9 @@ _GRASP_VERBS = {"grasp", "grip", "hold"}
 # they are a pick-up from there, not a movement away from it (``_taking``).
 TAKE_VERBS = frozenset({"take", "grab", "get", "remove", "lift", "pick", "collect", "retrieve", "snatch"})
 SOURCE_PREPS = frozenset({"from", "off", "out of"})
-FETCH_VERBS = frozenset({"fetch", "bring"})  # with a source: a retrieval from there
+FETCH_VERBS = frozenset({"fetch", "bring", "need", "want"})  # with a source: a retrieval from there
 CARRY_VERB = "take"  # the trained verb of carrying, read for "bring X to <a place>"
+_PROJECTIVE = frozenset({"left_of", "right_of", "in_front_of", "behind"})
 _OBJECT_VERBS = frozenset({"move", "shift", "push", "pull", "carry", "lift", "drag", "slide"})
 _RELEASE_VERBS = {"release", "drop", "let"}
 
@@ -367,6 +368,11 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
     elif (ref_ground is not None and ref_ground.region and ref_ground.region != "near"
           and not (prep in ("on", "onto", "upon", "on top of") and ref_ground.kind == "static")):
         ssr_override = ref_ground.region  # "on the left side of the desk" stays on the desk
+    if (ssr_override is None and prep in ("to", "over to", "up to") and inf.label.ssr in _PROJECTIVE
+            and not any(g.kind == "direction" for g in grounds)):
+        # "move the magazine to the armchair": a side is said with its word ("to the left of"); the
+        # model's independent features let the seven "turn to the left" lines vote it in
+        inf = replace(inf, label=replace(inf.label, ssr="at"))
     ssr = ssr_override or (None if inf.label.ssr == NONE else inf.label.ssr)
     if ssr == "between" and len(reference) < 2:
         flags.add(PARAM_COUNT)
