@@ -31,6 +31,7 @@ Each step is one pass over the tokens, so normalising costs microseconds, not mi
 """
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 
 from dialogue import lexicon as lx
@@ -205,9 +206,12 @@ def drop_fillers(tokens: Sequence[Token]) -> list[Token]:
     return out
 
 
+_SPACED_HYPHEN = re.compile(r"\s-|-\s")  # "this plate- er, this cup"; not "right-hand"
+
+
 def _restart_at(text: str, prev: Token, nxt: Token) -> bool:
     gap = text[prev.end:nxt.start]
-    return any(m in gap for m in RESTART_MARKS)
+    return any(m in gap for m in RESTART_MARKS) or bool(_SPACED_HYPHEN.search(gap))
 
 
 def drop_restarts(tokens: Sequence[Token], text: str) -> list[Token]:
@@ -227,6 +231,10 @@ def drop_restarts(tokens: Sequence[Token], text: str) -> list[Token]:
                 or (last.tags == ("V",) and len(out) - frag == 1 and "V" in t.tags)
             if broken and t.tags[0] == "V":
                 del out[frag:]  # "take the — bring me the cup": start over
+            elif not broken and last.tags[0] == "N" and t.tags[0] in ("DET", "POSS") and k + 1 < len(tokens) \
+                    and "one" not in [x.text for x in tokens[k:k + 4]]:
+                # "put this plate — this cup on the table": the noun phrase said again, differently
+                out += _retag("i mean", t.start, t.start, frozenset())
             elif broken and (_is_prep(t.tags[0]) or t.tags[0] in ("DET", "POSS")):
                 # "put the jug on the — on the counter", "bring me the — the remote": the phrase again
                 while len(out) > frag and out[-1].tags[0] in ("DET", "POSS", "A", "NUM"):
