@@ -31,6 +31,9 @@ Expert choices where the seed is silent (seed-spatial §18.7):
   "the one on the left" (a choice among candidates already named, whose distance from the robot
   is no part of the meaning) — only order candidates and keep the floor ``LOW_EPS`` = 1e-8.
 - A runner-up within ``TIE_RATIO`` of the best is a Multiple Ground.
+- "Near"/"at" between things in different rooms counts a tenth (``_WALL_BETWEEN``): a wall
+  between them is not "next to" as people say it ("the counter next to the stove" is the
+  kitchen's, not the bathroom's a metre away behind the wall).
 """
 from __future__ import annotations
 
@@ -43,6 +46,7 @@ from dialogue.anaphora import RecentReferences
 from dialogue.grammar import NP, NBar
 from dialogue.kb import ROBOT, KnowledgeBase
 from dialogue.pos_tagger import Token
+from skills.grounding import singular
 
 NO_GROUND = "no_ground"
 LOW_PROBABLE = "low_probable_ground"
@@ -74,6 +78,7 @@ class Ground:
     confidence: float = 1.0
     indefinite: bool = False
     quantity: int | None = None  # plural NP: how many referents it names (0 = all that fit)
+    parts: tuple["Ground", ...] = ()  # "the bottle and the cup": the conjuncts' own grounds
 
     @property
     def resolved(self) -> bool:
@@ -109,6 +114,8 @@ class GroundingContext:
 
 
 def _singular(w: str) -> str:
+    if w in ("knives", "shelves", "loaves", "wives", "leaves"):
+        return singular(w)
     if w.endswith("ies") and len(w) > 4:
         return w[:-3] + "y"
     if w.endswith(("ches", "shes", "sses", "xes")):
@@ -133,8 +140,22 @@ def _rank(ctx: GroundingContext, cands: Sequence[str], relations: Sequence[tuple
             continue
         got = ctx.kb.relation_scores(ssr, list(scores), list(refs))
         for c in scores:
-            scores[c] *= float(got.get(c, 0.0))
+            scores[c] *= float(got.get(c, 0.0)) * (_WALL_BETWEEN if ssr in ("near", "at") and _other_room(c, refs, ctx)
+                                                   else 1.0)
     return sorted(scores.items(), key=lambda kv: -kv[1])
+
+
+_WALL_BETWEEN = 0.1  # "the counter next to the stove": not the one behind the wall, in the bathroom
+
+
+def _other_room(cand: str, refs: Sequence[str], ctx: GroundingContext) -> bool:
+    """A thing and a reference in different rooms are not near each other as people say it."""
+    try:
+        room = ctx.kb.entity(cand).room
+        ref_rooms = {ctx.kb.entity(r).room for r in refs if ctx.kind_of(r) in ("static", "mobile")}
+    except KeyError:
+        return False
+    return bool(room) and bool(ref_rooms) and None not in ref_rooms and room not in ref_rooms
 
 
 def _decide(base: Ground, ranked: list[tuple[str, float]], floor: float = PP_HOLDS_MIN) -> Ground:
@@ -178,6 +199,8 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
         if anaphor is not None:
             flags = flags | {NO_GROUND}
         ids = tuple(i for p in parts for i in p.ids)
+        if flags == {MULTIPLE}:
+            return conjunction(tuple(parts), _text(ctx, np.start, np.end))
         return Ground(ids=ids if not flags else (), candidates=ids, flags=flags, noun=parts[0].noun,
                       text=_text(ctx, np.start, np.end), kind=parts[0].kind,
                       ppas=tuple(a for p in parts for a in p.ppas),
@@ -197,11 +220,15 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
             return named
     child = ground_np(np.child, ctx)
     ssr = lx.STATIC_SSR.get(ctx.tokens[np.prep].text, "near")
-    part = ctx.tokens[np.prep].text == "of" and ctx.tokens[np.head.end - 1].text in lx.DIRECTION_NOUNS
+    # a part of a piece of furniture: a part noun, the piece itself ("the middle shelf of the
+    # bookcase", a shelf being the bookcase), or furniture "of" furniture ("the seat of the armchair")
+    part = ctx.tokens[np.prep].text == "of" and (
+        ctx.tokens[np.head.end - 1].text in lx.DIRECTION_NOUNS or (bool(head.ids) and set(head.ids) <= set(child.ids))
+        or (head.kind == "static" and child.kind == "static" and bool(child.ids)))
     if head.kind == "direction" or part:  # "the left side of the counter", "the top shelf of the bookcase"
-        region = head.region if head.kind == "direction" else lx.DIRECTION_NOUNS[ctx.tokens[np.head.end - 1].text]
-        if child.kind == "room":
-            region = "near"  # "the back of the kitchen" is a place in the kitchen
+        region = head.region if head.kind == "direction" else lx.DIRECTION_NOUNS.get(ctx.tokens[np.head.end - 1].text)
+        if child.kind == "room" or set(head.ids) & set(child.ids):
+            region = "near"  # "the back of the kitchen" is a place in it; "the middle (shelf) of the bookcase" is on it
         return replace(child, text=text, region=region or "near")
     if child.kind == "direction" and not child.ids and head.candidates:
         # "the one on the left": a side of the robot's own frame (as "in front of you")
@@ -226,6 +253,24 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
     decided = _decide(replace(head, flags=head.flags - {MULTIPLE}), ranked)
     return replace(decided, confidence=decided.confidence * child.confidence,
                    attached=decided.attached + child.ppas + child.attached)
+
+
+def conjunction(parts: tuple[Ground, ...], text: str) -> Ground:
+    """"The bottle and the cup" with two bottles: a question about the first ambiguous conjunct
+    (its candidates and noun), the others kept; ``choose_part`` settles it."""
+    amb = next((p for p in parts if p.flags == {MULTIPLE}), None)
+    if amb is None:
+        ids = tuple(i for p in parts for i in p.ids)
+        return Ground(ids=ids, candidates=ids, noun=parts[0].noun, text=text, kind=parts[0].kind, parts=parts)
+    return Ground(candidates=amb.candidates, flags=frozenset({MULTIPLE}), noun=amb.noun, text=text, kind=amb.kind,
+                  parts=parts, confidence=amb.confidence)
+
+
+def choose_part(g: Ground, gid: str, kind: str) -> Ground:
+    """The conjunction with its first ambiguous conjunct grounded to ``gid`` (the answer)."""
+    k = next(i for i, p in enumerate(g.parts) if p.flags == {MULTIPLE})
+    chosen = replace(g.parts[k], ids=(gid,), candidates=(gid,), flags=frozenset(), kind=kind)
+    return conjunction(g.parts[:k] + (chosen,) + g.parts[k + 1:], g.text)
 
 
 def _quantity(det: Token | None, mods: Sequence[str], nouns: Sequence[str], cands: Sequence[str],
@@ -423,7 +468,9 @@ def prefer_context(g: Ground, ctx: GroundingContext) -> Ground:
 def _local_context(cands: Sequence[str], ctx: GroundingContext) -> str | None:
     """The candidate the discourse or the robot's (future) local context singles out: the object
     in its gripper, else the only one mentioned in the last utterances, else the only one in the
-    room the robot is in, or will be in by then (beyond the seed: its ch. 11 limitation)."""
+    room the robot will be in by then (beyond the seed: its ch. 11 limitation) — for furniture
+    also the room it stands in now ("put it on the counter" in the bathroom), but not for
+    objects: "grab the bottle" with one bottle here and one next door is asked about."""
     held = ctx.holding()
     if held in cands:
         return held
@@ -435,6 +482,8 @@ def _local_context(cands: Sequence[str], ctx: GroundingContext) -> str | None:
     kinds = {ctx.kind_of(c) for c in cands}
     if not kinds <= {"mobile", "static"}:
         return None
+    if "mobile" in kinds and ctx.robot_room == ctx.kb.robot_room():
+        return None  # the robot's own room does not say which object ("grab the bottle": ask); where it is sent does
     here = [c for c in cands if ctx.kb.entity(c).room == ctx.robot_room]
     return here[0] if len(here) == 1 else None
 
@@ -460,8 +509,8 @@ def _special(nouns: list[str], mods: list[str], base: Ground, ctx: GroundingCont
             if last is not None:
                 kind_label = ctx.kb.entity(last).type or ctx.kb.entity(last).names[0]
                 cands = [c for c in ctx.kb.lookup(kind_label) if c != last] if "other" in mods else [last]
-            elif head == "one":  # "the one by the window", nothing said before: any object, for its PP
-                cands = list(ctx.kb.entities("mobile"))
+            elif head == "one":  # "the one by the window", nothing said before: any thing, for its PP
+                cands = list(ctx.kb.entities("mobile")) + list(ctx.kb.entities("static"))
         elif "other" in mods and ctx.exclude:
             cands = [c for c in cands if c not in ctx.exclude]
     else:

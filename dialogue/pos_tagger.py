@@ -63,7 +63,59 @@ def _words(text: str) -> list[tuple[str, int, int]]:
     out = [x for k, x in enumerate(out)
            if not (x[0] == "hand" and 0 < k < len(out) - 1 and out[k - 1][0] in ("left", "right")
                    and out[k + 1][0] in ("side", "end", "corner", "edge"))]
-    return _quantifiers(_relatives(_angles(_verb_phrases(out))))
+    out = _dislocated(out, text)
+    return _quantifiers(_relatives(_intensifiers(_angles(_ellipsis(_verb_phrases(out))))))
+
+
+def _dislocated(words: list[_Word], text: str) -> list[_Word]:
+    """"The mug that's in the study, bring it to me": a noun phrase said first and taken up by
+    "it" later is read in the pronoun's place ("bring the mug that's in the study to me")."""
+    comma = text.find(",")
+    if comma < 0:
+        return words
+    head = [x for x in words if x[2] <= comma]
+    rest = words[len(head):]
+    if len(head) < 2 or head[0][0] not in lx.DETERMINERS | lx.POSSESSIVES or not rest:
+        return words
+    if any(w in lx.VERBS and w not in ("left", "set") for w, _, _ in head):
+        return words
+    k = next((i for i, x in enumerate(rest) if x[0] in ("it", "them") and i > 0), None)
+    if k is None:
+        return words
+    return rest[:k] + head + rest[k + 1:]
+
+
+def _ellipsis(words: list[_Word]) -> list[_Word]:
+    """"go to the living room and then to the bedroom": a goal with no verb of its own after
+    "then" repeats the last verb (said where "then" ends)."""
+    out: list[_Word] = []
+    verb: _Word | None = None
+    for k, x in enumerate(words):
+        out.append(x)
+        if x[0] in lx.VERBS:
+            verb = x
+        nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        if x[0] == "then" and verb is not None and nxt in ("to", "into", "onto", "over", "back"):
+            out.append((verb[0], x[2], x[2]))
+    return out
+
+
+_INTENSIFIERS = frozenset({"well", "just", "directly", "straight", "exactly", "right", "immediately", "safely"})
+
+
+def _intensifiers(words: list[_Word]) -> list[_Word]:
+    """Degree words in front of a preposition say nothing the grammar reads: "well clear of",
+    "right next to", "just by", "straight to". "Right" after a verb is a direction ("turn right
+    into the hall") and stays."""
+    out: list[_Word] = []
+    for k, x in enumerate(words):
+        nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        prev = out[-1][0] if out else ""
+        if x[0] in _INTENSIFIERS and (_is_p(nxt) or nxt == "clear") and nxt not in ("of",) \
+                and not (x[0] == "right" and (prev in lx.VERBS or prev in lx.AMBIGUOUS or prev in ("the", "your", "my"))):
+            continue
+        out.append(x)
+    return out
 
 
 def _quantifiers(words: list[_Word]) -> list[_Word]:
@@ -86,15 +138,16 @@ _Word = tuple[str, int, int]
 
 
 def _verb_phrases(words: list[_Word]) -> list[_Word]:
-    """Multi-word verbs the grammar has no rule for become their one-word sense: "let go (of)"
-    is "release" (its object follows, as "release it")."""
+    """Multi-word verbs the grammar has no rule for become their sense: "let go of" is "release"
+    (its object follows), "let go" alone "release it", "can I have" "bring me"."""
     out: list[_Word] = []
     k = 0
     while k < len(words):
         for phrase, verb in lx.VERB_PHRASES.items():
             n = len(phrase)
             if tuple(w for w, _, _ in words[k:k + n]) == phrase:
-                out.append((verb, words[k][1], words[k + n - 1][2]))
+                a, b = words[k][1], words[k + n - 1][2]
+                out.extend((v, a, b) for v in verb.split())
                 k += n
                 break
         else:
@@ -124,6 +177,7 @@ def _angles(words: list[_Word]) -> list[_Word]:
 
 _COPULA = frozenset({"is", "are", "'s", "sits", "stands", "lies", "was"})
 _RELATIVE = frozenset({"that", "which", "who"})
+_HOLDING = frozenset({"holding", "having", "carrying", "containing", "supporting", "bearing"})
 _PARTICIPLES = frozenset({"sitting", "lying", "standing", "resting", "placed", "located", "kept",
                           "sat", "stored", "laying", "hanging", "waiting"})
 
@@ -161,6 +215,24 @@ def _relatives(words: list[_Word]) -> list[_Word]:
             continue
         if x[0] in _COPULA and prev in _RELATIVE and nxt in _PARTICIPLES:
             k += 1
+            continue
+        # "the one holding the cup", "the shelf carrying the vase": "with"
+        if x[0] in _HOLDING and noun_before:
+            out.append(("with", x[1], x[2]))
+            k += 1
+            continue
+        # "the jar that has the red lid", "the side table that has the cup on it": "with"
+        if x[0] in _RELATIVE and noun_before and nxt in ("has", "have", "holds", "carries") and k + 2 < len(w):
+            out.append(("with", x[1], words[k + 1][2]))
+            j = k + 2
+            while j < len(w) and not (_is_p(w[j]) and j + 1 < len(w) and w[j + 1] in ("it", "them")):
+                if w[j] in lx.VERBS or w[j] in ".!?;" or w[j] in lx.CONJUNCTIONS:
+                    break
+                out.append(words[j])
+                j += 1
+            if j + 1 < len(w) and _is_p(w[j]) and w[j + 1] in ("it", "them"):
+                j += 2  # "… on it"
+            k = j
             continue
         # object relative: "(that) the vase is on" closing the noun phrase
         start = k + 1 if x[0] in _RELATIVE else k
@@ -258,7 +330,8 @@ def tokenize(text: str, known_nouns: Iterable[str] = ()) -> list[Token]:
             continue
         for n in range(min(_MW_MAX, len(words) - i), 0, -1):
             key = tuple(x[0] for x in words[i:i + n])
-            if key in _MULTI:
+            if key in _MULTI and not (out and out[-1].tags[0] in ("DET", "POSS") and key[0] in lx.DIRECTION_NOUNS):
+                # ("the front of the counter" is a part of it, not "the" + "front of")
                 tag, amount = _MULTI[key]
                 out.append(Token(" ".join(key), s, words[i + n - 1][2], (tag,), amount=amount))
                 i += n
@@ -276,12 +349,17 @@ _AFTER_DET = {"round": ("A",), "back": ("N",), "far": ("A",), "near": ("A",)}
 
 def _modifiers_after_determiners(tokens: list[Token]) -> list[Token]:
     """Right after a determiner a word is no preposition: "the round table", "the back of the
-    room", "the far end", "the near side"."""
+    room", "the far end", "the near side"; and after "of", a determiner or a preposition that
+    is no particle, no verb."""
     out = list(tokens)
     for k in range(1, len(out)):
         t, prev = out[k], out[k - 1]
         if t.text in _AFTER_DET and prev.tags[0] in ("DET", "POSS") and " " not in t.text:
             out[k] = Token(t.text, t.start, t.end, _AFTER_DET[t.text], t.owner, t.amount)
+        elif "V" in t.tags and len(t.tags) > 1 and (prev.tags == ("OF",) or prev.tags[0] in ("DET", "POSS")
+                                                    or (prev.tags[0] in ("Ps", "Pp", "Psp") and prev.text != "to")):
+            # no verb right after "of", a determiner or a non-particle preposition: "a glass of water"
+            out[k] = Token(t.text, t.start, t.end, tuple(x for x in t.tags if x != "V"), t.owner, t.amount)
     return out
 
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 from bus_schemas.dialogue import Constraint
 from dialogue.grammar import NP, Sentence
 from dialogue.grounding import (LOW_PROBABLE, MULTIPLE, NO_GROUND, PARAM_COUNT, PARAM_TYPE, Ground,
-                                GroundingContext, ground_nbar, ground_np, prefer_context, restrict)
+                                GroundingContext, choose_part, ground_nbar, ground_np, prefer_context, restrict)
 from dialogue.kb import ROBOT
 from dialogue.lexicon import PREPOSITION_VARIANTS, gerund_stem
 from dialogue.naive_bayes import NONE, Inference, Label, NaiveBayesModel, Observation
@@ -27,6 +27,7 @@ _GRASP_VERBS = {"grasp", "grip", "hold"}
 # they are a pick-up from there, not a movement away from it (``_taking``).
 TAKE_VERBS = frozenset({"take", "grab", "get", "remove", "lift", "pick", "collect", "retrieve", "snatch"})
 SOURCE_PREPS = frozenset({"from", "off", "out of"})
+FETCH_VERBS = frozenset({"fetch", "bring"})  # with a source: a retrieval from there
 CARRY_VERB = "take"  # the trained verb of carrying, read for "bring X to <a place>"
 _HERE = {"here": "speaker", "there": "place"}
 _RELEASE_VERBS = {"release", "drop", "let"}
@@ -116,8 +117,8 @@ def loose_modifiers(s: Sentence, ctx: GroundingContext) -> int:
     ("put [the remote] next to [the tv]") is the likelier one (``dialogue.sequence``)."""
     n = 0
     for np in s.nps:
-        if np.child is None or np.head is None:
-            continue
+        if np.child is None or np.head is None or ctx.tags[np.prep] in ("OF", "WITH"):
+            continue  # "the bottom shelf of the bookcase", "the jar with the red lid": never a destination
         g = ground_nbar(np.head, ctx)
         held = ctx.holding()
         if g.kind != "direction" and (g.anaphor is not None or (len(g.ids) == 1 and not g.flags)
@@ -186,7 +187,9 @@ def _taking(s: Sentence, grounds: tuple[Ground, ...], obs: Observation, inf: Inf
       the dresser": a pick-up of the object there (the source restricts it), unless the source
       is a room ("take the towel out of the bathroom" carries it out);
     * "get [the book out of the bookcase]" read as a retrieval: the same pick-up;
-    * "bring the paper to the study": a carry (object movement), as "take … to"."""
+    * "fetch the keys from the hall table": a retrieval of the keys there, to the speaker;
+    * "bring the paper to the study": a carry (object movement), as "take … to";
+    * "take the bottle to Mary": a carry to a person is a hand-over (object retrieval)."""
     up = Label("object_action", "up", NONE)
     verb = obs.verb
     if verb in TAKE_VERBS and len(grounds) == 2 and obs.preposition in SOURCE_PREPS:
@@ -195,16 +198,58 @@ def _taking(s: Sentence, grounds: tuple[Ground, ...], obs: Observation, inf: Inf
         if kinds and "room" not in kinds and grounds[0].anaphor is None:
             fig = restrict(grounds[0], "near", ref.ids or ref.candidates, ctx)
             return (fig,), replace(inf, label=up)
+    if verb in FETCH_VERBS and len(grounds) == 2 and obs.preposition in SOURCE_PREPS and grounds[0].anaphor is None \
+            and ctx.kb.speaker() is not None:  # "fetch the keys from the hall table": bring them to me
+        ref = grounds[1]
+        fig = restrict(grounds[0], "in" if ctx.kind_of((ref.ids or ref.candidates or ("",))[0]) == "room" else "near",
+                       ref.ids or ref.candidates, ctx)
+        return (fig,), replace(inf, label=Label("object_retrieval", "to", "at"))
     if (verb in TAKE_VERBS and verb != "take" and len(grounds) == 1 and inf.label.command == "object_retrieval"
             and s.nps[0].prep is not None and ctx.tokens[s.nps[0].prep].text in ("from", "off", "off of", "out of")
             and ctx.kb.speaker() is not None):
         return grounds, replace(inf, label=up)
+    if (inf.label.command == "object_movement" and len(grounds) == 2 and s.root_prep is not None
+            and inf.label.dsr == "to" and inf.label.ssr in ("at", "near", NONE)
+            and ctx.kind_of((grounds[1].ids or ("",))[0]) == "person" and not grounds[1].flags):
+        return grounds, replace(inf, label=Label("object_retrieval", "to", "at"))  # "take the bottle to Mary"
     if (inf.label.command == "object_retrieval" and len(grounds) == 2 and s.root_prep is not None
             and ctx.kind_of((grounds[1].ids or grounds[1].candidates or ("",))[0]) in ("room", "static")):
         alt = model.infer(replace(obs, verb=CARRY_VERB))
         if alt.label.command == "object_movement":
             return grounds, alt
     return grounds, inf
+
+
+def _movable_figure(s: Sentence, grounds: tuple[Ground, ...], cmd: str, ctx: GroundingContext
+                    ) -> tuple[Ground, ...]:
+    """The figure of an object command can only be something movable (the ranking rule of
+    ``dialogue.sequence``): "pick up the one by the window" chooses among the objects there, not
+    the chair beside them."""
+    if cmd in ("robot_movement", "robot_orientation") or not grounds:
+        return grounds
+    slot = 1 if cmd == "object_retrieval" and len(grounds) == 2 and s.root_prep is None and not _here(s.nps[1], ctx) \
+        else 0
+    g = grounds[slot] if slot < len(grounds) else None
+    if g is None or g.flags != {MULTIPLE} or g.anaphor is not None:
+        return grounds
+    movable = tuple(c for c in g.candidates if ctx.kind_of(c) == "mobile")
+    if not movable or len(movable) == len(g.candidates):
+        return grounds
+    fixed = replace(g, ids=movable, candidates=movable, flags=frozenset(), kind="mobile") if len(movable) == 1 \
+        else replace(g, candidates=movable, kind="mobile")
+    return grounds[:slot] + (fixed,) + grounds[slot + 1:]
+
+
+def _not_there_yet(grounds: tuple[Ground, ...], ctx: GroundingContext) -> tuple[Ground, ...]:
+    """"Take the cup to the round table" with one cup on it already: the other cup is meant."""
+    fig, ref = grounds
+    if fig.flags != {MULTIPLE} or fig.anaphor is not None or len(ref.ids) != 1 or ref.flags or fig.quantity is not None:
+        return grounds
+    away = tuple(c for c in fig.candidates if ctx.kind_of(c) != "mobile" or ctx.kb.entity(c).on != ref.ids[0])
+    if not away or len(away) == len(fig.candidates):
+        return grounds
+    fixed = replace(fig, ids=away, candidates=away, flags=frozenset()) if len(away) == 1 else replace(fig, candidates=away)
+    return (fixed, ref)
 
 
 def _here(np: NP, ctx: GroundingContext) -> bool:
@@ -219,6 +264,9 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
     if len(grounds) != len(s.nps):
         s = replace(s, nps=s.nps[:len(grounds)])
     cmd = inf.label.command
+    grounds = _movable_figure(s, grounds, cmd, ctx)
+    if cmd == "object_movement" and len(grounds) == 2:
+        grounds = _not_there_yet(grounds, ctx)
     if (cmd == "robot_movement" and inf.label.ssr == "out" and len(grounds) == 1 and grounds[0].flags == {MULTIPLE}
             and ctx.robot_room in grounds[0].candidates):
         # "Leave the room": the room to leave is the one the robot is in.
@@ -290,7 +338,8 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
         fig_slot = 1 if (cmd == "object_retrieval" and len(grounds) == 2 and s.root_prep is None
                          and not _here(s.nps[1], ctx)) else 0
         resolved = len(grounds) > fig_slot and bool(grounds[fig_slot].ids)
-        if (figure == ROBOT and resolved) or (figure != ROBOT and ctx.kind_of(figure) != "mobile"):
+        if (figure == ROBOT and resolved) or (figure != ROBOT and ctx.kind_of(figure) != "mobile") \
+                or (len(grounds) > fig_slot and grounds[fig_slot].kind in ("direction", "wall")):
             flags.add(PARAM_TYPE)  # the robot cannot carry itself, a room or the furniture
         elif figure == ROBOT and len(grounds) > fig_slot and grounds[fig_slot].anaphor is None \
                 and grounds[fig_slot].candidates \
@@ -312,8 +361,9 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
     if ref_ground is not None and ref_ground.kind == "direction":
         ssr_override = ref_ground.region
         reference = ()
-    elif ref_ground is not None and ref_ground.region and ref_ground.region != "near":
-        ssr_override = ref_ground.region
+    elif (ref_ground is not None and ref_ground.region and ref_ground.region != "near"
+          and not (prep in ("on", "onto", "upon", "on top of") and ref_ground.kind == "static")):
+        ssr_override = ref_ground.region  # "on the left side of the desk" stays on the desk
     ssr = ssr_override or (None if inf.label.ssr == NONE else inf.label.ssr)
     if ssr == "between" and len(reference) < 2:
         flags.add(PARAM_COUNT)
@@ -342,7 +392,9 @@ def reinterpret(r: Reading, slot: int | None, gid: str | None, ctx: GroundingCon
     """The reading with NP ``slot`` grounded to ``gid`` (a clarification answer), re-validated."""
     ctx = ctx or r.context
     grounds = list(r.grounds)
-    if slot is not None and gid is not None:
+    if slot is not None and gid is not None and grounds[slot].parts:
+        grounds[slot] = choose_part(grounds[slot], gid, ctx.kind_of(gid))  # one conjunct of several
+    elif slot is not None and gid is not None:
         grounds[slot] = replace(grounds[slot], ids=(gid,), candidates=(gid,), flags=frozenset(),
                                 kind=ctx.kind_of(gid), anaphor=None, ppas=(), confidence=1.0)  # the user said so
     return _interpret(r.sentence, tuple(grounds), ctx, model, r.previous_room, None)
