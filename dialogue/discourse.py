@@ -32,7 +32,7 @@ from dialogue.semantics import Reading, reinterpret
 from dialogue.sequence import SequenceContext, _held_after, _room_after, extract_segment
 
 _SYNONYMS = synonym_words()
-_CORRECTION_LEADS = frozenset("oh wait hmm um er erm well ah ok okay so right".split())
+_CORRECTION_LEADS = frozenset("oh wait hmm um er erm well ah ok okay so right love dear darling pet".split())
 CANCEL = "cancel"  # the alteration of an instruction that calls off the running or pending task
 MAX_TOKENS = 200  # longer input is read up to here (and the reply says so)
 CONFIRM_BELOW = 0.5  # command posterior under which the robot asks "Would you like me to …?"

@@ -44,7 +44,7 @@ FILLER_WORDS = frozenset("um umm uh uhh uhm er erm err hmm hm mm mmm ah eh ahh o
 PLACEHOLDERS = frozenset("thingy thingummy thingamajig thingamabob whatsit whatchamacallit doodah doohickey "
                          "gizmo thing".split())
 FILLER_PHRASES: tuple[tuple[str, ...], ...] = tuple(sorted((
-    ("you", "know"), ("i", "guess"), ("let", "me", "see"), ("let", "me", "think"), ("kind", "of"), ("sort", "of"),
+    ("you", "know", "what"), ("you", "know"), ("i", "guess"), ("let", "me", "see"), ("let", "me", "think"), ("kind", "of"), ("sort", "of"),
     ("what", "'s", "it", "called"), ("what", "is", "it", "called"), ("what", "do", "you", "call", "it"),
     ("what", "'s", "the", "word"), ("what", "do", "you", "call", "them"), ("what", "'s", "its", "name"),
     ("whatchamacallit",), ("whatsit",), ("how", "do", "you", "say"), ("where", "was", "i"),
@@ -61,6 +61,7 @@ CORRECTION_MARKERS: tuple[tuple[str, ...], ...] = tuple(sorted((
     ("sorry", "no"), ("no", "i", "mean"), ("no", "i", "meant"), ("no", "actually"), ("actually", "no"),
     ("hang", "on"), ("oh", "no"), ("um", "no"), ("or", "actually"), ("sorry", "not"),
     ("i", "meant", "to", "say"), ("what", "i", "meant", "was"), ("i", "should", "have", "said"),
+    ("i", "am", "sorry"), ("i", "'m", "sorry"), ("i", "am", "so", "sorry"), ("so", "sorry"),
     ("how", "about"), ("what", "about"), ("make", "it"), ("better", "make", "that"), ("let", "'s", "say"),
     ("let", "us", "say"), ("change", "that", "to"), ("change", "it", "to"),
 ), key=len, reverse=True))
@@ -585,7 +586,7 @@ _INTERJECTIONS = frozenset("sorry oops actually no wait hmm well oh ok okay righ
 
 def _has_content(tokens: Sequence[Token]) -> bool:
     """Whether there is an instruction to correct (not just "sorry" before "I meant")."""
-    return any((t.tags[0] in ("N", "PRO", "V")) and t.text not in _INTERJECTIONS for t in tokens)
+    return any(t.tags[0] == "V" and t.text not in _INTERJECTIONS for t in tokens)
 
 
 def is_cancel(tokens: Sequence[Token]) -> bool:
@@ -597,6 +598,9 @@ def is_cancel(tokens: Sequence[Token]) -> bool:
     end, _ = got
     if _only_tail(words[end:]):
         return True
+    tail = [w for w in words[end:] if w not in (".", "!", ";")]
+    if tail[:1] in (["i"], ["we"]) and len(tail) > 1 and tail[1] in ("will", "'ll", "can", "am", "'m", "shall"):
+        return True  # "don't bother, I'll get them myself later"
     rest = [w for w in words[end:] if w not in ("and", "just", ".", "!", ";")]
     again = _cancel_core(rest, 0)  # "never mind, leave it"
     return again is not None and _only_tail(rest[again[0]:])

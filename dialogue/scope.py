@@ -93,7 +93,8 @@ def _clauses(tokens: Sequence[Token]) -> list[tuple[int, int, int]]:
             while j < len(tokens) and tokens[j].text in ("then", "and", "also", "please", "after", "that"):
                 j += 1
             if t.tags == ("END",) or (j < len(tokens) and (("V" in tokens[j].tags and tokens[j].tags[0] != "N")
-                                                           or _lemma(tokens[j].text) in _OUT_OF_SCOPE)):
+                                                           or _lemma(tokens[j].text) in _OUT_OF_SCOPE
+                                                           or tokens[j].text in CHORES)):
                 cuts.append(k)
     cuts.append(len(tokens))
     out = []
@@ -270,11 +271,16 @@ def _chore(words: list[str], h: int) -> str | None:
     objects = CHORES.get(words[h])
     if objects is None:
         return None
-    rest = [w for w in words[h + 1:] if w not in lx.DETERMINERS and w not in lx.POSSESSIVES
-            and w not in ("out", "up", "please", "for", "me", "us", "now")]
+    said = words[h + 1:]
+    if "for" in said[1:]:  # "put the kettle on for a cup of tea": the purpose does not matter
+        said = said[:said.index("for", 1)]
+    rest = [w for w in said if w not in lx.DETERMINERS and w not in lx.POSSESSIVES
+            and w not in ("out", "up", "please", "me", "us", "now")]
+    if rest and rest[-1] in ("on", "off"):
+        rest = rest[:-1]  # "put the kettle on"
     if not rest or rest[0] not in objects:
         return None
-    if any(w in lx.PREPOSITIONS and w not in ("out", "up", "for") for w in rest[1:]):
+    if any(w in lx.PREPOSITIONS and w not in ("out", "up") for w in rest[1:]):
         return None
     return objects[rest[0]]
 
