@@ -227,3 +227,89 @@ def test_an_unknown_word_gets_a_question_about_that_word(kbs, model, text, word,
     (out,) = talk(kbs["carehome"], model, text)
     assert out.clarification is not None and not acts(out)
     assert f"'{word}'" in out.clarification.text and role in out.clarification.text, out.reply
+
+
+# ------------------------------------------------------------------ more ways of saying it
+@pytest.mark.parametrize("cancel", ["oh, never mind, leave it", "on second thoughts, forget it",
+                                    "actually, don't worry, I'll do it myself", "no, cancel that please",
+                                    "I've changed my mind"])
+def test_cancellations_in_their_many_forms(kbs, model, cancel):
+    _, out = talk(kbs["flat"], model, "take the tray to the kitchen", cancel)
+    assert [is_cancel(i) for i in out.instructions] == [True], out.reply
+
+
+@pytest.mark.parametrize("fix, want", [
+    ("how about the study instead", ("study",)),
+    ("the living room, not the kitchen", ("living_room",)),
+    ("oh, wait, I meant the hall", ("hallway",)),
+])
+def test_corrections_in_their_many_forms(kbs, model, fix, want):
+    _, out = talk(kbs["flat"], model, "go to the kitchen", fix)
+    assert acts(out) == [("robot_movement", "to", "at", "robot", want)], out.reply
+    assert is_cancel(out.instructions[0])
+
+
+def test_a_new_verb_after_a_marker_replaces_the_last_request(kbs, model):
+    _, _, out = talk(kbs["flat"], model, "pick up the jug", "take it to the study", "no, put it back")
+    assert acts(out) == [("object_movement", "to", "on", "JUG", ("F-sideboard",))]
+    assert is_cancel(out.instructions[0])
+
+
+@pytest.mark.parametrize("text, plain", [
+    ("would you mind taking the tray to the kitchen", "take the tray to the kitchen"),
+    ("could I have the magazine", "bring me the magazine"),
+    ("I'd like you to go to the study", "go to the study"),
+    ("be a love and fetch the radio", "fetch the radio"),
+    ("go to the... the bathroom", "go to the bathroom"),
+    ("bring me the, what's it called, the jug", "bring me the jug"),
+    ("put the radio on the - on the desk", "put the radio on the desk"),
+    ("take the tray to the kitchen, that'd be lovely", "take the tray to the kitchen"),
+])
+def test_indirect_and_broken_off_requests(kbs, model, text, plain):
+    (got,) = talk(kbs["flat"], model, text)
+    (want,) = talk(kbs["flat"], model, plain)
+    assert want.instructions and acts(got) == acts(want), got.reply
+
+
+@pytest.mark.parametrize("answer", ["either", "I don't mind", "whichever"])
+def test_any_will_do(kbs, model, answer):
+    q, out = talk(kbs["carehome"], model, "set it down on the side table", answer, holding="MAG")
+    assert acts(out) == [("object_movement", "to", "on", "MAG", (q.clarification.candidates[0],))]
+
+
+@pytest.mark.parametrize("text, want", [
+    ("hang the magazine on the armchair", ("object_movement", "to", "on", "MAG", ("F-armchair",))),
+    ("nip to the corridor", ("robot_movement", "to", "at", "robot", ("corridor",))),
+    ("stick the book on the bed", None),
+])
+def test_unfamiliar_verbs_of_putting_and_going(kbs, model, text, want):
+    (out,) = talk(kbs["carehome"], model, text)
+    if want is None:  # two books: the verb is understood, so the robot asks which book
+        assert out.clarification is not None and out.clarification.kind == "which"
+    else:
+        assert acts(out) == [want], out.reply
+
+
+@pytest.mark.parametrize("text", ["take out the rubbish", "make the bed", "get the door", "give me a hand",
+                                  "do the washing up", "put the kettle on", "turn the radio down"])
+def test_chores_and_idioms_are_declined(kbs, model, text):
+    for kb in kbs.values():
+        (out,) = talk(kb, model, text)
+        assert not acts(out) and out.clarification is None and out.reply.startswith("Sorry"), out.reply
+
+
+@pytest.mark.parametrize("text, said", [
+    ("have you seen my keys?", "hall table"),
+    ("where did I leave the radio", "sideboard"),
+    ("do you know where my phone is", "don't know where your phone is"),
+])
+def test_where_questions_are_answered_from_the_map(kbs, model, text, said):
+    (out,) = talk(kbs["flat"], model, text)
+    assert not out.instructions and said in out.reply
+
+
+def test_specs_are_not_drinking_glasses(kbs, model):
+    (flat,) = talk(kbs["flat"], model, "bring me my specs")  # the flat has two drinking glasses, no spectacles
+    assert not acts(flat)
+    (care,) = talk(kbs["carehome"], model, "bring me my specs")
+    assert acts(care) == [("object_retrieval", "to", "at", "G1", ("user",))]
