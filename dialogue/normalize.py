@@ -138,7 +138,8 @@ def _only_tail(words: Sequence[str]) -> bool:
     return all(w in _CANCEL_TAIL_WORDS or w in (".", "!", ";", "?") for w in words)
 
 
-_SYNONYM_WORDS = known_words() - lx.FILLERS  # "telly": the suffix rules tag it a filler adverb
+_SYNONYM_WORDS = known_words() - lx.FILLERS - lx.DETERMINERS - lx.POSSESSIVES - frozenset(lx.PREPOSITIONS) \
+    - frozenset(lx.PRONOUNS)  # "telly": the suffix rules tag it a filler adverb
 _FIRST_WORDS = first_words()  # words a synonym phrase may start with (and their plurals' singulars)
 
 
