@@ -31,6 +31,7 @@ Each step is one pass over the tokens, so normalising costs microseconds, not mi
 """
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 
 from dialogue import lexicon as lx
@@ -43,7 +44,7 @@ FILLER_WORDS = frozenset("um umm uh uhh uhm er erm err hmm hm mm mmm ah eh ahh o
 PLACEHOLDERS = frozenset("thingy thingummy thingamajig thingamabob whatsit whatchamacallit doodah doohickey "
                          "gizmo thing".split())
 FILLER_PHRASES: tuple[tuple[str, ...], ...] = tuple(sorted((
-    ("you", "know"), ("i", "guess"), ("let", "me", "see"), ("let", "me", "think"), ("kind", "of"), ("sort", "of"),
+    ("you", "know", "what"), ("you", "know"), ("i", "guess"), ("let", "me", "see"), ("let", "me", "think"), ("kind", "of"), ("sort", "of"),
     ("what", "'s", "it", "called"), ("what", "is", "it", "called"), ("what", "do", "you", "call", "it"),
     ("what", "'s", "the", "word"), ("what", "do", "you", "call", "them"), ("what", "'s", "its", "name"),
     ("whatchamacallit",), ("whatsit",), ("how", "do", "you", "say"), ("where", "was", "i"),
@@ -60,6 +61,7 @@ CORRECTION_MARKERS: tuple[tuple[str, ...], ...] = tuple(sorted((
     ("sorry", "no"), ("no", "i", "mean"), ("no", "i", "meant"), ("no", "actually"), ("actually", "no"),
     ("hang", "on"), ("oh", "no"), ("um", "no"), ("or", "actually"), ("sorry", "not"),
     ("i", "meant", "to", "say"), ("what", "i", "meant", "was"), ("i", "should", "have", "said"),
+    ("i", "am", "sorry"), ("i", "'m", "sorry"), ("i", "am", "so", "sorry"), ("so", "sorry"),
     ("how", "about"), ("what", "about"), ("make", "it"), ("better", "make", "that"), ("let", "'s", "say"),
     ("let", "us", "say"), ("change", "that", "to"), ("change", "it", "to"),
 ), key=len, reverse=True))
@@ -136,7 +138,8 @@ def _only_tail(words: Sequence[str]) -> bool:
     return all(w in _CANCEL_TAIL_WORDS or w in (".", "!", ";", "?") for w in words)
 
 
-_SYNONYM_WORDS = known_words() - lx.FILLERS  # "telly": the suffix rules tag it a filler adverb
+_SYNONYM_WORDS = known_words() - lx.FILLERS - lx.DETERMINERS - lx.POSSESSIVES - frozenset(lx.PREPOSITIONS) \
+    - frozenset(lx.PRONOUNS)  # "telly": the suffix rules tag it a filler adverb
 _FIRST_WORDS = first_words()  # words a synonym phrase may start with (and their plurals' singulars)
 
 
@@ -205,9 +208,12 @@ def drop_fillers(tokens: Sequence[Token]) -> list[Token]:
     return out
 
 
+_SPACED_HYPHEN = re.compile(r"\s-|-\s")  # "this plate- er, this cup"; not "right-hand"
+
+
 def _restart_at(text: str, prev: Token, nxt: Token) -> bool:
     gap = text[prev.end:nxt.start]
-    return any(m in gap for m in RESTART_MARKS)
+    return any(m in gap for m in RESTART_MARKS) or bool(_SPACED_HYPHEN.search(gap))
 
 
 def drop_restarts(tokens: Sequence[Token], text: str) -> list[Token]:
@@ -227,6 +233,10 @@ def drop_restarts(tokens: Sequence[Token], text: str) -> list[Token]:
                 or (last.tags == ("V",) and len(out) - frag == 1 and "V" in t.tags)
             if broken and t.tags[0] == "V":
                 del out[frag:]  # "take the — bring me the cup": start over
+            elif not broken and last.tags[0] == "N" and t.tags[0] in ("DET", "POSS") and k + 1 < len(tokens) \
+                    and "one" not in [x.text for x in tokens[k:k + 4]]:
+                # "put this plate — this cup on the table": the noun phrase said again, differently
+                out += _retag("i mean", t.start, t.start, frozenset())
             elif broken and (_is_prep(t.tags[0]) or t.tags[0] in ("DET", "POSS")):
                 # "put the jug on the — on the counter", "bring me the — the remote": the phrase again
                 while len(out) > frag and out[-1].tags[0] in ("DET", "POSS", "A", "NUM"):
@@ -577,7 +587,7 @@ _INTERJECTIONS = frozenset("sorry oops actually no wait hmm well oh ok okay righ
 
 def _has_content(tokens: Sequence[Token]) -> bool:
     """Whether there is an instruction to correct (not just "sorry" before "I meant")."""
-    return any((t.tags[0] in ("N", "PRO", "V")) and t.text not in _INTERJECTIONS for t in tokens)
+    return any(t.tags[0] == "V" and t.text not in _INTERJECTIONS for t in tokens)
 
 
 def is_cancel(tokens: Sequence[Token]) -> bool:
@@ -589,6 +599,9 @@ def is_cancel(tokens: Sequence[Token]) -> bool:
     end, _ = got
     if _only_tail(words[end:]):
         return True
+    tail = [w for w in words[end:] if w not in (".", "!", ";")]
+    if tail[:1] in (["i"], ["we"]) and len(tail) > 1 and tail[1] in ("will", "'ll", "can", "am", "'m", "shall"):
+        return True  # "don't bother, I'll get them myself later"
     rest = [w for w in words[end:] if w not in ("and", "just", ".", "!", ";")]
     again = _cancel_core(rest, 0)  # "never mind, leave it"
     return again is not None and _only_tail(rest[again[0]:])
