@@ -167,7 +167,8 @@ DIRECTION_NOUNS: dict[str, str] = {"left": "left_of", "right": "right_of", "fron
                                    "center": "at", "centre": "at", "side": "near", "edge": "near",
                                    "corner": "near", "end": "near", "foot": "near", "head": "near",
                                    "top": "on", "shelf": "on", "surface": "on", "part": "near",
-                                   "half": "near", "bit": "near"}
+                                   "half": "near", "bit": "near", "seat": "on", "cushion": "on",
+                                   "arm": "near", "drawer": "in"}
 # Static relation (DESIGN.md name) a preposition expresses inside an NP ("the cup on the table").
 STATIC_SSR: dict[str, str] = {
     "in": "in", "inside": "in", "inside of": "in", "within": "in", "into": "in",

@@ -272,6 +272,10 @@ def _relatives(words: list[_Word]) -> list[_Word]:
             if j + 1 < len(w) and w[j] in _LEFT_VERBS and _is_p(w[j + 1]) and w[j + 1] not in ("to", "into", "onto"):
                 k = j + 1
                 continue
+        # "the cabinet with the tablets on it": the "on it" only repeats the "with"
+        if x[0] in ("on", "in") and nxt in ("it", "them") and "with" in [y[0] for y in out[-5:]]:
+            k += 2
+            continue
         # object relative: "(that) the vase is on" closing the noun phrase
         start = k + 1 if x[0] in _RELATIVE else k
         if start < len(w) and w[start] in ("the", "my", "a", "your") and noun_before:

@@ -122,8 +122,9 @@ def loose_modifiers(s: Sentence, ctx: GroundingContext) -> int:
             continue  # "the bottom shelf of the bookcase", "the jar with the red lid": never a destination
         g = ground_nbar(np.head, ctx)
         held = ctx.holding()
-        if g.kind != "direction" and (g.anaphor is not None or (len(g.ids) == 1 and not g.flags)
-                                      or (held is not None and g.flags == {MULTIPLE} and held in g.candidates)):
+        if held is not None and g.kind != "direction" and held in (g.ids or g.candidates) and np is s.nps[0]:
+            n += 2  # a PP on the object in the gripper cannot say where it is: it is where it goes
+        elif g.kind != "direction" and (g.anaphor is not None or (len(g.ids) == 1 and not g.flags)):
             n += 1
     return n
 
