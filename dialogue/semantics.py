@@ -113,7 +113,8 @@ def root_preposition(word: str) -> str:
 def loose_modifiers(s: Sentence, ctx: GroundingContext) -> int:
     """Root NPs whose PP modifier restricts nothing: the head is a pronoun, picks out one entity
     on its own ("[the remote next to the tv]" with one remote in the home), or can be the object
-    the robot holds (the figure of "put the mug …" is the mug in the gripper). Such a PP is what the
+    the robot holds (the figure of "put the mug …" is the mug in the gripper; counted twice, as
+    such a PP cannot even describe where it is). PPs of "of"/"with" never count. Such a PP is what the
     speaker wants, not which one they mean, so a parse that makes it the instruction's reference
     ("put [the remote] next to [the tv]") is the likelier one (``dialogue.sequence``)."""
     n = 0
