@@ -107,17 +107,26 @@ def _dislocated(words: list[_Word], text: str) -> list[_Word]:
 
 
 def _ellipsis(words: list[_Word]) -> list[_Word]:
-    """"go to the living room and then to the bedroom": a goal with no verb of its own after
-    "then" repeats the last verb (said where "then" ends)."""
+    """"go to the living room and then to the bedroom", "grab the brush, then the slippers": a
+    goal with no verb of its own after "then" repeats the last verb (and its "to"), said where
+    "then" ends."""
     out: list[_Word] = []
     verb: _Word | None = None
+    path: _Word | None = None  # the path preposition right after that verb ("go to")
     for k, x in enumerate(words):
         out.append(x)
         if x[0] in lx.VERBS:
             verb = x
+            nxt = words[k + 1][0] if k + 1 < len(words) else ""
+            path = words[k + 1] if nxt in ("to", "into", "onto", "towards", "toward") else None
         nxt = words[k + 1][0] if k + 1 < len(words) else ""
         if x[0] == "then" and verb is not None and nxt in ("to", "into", "onto", "over", "back"):
             out.append((verb[0], x[2], x[2]))
+        elif x[0] == "then" and verb is not None and (nxt in lx.DETERMINERS or nxt in lx.POSSESSIVES):
+            # "grab the hairbrush, then the slippers"; "go to the bathroom, then the kitchen"
+            out.append((verb[0], x[2], x[2]))
+            if path is not None:
+                out.append((path[0], x[2], x[2]))
     return out
 
 

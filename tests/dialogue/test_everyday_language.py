@@ -297,3 +297,18 @@ def test_moving_furniture_is_explained_not_driven_to(scene_kb, talk):
 def test_a_reason_after_the_request_is_no_second_request(scene_kb, talk):
     ins = _one(talk(scene_kb("flat"), "could you bring me the radio, I want it for the news")[0])
     assert (ins.command, ins.figure) == ("object_retrieval", "RADIO")
+
+
+def test_a_verbless_object_after_then_repeats_the_verb(scene_kb, talk):
+    out, = talk(scene_kb("carehome"), "grab the hairbrush, then the slippers")
+    assert [(i.action, i.figure) for i in out.instructions] == [("pick_up", "HB"), ("pick_up", "SL")]
+
+
+def test_a_part_noun_names_the_furniture_it_belongs_to(scene_kb, talk):
+    ins = _one(talk(scene_kb("carehome", holding="MAG"), "leave the magazine on the cushion of the armchair")[0])
+    assert (ins.command, ins.reference) == ("object_movement", ("F-armchair",))
+
+
+def test_a_pp_on_the_held_object_is_its_destination_not_a_tie(scene_kb, talk):
+    ins = _one(talk(scene_kb("flat", holding="PAPER"), "put the newspaper on the sofa in the living room")[0])
+    assert (ins.figure, ins.reference, ins.ssr) == ("PAPER", ("F-sofa",), "on")
