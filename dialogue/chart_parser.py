@@ -100,6 +100,17 @@ class _Builder:
                 out.extend(Sentence(i, j, i, (np,), preps) for np in nps)
         if preps and is_particle(self.tags[q - 1]):
             out.append(Sentence(i, q, i, (), preps))
+        if preps and all(is_particle(self.tags[k]) for k in preps):
+            # "put down the bottle on the desk" = "put the bottle down on the desk" (semantics keeps
+            # this only for "down"/"back": "pick up [the cup on the table]" is no placement)
+            for m, firsts in self.np_at(q).items():
+                q2 = self._prep_run(m)
+                mid = self._preps(m, q2)
+                if not mid:
+                    continue
+                for j, seconds in self.np_at(q2).items():
+                    if j - i <= MAX_SPAN:
+                        out.extend(Sentence(i, j, i, (np1, np2), preps + mid) for np1 in firsts for np2 in seconds)
         for m, firsts in self.np_at(i + 1).items():
             q2 = self._prep_run(m)
             mid = self._preps(m, q2)

@@ -9,6 +9,8 @@ Extensions, each needed by an utterance the seed quotes, and written down here:
     counter" is V NP P NP, never V [NP it on the counter]: a pronoun is already definite);
   * S → V NP P+ when the last P is a particle ("pick it up", "put it down", Table 10.3);
   * S → V P+ when the last P is a particle ("turn around", "go back");
+  * S → V Prt NP P+ NP: the particle before the object ("put down the bottle on the desk");
+    semantics keeps it only for "down"/"back";
   * an N' is maximal: it neither starts nor ends inside a run of nouns ("the coffee table" is
     never split into "the coffee" + "table");
   * NP → N' of NP, and "of" is in no S rule: it has its own tag (``OF``), not Ps. "The end of

@@ -29,6 +29,7 @@ TAKE_VERBS = frozenset({"take", "grab", "get", "remove", "lift", "pick", "collec
 SOURCE_PREPS = frozenset({"from", "off", "out of"})
 FETCH_VERBS = frozenset({"fetch", "bring", "need", "want"})  # with a source: a retrieval from there
 CARRY_VERB = "take"  # the trained verb of carrying, read for "bring X to <a place>"
+_LOWERING = frozenset({"down", "back"})  # particles that may precede the object of a placement
 _PROJECTIVE = frozenset({"left_of", "right_of", "in_front_of", "behind"})
 _OBJECT_VERBS = frozenset({"move", "shift", "push", "pull", "carry", "lift", "drag", "slide"})
 _RELEASE_VERBS = {"release", "drop", "let"}
@@ -353,6 +354,8 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
             flags.add(PARAM_TYPE)  # "pick up the table": whichever table, none can be carried
     if ROBOT in reference or (figure != ROBOT and figure in reference):
         flags.add(PARAM_TYPE)
+    if len(s.nps) == 2 and any(p < s.nps[0].start and ctx.tokens[p].text not in _LOWERING for p in s.preps):
+        flags.add(PARAM_TYPE)  # only "put down / put back X on Y" moves a particle before the object
     figures: tuple[str, ...] = ()
     if cmd not in ("robot_movement", "robot_orientation") and grounds:
         fslot = 1 if (cmd == "object_retrieval" and len(grounds) == 2 and s.root_prep is None

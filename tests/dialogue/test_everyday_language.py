@@ -312,3 +312,16 @@ def test_a_part_noun_names_the_furniture_it_belongs_to(scene_kb, talk):
 def test_a_pp_on_the_held_object_is_its_destination_not_a_tie(scene_kb, talk):
     ins = _one(talk(scene_kb("flat", holding="PAPER"), "put the newspaper on the sofa in the living room")[0])
     assert (ins.figure, ins.reference, ins.ssr) == ("PAPER", ("F-sofa",), "on")
+
+
+@pytest.mark.parametrize("utterance,reference", [
+    ("put down the mug on the desk", ("F-desk",)), ("set down the mug next to the radio", ("RADIO",)),
+])
+def test_a_particle_before_the_object_keeps_the_destination(scene_kb, talk, utterance, reference):
+    ins = _one(talk(scene_kb("flat", holding="MUG2"), utterance)[0])
+    assert (ins.command, ins.figure, ins.reference) == ("object_movement", "MUG2", reference)
+
+
+def test_pick_up_x_on_y_is_no_placement(scene_kb, talk):
+    out, = talk(scene_kb("flat"), "pick up the radio on the desk")  # the radio is on the sideboard
+    assert not any(i.command == "object_movement" for i in out.instructions)
