@@ -31,6 +31,7 @@ _CONTRACTIONS = {
     "i'll": ("i", "'ll"), "you'll": ("you", "'ll"), "let's": ("let", "us"), "it's": ("it", "'s"),
     "that's": ("that", "'s"), "there's": ("there", "'s"), "here's": ("here", "'s"), "what's": ("what", "'s"),
     "we'll": ("we", "'ll"), "you're": ("you", "'re"), "i've": ("i", "'ve"), "we'd": ("we", "'d"),
+    "whatever's": ("whatever", "'s"), "which's": ("which", "'s"), "who's": ("who", "'s"),
 }
 
 
@@ -234,6 +235,15 @@ def _relatives(words: list[_Word]) -> list[_Word]:
         nxt = w[k + 1] if k + 1 < len(w) else ""
         # "that is by", "which are on", "that's near"
         if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 2 < len(w) and _is_p(w[k + 2]):
+            k += 2
+            continue
+        if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 2 < len(w) and w[k + 2] in ("nearest", "closest"):
+            to = k + 3 < len(w) and w[k + 3] == "to"
+            out.append(("nearest to", words[k + 2][1], words[k + 3 if to else k + 2][2]))  # "that's closest to"
+            k += 4 if to else 3
+            continue
+        if x[0] == "whatever" and nxt in _COPULA:  # "bring me whatever is on the armchair"
+            out.extend([("the", x[1], x[1]), ("thing", x[1], x[2])])
             k += 2
             continue
         if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 3 < len(w) and w[k + 2] in _PARTICIPLES \

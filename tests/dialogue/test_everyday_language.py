@@ -325,3 +325,13 @@ def test_a_particle_before_the_object_keeps_the_destination(scene_kb, talk, utte
 def test_pick_up_x_on_y_is_no_placement(scene_kb, talk):
     out, = talk(scene_kb("flat"), "pick up the radio on the desk")  # the radio is on the sideboard
     assert not any(i.command == "object_movement" for i in out.instructions)
+
+
+def test_a_superlative_inside_a_relative(scene_kb, talk):
+    ins = _one(talk(scene_kb("carehome", holding="MAG"), "put it on the chair which is nearest the window")[0])
+    assert ins.reference == ("F-chair1",)
+
+
+def test_whatever_is_there_is_the_thing_there(scene_kb, talk):
+    ins = _one(talk(scene_kb("carehome"), "bring me whatever's on the armchair")[0])
+    assert ins.figure == "MAG"
