@@ -54,6 +54,12 @@ VERB_PHRASES: dict[tuple[str, ...], str] = {
     ("can", "i", "have"): "bring me", ("could", "i", "have"): "bring me", ("may", "i", "have"): "bring me",
     ("can", "i", "get"): "bring me", ("could", "i", "get"): "bring me", ("can", "you", "get", "me"): "bring me",
     ("i", "'d", "like"): "bring me", ("i", "would", "like"): "bring me",
+    # turns said by their amount
+    ("face", "the", "other", "way"): "turn around", ("turn", "the", "other", "way"): "turn around",
+    ("do", "a", "u", "turn"): "turn around", ("make", "a", "u", "turn"): "turn around",
+    ("do", "a", "half", "turn"): "turn around", ("turn", "half", "way", "round"): "turn around",
+    ("turn", "halfway", "round"): "turn around", ("about", "face"): "turn around",
+    ("a", "quarter", "turn"): "", ("a", "quarter", "of", "a", "turn"): "",
     # openers that ask nothing themselves
     ("when", "you", "get", "a", "chance"): "", ("if", "you", "get", "a", "chance"): "",
     ("when", "you", "have", "a", "moment"): "", ("if", "you", "have", "a", "moment"): "",

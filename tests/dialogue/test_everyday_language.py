@@ -335,3 +335,12 @@ def test_a_superlative_inside_a_relative(scene_kb, talk):
 def test_whatever_is_there_is_the_thing_there(scene_kb, talk):
     ins = _one(talk(scene_kb("carehome"), "bring me whatever's on the armchair")[0])
     assert ins.figure == "MAG"
+
+
+@pytest.mark.parametrize("utterance,dsr,ssr", [
+    ("face the other way", "around", None), ("please do a u-turn", "around", None),
+    ("turn a quarter turn to the left", "toward", "left_of"),
+])
+def test_turns_said_by_their_amount(scene_kb, talk, utterance, dsr, ssr):
+    ins = _one(talk(scene_kb("carehome"), utterance)[0])
+    assert (ins.command, ins.dsr, ins.ssr) == ("robot_orientation", dsr, ssr)
