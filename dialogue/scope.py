@@ -47,6 +47,7 @@ massage kill destroy break eat drink smoke milk pour unload load pack unpack sew
 paint draw type print scan search google tweet post schedule note
 """.split())
 ACTIVITY_REPLIES = {
+    "I can't check on things for you": "check",
     "I can't make calls or pass on messages": "call phone ring text email e-mail message tell remind ask say "
                                               "speak talk chat tweet post schedule note send contact",
     "I can't cook or make drinks": "cook make prepare bake fry brew microwave boil heat pour",
@@ -96,6 +97,10 @@ def _clauses(tokens: Sequence[Token]) -> list[tuple[int, int, int]]:
                                                            or _lemma(tokens[j].text) in _OUT_OF_SCOPE
                                                            or tokens[j].text in CHORES)):
                 cuts.append(k)
+        elif 0 < k and k + 1 < len(tokens) and tokens[k - 1].tags[0] in ("N", "PRO") \
+                and _lemma(t.text) in _OUT_OF_SCOPE - {"ring", "call", "book", "order"} and t.tags[0] != "DET" \
+                and tokens[k + 1].tags[0] in ("DET", "POSS", "PRO"):
+            cuts.append(k)  # "go to the kitchen, wash the cup": the comma is lost, the verb is not
     cuts.append(len(tokens))
     out = []
     for a, b in zip(cuts, cuts[1:]):
@@ -163,7 +168,7 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
     nxt = words[h + 1] if h + 1 < len(words) else ""
     acts = any(w in lx.VERBS and w not in ("see", "show", "watch", "check") for w in words)
     # household chores and idioms worded with verbs the robot knows ("take out the rubbish", "get the door")
-    chore = _chore(words, h)
+    chore = _chore(words, h, kb)
     if chore is not None:
         return chore
     # questions: "what time is it", "is it raining", "where are my glasses", "have you seen my keys"
@@ -194,6 +199,12 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
             return SWITCH_REPLY  # "turn up the volume", "turn the radio down" (not "turn down the hall")
     if verb in ("pull", "draw", "shut", "push") and any(w in DEVICE_OBJECTS for w in words[h + 1:h + 4]):
         return DEVICE_REPLY
+    # checking on things, and postures the robot has not got
+    if verb in ("see", "check", "look", "find") and nxt in ("who", "what", "if", "whether", "why", "how", "when"):
+        return "Sorry, I can't check on things for you; " + OFFER
+    if words[h:h + 2] in (["sit", "down"], ["stand", "up"], ["lie", "down"], ["get", "up"], ["sit", "up"]) \
+            and all(w in ("please", "now") for w in words[h + 2:]):
+        return "Sorry, I can't sit, stand up or lie down; " + OFFER
     # accompanying a person: "follow me", "come with me", "walk me to the bathroom", "stay with me"
     if verb in ACCOMPANY_VERBS or (verb in ("come", "walk", "go", "stay", "sit", "wait", "be") and nxt == "with"):
         return ACCOMPANY_REPLY
@@ -220,8 +231,8 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
     if (verb not in lx.VERBS and not known_verb(verb) and verb not in INTERJECTIONS and _unlisted(verb)
             and (nxt == "" or nxt in lx.DETERMINERS or nxt in lx.POSSESSIVES or nxt in lx.PRONOUNS)
             and len(words) > 1 and not _spatial_after(tokens, words[h]) and not kb.lookup(verb)
-            and verb not in kb.vocabulary() and (h == 0 or words[h - 1] not in SUBJECTS)):
-        return f"Sorry, I don't know how to {verb} things; " + OFFER
+            and verb not in kb.vocabulary() and not (h > 0 and words[0] in SUBJECTS)):
+        return f"Sorry, I don't know how to {verb}; " + OFFER
     return None
 
 
@@ -265,7 +276,7 @@ CHORES: dict[str, dict[str, str]] = {  # verb -> object -> reply: a chore or idi
 }
 
 
-def _chore(words: list[str], h: int) -> str | None:
+def _chore(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
     """"take out the rubbish", "set the table", "get the door": the reply, when nothing that names a
     place follows (then it is a carry: "take the bin to the hall")."""
     objects = CHORES.get(words[h])
@@ -278,6 +289,8 @@ def _chore(words: list[str], h: int) -> str | None:
             and w not in ("out", "up", "please", "me", "us", "now")]
     if rest and rest[-1] in ("on", "off"):
         rest = rest[:-1]  # "put the kettle on"
+    if rest and (rest[0] in lx.PRONOUNS or any(_kind(kb, g) == "person" for g in kb.lookup(rest[0]))):
+        rest = rest[1:]  # "give juan a hug"
     if not rest or rest[0] not in objects:
         return None
     if any(w in lx.PREPOSITIONS and w not in ("out", "up") for w in rest[1:]):
@@ -429,4 +442,6 @@ def screen(tokens: Sequence[Token], kb: KnowledgeBase, known_verb) -> tuple[list
             replies.append(reply)
     while kept and kept[-1].text in ("and", "&", "then"):
         kept.pop()
+    if replies and [t.text for t in kept if t.tags[0] != "FIL"] in (["go"], ["come"], ["run"], ["please", "go"]):
+        kept = []  # "go and see who is at the door": the going was only for what is declined
     return kept, replies
