@@ -187,7 +187,7 @@ class Dialogue:
         rest = [t for t in tokens[k:] if t.tags != ("END",)]
         while rest and rest[0].text in ("instead", "then", "rather", "please"):
             rest.pop(0)
-        if rest and rest[-1].text in ("instead", "rather"):  # "the study instead"
+        while rest and rest[-1].text in ("instead", "rather", "sorry", "please"):  # "the study instead"
             rest.pop()
             marker = marker or ("instead",)
         nots = [i for i, t in enumerate(rest) if t.text == "not"]
@@ -198,7 +198,7 @@ class Dialogue:
             return None
         if any(t.tags[0] == "V" and t.text in lx.VERBS for t in rest[:2]):
             # "actually, put it back": a new instruction instead of the last one
-            self._cancels = bool(self.last_instructions) or pending is not None
+            self._cancels = pending is None and bool(self.last_instructions)
             self.pending = None
             return self._fresh(text, rest, "")
         if pending is not None:
@@ -224,7 +224,7 @@ class Dialogue:
             self._expected_room, self._expected_held, self._held_known, self.refs, came = state
             del self._came_from[came:]
         self.pending = None
-        self._cancels = True
+        self._cancels = pending is None  # what ran before a pending question is not what is corrected
         new_tokens = normalize.clean(tokenize(new_text, self._vocab), new_text, self.kb, self._vocab,
                                      self.model.verb_support)
         interp = self._fresh(new_text, new_tokens, "")

@@ -313,3 +313,15 @@ def test_specs_are_not_drinking_glasses(kbs, model):
     assert not acts(flat)
     (care,) = talk(kbs["carehome"], model, "bring me my specs")
     assert acts(care) == [("object_retrieval", "to", "at", "G1", ("user",))]
+
+
+def test_a_trailing_apology_marks_a_correction(kbs, model):
+    _, out = talk(kbs["flat"], model, "go to the kitchen", "the bathroom, sorry")
+    assert acts(out) == [("robot_movement", "to", "at", "robot", ("bathroom",))] and is_cancel(out.instructions[0])
+
+
+def test_correcting_a_pending_request_cancels_nothing_that_runs(kbs, model):
+    # the question interrupts "take the book to …": nothing of it runs, so nothing is called off
+    _, q, out = talk(kbs["flat"], model, "go to the hall", "take the book to the kitchen", "sorry, I meant the study")
+    assert q.clarification is not None
+    assert not any(is_cancel(i) for i in out.instructions)
