@@ -5,29 +5,36 @@ People, older adults especially, do not speak in the sentences our grammar was w
 asked, so it goes before tagging. Everything here works on tokens, which keep their character
 offsets into the original text: the words the user said stay what the robot quotes back.
 
-In order:
- 1. **fillers**: "um", "uh", "er", "erm", "hmm", "you know" (not "do you know"), "I guess";
+In order (``clean``):
+ 1. **fillers and asides**: "um", "uh", "er", "oh", "you know" (not "do you know"), "I guess",
+    "what's it called", a placeholder ("the thingy, the remote"), "like" (not "I'd like");
  2. **restarts**: a fragment broken off at a dash or "..." that ends in a word that cannot end
-    a phrase ("take the — bring me the cup"), or a determiner followed straight by a verb
-    ("take the bring me the cup"), is dropped;
- 3. **repeats**: a word or a run of up to three words said twice in a row ("go, go to the",
-    "to the, to the kitchen") is said once;
- 4. **self-corrections inside the utterance**: "go to the kitchen, no wait, the living room",
+    a phrase is dropped when a verb follows ("take the — bring me the cup") and repaired when
+    the phrase is said again ("put it on the — on the counter"); a noun phrase said again after
+    a dash corrects it ("this plate- er, this cup"); a determiner followed straight by a verb
+    ("take the bring me the cup") starts over too; an ellipsis ends no sentence;
+ 3. **repeats**: a run of up to six words said twice in a row ("go, go to the", "to the, to
+    the kitchen") is said once;
+ 4. **indirect requests**: "would you mind bringing …", "I'd like you to …", "could I have X"
+    (= bring me X), "be a dear and …" read as the plain imperative;
+ 5. **synonyms** (``dialogue.synonyms``): a word the map does not use ("settee", "telly",
+    "kitchenette") becomes the map's word for the same thing ("couch", "tv", "kitchen");
+ 6. **self-corrections inside the utterance**: "go to the kitchen, no wait, the living room",
     "bring me the cup — sorry, I mean the mug", "put it on the table, actually on the desk":
     the phrase after the marker replaces the phrase of the same kind before it (a preposition
     phrase replaces the last preposition phrase; a noun phrase the last noun phrase naming the
     same kind of thing: a room for a room, furniture for furniture, an object for an object);
     after a marker a new verb starts the instruction over;
- 5. **put it back** phrasings: "return it to where it was", "put it back where you found it",
-    "take it back to where it came from" read as "put it back" (its recorded origin);
- 6. **trailing politeness**: "please", "thanks", "thank you", "for me", "if you would",
-    "if you don't mind" at the end of an instruction;
- 7. **synonyms** (``dialogue.synonyms``): a word the map does not use ("settee", "telly",
-    "kitchenette") becomes the map's word for the same thing ("couch", "tv", "kitchen"), and a
-    verb training has hardly seen the common verb of its frame ("hang X in Y" → put, "nip to
-    the kitchen" → go).
+ 7. **put it back** phrasings: "return it to where it was", "put that back where you found
+    it", "take it back to where it came from" read as "put it back" (its recorded origin);
+ 8. **trailing politeness**: "please", "thanks", "thank you", "for me", "if you don't mind",
+    "that'd be great" at the end of an instruction;
+ 9. **verbs** training has hardly seen, read as the common verb of their frame ("hang X in Y"
+    → put, "nip to the kitchen" → go), when the model's verb counts are given.
 
-Each step is one pass over the tokens, so normalising costs microseconds, not milliseconds.
+Cancellations ("forget it", "oh, never mind, leave it", "forget that, put it back") are found
+by ``is_cancel`` / ``split_cancel`` on the cleaned tokens. Each step is one pass over the
+tokens: a short utterance is cleaned in about a tenth of a millisecond.
 """
 from __future__ import annotations
 
@@ -37,7 +44,7 @@ from collections.abc import Sequence
 from dialogue import lexicon as lx
 from dialogue.kb import KnowledgeBase
 from dialogue.pos_tagger import Token, tokenize
-from dialogue.synonyms import first_words, in_lexicon, known_words, map_verb, map_word, split_plural
+from dialogue.synonyms import first_words, in_lexicon, known_words, map_verb, map_word
 
 FILLER_WORDS = frozenset("um umm uh uhh uhm er erm err hmm hm mm mmm ah eh ahh oh ooh".split())
 # Placeholder nouns said while searching for a word; before another noun phrase they are an aside.
@@ -658,5 +665,4 @@ def clean(tokens: Sequence[Token], text: str, kb: KnowledgeBase, vocab: frozense
     return out
 
 
-__all__ = ["apply_corrections", "clean", "correction_marker", "is_cancel", "replace_phrase", "split_cancel",
-           "split_plural"]
+__all__ = ["apply_corrections", "clean", "correction_marker", "is_cancel", "replace_phrase", "split_cancel"]

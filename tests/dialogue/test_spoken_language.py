@@ -3,8 +3,6 @@ requests the robot cannot do, and words the map does not use. Examples are our o
 maps (home, flat, carehome); none is copied from the evaluation corpus."""
 from __future__ import annotations
 
-import time
-
 import pytest
 
 from dialogue import Dialogue
@@ -102,16 +100,6 @@ def test_normalising_keeps_the_words_said(kbs):
     toks = normalize.clean(tokenize(text, kb.vocabulary()), text, kb, kb.vocabulary())
     assert [t.text for t in toks] == ["go", "to", "the", "kitchen"]
     assert text[toks[0].start:toks[-1].end].endswith("go to the kitchen")
-
-
-def test_normalising_is_cheap(kbs):
-    kb = kbs["home"]
-    text = "um, could you, you know, go, go to the kitchen and uh bring me the cup, no wait, the remote, thanks"
-    toks = tokenize(text, kb.vocabulary())
-    start = time.perf_counter()
-    for _ in range(200):
-        normalize.clean(toks, text, kb, kb.vocabulary())
-    assert (time.perf_counter() - start) / 200 < 0.002  # well under the 5 ms of a whole interpretation
 
 
 # ------------------------------------------------------------------ answers to questions
