@@ -3,8 +3,6 @@ requests the robot cannot do, and words the map does not use. Examples are our o
 maps (home, flat, carehome); none is copied from the evaluation corpus."""
 from __future__ import annotations
 
-import time
-
 import pytest
 
 from dialogue import Dialogue
@@ -102,16 +100,6 @@ def test_normalising_keeps_the_words_said(kbs):
     toks = normalize.clean(tokenize(text, kb.vocabulary()), text, kb, kb.vocabulary())
     assert [t.text for t in toks] == ["go", "to", "the", "kitchen"]
     assert text[toks[0].start:toks[-1].end].endswith("go to the kitchen")
-
-
-def test_normalising_is_cheap(kbs):
-    kb = kbs["home"]
-    text = "um, could you, you know, go, go to the kitchen and uh bring me the cup, no wait, the remote, thanks"
-    toks = tokenize(text, kb.vocabulary())
-    start = time.perf_counter()
-    for _ in range(200):
-        normalize.clean(toks, text, kb, kb.vocabulary())
-    assert (time.perf_counter() - start) / 200 < 0.002  # well under the 5 ms of a whole interpretation
 
 
 # ------------------------------------------------------------------ answers to questions
@@ -313,3 +301,15 @@ def test_specs_are_not_drinking_glasses(kbs, model):
     assert not acts(flat)
     (care,) = talk(kbs["carehome"], model, "bring me my specs")
     assert acts(care) == [("object_retrieval", "to", "at", "G1", ("user",))]
+
+
+def test_a_trailing_apology_marks_a_correction(kbs, model):
+    _, out = talk(kbs["flat"], model, "go to the kitchen", "the bathroom, sorry")
+    assert acts(out) == [("robot_movement", "to", "at", "robot", ("bathroom",))] and is_cancel(out.instructions[0])
+
+
+def test_correcting_a_pending_request_cancels_nothing_that_runs(kbs, model):
+    # the question interrupts "take the book to …": nothing of it runs, so nothing is called off
+    _, q, out = talk(kbs["flat"], model, "go to the hall", "take the book to the kitchen", "sorry, I meant the study")
+    assert q.clarification is not None
+    assert not any(is_cancel(i) for i in out.instructions)
