@@ -1,0 +1,269 @@
+"""Everyday phrasings rewritten into the forms the grammar reads (before tagging; word level).
+
+The Table 7.4 grammar has imperatives with NP and PP parameters only. People also say "let go of
+it", "can I have the remote", "turn right by 90 degrees", "the magazine sitting on the sofa", "the
+shelf the vase is on", "all of the books", "…, then the slippers", "the mug in the study, bring it
+to me", "I'd like the jug taken to the kitchen". Each rewrite below maps one such family onto the
+grammar's own form, keeping every word's character span, so the rest of the pipeline (tags,
+parses, grounding) is unchanged. Each is written for a class of sentences, not for one sentence.
+"""
+from __future__ import annotations
+
+from dialogue import lexicon as lx
+
+_Word = tuple[str, int, int]  # (word, start, end) in the utterance
+
+
+def rephrase(words: list[_Word], text: str) -> list[_Word]:
+    """All rewrites, in the order they depend on each other."""
+    out = _dislocated(_right_hand(words), text)
+    return _quantifiers(_relatives(_intensifiers(_angles(_ellipsis(_verb_phrases(_wanted_done(out)))))))
+
+
+def _right_hand(words: list[_Word]) -> list[_Word]:
+    """"The right-hand side" is "the right side": "hand" here is no noun (nor the verb "hand")."""
+    return [x for k, x in enumerate(words)
+            if not (x[0] == "hand" and 0 < k < len(words) - 1 and words[k - 1][0] in ("left", "right")
+                    and words[k + 1][0] in ("side", "end", "corner", "edge"))]
+
+
+_DONE = frozenset({"brought", "taken", "put", "moved", "carried", "placed", "set", "left"})
+_WANT = (("i", "'d", "like"), ("i", "would", "like"), ("i", "want"), ("i", "need"), ("we", "need"),
+         ("she", "wants"), ("he", "wants"), ("mum", "wants"), ("dad", "wants"))
+
+
+def _wanted_done(words: list[_Word]) -> list[_Word]:
+    """"I'd like the bottle brought to the dining table" = "take the bottle to the dining table"."""
+    w = [x[0] for x in words]
+    for k in range(len(w)):
+        for phrase in _WANT:
+            n = len(phrase)
+            if tuple(w[k:k + n]) != phrase:
+                continue
+            j = next((j for j in range(k + n + 1, len(w) - 1) if w[j] in _DONE and _is_p(w[j + 1])), None)
+            if j is None:
+                return words
+            a, b = words[k][1], words[k + n - 1][2]
+            return words[:k] + [("take", a, b)] + words[k + n:j] + words[j + 1:]
+    return words
+
+
+def _dislocated(words: list[_Word], text: str) -> list[_Word]:
+    """"The mug that's in the study, bring it to me": a noun phrase said first and taken up by
+    "it" later is read in the pronoun's place ("bring the mug that's in the study to me")."""
+    comma = text.find(",")
+    if comma < 0:
+        return words
+    head = [x for x in words if x[2] <= comma]
+    rest = words[len(head):]
+    if len(head) < 2 or head[0][0] not in lx.DETERMINERS | lx.POSSESSIVES or not rest:
+        return words
+    if any(w in lx.VERBS and w not in ("left", "set") for w, _, _ in head):
+        return words
+    k = next((i for i, x in enumerate(rest) if x[0] in ("it", "them") and i > 0), None)
+    if k is None:
+        return words
+    return rest[:k] + head + rest[k + 1:]
+
+
+def _ellipsis(words: list[_Word]) -> list[_Word]:
+    """"go to the living room and then to the bedroom", "grab the brush, then the slippers": a
+    goal with no verb of its own after "then" repeats the last verb (and its "to"), said where
+    "then" ends."""
+    out: list[_Word] = []
+    verb: _Word | None = None
+    path: _Word | None = None  # the path preposition right after that verb ("go to")
+    for k, x in enumerate(words):
+        out.append(x)
+        if x[0] in lx.VERBS:
+            verb = x
+            nxt = words[k + 1][0] if k + 1 < len(words) else ""
+            path = words[k + 1] if nxt in ("to", "into", "onto", "towards", "toward") else None
+        nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        if x[0] == "then" and verb is not None and nxt in ("to", "into", "onto", "over", "back"):
+            out.append((verb[0], x[2], x[2]))
+        elif x[0] == "then" and verb is not None and (nxt in lx.DETERMINERS or nxt in lx.POSSESSIVES):
+            # "grab the hairbrush, then the slippers"; "go to the bathroom, then the kitchen"
+            out.append((verb[0], x[2], x[2]))
+            if path is not None:
+                out.append((path[0], x[2], x[2]))
+    return out
+
+
+_INTENSIFIERS = frozenset({"well", "just", "directly", "straight", "exactly", "right", "immediately", "safely"})
+
+
+def _intensifiers(words: list[_Word]) -> list[_Word]:
+    """Degree words in front of a preposition say nothing the grammar reads: "well clear of",
+    "right next to", "just by", "straight to". "Right" after a verb is a direction ("turn right
+    into the hall") and stays."""
+    out: list[_Word] = []
+    for k, x in enumerate(words):
+        nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        prev = out[-1][0] if out else ""
+        if x[0] in _INTENSIFIERS and (_is_p(nxt) or nxt == "clear") and nxt not in ("of",) \
+                and not (x[0] == "right" and (prev in lx.VERBS or prev in lx.AMBIGUOUS or prev in ("the", "your", "my"))):
+            continue
+        out.append(x)
+    return out
+
+
+def _quantifiers(words: list[_Word]) -> list[_Word]:
+    """"all (of) the books", "both of the cups": the quantifier is the NP's determiner."""
+    out: list[_Word] = []
+    for k, x in enumerate(words):
+        if k + 1 < len(words) and words[k + 1][0] == "way":  # "all the way around"
+            out.append(x)
+            continue
+        if out and x[0] in ("the", "of", "my", "your", "these", "those") and out[-1][0] in lx.QUANTIFIERS:
+            continue
+        if len(out) > 1 and x[0] in ("the", "my", "your") and out[-1][0] == "of" and out[-2][0] in lx.QUANTIFIERS:
+            out.pop()
+            continue
+        out.append(x)
+    return out
+
+
+def _verb_phrases(words: list[_Word]) -> list[_Word]:
+    """Multi-word verbs the grammar has no rule for become their sense: "let go of" is "release"
+    (its object follows), "let go" alone "release it", "can I have" "bring me"."""
+    out: list[_Word] = []
+    k = 0
+    while k < len(words):
+        for phrase, verb in lx.VERB_PHRASES.items():
+            n = len(phrase)
+            if tuple(w for w, _, _ in words[k:k + n]) == phrase:
+                a, b = words[k][1], words[k + n - 1][2]
+                out.extend((v, a, b) for v in verb.split())
+                k += n
+                break
+        else:
+            out.append(words[k])
+            k += 1
+    return out
+
+
+def _angles(words: list[_Word]) -> list[_Word]:
+    """"turn (right) (by) 90 degrees": the angle is the turn the direction already names (a right
+    or left turn is a quarter turn); "180 degrees" is turning around. Other angles are dropped."""
+    out: list[_Word] = []
+    for k, x in enumerate(words):
+        if x[0] in ("degrees", "degree", "deg"):
+            continue
+        nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        after = words[k + 2][0] if k + 2 < len(words) else ""
+        if nxt in ("degrees", "degree", "deg") and (x[0].isdigit() or x[0] in lx.NUMBERS):
+            if x[0] in ("180", "one-eighty"):
+                out.append(("around", x[1], words[k + 1][2]))
+            continue
+        if x[0] == "by" and (nxt.isdigit() or nxt in lx.NUMBERS) and after in ("degrees", "degree", "deg"):
+            continue
+        out.append(x)
+    return out
+
+
+_COPULA = frozenset({"is", "are", "'s", "sits", "stands", "lies", "was"})
+_RELATIVE = frozenset({"that", "which", "who"})
+_LEFT_VERBS = frozenset({"left", "put", "placed", "set", "dropped", "keeps", "keep", "kept", "stored", "leaves",
+                         "puts", "hid", "hides"})
+_HOLDING = frozenset({"holding", "having", "carrying", "containing", "supporting", "bearing"})
+_PARTICIPLES = frozenset({"sitting", "lying", "standing", "resting", "placed", "located", "kept",
+                          "sat", "stored", "laying", "hanging", "waiting"})
+
+
+def _is_p(word: str) -> bool:
+    return word != "of" and (word in lx.PREPOSITIONS or any(k[0] == word for k in lx.MULTIWORD_PREPOSITIONS))
+
+
+def _relatives(words: list[_Word]) -> list[_Word]:
+    """Relative clauses and reduced relatives that restrict a noun, as the PP the grammar reads:
+    "the magazine sitting on the sofa" / "the one that's by the window" → "the magazine on the
+    sofa" / "the one by the window"; "the shelf (that) the vase is on" → "the shelf with the
+    vase" (what the vase is on; ``with`` is NP-internal, ``dialogue.grounding``)."""
+    w = [x[0] for x in words]
+    out: list[_Word] = []
+    k = 0
+    while k < len(words):
+        x = words[k]
+        prev = w[k - 1] if k > 0 else ""
+        noun_before = bool(prev) and prev not in lx.VERBS and prev not in lx.PREPOSITIONS \
+            and prev not in lx.DETERMINERS and prev not in lx.FILLERS and prev not in ("you", "i", "me")
+        nxt = w[k + 1] if k + 1 < len(w) else ""
+        # "that is by", "which are on", "that's near"
+        if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 2 < len(w) and _is_p(w[k + 2]):
+            k += 2
+            continue
+        if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 2 < len(w) and w[k + 2] in ("nearest", "closest"):
+            to = k + 3 < len(w) and w[k + 3] == "to"
+            out.append(("nearest to", words[k + 2][1], words[k + 3 if to else k + 2][2]))  # "that's closest to"
+            k += 4 if to else 3
+            continue
+        if x[0] == "whatever" and nxt in _COPULA:  # "bring me whatever is on the armchair"
+            out.extend([("the", x[1], x[1]), ("thing", x[1], x[2])])
+            k += 2
+            continue
+        if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 3 < len(w) and w[k + 2] in _PARTICIPLES \
+                and _is_p(w[k + 3]):
+            k += 3
+            continue
+        # "sitting on", "that is sitting on"
+        if x[0] in _PARTICIPLES and k > 0 and (noun_before or prev in _COPULA) and _is_p(nxt) \
+                and not (prev in lx.PRONOUNS and prev not in ("one",)):
+            k += 1
+            continue
+        if x[0] in _COPULA and prev in _RELATIVE and nxt in _PARTICIPLES:
+            k += 1
+            continue
+        # "the nightstand nearest (to) the wardrobe": a superlative relation (``dialogue.grounding``)
+        if x[0] in ("nearest", "closest") and noun_before and nxt not in ("one",):
+            out.append(("nearest to", x[1], words[k + 1][2] if nxt == "to" else x[2]))
+            k += 2 if nxt == "to" else 1
+            continue
+        # "the one holding the cup", "the shelf carrying the vase": "with"
+        if x[0] in _HOLDING and noun_before:
+            out.append(("with", x[1], x[2]))
+            k += 1
+            continue
+        # "the jar that has the red lid", "the side table that has the cup on it": "with"
+        if x[0] in _RELATIVE and noun_before and nxt in ("has", "have", "holds", "carries") and k + 2 < len(w):
+            out.append(("with", x[1], words[k + 1][2]))
+            j = k + 2
+            while j < len(w) and not (_is_p(w[j]) and j + 1 < len(w) and w[j + 1] in ("it", "them")):
+                if w[j] in lx.VERBS or w[j] in ".!?;" or w[j] in lx.CONJUNCTIONS:
+                    break
+                out.append(words[j])
+                j += 1
+            if j + 1 < len(w) and _is_p(w[j]) and w[j + 1] in ("it", "them"):
+                j += 2  # "… on it"
+            k = j
+            continue
+        # "the cup (that) my daughter left on the coffee table": the place it was left is where it is
+        start2 = k + 1 if x[0] in _RELATIVE else k
+        if noun_before and start2 < len(w) and w[start2] in ("the", "my", "a", "your", "his", "her", "our", "i", "you",
+                                                             "she", "he", "we", "they"):
+            j = start2 + (1 if w[start2] in ("i", "you", "she", "he", "we", "they") else 2)
+            while j < len(w) and j < start2 + 4 and w[j] not in _LEFT_VERBS and not _is_p(w[j]):
+                j += 1
+            if j + 1 < len(w) and w[j] in _LEFT_VERBS and _is_p(w[j + 1]) and w[j + 1] not in ("to", "into", "onto"):
+                k = j + 1
+                continue
+        # "the cabinet with the tablets on it": the "on it" only repeats the "with"
+        if x[0] in ("on", "in") and nxt in ("it", "them") and "with" in [y[0] for y in out[-5:]]:
+            k += 2
+            continue
+        # object relative: "(that) the vase is on" closing the noun phrase
+        start = k + 1 if x[0] in _RELATIVE else k
+        if start < len(w) and w[start] in ("the", "my", "a", "your") and noun_before:
+            j = start + 1
+            while j < len(w) and j < start + 5 and w[j] not in _COPULA and not _is_p(w[j]) and w[j] not in lx.VERBS:
+                j += 1
+            if j + 1 < len(w) and w[j] in _COPULA and _is_p(w[j + 1]) and w[j + 1] not in ("to", "into", "onto") \
+                    and (j + 2 >= len(w) or _is_p(w[j + 2]) or w[j + 2] in lx.CONJUNCTIONS
+                         or w[j + 2] in ".!?;," or w[j + 2] in lx.FILLERS):
+                out.append(("with", x[1], x[2]))
+                out.extend(words[start:j])
+                k = j + 2
+                continue
+        out.append(x)
+        k += 1
+    return out
