@@ -100,6 +100,7 @@ class GroundingContext:
     memo: dict = field(default_factory=dict)
     held: str | None = None  # what the robot will be holding by then (default: the KB's gripper)
     held_known: bool = False
+    sent_room: str | None = None  # the room earlier instructions sent the robot to
 
     def holding(self) -> str | None:
         return self.held if self.held_known else self.kb.holding()
@@ -472,8 +473,9 @@ def _local_context(cands: Sequence[str], ctx: GroundingContext) -> str | None:
     """The candidate the discourse or the robot's (future) local context singles out: the object
     in its gripper, else the only one mentioned in the last utterances, else the only one in the
     room the robot will be in by then (beyond the seed: its ch. 11 limitation) — for furniture
-    also the room it stands in now ("put it on the counter" in the bathroom), but not for
-    objects: "grab the bottle" with one bottle here and one next door is asked about."""
+    also the room it stands in now ("put it on the counter" in the bathroom); for objects only
+    a room it was sent to ("go to the kitchen", then "take the cup …": the kitchen's cup), not
+    one it merely stands in ("grab the bottle", one here and one next door: ask)."""
     held = ctx.holding()
     if held in cands:
         return held
@@ -485,8 +487,8 @@ def _local_context(cands: Sequence[str], ctx: GroundingContext) -> str | None:
     kinds = {ctx.kind_of(c) for c in cands}
     if not kinds <= {"mobile", "static"}:
         return None
-    if "mobile" in kinds and ctx.robot_room == ctx.kb.robot_room():
-        return None  # the robot's own room does not say which object ("grab the bottle": ask); where it is sent does
+    if "mobile" in kinds and ctx.robot_room == ctx.kb.robot_room() and ctx.robot_room != ctx.sent_room:
+        return None  # the room the robot merely stands in says no object ("grab the bottle": ask); one it was sent to does
     here = [c for c in cands if ctx.kb.entity(c).room == ctx.robot_room]
     return here[0] if len(here) == 1 else None
 

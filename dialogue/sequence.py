@@ -138,6 +138,7 @@ class SequenceContext:
     held: str | None = None  # what the robot will hold when this utterance starts
     held_known: bool = False
     exhaustive: bool = False  # benchmark baseline: no chart memo, every S at every index evaluated
+    sent_room: str | None = None  # where earlier instructions sent the robot (``grounding._local_context``)
 
 
 def _room_after(r: Reading, kb: KnowledgeBase, room: str | None) -> str | None:
@@ -217,6 +218,7 @@ def _run(tokens: Sequence[Token], tags: tuple[str, ...], ctx: SequenceContext, m
             continue
         longest = sents[0].length
         gctx = GroundingContext(ctx.kb, tokens, tags, cand.refs, ctx.utterance, room, ctx.focus, memo=memo,
+                                sent_room=ctx.sent_room,
                                 held=held, held_known=held_known)
         later = _later(named, i)
         if ctx.exhaustive:
