@@ -91,6 +91,7 @@ class Dialogue:
         self._last_readings: list[Reading] = []
         self._vocab = kb.vocabulary()
         self._expected_room: str | None = None
+        self._sent_room: str | None = None  # the room the last instructions sent the robot to
         self._expected_held: str | None = None
         self._held_known = False
         self._came_from: list[str] = []
@@ -293,7 +294,7 @@ class Dialogue:
             ctx = SequenceContext(self.kb, self.model, work.refs, self.turn, work.room,
                                   previous_room=next((r for r in reversed(self._came_from) if r != work.room), None),
                                   origins=self.origins, held=work.held, held_known=work.held_known,
-                                  exhaustive=self.exhaustive)
+                                  exhaustive=self.exhaustive, sent_room=self._sent_room)
             cand = extract_segment(seg, ctx)
             if not cand.readings:
                 alt = feedback_alteration(seg, [*self.last_instructions, *work.done])
@@ -502,6 +503,9 @@ class Dialogue:
             self._came_from.append(before)
         self.refs = work.refs
         self._expected_room = work.room
+        if work.room is not None and any(i.command in ("robot_movement", "object_movement", "object_retrieval")
+                                         for i in instructions):
+            self._sent_room = work.room
         self._expected_held, self._held_known = work.held, work.held_known
         self.last_instructions = tuple(instructions)
         self._last_readings = list(work.done_readings)
