@@ -344,3 +344,15 @@ def test_whatever_is_there_is_the_thing_there(scene_kb, talk):
 def test_turns_said_by_their_amount(scene_kb, talk, utterance, dsr, ssr):
     ins = _one(talk(scene_kb("carehome"), utterance)[0])
     assert (ins.command, ins.dsr, ins.ssr) == ("robot_orientation", dsr, ssr)
+
+
+def test_a_room_the_robot_was_sent_to_settles_the_object(scene_kb, talk, model):
+    import copy
+
+    from dialogue import Dialogue
+    d = Dialogue(scene_kb("lab"), copy.deepcopy(model))
+    d.interpret("go to the pen")
+    d.observe(scene_kb("lab", robot_pose=(9.5, 6.5, 0.0)))  # it is there now
+    assert d.kb.robot_room() == "pen"
+    ins = _one(d.interpret("grab the bottle"))
+    assert ins.figure == "B2"  # the pen's bottle
