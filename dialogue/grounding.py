@@ -423,7 +423,10 @@ def ground_nbar(nb: NBar, ctx: GroundingContext) -> Ground:
         coloured = [c for c in cands if ctx.kb.entity(c).color in colors]
         cands = coloured or cands
     if "other" in mods and len(cands) > 1:
-        cands = [c for c in cands if c not in (ctx.exclude or ctx.refs.recent(ctx.utterance)[:1])] or cands
+        # "the other cup": not the one just named, or else not the one in the gripper
+        held = ctx.holding()
+        cands = [c for c in cands if c not in (ctx.exclude or ctx.refs.recent(ctx.utterance)[:1]
+                                               or ((held,) if held else ()))] or cands
     quantity = _quantity(det, mods, nouns, cands, ctx)
     if quantity is not None:
         base = replace(base, quantity=quantity, indefinite=False)

@@ -17,7 +17,8 @@ _Word = tuple[str, int, int]  # (word, start, end) in the utterance
 def rephrase(words: list[_Word], text: str) -> list[_Word]:
     """All rewrites, in the order they depend on each other."""
     out = _dislocated(_right_hand(words), text)
-    return _quantifiers(_relatives(_intensifiers(_angles(_ellipsis(_verb_phrases(_wanted_done(out)))))))
+    out = _intensifiers(_here_there(_angles(_ellipsis(_verb_phrases(_wanted_done(out))))))
+    return _quantifiers(_relatives(out))
 
 
 def _right_hand(words: list[_Word]) -> list[_Word]:
@@ -91,6 +92,20 @@ def _ellipsis(words: list[_Word]) -> list[_Word]:
 
 
 _INTENSIFIERS = frozenset({"well", "just", "directly", "straight", "exactly", "right", "immediately", "safely"})
+
+
+def _here_there(words: list[_Word]) -> list[_Word]:
+    """"Put it over there on the couch", "leave it here by the door": the PP says where; the
+    pointing word before it adds nothing the robot can see."""
+    out: list[_Word] = []
+    for k, x in enumerate(words):
+        nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        if x[0] in ("here", "there") and _is_p(nxt) and out and out[-1][0] not in lx.VERBS:
+            if out[-1][0] == "over":
+                out.pop()
+            continue
+        out.append(x)
+    return out
 
 
 def _intensifiers(words: list[_Word]) -> list[_Word]:

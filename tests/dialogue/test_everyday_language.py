@@ -356,3 +356,13 @@ def test_a_room_the_robot_was_sent_to_settles_the_object(scene_kb, talk, model):
     assert d.kb.robot_room() == "pen"
     ins = _one(d.interpret("grab the bottle"))
     assert ins.figure == "B2"  # the pen's bottle
+
+
+def test_a_pointing_word_before_a_pp_adds_nothing(scene_kb, talk):
+    ins = _one(talk(scene_kb("apartment", holding="C2"), "put it over there on the couch")[0])
+    assert (ins.command, ins.reference) == ("object_movement", ("F-couch",))
+
+
+def test_the_other_one_is_not_the_one_in_hand(scene_kb, talk):
+    out, = talk(scene_kb("apartment", holding="C2"), "set the cup next to the other cup")  # three cups
+    assert out.clarification is not None and set(out.clarification.candidates) == {"C1", "C3"}
