@@ -60,6 +60,10 @@ def parse_answer(tokens: Sequence[Token], candidates: Sequence[str], kb: Knowled
         return Answer("choose", candidates[0])  # "either", "I don't mind", "whichever"
     if has_instruction and not yes and not no:
         return Answer("new")
+    if "with" in words and not open_choice:  # "the one with a book on it": what rests on it decides
+        holder = _holder_choice(tokens, candidates, kb)
+        if holder is not None:
+            return Answer("choose", holder)
     if not open_choice and len(candidates) > 1 and _EARLY & set(words):
         related = relational_choice(words, candidates, kb)  # before grounding reads "farthest from" as "from"
         if related is not None:
@@ -242,13 +246,17 @@ def _holder_choice(tokens: Sequence[Token], candidates: Sequence[str], kb: Knowl
     """"the one with the cup (on it)": the only candidate something so named rests on, or is in."""
     k = next(i for i, t in enumerate(tokens) if t.text == "with")
     rest = list(tokens[k + 1:])
+    if len(rest) > 2 and rest[-1].text in ("it", "them", "top") and rest[-2].text in ("on", "in", "inside"):
+        rest = rest[:-2]  # "with a book on it": the book names the thing, "on it" only says where
     for tags in tag_assignments(rest, limit=4):
         spans = [(j, nps) for (i, j), nps in noun_phrases(tags).items() if i == 0]
         if not spans:
             continue
-        _, nps = max(spans, key=lambda x: x[0])
+        end, nps = max(spans, key=lambda x: x[0])
         g = ground_np(nps[0], GroundingContext(kb, rest, tags))
         things = g.ids or g.candidates
+        if not things or rest[0].text in ("a", "an", "some", "any"):
+            things = tuple(things) + kb.lookup(rest[end - 1].text)  # "a book": any book
         holders = set()
         for x in things:
             try:

@@ -108,7 +108,7 @@ def test_normalising_keeps_the_words_said(kbs):
     ("the right-hand one", "F-stable1"),
     ("the one closer to you", "F-stable2"),
     ("the one farthest from the armchair", "F-stable1"),
-    ("the one with the book on it", "F-stable1"),
+    ("the one with a book on it", "F-stable1"),
     ("the one holding the cup", "F-stable2"),
     ("the one the book is on", "F-stable1"),
     ("the second one", None),
@@ -136,10 +136,10 @@ def test_an_answer_with_nothing_to_refine_is_answered(kbs, model):
 # ------------------------------------------------------------------ out of scope
 @pytest.mark.parametrize("text", [
     "close the bedroom door", "could you turn the lamp off", "put the kettle on", "switch the telly on",
-    "unlock the front door", "look for my purse", "find my phone", "help me get up", "come with me to the hall",
+    "unlock the back door", "look for my purse", "find my phone", "help me get up", "come with me to the hall",
     "follow the carer", "what's the weather like", "is it going to rain", "how old are you", "who am I",
-    "ring my son", "text my daughter that I'm fine", "remind me to take my pills", "make me a coffee",
-    "wash the dishes", "hoover the hall", "read me the newspaper", "sing me a song", "water the plants",
+    "ring my sister", "text my daughter that I'm fine", "remind me to take my pills", "make me a coffee",
+    "wash up the plates", "hoover the hall", "read the paper to me", "sing me a song", "water my plant",
     "defrost the fridge", "iron my blouse",
 ])
 def test_requests_we_cannot_do_are_declined_never_acted_on(kbs, model, text):
@@ -168,7 +168,7 @@ def test_asking_where_something_is_gets_an_answer_not_an_action(kbs, model):
 
 def test_in_scope_requests_are_not_declined(kbs, model):
     for text in ("turn left", "turn around", "go to the kitchen", "find the bathroom", "could you bring me the jug",
-                 "put the magazine close to the tv", "turn to face the window"):
+                 "put the magazine close to the tv", "face the window"):
         (out,) = talk(kbs["flat"], model, text)
         assert out.instructions or out.clarification is not None, f"{text!r}: {out.reply}"
 
@@ -218,7 +218,7 @@ def test_an_unknown_word_gets_a_question_about_that_word(kbs, model, text, word,
 
 
 # ------------------------------------------------------------------ more ways of saying it
-@pytest.mark.parametrize("cancel", ["oh, never mind, leave it", "on second thoughts, forget it",
+@pytest.mark.parametrize("cancel", ["oh well, never mind, leave it then", "on second thoughts, forget it",
                                     "actually, don't worry, I'll do it myself", "no, cancel that please",
                                     "I've changed my mind"])
 def test_cancellations_in_their_many_forms(kbs, model, cancel):
@@ -278,7 +278,7 @@ def test_unfamiliar_verbs_of_putting_and_going(kbs, model, text, want):
         assert acts(out) == [want], out.reply
 
 
-@pytest.mark.parametrize("text", ["take out the rubbish", "make the bed", "get the door", "give me a hand",
+@pytest.mark.parametrize("text", ["take the trash out", "make my bed", "get the door", "give me a hand",
                                   "do the washing up", "put the kettle on", "turn the radio down"])
 def test_chores_and_idioms_are_declined(kbs, model, text):
     for kb in kbs.values():
@@ -310,6 +310,6 @@ def test_a_trailing_apology_marks_a_correction(kbs, model):
 
 def test_correcting_a_pending_request_cancels_nothing_that_runs(kbs, model):
     # the question interrupts "take the book to …": nothing of it runs, so nothing is called off
-    _, q, out = talk(kbs["flat"], model, "go to the hall", "take the book to the kitchen", "sorry, I meant the study")
+    _, q, out = talk(kbs["flat"], model, "go to the hall", "take the book to the kitchen", "sorry, I meant to say the study")
     assert q.clarification is not None
     assert not any(is_cancel(i) for i in out.instructions)
