@@ -22,8 +22,11 @@ from agents.runtime.agent import Agent, on
 from skills.scene import Scene
 from world2d.layout import parse_map
 
-# "wait" alone stops; "wait by the entryway" (Table 9.4) is an instruction.
-STOP = re.compile(r"^\s*(please\s+)?(stop|halt|cancel|freeze)\b.*$|^\s*(never mind|forget it)\b"
+# "wait" alone stops; "wait by the entryway" (Table 9.4) is an instruction. Only a bare stop is
+# handled here: "stop at the kitchen table" is an instruction, and "cancel that, put it back" a
+# cancellation with what to do instead, which the dialogue signals with a "cancel" instruction.
+STOP = re.compile(r"^\s*(please\s+)?(stop|halt|cancel|freeze)(\s+(it|that|this|now|please|everything|moving"
+                  r"|right now))*\s*[.!]*\s*$|^\s*(never\s*mind|forget it)(\s+(please|then))?\s*[.!]*\s*$"
                   r"|^\s*(please\s+)?wait(\s+(a\s+(moment|second|minute|sec)|please|there))?\s*[.!]*\s*$", re.I)
 
 

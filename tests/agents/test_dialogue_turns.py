@@ -71,14 +71,15 @@ def test_a_lost_body_is_reported_once_even_when_planning_reports_it_too():
     assert sum("can't move" in r for r in replies) == 1 and "late" not in replies
 
 
-def test_a_correction_cancels_the_running_turn_and_sends_only_the_new_instruction():
+@pytest.mark.parametrize("fix", ["no wait, the bedroom", "cancel that, go to the bedroom"])
+def test_a_correction_cancels_the_running_turn_and_sends_only_the_new_instruction(fix):
     async def main(clock):
         async with Harness(MemoryBus("correct"), clock) as h:
             tokens = {a: h.bus.declare_token(a) for a in ("planning", "action")}  # (stand-ins, alive)
             await h.start(GroundingAgent(h.bus, clock, GroundingConfig(map="home")), DialogueAgent(h.bus, clock))
             h.publish(D.UTTERANCE, D.UtteranceEvent(text="go to the kitchen"))
             first = await h.wait_for(P.INSTRUCTIONS, timeout_s=30.0)
-            h.publish(D.UTTERANCE, D.UtteranceEvent(text="no wait, the bedroom"))
+            h.publish(D.UTTERANCE, D.UtteranceEvent(text=fix))
             second = await h.wait_for(P.INSTRUCTIONS, lambda m: m.turn != first.turn, timeout_s=30.0)
             cancels = [c for c in h.outputs[P.CANCEL.key]]
             del tokens
