@@ -44,14 +44,17 @@ dance hug kiss wake cook make prepare bake fry brew microwave feed water wash cl
 sweep mop dust tidy iron fold help fix repair mend order buy book pay record photograph film send contact
 watch listen count check show teach explain translate lock dress undress bathe shower shave comb
 massage kill destroy break eat drink smoke milk pour unload load pack unpack sew knit
-paint draw type print scan search google tweet post schedule note
+paint draw type print scan search google tweet post schedule note fill peel warm chop slice stir mix
+taste eat rinse scrub polish wipe
 """.split())
 ACTIVITY_REPLIES = {
     "I can't check on things for you": "check",
     "I can't make calls or pass on messages": "call phone ring text email e-mail message tell remind ask say "
                                               "speak talk chat tweet post schedule note send contact",
-    "I can't cook or make drinks": "cook make prepare bake fry brew microwave boil heat pour",
-    "I can't clean or tidy up": "wash clean vacuum hoover sweep mop dust tidy iron fold sew knit",
+    "I can't cook or make drinks": "cook make prepare bake fry brew microwave boil heat pour fill peel warm chop "
+                                   "slice stir mix taste eat",
+    "I can't clean or tidy up": "wash clean vacuum hoover sweep mop dust tidy iron fold sew knit rinse scrub "
+                                "polish wipe",
     "I can't play, read or sing for you": "sing play read dance watch listen count teach explain translate "
                                           "record photograph film paint draw write type print scan google",
     "I can't help with personal care": "help dress undress bathe shower shave comb massage hug kiss wake",
@@ -230,7 +233,7 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
         return f"Sorry, {_ACTIVITY_REPLY.get(verb, 'I can' + chr(39) + 't do that')}; " + OFFER
     if (verb not in lx.VERBS and not known_verb(verb) and verb not in INTERJECTIONS and _unlisted(verb)
             and (nxt == "" or nxt in lx.DETERMINERS or nxt in lx.POSSESSIVES or nxt in lx.PRONOUNS)
-            and len(words) > 1 and not _spatial_after(tokens, words[h]) and not kb.lookup(verb)
+            and len(words) > 1 and not _path_after(words, h) and not kb.lookup(verb)
             and verb not in kb.vocabulary() and not (h > 0 and words[0] in SUBJECTS)):
         return f"Sorry, I don't know how to {verb}; " + OFFER
     return None
@@ -302,6 +305,16 @@ def _direction_after(words: list[str], k: int) -> bool:
     """"turn on your left": a direction, not a device."""
     return k < len(words) and words[k] in ("left", "right", "your", "the") and \
         any(w in ("left", "right", "spot", "heel") for w in words[k:k + 3])
+
+
+PATH_WORDS = frozenset({"to", "into", "onto", "toward", "towards", "through", "thru", "past", "across", "along",
+                        "via", "over to", "up to", "away from", "out of", "around", "round", "back", "away"})
+
+
+def _path_after(words: list[str], h: int) -> bool:
+    """Whether a path preposition follows the verb: "scoot over to the couch" may be a movement
+    (the robot asks), "lick the remote on the couch" is only about the remote (declined)."""
+    return any(w in PATH_WORDS for w in words[h + 1:])
 
 
 def _spatial_after(tokens: Sequence[Token], verb: str) -> bool:
