@@ -165,7 +165,7 @@ class DialogueAgent(Agent):
             return
         interp = msgspec.structs.replace(interp, turn=self._dialogue.turn)
         self._emit(interp)
-        runnable = tuple(i for i in interp.instructions if i.alteration != "cancel")  # dialogue.discourse.CANCEL
+        runnable = D.runnable(interp.instructions)
         if len(runnable) < len(interp.instructions):  # "forget it", "no wait, the living room"
             for t in self._open_turns():
                 self.publish(P.CANCEL, P.CancelRequest(turn=t, reason=text))

@@ -62,7 +62,7 @@ async def run_script(bus: Bus, clock: Clock, lines: Sequence[str], *, say: Calla
                     say(f"Robot: {m.text}")
             record["said"], record["tasks"] = said, []
             turns.append(record)
-            n = len(interp.instructions) if interp.clarification is None else 0
+            n = len(D.runnable(interp.instructions)) if interp.clarification is None else 0
             finals: dict[int, P.TaskStatus] = {}
             goals: dict[int, list] = {}
             summaries: dict[int, str] = {}

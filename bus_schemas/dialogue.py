@@ -42,6 +42,15 @@ class Instruction(msgspec.Struct, frozen=True, kw_only=True):
     alteration_amount: float = 0.0  # robot widths to shift by for an alteration ("a little" = 0.5)
 
 
+CANCEL = "cancel"  # Instruction.alteration of the first instruction of a turn that calls off the last one
+
+
+def runnable(instructions: tuple[Instruction, ...]) -> tuple[Instruction, ...]:
+    """The instructions of a turn that are work to do: all but its cancel marker ("forget it",
+    "no wait, the bedroom" start with one; it asks whoever runs tasks to stop the open turns)."""
+    return tuple(i for i in instructions if i.alteration != CANCEL)
+
+
 class Clarification(msgspec.Struct, frozen=True, kw_only=True):
     kind: Literal["which", "confirm"]
     text: str

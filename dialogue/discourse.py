@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 from msgspec.structs import replace
 
-from bus_schemas.dialogue import Clarification, Instruction, Interpretation
+from bus_schemas.dialogue import CANCEL, Clarification, Instruction, Interpretation
 from dialogue import clarify, normalize, phrasing, scope
 from dialogue import lexicon as lx
 from dialogue.synonyms import known_words as synonym_words
@@ -33,7 +33,6 @@ from dialogue.sequence import SequenceContext, _held_after, _room_after, extract
 
 _SYNONYMS = synonym_words()
 _CORRECTION_LEADS = frozenset("oh wait hmm um er erm well ah ok okay so right love dear darling pet".split())
-CANCEL = "cancel"  # the alteration of an instruction that calls off the running or pending task
 MAX_TOKENS = 200  # longer input is read up to here (and the reply says so)
 CONFIRM_BELOW = 0.5  # command posterior under which the robot asks "Would you like me to …?"
 MIN_VERB_SUPPORT = 2  # a verb seen in fewer training examples is unfamiliar: confirm (§10.4.4)

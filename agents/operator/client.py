@@ -165,13 +165,13 @@ async def say(bus: Bus, text: str, *, timeout: float = 5.0, follow_s: float = 0.
             mine = [r for r in replies if r.turn == interp.turn]
             if not answered and (not interp.reply or any(r.kind != "report" for r in mine)):
                 answered = True
-                if follow_s <= 0 or not interp.instructions or interp.clarification is not None:
+                if follow_s <= 0 or not D.runnable(interp.instructions) or interp.clarification is not None:
                     break
                 deadline = _now() + follow_s
             reports = sum(1 for r in mine if r.kind == "report")
             if reports_before_end is None:
                 ended = any(t.turn == interp.turn for t in turns) or len(
-                    {s.index for s in statuses if s.turn == interp.turn}) >= len(interp.instructions)
+                    {s.index for s in statuses if s.turn == interp.turn}) >= len(D.runnable(interp.instructions))
                 if answered and ended:
                     reports_before_end = reports
                     deadline = min(deadline, _now() + REPORT_GRACE_S)
@@ -184,7 +184,7 @@ async def say(bus: Bus, text: str, *, timeout: float = 5.0, follow_s: float = 0.
     tasks = tuple(sorted((s for s in statuses if s.turn == turn), key=lambda s: s.index))
     ended = next((t for t in turns if t.turn == turn), None)
     complete = follow_s <= 0 or interp.clarification is not None or ended is not None or len(
-        {s.index for s in tasks}) >= len(interp.instructions)
+        {s.index for s in tasks}) >= len(D.runnable(interp.instructions))
     return SayOutcome(text, interp, mine, tasks, complete, ended)
 
 
