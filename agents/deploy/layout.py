@@ -10,10 +10,12 @@ A layout is TOML::
     mode = "client"                     # "client": one router process, every other process its client
                                         # "peer":   no router; peers listen and gossip (never a star
                                         #           with gossip off — it delivers nothing, ecosystem §2)
-    listen = ["tcp/0.0.0.0:7447"]       # where the router listens (client mode)
+    listen = ["tcp/127.0.0.1:7447"]     # where the router listens (client mode); another interface
+                                        # without TLS needs insecure_public = true
     connect = ["tcp/127.0.0.1:7447"]    # where the other processes dial
     router_config = "../zenoh/router.json5"   # optional JSON5 files, relative to the layout file
     client_config = "../zenoh/client.json5"
+    insecure_public = false             # true: allow plain tcp on all interfaces (a trusted lab only)
 
     [supervisor]                        # optional; these are the defaults
     backoff_initial_s = 0.5
@@ -21,6 +23,7 @@ A layout is TOML::
     stable_after_s = 10.0               # a process up this long gets its backoff reset
     liveliness_grace_s = 5.0            # an agent's token gone this long while its process runs → restart
     stop_timeout_s = 3.0                # SIGTERM, then SIGKILL after this long
+    stall_timeout_s = 15.0              # an agent's queue undrained, or its system/status silent, this long → restart
 
     [[process]]
     name = "router"
@@ -62,6 +65,8 @@ class SupervisorSettings:
     stable_after_s: float = 10.0
     liveliness_grace_s: float = 5.0
     stop_timeout_s: float = 3.0
+    stall_timeout_s: float = 15.0  # an agent whose input queue went undrained (or whose status
+                                   # reports stopped) this long is hung: its process is restarted
 
 
 @dataclass(frozen=True)
@@ -87,6 +92,7 @@ class Layout:
     client_config: Path | None
     supervisor: SupervisorSettings
     processes: tuple[ProcessSpec, ...]
+    insecure_public: bool = False
 
     def selected(self, host: str | None) -> tuple[ProcessSpec, ...]:
         """The processes to start on ``host`` (all of them when ``host`` is None)."""
@@ -124,11 +130,15 @@ class Layout:
                 cmd += ["--listen", ep]
             if self.router_config:
                 cmd += ["--zenoh-config", str(self.router_config)]
+            if self.insecure_public:
+                cmd += ["--insecure-public"]
         else:
             cmd += ["--mode", "client" if self.mode == "client" else "peer"]
             if self.mode == "peer":
                 for ep in proc.listen:
                     cmd += ["--listen", ep]
+                if self.insecure_public:
+                    cmd += ["--insecure-public"]
             for ep in self.connect:
                 if ep not in proc.listen:  # a peer hub does not dial itself
                     cmd += ["--connect", ep]
@@ -184,7 +194,11 @@ def parse_layout(data: dict, path: Path, *, check_files: bool = True) -> Layout:
         raise LayoutError(f"{src} [layout] home: {home!r} must be one key chunk (letters, digits, _ . -)")
 
     bus = data.get("bus", {})
-    _check_keys(f"{src} [bus]", bus, {"mode", "listen", "connect", "router_config", "client_config"})
+    _check_keys(f"{src} [bus]", bus, {"mode", "listen", "connect", "router_config", "client_config",
+                                      "insecure_public"})
+    insecure_public = bus.get("insecure_public", False)
+    if not isinstance(insecure_public, bool):
+        raise LayoutError(f"{src} [bus] insecure_public: must be true or false")
     mode = bus.get("mode", "client")
     if mode not in ("client", "peer"):
         raise LayoutError(f"{src} [bus] mode: {mode!r} must be \"client\" (router + clients) or \"peer\" (gossip)")
@@ -262,7 +276,14 @@ def parse_layout(data: dict, path: Path, *, check_files: bool = True) -> Layout:
     elif not connect:
         raise LayoutError(f"{src}: bus mode \"peer\" needs [bus] connect (a peer every other peer dials; "
                           "gossip then introduces them to each other)")
-    return Layout(path, name, home, mode, listen, connect, router_cfg, client_cfg, settings, tuple(procs))
+    from agents.runtime.launch import public_plaintext
+
+    exposed = public_plaintext([*listen, *(ep for p in procs for ep in p.listen)])
+    if exposed and not insecure_public:
+        raise LayoutError(f"{src}: {', '.join(exposed)} would listen without TLS on every interface; listen on "
+                          "127.0.0.1, use TLS (the secured layout), or set [bus] insecure_public = true")
+    return Layout(path, name, home, mode, listen, connect, router_cfg, client_cfg, settings, tuple(procs),
+                  insecure_public)
 
 
 def load_layout(path: str | Path, *, check_files: bool = True) -> Layout:
