@@ -17,7 +17,7 @@ _Word = tuple[str, int, int]  # (word, start, end) in the utterance
 def rephrase(words: list[_Word], text: str) -> list[_Word]:
     """All rewrites, in the order they depend on each other."""
     out = _dislocated(_right_hand(words), text)
-    out = _intensifiers(_here_there(_angles(_ellipsis(_verb_phrases(_wanted_done(out))))))
+    out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_done(out)))))))
     return _quantifiers(_relatives(out))
 
 
@@ -92,6 +92,23 @@ def _ellipsis(words: list[_Word]) -> list[_Word]:
 
 
 _INTENSIFIERS = frozenset({"well", "just", "directly", "straight", "exactly", "right", "immediately", "safely"})
+
+
+def _gerunds(words: list[_Word]) -> list[_Word]:
+    """"…gathering up both books and putting them on the chest", "…, going through the hall": a
+    gerund of a known verb that no determiner, adjective or preposition makes a noun ("the
+    meeting room", "the sitting room") is that verb; participles of relatives ("sitting on",
+    "holding the cup") are left to ``_relatives``."""
+    out: list[_Word] = []
+    for k, x in enumerate(words):
+        stem = lx.gerund_stem(x[0])
+        prev = words[k - 1][0] if k > 0 else ""
+        if stem is not None and x[0] not in _PARTICIPLES | _HOLDING and prev not in lx.DETERMINERS | lx.POSSESSIVES | lx.ADJECTIVES \
+                and prev not in lx.PREPOSITIONS and prev not in ("living", "dining", "sitting", "meeting"):
+            out.append((stem, x[1], x[2]))
+            continue
+        out.append(x)
+    return out
 
 
 def _here_there(words: list[_Word]) -> list[_Word]:

@@ -366,3 +366,10 @@ def test_a_pointing_word_before_a_pp_adds_nothing(scene_kb, talk):
 def test_the_other_one_is_not_the_one_in_hand(scene_kb, talk):
     out, = talk(scene_kb("apartment", holding="C2"), "set the cup next to the other cup")  # three cups
     assert out.clarification is not None and set(out.clarification.candidates) == {"C1", "C3"}
+
+
+def test_gerunds_of_known_verbs_are_those_verbs(scene_kb, talk):
+    out, = talk(scene_kb("flat"), "would you mind picking up both mugs and putting them on the desk")
+    assert sorted((i.command, i.figure) for i in out.instructions) == [
+        ("object_movement", "MUG1"), ("object_movement", "MUG2")]
+    assert tokenize("go to the meeting room")[3].text == "meeting"  # a gerund after "the" stays a word
