@@ -261,7 +261,7 @@ def _relatives(words: list[_Word]) -> list[_Word]:
             out.append(("with", x[1], words[k + 1][2]))
             j = k + 2
             while j < len(w) and not (_is_p(w[j]) and j + 1 < len(w) and w[j + 1] in ("it", "them")):
-                if w[j] in lx.VERBS or w[j] in ".!?;" or w[j] in lx.CONJUNCTIONS:
+                if w[j] in lx.VERBS or w[j] in (".", "!", "?", ";") or w[j] in lx.CONJUNCTIONS:
                     break
                 out.append(words[j])
                 j += 1
@@ -283,6 +283,17 @@ def _relatives(words: list[_Word]) -> list[_Word]:
         if x[0] in ("on", "in") and nxt in ("it", "them") and "with" in [y[0] for y in out[-5:]]:
             k += 2
             continue
+        # "the table where the remote is": what the remote is on or at
+        if x[0] == "where" and noun_before and nxt in ("the", "my", "your", "a"):
+            j = k + 2
+            while j < len(w) and j < k + 6 and w[j] not in _COPULA:
+                j += 1
+            if j < len(w) and w[j] in _COPULA and (j + 1 >= len(w) or _is_p(w[j + 1]) or w[j + 1] in lx.CONJUNCTIONS
+                                                   or w[j + 1] in lx.FILLERS or w[j + 1] in (".", "!", "?", ";", "please")):
+                out.append(("with", x[1], x[2]))
+                out.extend(words[k + 1:j])
+                k = j + 1
+                continue
         # object relative: "(that) the vase is on" closing the noun phrase
         start = k + 1 if x[0] in _RELATIVE else k
         if start < len(w) and w[start] in ("the", "my", "a", "your") and noun_before:
@@ -291,7 +302,7 @@ def _relatives(words: list[_Word]) -> list[_Word]:
                 j += 1
             if j + 1 < len(w) and w[j] in _COPULA and _is_p(w[j + 1]) and w[j + 1] not in ("to", "into", "onto") \
                     and (j + 2 >= len(w) or _is_p(w[j + 2]) or w[j + 2] in lx.CONJUNCTIONS
-                         or w[j + 2] in ".!?;," or w[j + 2] in lx.FILLERS):
+                         or w[j + 2] in (".", "!", "?", ";") or w[j + 2] in lx.FILLERS):
                 out.append(("with", x[1], x[2]))
                 out.extend(words[start:j])
                 k = j + 2

@@ -373,3 +373,8 @@ def test_gerunds_of_known_verbs_are_those_verbs(scene_kb, talk):
     assert sorted((i.command, i.figure) for i in out.instructions) == [
         ("object_movement", "MUG1"), ("object_movement", "MUG2")]
     assert tokenize("go to the meeting room")[3].text == "meeting"  # a gerund after "the" stays a word
+
+
+def test_where_x_is_names_what_x_rests_on(scene_kb, talk):
+    ins = _one(talk(scene_kb("home"), "go to the counter where the oil is, please")[0])
+    assert ins.reference == ("F-kcounter",)
