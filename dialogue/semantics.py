@@ -264,6 +264,9 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
                previous_room: str | None, origins: dict[str, str] | None) -> Reading:
     obs = observation(s, grounds, ctx)
     inf = model.infer(obs)
+    if inf.label.command == "object_retrieval" and (inf.label.dsr, inf.label.ssr) != ("to", "at"):
+        # a retrieval always ends at the person ("grab me the jar": the verb pulls the path stage to "up")
+        inf = replace(inf, label=Label("object_retrieval", "to", "at"))
     grounds, inf = _taking(s, grounds, obs, inf, ctx, model)
     if len(grounds) != len(s.nps):
         s = replace(s, nps=s.nps[:len(grounds)])

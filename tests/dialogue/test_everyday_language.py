@@ -378,3 +378,8 @@ def test_gerunds_of_known_verbs_are_those_verbs(scene_kb, talk):
 def test_where_x_is_names_what_x_rests_on(scene_kb, talk):
     ins = _one(talk(scene_kb("home"), "go to the counter where the oil is, please")[0])
     assert ins.reference == ("F-kcounter",)
+
+
+def test_a_retrieval_always_ends_at_the_person(scene_kb, talk):
+    ins = _one(talk(scene_kb("carehome"), "grab me the jar with the blue lid from the chest of drawers")[0])
+    assert (ins.command, ins.dsr, ins.ssr, ins.figure, ins.recipient) == ("object_retrieval", "to", "at", "J2", "user")
