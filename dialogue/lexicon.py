@@ -219,6 +219,20 @@ def gerund_stem(word: str) -> str | None:
         if cand and cand in VERBS:
             return cand
     return None
+
+
+def past_stem(word: str) -> str | None:
+    """The known verb a regular past form comes from ("picked" → "pick", "placed" → "place",
+    "dropped" → "drop"): "once you have picked up the remote, …"."""
+    if not word.endswith("ed") or len(word) < 5:
+        return None
+    stem = word[:-2]
+    for cand in (stem, word[:-1], stem[:-1] if len(stem) > 2 and stem[-1] == stem[-2] else ""):
+        if cand and cand in VERBS:
+            return cand
+    return None
+
+
 COLORS: frozenset[str] = frozenset(
     "blue red green pink yellow white black brown orange purple grey gray silver".split())
 WALL_NOUNS: frozenset[str] = frozenset({"wall", "walls"})

@@ -16,9 +16,35 @@ _Word = tuple[str, int, int]  # (word, start, end) in the utterance
 
 def rephrase(words: list[_Word], text: str) -> list[_Word]:
     """All rewrites, in the order they depend on each other."""
-    out = _dislocated(_right_hand(words), text)
+    out = _in_time_order(_dislocated(_right_hand(words), text), text)
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_done(out)))))))
     return _quantifiers(_relatives(out))
+
+
+def _in_time_order(words: list[_Word], text: str) -> list[_Word]:
+    """Steps said out of order, put in the order they are done: "go to the kitchen, but first
+    pick up the remote" and "before going to the kitchen, pick up the remote" are "pick up the
+    remote, then go to the kitchen"; "once you have picked up X, …" / "after picking up X, …"
+    are already in order and lose only their conjunction."""
+    w = [x[0] for x in words]
+    then = lambda at: ("then", at, at)  # noqa: E731 - a word with no span of its own
+    for k in range(1, len(w) - 1):
+        if w[k] == "first" and w[k - 1] in ("but", "and") and k >= 3:
+            return words[k + 1:] + [then(words[k + 1][1])] + words[:k - 1]
+    comma = text.find(",")
+    if w and w[0] in ("before", "after", "once") and comma > 0:
+        head = [x for x in words if x[2] <= comma]
+        rest = words[len(head):]
+        clause = [x for x in head[1:] if x[0] not in ("you", "have", "'ve", "you've", "'re", "are")]
+        if not clause or not rest:
+            return words
+        stem = lx.past_stem(clause[0][0]) or lx.gerund_stem(clause[0][0])
+        if stem is not None:  # "picked up", "going": the verb itself
+            clause[0] = (stem, clause[0][1], clause[0][2])
+        if w[0] == "before":
+            return rest + [then(rest[-1][2])] + clause
+        return clause + [then(clause[-1][2])] + rest
+    return words
 
 
 def _right_hand(words: list[_Word]) -> list[_Word]:

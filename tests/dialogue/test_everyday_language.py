@@ -383,3 +383,15 @@ def test_where_x_is_names_what_x_rests_on(scene_kb, talk):
 def test_a_retrieval_always_ends_at_the_person(scene_kb, talk):
     ins = _one(talk(scene_kb("carehome"), "grab me the jar with the blue lid from the chest of drawers")[0])
     assert (ins.command, ins.dsr, ins.ssr, ins.figure, ins.recipient) == ("object_retrieval", "to", "at", "J2", "user")
+
+
+@pytest.mark.parametrize("utterance", [
+    "walk to the study, but first pick up the radio",
+    "before you walk to the study, pick up the radio",
+    "once you have picked up the radio, walk to the study",
+    "after picking up the radio, walk to the study",
+])
+def test_steps_said_out_of_order_are_done_in_order(scene_kb, talk, utterance):
+    out, = talk(scene_kb("flat"), utterance)
+    assert [(i.command, i.figure if i.figure != "robot" else i.reference) for i in out.instructions] == [
+        ("object_action", "RADIO"), ("robot_movement", ("study",))]
