@@ -41,6 +41,8 @@ def _in_time_order(words: list[_Word], text: str) -> list[_Word]:
         stem = lx.past_stem(clause[0][0]) or lx.gerund_stem(clause[0][0])
         if stem is not None:  # "picked up", "going": the verb itself
             clause[0] = (stem, clause[0][1], clause[0][2])
+        if clause[0][0] not in lx.VERBS:  # "after lunch, …", "after that, …": no step of its own
+            return words
         if w[0] == "before":
             return rest + [then(rest[-1][2])] + clause
         return clause + [then(clause[-1][2])] + rest
