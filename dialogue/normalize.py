@@ -318,12 +318,17 @@ def indirect_requests(tokens: Sequence[Token], vocab: frozenset[str]) -> list[To
     words = _words(tokens)
     k = 0
     start = True
+    gerunds = False  # "would you mind gathering up the books and putting them …": every -ing verb
     while k < len(tokens):
         t = tokens[k]
         if t.tags == ("END",) or t.text in ("and", "then"):
             out.append(t)
             start = True
             k += 1
+            if gerunds and k < len(tokens) and (base := _base_verb(tokens[k].text)) is not None:
+                out.append(Token(base, tokens[k].start, tokens[k].end, ("V",)))
+                k += 1
+                start = False
             continue
         if start:
             lead = _match(words, k, _INDIRECT_LEADS)
@@ -334,6 +339,7 @@ def indirect_requests(tokens: Sequence[Token], vocab: frozenset[str]) -> list[To
                 if base is not None:
                     out.append(Token(base, nxt.start, nxt.end, ("V",)))
                     k += 1
+                    gerunds = True
                 start = False
                 continue
             give = _match(words, k, _GIVE_ME_LEADS)
