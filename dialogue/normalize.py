@@ -171,7 +171,7 @@ def _match(words: Sequence[str], k: int, phrases: Sequence[tuple[str, ...]]) -> 
     """The longest of ``phrases`` that starts at word ``k`` (phrases indexed by their first word)."""
     if k >= len(words):
         return None
-    index = _BY_FIRST.get(id(phrases))
+    index = _BY_FIRST.get(id(phrases))  # phrases are module constants: their ids stay theirs
     if index is None:
         grouped: dict[str, list[tuple[str, ...]]] = {}
         for p in phrases:
@@ -297,7 +297,15 @@ _GIVE_ME_LEADS: tuple[tuple[str, ...], ...] = tuple(sorted((
     ("can", "we", "have"), ("could", "we", "have"), ("i", "'d", "like"), ("i", "would", "like"),
     ("i", "'d", "love"), ("i", "could", "do", "with"), ("i", "could", "use"),
     ("can", "i", "please", "have"), ("could", "i", "please", "have"), ("may", "i", "please", "have"),
+    ("i", "want"),
 ), key=len, reverse=True))
+# Idioms of going: read as "go" / "turn around".
+_GO_IDIOMS: dict[tuple[str, ...], str] = {
+    ("make", "your", "way"): "go", ("find", "your", "way"): "go", ("make", "tracks"): "go",
+    ("turn", "on", "the", "spot"): "turn around", ("spin", "on", "the", "spot"): "turn around",
+    ("turn", "around", "on", "the", "spot"): "turn around", ("spin", "around", "on", "the", "spot"): "turn around",
+}
+_GO_IDIOM_PHRASES = tuple(_GO_IDIOMS)
 
 
 def _base_verb(word: str) -> str | None:
@@ -329,6 +337,14 @@ def indirect_requests(tokens: Sequence[Token], vocab: frozenset[str]) -> list[To
                 out.append(Token(base, tokens[k].start, tokens[k].end, ("V",)))
                 k += 1
                 start = False
+            continue
+        idiom = _match(words, k, _GO_IDIOM_PHRASES)
+        if idiom is not None:  # "make your way to the kitchen", "turn on the spot"
+            span = tokens[k:k + len(idiom)]
+            out += [Token(x.text, x.start, x.end, ("V",) if x.text in lx.VERBS else x.tags)
+                    for x in _retag(_GO_IDIOMS[idiom], span[0].start, span[-1].end, vocab)]
+            k += len(idiom)
+            start = False
             continue
         if start:
             lead = _match(words, k, _INDIRECT_LEADS)

@@ -49,6 +49,7 @@ taste eat rinse scrub polish wipe
 """.split())
 ACTIVITY_REPLIES = {
     "I can't check on things for you": "check",
+    "I can't show you around; I can go to a place you name, or come to you": "show",
     "I can't make calls or pass on messages": "call phone ring text email e-mail message tell remind ask say "
                                               "speak talk chat tweet post schedule note send contact",
     "I can't cook or make drinks": "cook make prepare bake fry brew microwave boil heat pour fill peel warm chop "
@@ -230,7 +231,8 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
         return None
     # other activities, and verbs nobody taught the robot
     if verb in ACTIVITY_VERBS and (verb not in lx.VERBS or not _spatial_after(tokens, words[h])):
-        return f"Sorry, {_ACTIVITY_REPLY.get(verb, 'I can' + chr(39) + 't do that')}; " + OFFER
+        reply = _ACTIVITY_REPLY.get(verb, "I can't do that")
+        return f"Sorry, {reply}." if ";" in reply else f"Sorry, {reply}; " + OFFER
     if (verb not in lx.VERBS and not known_verb(verb) and verb not in INTERJECTIONS and _unlisted(verb)
             and (nxt == "" or nxt in lx.DETERMINERS or nxt in lx.POSSESSIVES or nxt in lx.PRONOUNS)
             and len(words) > 1 and not _path_after(words, h) and not kb.lookup(verb)
