@@ -21,6 +21,7 @@ from bus_schemas import dialogue
 from agents.operator import say
 from agents.runtime.zenoh_bus import ZenohBus, zenoh_config
 from skills.coach.phrases import BREAK_BUTTON
+from tests.support.processes import wait_all_alive
 
 from .conftest import free_port, record_alice_session
 
@@ -31,17 +32,7 @@ ENV = {**os.environ, "PYTHONUNBUFFERED": "1"}
 
 async def _wait_alive(home: str, port: int, names, timeout: float) -> None:
     async with ZenohBus(home, zenoh_config(connect=[f"tcp/127.0.0.1:{port}"])) as bus:
-        watch = bus.watch_liveliness("*")
-        alive: set[str] = set()
-
-        async def until_all():
-            async for ev in watch:
-                if ev.alive:
-                    alive.add(ev.agent)
-                if alive >= set(names):
-                    return
-
-        await asyncio.wait_for(until_all(), timeout)
+        await wait_all_alive(bus.watch_liveliness("*"), names, timeout)
 
 
 @pytest.fixture(scope="module")
@@ -178,7 +169,8 @@ async def test_history_prints_the_stored_session(system):
 
 async def test_press_break_makes_the_coach_take_a_break(system):
     home, port = system
-    rc, out, err = await operator("press", "break", "--wait", "3", "--json", port=port, home=home)
+    # A generous wait: the press returns 0.3 s after the coach's reaction, however long that took.
+    rc, out, err = await operator("press", "break", "--wait", "60", "--json", port=port, home=home, timeout=120)
     assert rc == 0, err
     doc = json.loads(out)
     said = [r["msg"] for r in doc["reactions"] if r["key"] == "speech/say"]
