@@ -31,6 +31,9 @@ Expert choices where the seed is silent (seed-spatial §18.7):
   "the one on the left" (a choice among candidates already named, whose distance from the robot
   is no part of the meaning) — only order candidates and keep the floor ``LOW_EPS`` = 1e-8.
 - A runner-up within ``TIE_RATIO`` of the best is a Multiple Ground.
+- "Near"/"at" between things in different rooms counts a tenth (``_WALL_BETWEEN``): a wall
+  between them is not "next to" as people say it ("the counter next to the stove" is the
+  kitchen's, not the bathroom's a metre away behind the wall).
 """
 from __future__ import annotations
 
@@ -43,6 +46,7 @@ from dialogue.anaphora import RecentReferences
 from dialogue.grammar import NP, NBar
 from dialogue.kb import ROBOT, KnowledgeBase
 from dialogue.pos_tagger import Token
+from skills.grounding import singular
 
 NO_GROUND = "no_ground"
 LOW_PROBABLE = "low_probable_ground"
@@ -73,6 +77,8 @@ class Ground:
     region: str | None = None  # "the left side of X": the NP is a region of X under this ssr
     confidence: float = 1.0
     indefinite: bool = False
+    quantity: int | None = None  # plural NP: how many referents it names (0 = all that fit)
+    parts: tuple["Ground", ...] = ()  # "the bottle and the cup": the conjuncts' own grounds
 
     @property
     def resolved(self) -> bool:
@@ -94,6 +100,7 @@ class GroundingContext:
     memo: dict = field(default_factory=dict)
     held: str | None = None  # what the robot will be holding by then (default: the KB's gripper)
     held_known: bool = False
+    sent_room: str | None = None  # the room earlier instructions sent the robot to
 
     def holding(self) -> str | None:
         return self.held if self.held_known else self.kb.holding()
@@ -108,6 +115,8 @@ class GroundingContext:
 
 
 def _singular(w: str) -> str:
+    if w in ("knives", "shelves", "loaves", "wives", "leaves"):
+        return singular(w)
     if w.endswith("ies") and len(w) > 4:
         return w[:-3] + "y"
     if w.endswith(("ches", "shes", "sses", "xes")):
@@ -132,8 +141,22 @@ def _rank(ctx: GroundingContext, cands: Sequence[str], relations: Sequence[tuple
             continue
         got = ctx.kb.relation_scores(ssr, list(scores), list(refs))
         for c in scores:
-            scores[c] *= float(got.get(c, 0.0))
+            scores[c] *= float(got.get(c, 0.0)) * (_WALL_BETWEEN if ssr in ("near", "at") and _other_room(c, refs, ctx)
+                                                   else 1.0)
     return sorted(scores.items(), key=lambda kv: -kv[1])
+
+
+_WALL_BETWEEN = 0.1  # "the counter next to the stove": not the one behind the wall, in the bathroom
+
+
+def _other_room(cand: str, refs: Sequence[str], ctx: GroundingContext) -> bool:
+    """A thing and a reference in different rooms are not near each other as people say it."""
+    try:
+        room = ctx.kb.entity(cand).room
+        ref_rooms = {ctx.kb.entity(r).room for r in refs if ctx.kind_of(r) in ("static", "mobile")}
+    except KeyError:
+        return False
+    return bool(room) and bool(ref_rooms) and None not in ref_rooms and room not in ref_rooms
 
 
 def _decide(base: Ground, ranked: list[tuple[str, float]], floor: float = PP_HOLDS_MIN) -> Ground:
@@ -177,6 +200,8 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
         if anaphor is not None:
             flags = flags | {NO_GROUND}
         ids = tuple(i for p in parts for i in p.ids)
+        if flags == {MULTIPLE}:
+            return conjunction(tuple(parts), _text(ctx, np.start, np.end))
         return Ground(ids=ids if not flags else (), candidates=ids, flags=flags, noun=parts[0].noun,
                       text=_text(ctx, np.start, np.end), kind=parts[0].kind,
                       ppas=tuple(a for p in parts for a in p.ppas),
@@ -186,10 +211,26 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
     head = replace(head, text=text)
     if np.child is None:
         return head
+    if head.quantity is not None and ctx.tokens[np.prep].text != "with":
+        return _plural_pp(head, np, ctx)
+    if ctx.tokens[np.prep].text == "with":
+        return _with(head, np, ctx)
+    if ctx.tokens[np.prep].text == "of":  # a name with "of" in it: "the chest of drawers"
+        named = _named_with_of(np, ctx)
+        if named is not None:
+            return named
     child = ground_np(np.child, ctx)
     ssr = lx.STATIC_SSR.get(ctx.tokens[np.prep].text, "near")
-    if head.kind == "direction":  # "the left side of the counter": a region of the child
-        return replace(child, text=text, region=head.region or "near")
+    # a part of a piece of furniture: a part noun, the piece itself ("the middle shelf of the
+    # bookcase", a shelf being the bookcase), or furniture "of" furniture ("the seat of the armchair")
+    part = ctx.tokens[np.prep].text == "of" and (
+        ctx.tokens[np.head.end - 1].text in lx.DIRECTION_NOUNS or (bool(head.ids) and set(head.ids) <= set(child.ids))
+        or (head.kind == "static" and child.kind == "static" and bool(child.ids)))
+    if head.kind == "direction" or part:  # "the left side of the counter", "the top shelf of the bookcase"
+        region = head.region if head.kind == "direction" else lx.DIRECTION_NOUNS.get(ctx.tokens[np.head.end - 1].text)
+        if child.kind == "room" or set(head.ids) & set(child.ids):
+            region = "near"  # "the back of the kitchen" is a place in it; "the middle (shelf) of the bookcase" is on it
+        return replace(child, text=text, region=region or "near")
     if child.kind == "direction" and not child.ids and head.candidates:
         # "the one on the left": a side of the robot's own frame (as "in front of you")
         relations = ((child.region or "near", (ROBOT,)),)
@@ -210,9 +251,124 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
     if not head.candidates:
         return head
     ranked = _rank(ctx, head.candidates, relations)
+    if ctx.tokens[np.prep].text == "nearest to" and ranked and ranked[0][1] >= LOW_EPS and \
+            (len(ranked) < 2 or ranked[1][1] < ranked[0][1]):  # a superlative picks the best, however close the next
+        return replace(head, ids=(ranked[0][0],), candidates=tuple(c for c, _ in ranked), flags=head.flags - {MULTIPLE})
     decided = _decide(replace(head, flags=head.flags - {MULTIPLE}), ranked)
     return replace(decided, confidence=decided.confidence * child.confidence,
                    attached=decided.attached + child.ppas + child.attached)
+
+
+def conjunction(parts: tuple[Ground, ...], text: str) -> Ground:
+    """"The bottle and the cup" with two bottles: a question about the first ambiguous conjunct
+    (its candidates and noun), the others kept; ``choose_part`` settles it."""
+    amb = next((p for p in parts if p.flags == {MULTIPLE}), None)
+    if amb is None:
+        ids = tuple(i for p in parts for i in p.ids)
+        return Ground(ids=ids, candidates=ids, noun=parts[0].noun, text=text, kind=parts[0].kind, parts=parts)
+    return Ground(candidates=amb.candidates, flags=frozenset({MULTIPLE}), noun=amb.noun, text=text, kind=amb.kind,
+                  parts=parts, confidence=amb.confidence)
+
+
+def choose_part(g: Ground, gid: str, kind: str) -> Ground:
+    """The conjunction with its first ambiguous conjunct grounded to ``gid`` (the answer)."""
+    k = next(i for i, p in enumerate(g.parts) if p.flags == {MULTIPLE})
+    chosen = replace(g.parts[k], ids=(gid,), candidates=(gid,), flags=frozenset(), kind=kind)
+    return conjunction(g.parts[:k] + (chosen,) + g.parts[k + 1:], g.text)
+
+
+def _quantity(det: Token | None, mods: Sequence[str], nouns: Sequence[str], cands: Sequence[str],
+              ctx: GroundingContext) -> int | None:
+    """How many referents a plural NP names: "both" 2, "all"/"every" all, "the two mugs" 2, "the
+    books" (a plural whose singular is the label) all; None for a singular NP."""
+    if det is not None and det.text in lx.QUANTIFIERS:
+        return lx.QUANTIFIERS[det.text]
+    counts = [lx.NUMBERS[m] for m in mods if m in lx.NUMBERS and lx.NUMBERS[m] > 1]
+    if counts:
+        return counts[0]
+    last = nouns[-1] if nouns else ""
+    label = " ".join(nouns)
+    if (det is not None and det.text in ("the", "these", "those", "my", "your") and _singular(last) != last
+            and len(cands) > 1 and not any(label in ctx.kb.entity(c).names for c in cands)):
+        return 0  # "the books"; not "my glasses", "the shoes" when that is one thing's name
+    return None
+
+
+def _plural(base: Ground, cands: Sequence[str]) -> Ground:
+    """A plural NP over the candidates that fit it: all of them when the count agrees, else a
+    question ("both glasses" with three glasses: which two?)."""
+    want = base.quantity or len(cands)
+    if not cands:
+        return replace(base, flags=base.flags | {NO_GROUND})
+    if len(cands) == want and want > 0:
+        return replace(base, ids=tuple(cands), candidates=tuple(cands), flags=base.flags - {MULTIPLE})
+    if len(cands) < want:
+        return replace(base, candidates=tuple(cands), flags=(base.flags - {MULTIPLE}) | {LOW_PROBABLE})
+    return replace(base, candidates=tuple(cands), flags=base.flags | {MULTIPLE}, confidence=want / len(cands))
+
+
+def _plural_pp(head: Ground, np: NP, ctx: GroundingContext) -> Ground:
+    """"All the books on the shelf": the candidates for which the PP holds."""
+    child = ground_np(np.child, ctx)
+    ssr = lx.STATIC_SSR.get(ctx.tokens[np.prep].text, "near")
+    refs = child.ids or (child.candidates if child.flags == {MULTIPLE} else ())
+    if not refs:
+        return replace(head, flags=head.flags | (child.flags or {NO_GROUND}))
+    scores = {c: 0.0 for c in head.candidates}
+    for ref in refs if len(refs) > 1 and ssr != "between" else [refs]:  # "on the tables": on any of them
+        for c, v in _rank(ctx, head.candidates, ((ssr, tuple(ref) if isinstance(ref, tuple) else (ref,)),)):
+            scores[c] = max(scores[c], v)
+    ranked = sorted(scores.items(), key=lambda kv: -kv[1])
+    return _plural(replace(head, ids=(), flags=frozenset()), [c for c, v in ranked if v >= PP_HOLDS_MIN])
+
+
+def _named_with_of(np: NP, ctx: GroundingContext) -> Ground | None:
+    toks = ctx.tokens[np.start:np.end]
+    words = [t.text for t in toks]
+    if words and words[0] in lx.DETERMINERS | lx.POSSESSIVES:
+        words = words[1:]
+    label = " ".join(w for w in words if w not in lx.DETERMINERS)
+    ids = _lookup(ctx.kb, label)
+    if not ids:
+        return None
+    base = Ground(noun=label, text=_text(ctx, np.start, np.end), kind=ctx.kind_of(ids[0]))
+    return _resolve(base, list(ids), [], ctx)
+
+
+def _with(head: Ground, np: NP, ctx: GroundingContext) -> Ground:
+    """"The jar with the red lid", "the shelf with the vase (on it)": a restriction that never
+    fails the NP. A named thing picks the candidates it rests on (else the nearest); a part we do
+    not know ("the red lid") still lends its colour. If nothing is left, the head stands alone."""
+    child = ground_np(np.child, ctx)
+    cands = list(head.candidates or head.ids)
+    if len(cands) <= 1:
+        return head
+    things = child.ids if child.ids and not child.flags else child.candidates if child.flags == {MULTIPLE} else ()
+    if things:
+        hosts = [c for c in cands if any(ctx.kb.entity(i).on == c for i in things if ctx.kind_of(i) == "mobile")]
+        if child.flags:  # "the table the bottle is on", several bottles: the tables holding one
+            if len(hosts) == 1:
+                return replace(head, ids=(hosts[0],), candidates=tuple(hosts), flags=head.flags - {MULTIPLE})
+            return replace(head, candidates=tuple(hosts)) if len(hosts) > 1 else head
+        if len(hosts) == 1:
+            return replace(head, ids=(hosts[0],), candidates=tuple(hosts), flags=head.flags - {MULTIPLE})
+        ranked = _rank(ctx, hosts or cands, (("near", child.ids),))
+        decided = _decide(replace(head, flags=head.flags - {MULTIPLE}), ranked)
+        return decided if not decided.flags & {LOW_PROBABLE, NO_GROUND} else head
+    words = ctx.tokens[np.child.start:np.child.end]
+    colors = [t.text for t in words if t.text in lx.COLORS]
+    coloured = [c for c in cands if ctx.kb.entity(c).color in colors] if colors else []
+    if coloured:
+        return _resolve(replace(head, flags=head.flags - {MULTIPLE}), coloured, [], ctx)
+    return head
+
+
+def restrict(g: Ground, ssr: str, refs: Sequence[str], ctx: GroundingContext) -> Ground:
+    """An ambiguous ground narrowed by a relation the sentence states outside its NP ("take the
+    book off the shelf": the book on the shelf), decided as a PP of the utterance."""
+    if g.flags != {MULTIPLE} or not refs:
+        return g
+    return _decide(replace(g, flags=frozenset()), _rank(ctx, g.candidates, ((ssr, tuple(refs)),)))
 
 
 def _implausible(head: Ground, ssr: str, child: Ground, ctx: GroundingContext) -> bool:
@@ -244,7 +400,11 @@ def ground_nbar(nb: NBar, ctx: GroundingContext) -> Ground:
         nouns = [body[-1][0].text] if body else [text]
     indefinite = det is not None and det.text in ("a", "an", "any", "some", "another")
     base = Ground(noun=" ".join(nouns), text=text, indefinite=indefinite)
-    cands, used = _noun_candidates(nouns, det, ctx)
+    named = _lookup(ctx.kb, " ".join(t.text for t, _ in body)) if mods and len(body) > 1 else ()
+    if named:  # a name that includes its adjectives: "the round table", "the small table"
+        cands, used, mods = named, 0, []
+    else:
+        cands, used = _noun_candidates(nouns, det, ctx)
     if not cands:
         return _special(nouns, mods, base, ctx)
     kind = ctx.kind_of(cands[0])
@@ -263,7 +423,17 @@ def ground_nbar(nb: NBar, ctx: GroundingContext) -> Ground:
         coloured = [c for c in cands if ctx.kb.entity(c).color in colors]
         cands = coloured or cands
     if "other" in mods and len(cands) > 1:
-        cands = [c for c in cands if c not in (ctx.exclude or ctx.refs.recent(ctx.utterance)[:1])] or cands
+        # "the other cup": not the one just named, or else not the one in the gripper
+        held = ctx.holding()
+        cands = [c for c in cands if c not in (ctx.exclude or ctx.refs.recent(ctx.utterance)[:1]
+                                               or ((held,) if held else ()))] or cands
+    quantity = _quantity(det, mods, nouns, cands, ctx)
+    if quantity is not None:
+        base = replace(base, quantity=quantity, indefinite=False)
+        if relations:
+            ranked = _rank(ctx, cands, relations)
+            cands = [c for c, v in ranked if v >= LOW_EPS]
+        return _plural(base, list(cands))
     return _resolve(base, list(cands), relations, ctx)
 
 
@@ -305,7 +475,10 @@ def prefer_context(g: Ground, ctx: GroundingContext) -> Ground:
 def _local_context(cands: Sequence[str], ctx: GroundingContext) -> str | None:
     """The candidate the discourse or the robot's (future) local context singles out: the object
     in its gripper, else the only one mentioned in the last utterances, else the only one in the
-    room the robot is in, or will be in by then (beyond the seed: its ch. 11 limitation)."""
+    room the robot will be in by then (beyond the seed: its ch. 11 limitation) — for furniture
+    also the room it stands in now ("put it on the counter" in the bathroom); for objects only
+    a room it was sent to ("go to the kitchen", then "take the cup …": the kitchen's cup), not
+    one it merely stands in ("grab the bottle", one here and one next door: ask)."""
     held = ctx.holding()
     if held in cands:
         return held
@@ -317,6 +490,8 @@ def _local_context(cands: Sequence[str], ctx: GroundingContext) -> str | None:
     kinds = {ctx.kind_of(c) for c in cands}
     if not kinds <= {"mobile", "static"}:
         return None
+    if "mobile" in kinds and ctx.robot_room == ctx.kb.robot_room() and ctx.robot_room != ctx.sent_room:
+        return None  # the room the robot merely stands in says no object ("grab the bottle": ask); one it was sent to does
     here = [c for c in cands if ctx.kb.entity(c).room == ctx.robot_room]
     return here[0] if len(here) == 1 else None
 
@@ -327,7 +502,10 @@ def _special(nouns: list[str], mods: list[str], base: Ground, ctx: GroundingCont
     if head in lx.WALL_NOUNS:
         return replace(base, kind="wall")
     if head in lx.DIRECTION_NOUNS or any(m in lx.DIRECTION_NOUNS for m in mods):
-        word = head if head in lx.DIRECTION_NOUNS else next(m for m in mods if m in lx.DIRECTION_NOUNS)
+        # "the left side", "the far end": a named side beats the generic part noun it qualifies
+        side = next((m for m in mods + nouns[:-1] if m in lx.DIRECTION_NOUNS), None)
+        word = side if side is not None and lx.DIRECTION_NOUNS.get(head, "near") == "near" else \
+            head if head in lx.DIRECTION_NOUNS else side
         return replace(base, kind="direction", region=lx.DIRECTION_NOUNS[word])
     generic = lx.GENERIC_NOUNS.get(_singular(head))
     if generic is None:
@@ -339,6 +517,8 @@ def _special(nouns: list[str], mods: list[str], base: Ground, ctx: GroundingCont
             if last is not None:
                 kind_label = ctx.kb.entity(last).type or ctx.kb.entity(last).names[0]
                 cands = [c for c in ctx.kb.lookup(kind_label) if c != last] if "other" in mods else [last]
+            elif head == "one":  # "the one by the window", nothing said before: any thing, for its PP
+                cands = list(ctx.kb.entities("mobile")) + list(ctx.kb.entities("static"))
         elif "other" in mods and ctx.exclude:
             cands = [c for c in cands if c not in ctx.exclude]
     else:
@@ -377,6 +557,9 @@ def _pronoun(word: str, ctx: GroundingContext) -> Ground:
     else:
         def accept(g: str) -> bool:
             return ctx.kind_of(g) not in ("person", "robot", "unknown")
+    group = ctx.refs.plural(ctx.utterance) if word in ("them", "they", "those", "these") else ()
+    if len(group) > 1:  # "pick up both cups and put them on the table": the group
+        return replace(base, ids=group, candidates=group, kind=ctx.kind_of(group[0]), quantity=0)
     cands = ctx.refs.candidates(ctx.utterance, accept)
     if cls == "object":
         # "it" names a thing before a place: "go to the bathroom and pick up the medicine ... put it

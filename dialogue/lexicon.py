@@ -34,6 +34,7 @@ MULTIWORD_PREPOSITIONS: dict[tuple[str, ...], str] = {
     ("inside", "of"): "Psp",
     ("outside", "of"): "Psp",
     ("off", "of"): "Psp",
+    ("clear", "of"): "Psp",  # "keep clear of the chair" = away from it
     ("left", "of"): "Psp",
     ("right", "of"): "Psp",
     ("front", "of"): "Psp",
@@ -45,17 +46,38 @@ MULTIWORD_PREPOSITIONS: dict[tuple[str, ...], str] = {
     ("by", "way", "of"): "Pp",
 }
 
+# Multi-word verbs, read as their one-word sense ("let go of it" = "release it").
+VERB_PHRASES: dict[tuple[str, ...], str] = {
+    ("let", "go", "of"): "release", ("let", "go"): "release it", ("get", "hold", "of"): "grab",
+    ("pick", "out"): "pick",
+    # requests in the first person: "can I have the remote" = "bring me the remote"
+    ("can", "i", "have"): "bring me", ("could", "i", "have"): "bring me", ("may", "i", "have"): "bring me",
+    ("can", "i", "get"): "bring me", ("could", "i", "get"): "bring me", ("can", "you", "get", "me"): "bring me",
+    ("i", "'d", "like"): "bring me", ("i", "would", "like"): "bring me",
+    # turns said by their amount
+    ("face", "the", "other", "way"): "turn around", ("turn", "the", "other", "way"): "turn around",
+    ("do", "a", "u", "turn"): "turn around", ("make", "a", "u", "turn"): "turn around",
+    ("do", "a", "half", "turn"): "turn around", ("turn", "half", "way", "round"): "turn around",
+    ("turn", "halfway", "round"): "turn around", ("about", "face"): "turn around",
+    ("a", "quarter", "turn"): "", ("a", "quarter", "of", "a", "turn"): "",
+    # openers that ask nothing themselves
+    ("when", "you", "get", "a", "chance"): "", ("if", "you", "get", "a", "chance"): "",
+    ("when", "you", "have", "a", "moment"): "", ("if", "you", "have", "a", "moment"): "",
+    ("if", "you", "do", "n't", "mind"): "", ("if", "you", "would"): "", ("if", "you", "could"): "",
+    ("if", "you", "can"): "", ("when", "you", "can"): "", ("if", "possible"): "",
+}
+
 # Single-word prepositions: tag (flags s/p/t).
 PREPOSITIONS: dict[str, str] = {
     "to": "Pp", "into": "Pp", "onto": "Pp", "toward": "Pp", "towards": "Pp", "through": "Pp",
     "thru": "Pp", "throughout": "Pp", "across": "Pp", "along": "Pp", "alongside": "Psp", "past": "Pp",
     "via": "Pp", "from": "Psp", "in": "Psp", "on": "Psp", "upon": "Psp", "at": "Psp", "near": "Psp",
     "nearby": "Psp", "by": "Psp", "beside": "Psp", "besides": "Psp", "between": "Psp", "behind": "Psp",
-    "inside": "Psp", "within": "Psp", "outside": "Psp", "of": "OF", "around": "Pspt", "round": "Pspt",
+    "inside": "Psp", "within": "Psp", "outside": "Psp", "of": "OF", "with": "WITH", "around": "Pspt", "round": "Pspt",
     "up": "Ppt", "down": "Ppt", "back": "Ppt", "away": "Ppt", "over": "Pspt", "off": "Pspt",
     "out": "Ppt", "forward": "Ppt", "forwards": "Ppt", "backward": "Ppt", "backwards": "Ppt",
     "under": "Psp", "underneath": "Psp", "beneath": "Psp", "below": "Psp", "above": "Psp",
-    "against": "Psp", "beyond": "Pp", "toward's": "Pp",
+    "against": "Psp", "beyond": "Pp", "toward's": "Pp", "nearest to": "Ps",
 }
 
 # Verbs the robot knows (its training vocabulary is wider than this; unknown verbs get suffix rules).
@@ -65,7 +87,8 @@ step return approach visit turn face look rotate spin put place set take bring c
 deliver pick grab lift grasp hold drop release toss throw remove lay need want find wash follow
 pass proceed navigate hurry reach retrieve collect transfer drag push pull avoid remain sit
 park position situate deposit store shift slide rest drop dump hang pour hide clean show let
-thank see watch check meet join cross circle pack unload load milk wander detour
+thank see watch check meet join cross circle pack unload load milk wander detour pop stick plonk
+gather
 """.split())
 
 # Words that are nouns by default but also verbs in the domain lexicon (fork both, §9.1.1 step 1),
@@ -89,7 +112,9 @@ AMBIGUOUS: dict[str, tuple[str, ...]] = {
 }
 
 DETERMINERS: frozenset[str] = frozenset(
-    "the a an these those some any each every another either".split())
+    "the a an these those some any each every another either both all".split())
+# Quantifying determiners: how many referents the NP names (0 = all that fit).
+QUANTIFIERS: dict[str, int] = {"both": 2, "all": 0, "every": 0, "each": 0}
 POSSESSIVES: frozenset[str] = frozenset("my your his our their its mine".split())
 # Pronouns: (anaphor class, gender). Classes: object, person, speaker, robot, place, here.
 PRONOUNS: dict[str, tuple[str, str | None]] = {
@@ -117,7 +142,7 @@ pls thanks thankyou kindly could would will shall should may might must can cann
 robot bandit hey hi hello ok okay now then also just maybe perhaps so if when while as
 ahead again too very really quite well oh um uh er like go-ahead sure yes yeah yep no nope but
 be is are am was were been being do does did have has had 'd 'll 're 've 's great nice good
-for with about what which who how why where soon later right-now quickly slowly carefully
+for about what which who how why where soon later right-now quickly slowly carefully
 gently first-of-all finally lastly afterwards after before until once already
 """.split()) - {"first"}
 # Adjectives the grounding uses as filters; unknown adjectives come from suffix rules.
@@ -146,7 +171,10 @@ GENERIC_NOUNS: dict[str, str] = {
 DIRECTION_NOUNS: dict[str, str] = {"left": "left_of", "right": "right_of", "front": "in_front_of",
                                    "back": "behind", "behind": "behind", "middle": "at",
                                    "center": "at", "centre": "at", "side": "near", "edge": "near",
-                                   "corner": "near", "end": "near"}
+                                   "corner": "near", "end": "near", "foot": "near", "head": "near",
+                                   "top": "on", "shelf": "on", "surface": "on", "part": "near",
+                                   "half": "near", "bit": "near", "seat": "on", "cushion": "on",
+                                   "arm": "near", "drawer": "in"}
 # Static relation (DESIGN.md name) a preposition expresses inside an NP ("the cup on the table").
 STATIC_SSR: dict[str, str] = {
     "in": "in", "inside": "in", "inside of": "in", "within": "in", "into": "in",
@@ -154,9 +182,11 @@ STATIC_SSR: dict[str, str] = {
     "at": "at", "by": "near", "near": "near", "near to": "near", "nearby": "near", "next to": "near",
     "beside": "near", "besides": "near", "close to": "near", "closer to": "near", "alongside": "near",
     "against": "near", "around": "near", "under": "near", "underneath": "near", "beneath": "near",
-    "below": "near", "from": "near", "of": "near", "in line with": "near",
-    "away from": "away_from", "far from": "away_from", "off": "out", "off of": "out",
-    "outside": "out", "outside of": "out", "out of": "out",
+    "below": "near", "from": "near", "of": "near", "in line with": "near", "with": "near", "nearest to": "near",
+    "away from": "away_from", "far from": "away_from", "clear of": "away_from",
+    # inside a noun phrase a source names where the thing is now: "the jug off the sideboard"
+    "off": "near", "off of": "near", "out of": "near",
+    "outside": "out", "outside of": "out",
     "between": "between", "in between": "between", "behind": "behind", "in back of": "behind",
     "in front of": "in_front_of", "front of": "in_front_of",
     "to the left of": "left_of", "on the left of": "left_of", "left of": "left_of",
@@ -175,8 +205,34 @@ PREPOSITION_VARIANTS: dict[str, str] = {
     "left of": "to the left of", "on the left of": "to the left of",
     "right of": "to the right of", "on the right of": "to the right of",
     "front of": "in front of", "inside of": "inside", "outside of": "outside", "off of": "off",
-    "near to": "near", "in between": "between",
+    "near to": "near", "in between": "between", "clear of": "away from",
 }
+
+
+def gerund_stem(word: str) -> str | None:
+    """The known verb a gerund comes from ("going" → "go", "putting" → "put", "taking" →
+    "take"), else None: "go to the kitchen, going through the hall"."""
+    if not word.endswith("ing") or len(word) < 5:
+        return None
+    stem = word[:-3]
+    for cand in (stem, stem + "e", stem[:-1] if len(stem) > 2 and stem[-1] == stem[-2] else ""):
+        if cand and cand in VERBS:
+            return cand
+    return None
+
+
+def past_stem(word: str) -> str | None:
+    """The known verb a regular past form comes from ("picked" → "pick", "placed" → "place",
+    "dropped" → "drop"): "once you have picked up the remote, …"."""
+    if not word.endswith("ed") or len(word) < 5:
+        return None
+    stem = word[:-2]
+    for cand in (stem, word[:-1], stem[:-1] if len(stem) > 2 and stem[-1] == stem[-2] else ""):
+        if cand and cand in VERBS:
+            return cand
+    return None
+
+
 COLORS: frozenset[str] = frozenset(
     "blue red green pink yellow white black brown orange purple grey gray silver".split())
 WALL_NOUNS: frozenset[str] = frozenset({"wall", "walls"})

@@ -3,7 +3,8 @@
 Every token carries all plausible tags, default first ("place" → N, V). ``tag_assignments``
 expands them into the tag arrays the seed's sequence extraction iterates over, ordered by the
 number of non-default choices and capped (the seed saw 1–4 arrays per input in practice).
-Unknown words never fail: suffix rules guess a tag, else noun.
+Unknown words never fail: suffix rules guess a tag, else noun. Before tagging, everyday
+phrasings are rewritten into the grammar's forms (``dialogue.rephrase``).
 
 The seed forks only where its domain lexicon disagrees with a context-sensitive default tagger;
 our lexicon lists a word's tags out of context, so one context the default tagger settles is
@@ -20,6 +21,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 from dialogue import lexicon as lx
+from dialogue.rephrase import rephrase
 
 MAX_ASSIGNMENTS = 32  # tag arrays considered per segment (seed: "typically only 1-4")
 
@@ -31,6 +33,7 @@ _CONTRACTIONS = {
     "i'll": ("i", "'ll"), "you'll": ("you", "'ll"), "let's": ("let", "us"), "it's": ("it", "'s"),
     "that's": ("that", "'s"), "there's": ("there", "'s"), "here's": ("here", "'s"), "what's": ("what", "'s"),
     "we'll": ("we", "'ll"), "you're": ("you", "'re"), "i've": ("i", "'ve"), "we'd": ("we", "'d"),
+    "whatever's": ("whatever", "'s"), "which's": ("which", "'s"), "who's": ("who", "'s"),
 }
 
 
@@ -59,7 +62,7 @@ def _words(text: str) -> list[tuple[str, int, int]]:
             out.append(("n't", e - 3, e))
         else:
             out.append((w, s, e))
-    return out
+    return rephrase(out, text)
 
 
 def _guess(word: str, known_nouns: frozenset[str]) -> tuple[str, ...]:
@@ -106,6 +109,8 @@ def _word_tags(word: str, known_nouns: frozenset[str]) -> tuple[str, ...]:
         tags = ("A", "N") if word in known_nouns else ("A",)
     elif word.endswith("'s") and len(word) > 2:
         tags = ("POSS",)
+    elif lx.gerund_stem(word) is not None and word not in known_nouns:
+        tags = ("V", "N")  # "…, going through the hall"; "the meeting room" (N after a determiner)
     else:
         return _guess(word, known_nouns)
     if word in known_nouns and "N" not in tags and tags[0] in ("V", "A", "NUM", "FIL") and word not in lx.FILLERS:
@@ -138,7 +143,8 @@ def tokenize(text: str, known_nouns: Iterable[str] = ()) -> list[Token]:
             continue
         for n in range(min(_MW_MAX, len(words) - i), 0, -1):
             key = tuple(x[0] for x in words[i:i + n])
-            if key in _MULTI:
+            if key in _MULTI and not (out and out[-1].tags[0] in ("DET", "POSS") and key[0] in lx.DIRECTION_NOUNS):
+                # ("the front of the counter" is a part of it, not "the" + "front of")
                 tag, amount = _MULTI[key]
                 out.append(Token(" ".join(key), s, words[i + n - 1][2], (tag,), amount=amount))
                 i += n
@@ -148,7 +154,26 @@ def tokenize(text: str, known_nouns: Iterable[str] = ()) -> list[Token]:
             tags = ("FIL",) if w in {"'s", "'d", "'ll", "'re", "'ve"} else _word_tags(w, nouns)
             out.append(Token(w, s, e, tags, owner if tags == ("POSS",) else None))
             i += 1
-    return _imperative_guess(_particles_after_objects(out), nouns)
+    return _imperative_guess(_modifiers_after_determiners(_particles_after_objects(out)), nouns)
+
+
+_AFTER_DET = {"round": ("A",), "back": ("N",), "far": ("A",), "near": ("A",)}
+
+
+def _modifiers_after_determiners(tokens: list[Token]) -> list[Token]:
+    """Right after a determiner a word is no preposition: "the round table", "the back of the
+    room", "the far end", "the near side"; and after "of", a determiner or a preposition that
+    is no particle, no verb."""
+    out = list(tokens)
+    for k in range(1, len(out)):
+        t, prev = out[k], out[k - 1]
+        if t.text in _AFTER_DET and prev.tags[0] in ("DET", "POSS") and " " not in t.text:
+            out[k] = Token(t.text, t.start, t.end, _AFTER_DET[t.text], t.owner, t.amount)
+        elif "V" in t.tags and len(t.tags) > 1 and (prev.tags == ("OF",) or prev.tags[0] in ("DET", "POSS")
+                                                    or (prev.tags[0] in ("Ps", "Pp", "Psp") and prev.text != "to")):
+            # no verb right after "of", a determiner or a non-particle preposition: "a glass of water"
+            out[k] = Token(t.text, t.start, t.end, tuple(x for x in t.tags if x != "V"), t.owner, t.amount)
+    return out
 
 
 def _particles_after_objects(tokens: list[Token]) -> list[Token]:

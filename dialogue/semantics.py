@@ -14,15 +14,24 @@ from dataclasses import dataclass, field, replace
 from bus_schemas.dialogue import Constraint
 from dialogue.grammar import NP, Sentence
 from dialogue.grounding import (LOW_PROBABLE, MULTIPLE, NO_GROUND, PARAM_COUNT, PARAM_TYPE, Ground,
-                                GroundingContext, ground_nbar, ground_np, prefer_context)
+                                GroundingContext, choose_part, ground_nbar, ground_np, prefer_context, restrict)
 from dialogue.kb import ROBOT
-from dialogue.lexicon import PREPOSITION_VARIANTS
+from dialogue.lexicon import PREPOSITION_VARIANTS, gerund_stem
 from dialogue.naive_bayes import NONE, Inference, Label, NaiveBayesModel, Observation
 
 COMMANDS = {"RM": "robot_movement", "RO": "robot_orientation", "OM": "object_movement",
             "OR": "object_retrieval", "AO": "object_action"}
 MAX_ANAPHOR_TRIES = 16
 _GRASP_VERBS = {"grasp", "grip", "hold"}
+# Verbs of taking: with a source ("off the sideboard", "from the dresser", "out of the bookcase")
+# they are a pick-up from there, not a movement away from it (``_taking``).
+TAKE_VERBS = frozenset({"take", "grab", "get", "remove", "lift", "pick", "collect", "retrieve", "snatch"})
+SOURCE_PREPS = frozenset({"from", "off", "out of"})
+FETCH_VERBS = frozenset({"fetch", "bring", "need", "want"})  # with a source: a retrieval from there
+CARRY_VERB = "take"  # the trained verb of carrying, read for "bring X to <a place>"
+_LOWERING = frozenset({"down", "back"})  # particles that may precede the object of a placement
+_PROJECTIVE = frozenset({"left_of", "right_of", "in_front_of", "behind"})
+_OBJECT_VERBS = frozenset({"move", "shift", "push", "pull", "carry", "lift", "drag", "slide"})
 _RELEASE_VERBS = {"release", "drop", "let"}
 
 
@@ -50,6 +59,9 @@ class Reading:
     explanation: str = ""  # why it cannot be done, said instead of a question (dialogue.explain)
     resolved: tuple[int, ...] = ()  # NP slots that were anaphors, resolved from the recent references
     loose: int = 0  # root NPs whose PP restricts nothing (``loose_modifiers``)
+    figures: tuple[str, ...] = ()  # a plural figure ("both cups", "the cup and the book"): every referent
+    constraint_of: "Reading | None" = field(default=None, compare=False, repr=False)  # an ambiguous constraint's goal
+    avoid: bool = False  # as a constraint: avoid (else prefer)
 
     @property
     def valid(self) -> bool:
@@ -85,6 +97,9 @@ class Reading:
 
 def lemma(word: str) -> str:
     """Directive verbs come in the base form; fold the few inflections people still use."""
+    stem = gerund_stem(word)
+    if stem is not None:
+        return stem
     for suffix, repl in (("ies", "y"), ("es", ""), ("s", "")):
         if word.endswith(suffix) and len(word) > 4 and not word.endswith("ss"):
             return word[: -len(suffix)] + repl
@@ -97,16 +112,21 @@ def root_preposition(word: str) -> str:
 
 
 def loose_modifiers(s: Sentence, ctx: GroundingContext) -> int:
-    """Root NPs whose PP modifier restricts nothing: the head is a pronoun, or picks out one entity
-    on its own ("[the remote next to the tv]" with one remote in the home). Such a PP is what the
+    """Root NPs whose PP modifier restricts nothing: the head is a pronoun, picks out one entity
+    on its own ("[the remote next to the tv]" with one remote in the home), or can be the object
+    the robot holds (the figure of "put the mug …" is the mug in the gripper; counted twice, as
+    such a PP cannot even describe where it is). PPs of "of"/"with" never count. Such a PP is what the
     speaker wants, not which one they mean, so a parse that makes it the instruction's reference
     ("put [the remote] next to [the tv]") is the likelier one (``dialogue.sequence``)."""
     n = 0
     for np in s.nps:
-        if np.child is None or np.head is None:
-            continue
+        if np.child is None or np.head is None or ctx.tags[np.prep] in ("OF", "WITH"):
+            continue  # "the bottom shelf of the bookcase", "the jar with the red lid": never a destination
         g = ground_nbar(np.head, ctx)
-        if g.kind != "direction" and (g.anaphor is not None or (len(g.ids) == 1 and not g.flags)):
+        held = ctx.holding()
+        if held is not None and g.kind != "direction" and held in (g.ids or g.candidates) and np is s.nps[0]:
+            n += 2  # a PP on the object in the gripper cannot say where it is: it is where it goes
+        elif g.kind != "direction" and (g.anaphor is not None or (len(g.ids) == 1 and not g.flags)):
             n += 1
     return n
 
@@ -164,11 +184,96 @@ def evaluate(s: Sentence, ctx: GroundingContext, model: NaiveBayesModel, *, prev
     return first if first is not None else _interpret(s, tuple(grounds), ctx, model, previous_room, origins)
 
 
+def _taking(s: Sentence, grounds: tuple[Ground, ...], obs: Observation, inf: Inference, ctx: GroundingContext,
+            model: NaiveBayesModel) -> tuple[tuple[Ground, ...], Inference]:
+    """Everyday frames of taking and carrying the trained model reads as something else:
+    * "take the jug off the sideboard", "get the book out of the bookcase", "grab the pills from
+      the dresser": a pick-up of the object there (the source restricts it), unless the source
+      is a room ("take the towel out of the bathroom" carries it out);
+    * "get [the book out of the bookcase]" read as a retrieval: the same pick-up;
+    * "fetch the keys from the hall table": a retrieval of the keys there, to the speaker;
+    * "bring the paper to the study": a carry (object movement), as "take … to";
+    * "take the bottle to Mary": a carry to a person is a hand-over (object retrieval)."""
+    up = Label("object_action", "up", NONE)
+    verb = obs.verb
+    if verb in TAKE_VERBS and len(grounds) == 2 and obs.preposition in SOURCE_PREPS:
+        ref = grounds[1]
+        kinds = {ctx.kind_of(c) for c in (ref.ids or ref.candidates)}
+        if kinds and "room" not in kinds and grounds[0].anaphor is None:
+            fig = restrict(grounds[0], "near", ref.ids or ref.candidates, ctx)
+            return (fig,), replace(inf, label=up)
+    if verb in FETCH_VERBS and len(grounds) == 2 and obs.preposition in SOURCE_PREPS and grounds[0].anaphor is None \
+            and ctx.kb.speaker() is not None:  # "fetch the keys from the hall table": bring them to me
+        ref = grounds[1]
+        fig = restrict(grounds[0], "in" if ctx.kind_of((ref.ids or ref.candidates or ("",))[0]) == "room" else "near",
+                       ref.ids or ref.candidates, ctx)
+        return (fig,), replace(inf, label=Label("object_retrieval", "to", "at"))
+    if (verb in TAKE_VERBS and verb != "take" and len(grounds) == 1 and inf.label.command == "object_retrieval"
+            and s.nps[0].prep is not None and ctx.tokens[s.nps[0].prep].text in ("from", "off", "off of", "out of")
+            and ctx.kb.speaker() is not None):
+        return grounds, replace(inf, label=up)
+    if (inf.label.command == "object_movement" and len(grounds) == 2 and s.root_prep is not None
+            and inf.label.dsr == "to" and inf.label.ssr in ("at", "near", NONE)
+            and ctx.kind_of((grounds[1].ids or ("",))[0]) == "person" and not grounds[1].flags):
+        return grounds, replace(inf, label=Label("object_retrieval", "to", "at"))  # "take the bottle to Mary"
+    if (inf.label.command == "object_retrieval" and len(grounds) == 2 and s.root_prep is not None
+            and ctx.kind_of((grounds[1].ids or grounds[1].candidates or ("",))[0]) in ("room", "static")):
+        alt = model.infer(replace(obs, verb=CARRY_VERB))
+        if alt.label.command == "object_movement":
+            return grounds, alt
+    return grounds, inf
+
+
+def _movable_figure(s: Sentence, grounds: tuple[Ground, ...], cmd: str, ctx: GroundingContext
+                    ) -> tuple[Ground, ...]:
+    """The figure of an object command can only be something movable (the ranking rule of
+    ``dialogue.sequence``): "pick up the one by the window" chooses among the objects there, not
+    the chair beside them."""
+    if cmd in ("robot_movement", "robot_orientation") or not grounds:
+        return grounds
+    slot = 1 if cmd == "object_retrieval" and len(grounds) == 2 and s.root_prep is None and not _here(s.nps[1], ctx) \
+        else 0
+    g = grounds[slot] if slot < len(grounds) else None
+    if g is None or g.flags != {MULTIPLE} or g.anaphor is not None:
+        return grounds
+    movable = tuple(c for c in g.candidates if ctx.kind_of(c) == "mobile")
+    if not movable or len(movable) == len(g.candidates):
+        return grounds
+    fixed = replace(g, ids=movable, candidates=movable, flags=frozenset(), kind="mobile") if len(movable) == 1 \
+        else replace(g, candidates=movable, kind="mobile")
+    return grounds[:slot] + (fixed,) + grounds[slot + 1:]
+
+
+def _not_there_yet(grounds: tuple[Ground, ...], ctx: GroundingContext) -> tuple[Ground, ...]:
+    """"Take the cup to the round table" with one cup on it already: the other cup is meant."""
+    fig, ref = grounds
+    if fig.flags != {MULTIPLE} or fig.anaphor is not None or len(ref.ids) != 1 or ref.flags or fig.quantity is not None:
+        return grounds
+    away = tuple(c for c in fig.candidates if ctx.kind_of(c) != "mobile" or ctx.kb.entity(c).on != ref.ids[0])
+    if not away or len(away) == len(fig.candidates):
+        return grounds
+    fixed = replace(fig, ids=away, candidates=away, flags=frozenset()) if len(away) == 1 else replace(fig, candidates=away)
+    return (fixed, ref)
+
+
+def _here(np: NP, ctx: GroundingContext) -> bool:
+    return np.end - np.start == 1 and ctx.tokens[np.start].text == "here"
+
+
 def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, model: NaiveBayesModel,
                previous_room: str | None, origins: dict[str, str] | None) -> Reading:
     obs = observation(s, grounds, ctx)
     inf = model.infer(obs)
+    if inf.label.command == "object_retrieval" and (inf.label.dsr, inf.label.ssr) != ("to", "at"):
+        # a retrieval always ends at the person ("grab me the jar": the verb pulls the path stage to "up")
+        inf = replace(inf, label=Label("object_retrieval", "to", "at"))
+    grounds, inf = _taking(s, grounds, obs, inf, ctx, model)
+    if len(grounds) != len(s.nps):
+        s = replace(s, nps=s.nps[:len(grounds)])
     cmd = inf.label.command
+    grounds = _movable_figure(s, grounds, cmd, ctx)
+    if cmd == "object_movement" and len(grounds) == 2:
+        grounds = _not_there_yet(grounds, ctx)
     if (cmd == "robot_movement" and inf.label.ssr == "out" and len(grounds) == 1 and grounds[0].flags == {MULTIPLE}
             and ctx.robot_room in grounds[0].candidates):
         # "Leave the room": the room to leave is the one the robot is in.
@@ -195,6 +300,9 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
             cmd = "object_movement"
             ssr_back = "in" if ctx.kind_of(origin) == "room" else "on"
             inf = replace(inf, label=Label(cmd, "to", ssr_back))
+    if cmd == "robot_movement" and s.root_prep is None and len(grounds) == 1 and s.nps[0].head is not None \
+            and ctx.tags[s.nps[0].head.start] == "PRO" and obs.verb in _OBJECT_VERBS and grounds[0].kind != "person":
+        flags.add(PARAM_TYPE)  # "move it": the thing is to be moved, not the robot to it
     if cmd in ("robot_movement", "robot_orientation"):
         if grounds:
             reference = ids[-1]
@@ -207,7 +315,9 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
                 flags.add(NO_GROUND)
             inf = replace(inf, label=replace(inf.label, dsr="to", ssr="in"))
     elif cmd == "object_retrieval":
-        if len(grounds) == 2 and s.root_prep is None:
+        if len(grounds) == 2 and s.root_prep is None and _here(s.nps[1], ctx):
+            figure_ids, recipient_ids = ids[0], ids[1]  # "bring it here": here is where the speaker is
+        elif len(grounds) == 2 and s.root_prep is None:
             recipient_ids, figure_ids = ids[0], ids[1]
         elif len(grounds) == 2:
             figure_ids, recipient_ids = ids[0], ids[1]
@@ -235,9 +345,11 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
                 else:
                     flags.add(PARAM_COUNT)
     if cmd not in ("robot_movement", "robot_orientation"):
-        fig_slot = 1 if cmd == "object_retrieval" and len(grounds) == 2 and s.root_prep is None else 0
+        fig_slot = 1 if (cmd == "object_retrieval" and len(grounds) == 2 and s.root_prep is None
+                         and not _here(s.nps[1], ctx)) else 0
         resolved = len(grounds) > fig_slot and bool(grounds[fig_slot].ids)
-        if (figure == ROBOT and resolved) or (figure != ROBOT and ctx.kind_of(figure) != "mobile"):
+        if (figure == ROBOT and resolved) or (figure != ROBOT and ctx.kind_of(figure) != "mobile") \
+                or (len(grounds) > fig_slot and grounds[fig_slot].kind in ("direction", "wall")):
             flags.add(PARAM_TYPE)  # the robot cannot carry itself, a room or the furniture
         elif figure == ROBOT and len(grounds) > fig_slot and grounds[fig_slot].anaphor is None \
                 and grounds[fig_slot].candidates \
@@ -245,13 +357,30 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
             flags.add(PARAM_TYPE)  # "pick up the table": whichever table, none can be carried
     if ROBOT in reference or (figure != ROBOT and figure in reference):
         flags.add(PARAM_TYPE)
+    if len(s.nps) == 2 and any(p < s.nps[0].start and ctx.tokens[p].text not in _LOWERING for p in s.preps):
+        flags.add(PARAM_TYPE)  # only "put down / put back X on Y" moves a particle before the object
+    figures: tuple[str, ...] = ()
+    if cmd not in ("robot_movement", "robot_orientation") and grounds:
+        fslot = 1 if (cmd == "object_retrieval" and len(grounds) == 2 and s.root_prep is None
+                      and not _here(s.nps[1], ctx)) else 0
+        fids = grounds[fslot].ids if fslot < len(grounds) else ()
+        if len(fids) > 1 and not flags:
+            figures = tuple(fids)
+            if any(ctx.kind_of(f) != "mobile" for f in figures) or set(figures) & set(reference):
+                flags.add(PARAM_TYPE)
     ssr_override = None
     ref_ground = grounds[-1] if grounds and cmd not in ("object_action",) else None
     if ref_ground is not None and ref_ground.kind == "direction":
         ssr_override = ref_ground.region
         reference = ()
-    elif ref_ground is not None and ref_ground.region and ref_ground.region != "near":
-        ssr_override = ref_ground.region
+    elif (ref_ground is not None and ref_ground.region and ref_ground.region != "near"
+          and not (prep in ("on", "onto", "upon", "on top of") and ref_ground.kind == "static")):
+        ssr_override = ref_ground.region  # "on the left side of the desk" stays on the desk
+    if (ssr_override is None and prep in ("to", "over to", "up to") and inf.label.ssr in _PROJECTIVE
+            and not any(g.kind == "direction" for g in grounds)):
+        # "move the magazine to the armchair": a side is said with its word ("to the left of"); the
+        # model's independent features let the seven "turn to the left" lines vote it in
+        inf = replace(inf, label=replace(inf.label, ssr="at"))
     ssr = ssr_override or (None if inf.label.ssr == NONE else inf.label.ssr)
     if ssr == "between" and len(reference) < 2:
         flags.add(PARAM_COUNT)
@@ -272,7 +401,7 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
         pending = None
     return Reading(s, inf, figure, tuple(reference), recipient, frozenset(flags), inf.probability * conf,
                    grounds, tuple(mentioned), text, constraints, ssr_override, pending, obs, ctx, previous_room,
-                   loose=loose_modifiers(s, ctx))
+                   loose=loose_modifiers(s, ctx), figures=figures)
 
 
 def reinterpret(r: Reading, slot: int | None, gid: str | None, ctx: GroundingContext | None,
@@ -280,7 +409,9 @@ def reinterpret(r: Reading, slot: int | None, gid: str | None, ctx: GroundingCon
     """The reading with NP ``slot`` grounded to ``gid`` (a clarification answer), re-validated."""
     ctx = ctx or r.context
     grounds = list(r.grounds)
-    if slot is not None and gid is not None:
+    if slot is not None and gid is not None and grounds[slot].parts:
+        grounds[slot] = choose_part(grounds[slot], gid, ctx.kind_of(gid))  # one conjunct of several
+    elif slot is not None and gid is not None:
         grounds[slot] = replace(grounds[slot], ids=(gid,), candidates=(gid,), flags=frozenset(),
                                 kind=ctx.kind_of(gid), anaphor=None, ppas=(), confidence=1.0)  # the user said so
     return _interpret(r.sentence, tuple(grounds), ctx, model, r.previous_room, None)

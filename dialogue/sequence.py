@@ -5,6 +5,21 @@ keep the valid one of highest probability, skip the words it covers; else move o
 Each tag array carries its own recent-references list, updated by the sentences it accepts
 (§9.1.2).
 
+THE RANKING RULE (ours; the most important one): at each index, readings are ranked by what the
+world allows *before* any probability decides.
+0. A reading the current state makes impossible loses to every possible one, valid or pending:
+   a put-down or release of an object the robot will not be holding (``possible``; the held
+   object is tracked through the utterance), a pick-up of furniture, a move of a room or a person
+   (Parameter Type, explained by ``dialogue.explain`` when nothing else is left). Only when no
+   possible reading exists does an impossible valid one stand (the executor then reports it).
+   The figure of put/place/set/leave is the held object unless the words name another: a head
+   noun that can be the held object picks it out, so its PP is no restriction but the
+   destination ("place the mug next to the sink", mug in hand: the mug goes to a sink — which
+   one is asked — never "put down [the mug next to the sink]" where the robot stands).
+1. Among possible readings, one with fewer loose PPs (below) wins, even over a valid one when
+   the tighter reading is only pending on a Multiple Ground (it asks which destination).
+2. Then valid before pending, then the seed's flags and probability.
+
 Two choices of ours inside that scan, both so that no decision rests on comparing the confidences
 of readings with different observations (each is its own normalised posterior, and two confident
 ones differ by noise):
@@ -23,7 +38,7 @@ ones differ by noise):
 
 Step 5, ranking the tag arrays' candidates (``Candidate.score``, compared lexicographically):
 1. the most sentences to act on or ask about (the seed: "instruction sequences of greater length
-   are favored"; only equal lengths are compared further), then the most explained ones;
+   are favored"; only equal lengths are compared further);
 2. then the most instruction content accounted for: the tokens inside accepted sentences, not
    counting words the lexicon lets stand as fillers (``content``: "please", "can", "that"...),
    which §9.1.1 exists to skip. Tokens no candidate parses (chatter, "thank you") count for none;
@@ -34,6 +49,9 @@ Step 5, ranking the tag arrays' candidates (``Candidate.score``, compared lexico
    a sentence pending on a No or Low Probable Ground accounts for no words, since they describe
    nothing we know: "go stand by the coffee table" is "stand by the coffee table" ("go" left
    over), not "go to [stand by the coffee table]" with "stand" a noun;
+   then the most explained (impossible) sentences — after content, so that by rule 0 an
+   impossible reading of words loses to a possible reading of the same words: "bring me the
+   book on the side table" is one retrieval, not "bring me" (can't carry you) + "book on …";
 3. then the most valid sentences: a pending one (below) is our addition, kept so the robot can ask;
    in the seed only valid sentences form candidates, so where another tag array reads the same
    words validly ("the main/N area" = the hallway, not an unknown "main/A area"), that one wins;
@@ -64,7 +82,7 @@ from dialogue.grounding import LOW_PROBABLE, MULTIPLE, NO_GROUND, GroundingConte
 from dialogue.kb import ROBOT, KnowledgeBase
 from dialogue.naive_bayes import NaiveBayesModel
 from dialogue.pos_tagger import Token, tag_assignments
-from dialogue.semantics import Reading, evaluate
+from dialogue.semantics import FETCH_VERBS, TAKE_VERBS, Reading, evaluate, lemma
 
 MIN_CLARIFY_COMMAND_P = 0.5  # a pending No/Low Probable Ground needs a command inferred this surely
 _GROUND_RANK = {"": 0, MULTIPLE: 1, NO_GROUND: 2, LOW_PROBABLE: 3}  # how badly a reading's words ground
@@ -95,8 +113,8 @@ class Candidate:
 
     @property
     def score(self) -> tuple[int, int, int, int, float]:
-        """Most sentences to act on or ask about, then most explained ones, then the most
-        instruction content accounted for, then the most valid sentences, then the most probable
+        """Most sentences to act on or ask about, then the most instruction content accounted
+        for, then most explained ones, then the most valid sentences, then the most probable
         (the module docstring says why)."""
         p = 1.0
         n = 0
@@ -104,7 +122,7 @@ class Candidate:
             if not r.explanation:
                 p *= r.probability
                 n += 1
-        return (n, len(self.readings) - n, self.covered, sum(r.valid for r in self.readings), p)
+        return (n, self.covered, len(self.readings) - n, sum(r.valid for r in self.readings), p)
 
 
 @dataclass
@@ -120,6 +138,7 @@ class SequenceContext:
     held: str | None = None  # what the robot will hold when this utterance starts
     held_known: bool = False
     exhaustive: bool = False  # benchmark baseline: no chart memo, every S at every index evaluated
+    sent_room: str | None = None  # where earlier instructions sent the robot (``grounding._local_context``)
 
 
 def _room_after(r: Reading, kb: KnowledgeBase, room: str | None) -> str | None:
@@ -199,6 +218,7 @@ def _run(tokens: Sequence[Token], tags: tuple[str, ...], ctx: SequenceContext, m
             continue
         longest = sents[0].length
         gctx = GroundingContext(ctx.kb, tokens, tags, cand.refs, ctx.utterance, room, ctx.focus, memo=memo,
+                                sent_room=ctx.sent_room,
                                 held=held, held_known=held_known)
         later = _later(named, i)
         if ctx.exhaustive:
@@ -209,8 +229,13 @@ def _run(tokens: Sequence[Token], tags: tuple[str, ...], ctx: SequenceContext, m
         else:
             readings = [evaluate(s, gctx, ctx.model, previous_room=ctx.previous_room, origins=ctx.origins,
                                  named_later=later) for s in sents if s.length == longest]
-        valid = [r for r in readings if r.valid]
-        pending = [r for r in readings if not r.valid and _clarifiable(r, ctx.model)]
+        holding = held if held_known else ctx.kb.holding()
+        possible_valid = [r for r in readings if r.valid and possible(r, holding)]
+        pending = [r for r in readings if not r.valid and _clarifiable(r, ctx.model) and possible(r, holding)]
+        valid = possible_valid or ([] if pending else [r for r in readings if r.valid])
+        if valid and pending and min(r.loose for r in valid) > min(r.loose for r in pending) \
+                and any(r.flags == {MULTIPLE} for r in pending) and not _taking_verb(tokens, i):
+            valid = []  # "place [the mug next to the sink]" (held mug): the PP is the destination; ask which sink
         if valid:
             chosen = max(valid, key=lambda r: (-r.loose, r.probability))
             outcome = "valid"
@@ -234,6 +259,8 @@ def _run(tokens: Sequence[Token], tags: tuple[str, ...], ctx: SequenceContext, m
         cand.steps.append(Step(i, outcome, chosen.sentence.length))
         cand.steps.extend(Step(k, "skip") for k in range(i + 1, chosen.sentence.end))
         cand.refs = cand.refs.add(ctx.utterance, chosen.mentioned)
+        if len(chosen.figures) > 1:
+            cand.refs = cand.refs.with_group(ctx.utterance, chosen.figures)
         if not chosen.explanation:  # an impossible request moves nothing
             room = _room_after(chosen, ctx.kb, room)
         if chosen.valid:
@@ -264,6 +291,29 @@ def _explained(readings: Sequence[Reading], pending: Sequence[Reading], ctx: Seq
         if text:
             best, best_key = replace(r, explanation=text), key
     return best
+
+
+def possible(r: Reading, holding: str | None) -> bool:
+    """Whether the world allows the reading at all (rule 0 of step 3, module docstring): a
+    put-down or release of an object the robot will not be holding is not, nor a taking of an
+    object to where it already is ("grab the remote that's on the armchair" is no movement onto
+    the armchair: the PP says which remote)."""
+    if r.command == "object_action" and r.action in ("put_down", "release") and r.figure != ROBOT:
+        return r.figure == holding
+    if r.command == "object_movement" and r.figure not in (ROBOT, holding) and len(r.reference) == 1 \
+            and r.ssr in ("on", "in", "at", "near", None) and r.context is not None and not r.explanation \
+            and r.observation is not None and r.observation.verb in TAKE_VERBS | FETCH_VERBS:
+        try:
+            info = r.context.kb.entity(r.figure)
+        except KeyError:
+            return True
+        return info.on != r.reference[0] and not (r.ssr == "in" and info.room == r.reference[0] and info.on is None)
+    return True
+
+
+def _taking_verb(tokens: Sequence[Token], i: int) -> bool:
+    """A verb of taking ("grab", "take", "get", "bring"): its PP says where the object is."""
+    return lemma(tokens[i].text) in TAKE_VERBS | FETCH_VERBS
 
 
 def _meaning(r: Reading) -> tuple:
