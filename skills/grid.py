@@ -68,9 +68,6 @@ class Grid:
         i, j = int(cell[0]), int(cell[1])
         return ((j + 0.5) * self.resolution, (i + 0.5) * self.resolution)
 
-    def index_of(self, cell) -> int:
-        return int(cell[0]) * self.width + int(cell[1])
-
     def nearest_free(self, point, free: np.ndarray | None = None) -> tuple[int, int]:
         """The free cell nearest to a point (the point's own cell when it is free)."""
         free = self.free if free is None else free

@@ -86,14 +86,6 @@ def entrances(layout: HomeLayout, room_id: str, *, include_closed: bool = False)
     return [d for d in layout.doors if room_id in d.rooms and (include_closed or not d.closed)]
 
 
-def room_polygon(layout: HomeLayout, room_id: str) -> tuple[Point, ...]:
-    return layout.room(room_id).polygon
-
-
-def room_centroid(layout: HomeLayout, room_id: str) -> Point:
-    return pg.centroid(layout.room(room_id).polygon)
-
-
 def polygon_distance(poly: tuple[Point, ...], point: Point) -> float:
     """Minimum distance from ``point`` to a polygon (0 inside): the ``dist`` of Eq. (1)/(4)."""
     if pg.contains_point(poly, point):

@@ -217,6 +217,3 @@ class BanditTorso:
     def at_target(self, names: list[str] | None = None, tol: float = 1e-6) -> bool:
         return all(abs(self.target[n] - self.position[n]) <= tol for n in (names or self.specs))
 
-    def time_to_target(self) -> float:
-        """Seconds until every joint reaches its target at full speed."""
-        return max(abs(self.target[n] - self.position[n]) / s.speed for n, s in self.specs.items())

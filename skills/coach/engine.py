@@ -204,10 +204,5 @@ class Proc:
         self.done = True
 
 
-def say_and_wait(ctx: Context, text: str, category: str) -> Behaviour:
-    ctx.say(text, category)
-    yield SPEECH
-
-
 def sleep(ctx: Context, seconds: float) -> Behaviour:
     yield Until(ctx.now + seconds)

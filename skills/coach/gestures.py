@@ -122,11 +122,6 @@ def gesture(name: str) -> Gesture:
         raise CoachError(f"unknown gesture {name!r}; e.g. {LIBRARY[0].name!r}") from None
 
 
-def arm_error(pose: ArmPose, angles: ArmAngles) -> tuple[float, float]:
-    """(target − actual) shoulder and elbow, degrees."""
-    return pose.shoulder_deg - angles.shoulder_deg, pose.elbow_deg - angles.elbow_deg
-
-
 def matches(g: Gesture, left: ArmAngles | None, right: ArmAngles | None, tol: Tolerance = Tolerance()) -> bool:
     """True when every constrained arm is within tolerance (an unseen constrained arm fails)."""
     for pose, angles in ((g.left, left), (g.right, right)):

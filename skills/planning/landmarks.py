@@ -56,13 +56,6 @@ class Landmarks:
         score = np.abs(self.dist[:, goals] - self.dist[:, node:node + 1]).mean(axis=1)
         return np.sort(np.argsort(-score, kind="stable")[:count]).astype(np.int64)
 
-    def to_node(self, node: int) -> np.ndarray:
-        """h(v) = max_k |d_k(v) - d_k(t)|, the ALT lower bound on the distance between v and t."""
-        diff = self.dist32 - self.dist32[:, node:node + 1]
-        np.abs(diff, out=diff)
-        return diff.max(axis=0).astype(np.float64) * (1.0 - 1e-6)  # float32 rounding stays below d
-
-
 def landmarks_of(graph: SearchGraph, floor: np.ndarray | None = None) -> Landmarks:
     """The grid's landmarks (unweighted, or over a per-grid ``floor`` cell cost; cached)."""
     if floor is None:
