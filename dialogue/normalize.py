@@ -430,8 +430,10 @@ def synonyms(tokens: Sequence[Token], kb: KnowledgeBase, vocab: frozenset[str]) 
     k = 0
     while k < len(tokens):
         t = tokens[k]
-        if t.text in vocab:  # a longer name the map uses ("glass of water", "rubbish bin") stays whole
-            n = next((n for n in (4, 3, 2) if k + n <= len(tokens) and kb.lookup(" ".join(words[k:k + n]))), 0)
+        if t.text in vocab and k + 1 < len(tokens) and (words[k + 1] in vocab or words[k + 1] == "of"):
+            # a longer name the map uses ("glass of water", "rubbish bin") stays whole
+            n = next((n for n in (4, 3, 2) if k + n <= len(tokens) and words[k + n - 1] in vocab
+                      and kb.lookup(" ".join(words[k:k + n]))), 0)
             if n:
                 out += tokens[k:k + n]
                 k += n
@@ -678,7 +680,8 @@ def clean(tokens: Sequence[Token], text: str, kb: KnowledgeBase, vocab: frozense
     out = drop_restarts(out, text)
     out = indirect_requests(out, vocab)
     out = drop_repeats(out)
-    out = synonyms(synonyms(out, kb, vocab), kb, vocab)  # twice: "telly remote" → "tv remote" → "remote"
+    once = synonyms(out, kb, vocab)
+    out = synonyms(once, kb, vocab) if once != out else once  # "telly remote" → "tv remote" → "remote"
     out = apply_corrections(out, kb)
     out = put_back_phrases(out, vocab)
     out = drop_polite_tails(out)
