@@ -13,6 +13,7 @@ from pathlib import Path
 
 CORPUS_DIR = Path(__file__).resolve().parents[2] / "tests" / "data" / "language"
 SPLITS = ("dev", "test")
+EXTRA_SPLITS = ("dev2",)  # further development batches, never part of "all"
 
 CLASSES = (
     "part_destination",   # 1 destinations described by a part or side of a landmark
@@ -109,8 +110,8 @@ class Corpus:
 def corpus_files(split: str = "dev") -> list[Path]:
     """The bundled files of one split ("dev", "test") or of both ("all")."""
     names = SPLITS if split == "all" else (split,)
-    if split != "all" and split not in SPLITS:
-        raise CorpusError(f"unknown split {split!r} (choose dev, test or all)")
+    if split != "all" and split not in SPLITS + EXTRA_SPLITS:
+        raise CorpusError(f"unknown split {split!r} (choose dev, dev2, test or all)")
     return [CORPUS_DIR / f"{n}.toml" for n in names]
 
 
