@@ -63,7 +63,7 @@ RESTART_MARKS = ("—", "–", "--", " - ", "..", "…")
 # Markers of a self-correction; the longest match is taken.
 CORRECTION_MARKERS: tuple[tuple[str, ...], ...] = tuple(sorted((
     ("no", "wait"), ("wait", "no"), ("no", "sorry"), ("sorry", "i", "mean"), ("sorry", "i", "meant"),
-    ("i", "mean"), ("i", "meant"), ("sorry",), ("actually",), ("or", "rather"), ("rather",), ("oops",),
+    ("i", "mean"), ("i", "meant"), ("sorry",), ("actually",), ("or", "rather"), ("rather",), ("oops",), ("whoops",), ("oopsie",), ("oh", "dear"),
     ("no", "no"), ("no",), ("make", "that"), ("i", "said"), ("correction",), ("scratch", "that"),
     ("sorry", "no"), ("no", "i", "mean"), ("no", "i", "meant"), ("no", "actually"), ("actually", "no"),
     ("hang", "on"), ("oh", "no"), ("um", "no"), ("or", "actually"), ("sorry", "not"),
@@ -101,7 +101,7 @@ _POLITE_TAILS: tuple[tuple[str, ...], ...] = tuple(sorted((
 # be followed by what to do instead ("forget that, put it back") is a lead core; "leave it",
 # "stop" or "don't" only cancel on their own ("leave it on the table" is a put).
 _CANCEL_LEAD_WORDS = frozenset("oh ah actually no nah ok okay sorry well um erm er wait hmm right look just "
-                               "please oops honestly alright".split())
+                               "please oops whoops oopsie honestly alright".split())
 _CANCEL_LEAD_PHRASES: tuple[tuple[str, ...], ...] = (("on", "second", "thought"), ("on", "second", "thoughts"),
                                                      ("hang", "on"), ("hold", "on"), ("you", "know", "what"))
 _CANCEL_CORES: tuple[tuple[str, ...], ...] = tuple(sorted({tuple(p.split()) for p in """

@@ -18,7 +18,21 @@ def rephrase(words: list[_Word], text: str) -> list[_Word]:
     """All rewrites, in the order they depend on each other."""
     out = _in_time_order(_dislocated(_right_hand(words), text), text)
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_done(out)))))))
-    return _quantifiers(_relatives(out))
+    return _quantifiers(_relatives(_dative_first(out)))
+
+
+_GIVING = frozenset({"bring", "give", "hand", "pass", "fetch", "get", "carry", "take"})
+
+
+def _dative_first(words: list[_Word]) -> list[_Word]:
+    """"bring to me the newspaper" (the order of many other languages) = "bring me the newspaper":
+    the recipient said before the thing, with "to"."""
+    w = [x[0] for x in words]
+    for k in range(len(w) - 3):
+        if w[k] in _GIVING and w[k + 1] == "to" and w[k + 2] in ("me", "us") \
+                and (w[k + 3] in lx.DETERMINERS or w[k + 3] in lx.POSSESSIVES):
+            return words[:k + 1] + words[k + 2:]
+    return words
 
 
 def _in_time_order(words: list[_Word], text: str) -> list[_Word]:
@@ -249,6 +263,13 @@ def _relatives(words: list[_Word]) -> list[_Word]:
         noun_before = bool(prev) and prev not in lx.VERBS and prev not in lx.PREPOSITIONS \
             and prev not in lx.DETERMINERS and prev not in lx.FILLERS and prev not in ("you", "i", "me")
         nxt = w[k + 1] if k + 1 < len(w) else ""
+        # "the jar that is red": the colour said after the noun restricts it as before it
+        if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 2 < len(w) and w[k + 2] in lx.COLORS \
+                and (k + 3 >= len(w) or _is_p(w[k + 3]) or w[k + 3] in lx.CONJUNCTIONS
+                     or w[k + 3] in (".", "!", "?", ";", ",", "please")):
+            out.insert(len(out) - 1, words[k + 2])
+            k += 3
+            continue
         # "that is by", "which are on", "that's near"
         if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 2 < len(w) and _is_p(w[k + 2]):
             k += 2

@@ -171,6 +171,9 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
     verb = _lemma(words[h])
     nxt = words[h + 1] if h + 1 < len(words) else ""
     acts = any(w in lx.VERBS and w not in ("see", "show", "watch", "check") for w in words)
+    away = _away(words, h)
+    if away is not None:
+        return away
     # household chores and idioms worded with verbs the robot knows ("take out the rubbish", "get the door")
     chore = _chore(words, h, kb)
     if chore is not None:
@@ -256,7 +259,10 @@ def _room_after(words: list[str], kb: KnowledgeBase) -> bool:
 
 HOUSEWORK_REPLY = "Sorry, I can't do housework like that; " + OFFER
 CHORES: dict[str, dict[str, str]] = {  # verb -> object -> reply: a chore or idiom, not a carry or a goal
-    "take": dict.fromkeys("rubbish trash garbage bin bins recycling".split(), HOUSEWORK_REPLY),
+    "take": {**dict.fromkeys("rubbish trash garbage bin bins recycling".split(), HOUSEWORK_REPLY),
+             **dict.fromkeys("break rest nap seat look peek photo photograph picture selfie walk stroll shower "
+                             "bath bow blood temperature pulse note notes message".split(),
+                             "Sorry, I can't do that; " + OFFER)},
     "put": {**dict.fromkeys("rubbish trash garbage bin bins recycling washing".split(), HOUSEWORK_REPLY),
             "kettle": SWITCH_REPLY},
     "set": {"table": HOUSEWORK_REPLY, **dict.fromkeys("alarm timer reminder".split(),
@@ -301,6 +307,30 @@ def _chore(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
     if any(w in lx.PREPOSITIONS and w not in ("out", "up") for w in rest[1:]):
         return None
     return objects[rest[0]]
+
+
+DISPOSAL_VERBS = frozenset({"throw", "chuck", "toss", "bin", "dump", "discard", "ditch", "scrap", "junk"})
+AWAY_VERBS = frozenset({"put", "tidy", "clear", "pack", "stow", "tuck"}) | DISPOSAL_VERBS
+PLACE_PREPOSITIONS = frozenset({"in", "into", "on", "onto", "to", "at", "by", "near", "next", "under", "inside",
+                                "beside", "behind"})
+DISPOSAL_REPLY = "Sorry, I can't throw things away; I can put it somewhere you name, or put it back where it was."
+PUT_AWAY_REPLY = "I don't know where that belongs; tell me where to put it, or say \"put it back\"."
+
+
+def _away(words: list[str], h: int) -> str | None:
+    """"throw the magazine away", "bin it", "put the jug away": no place of ours is named, so the
+    robot must not guess one (a pick-up would be acting on a request it cannot finish). With a
+    place ("put it away in the wardrobe", "toss it on the bed") the clause is a put as usual."""
+    verb = words[h]
+    rest = words[h + 1:]
+    if any(w in PLACE_PREPOSITIONS for w in rest):
+        return None
+    if verb in DISPOSAL_VERBS and (verb in ("bin", "dump", "discard", "ditch", "scrap", "junk")
+                                   or "away" in rest or "out" in rest):
+        return DISPOSAL_REPLY
+    if verb in AWAY_VERBS and "away" in rest:
+        return PUT_AWAY_REPLY
+    return None
 
 
 def _direction_after(words: list[str], k: int) -> bool:

@@ -30,6 +30,12 @@ def phrase(ctx: PlanContext, ssr: str, refs) -> str:
     return f"{word} {target}"
 
 
+def _the(ctx: PlanContext, x) -> str:
+    """How the robot names x in a reply: the user it speaks to is "you", never "the me"."""
+    sp = ctx.scene.speaker()
+    return "you" if sp is not None and x.id == sp.id else f"the {x.name}"
+
+
 def pragmatic_goal(ctx: PlanContext) -> np.ndarray:
     """Robot safety × person safety (§9.2), computed once per plan with the costs."""
     if ctx.costs.goal_pragmatic is not None:
@@ -163,12 +169,12 @@ def plan_toward(ctx: PlanContext, reference_ids, *, ssr=None):
     d = ctx.grid.distance_to(x)
     d0 = float(d[ctx.cell])
     if d0 <= ctx.scene.robot_width:
-        raise PlanningError(f"I'm already at the {x.name}.")
+        raise PlanningError(f"I'm already at {_the(ctx, x)}.")
     limit = max(d0 / 2.0, ctx.scene.robot_width)
     values = np.where(d <= limit, 1.0, np.exp(-((d - limit) ** 2) / (2 * ctx.scene.robot_width ** 2)))
     values = values * pragmatic_goal(ctx)
     ctx.goal_field = values
-    ctx.go(values, what=f"toward the {x.name}", variant="toward", policy="nearest_95")
+    ctx.go(values, what=f"toward {_the(ctx, x)}", variant="toward", policy="nearest_95")
     ctx.variants.append("toward")
 
 
@@ -179,7 +185,7 @@ def plan_past(ctx: PlanContext, reference_ids, *, ssr=None):
     c = x.centroid
     near = make_field(ctx.scene, "near", reference_ids).on_grid(ctx.grid) * pragmatic_goal(ctx)
     saved, ctx.in_sequence = ctx.in_sequence, True
-    goal_leg(ctx, near, what=f"past the {x.name}", variant="past")
+    goal_leg(ctx, near, what=f"past {_the(ctx, x)}", variant="past")
     ctx.in_sequence = saved
     u = c - start
     u = u / (float(np.hypot(*u)) or 1.0)
@@ -188,5 +194,5 @@ def plan_past(ctx: PlanContext, reference_ids, *, ssr=None):
     wide = make_field(ctx.scene, "near", reference_ids, sigma=2 * 2.5 * ctx.scene.robot_width).on_grid(ctx.grid)
     values = beyond * wide * pragmatic_goal(ctx)
     ctx.goal_field = values
-    goal_leg(ctx, values, what=f"past the {x.name}", variant="past", policy="nearest_95")
+    goal_leg(ctx, values, what=f"past {_the(ctx, x)}", variant="past", policy="nearest_95")
     ctx.variants.append("past")

@@ -55,7 +55,8 @@ def go_to_seated(ctx: PlanContext, person_id: str, *, variant: str = "to") -> No
     else:
         cells_mask = cells & (values >= 0.9 * best)
     ctx.goal_field = np.where(near, values, 0.0)
-    ctx.go_to_mask(cells_mask, variant, what=f"to {p.name}", face=(x, y))
+    who = "you" if _is_speaker(ctx, person_id) else p.name  # the robot speaks: the user is "you"
+    ctx.go_to_mask(cells_mask, variant, what=f"to {who}", face=(x, y))
     ctx.variants.append(variant)
 
 
