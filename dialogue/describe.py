@@ -50,6 +50,17 @@ def _info(kb: KnowledgeBase, gid: str) -> EntityInfo | None:
         return None
 
 
+def _room_phrase(kb: KnowledgeBase, room: str, other_rooms: Sequence[str | None], place_name) -> str:
+    """The room named so the other candidates' rooms do not share the name: two rooms both called
+    "bedroom" are "the main bedroom" and "the spare bedroom", never "the bedroom" twice."""
+    said = place_name(room)
+    if all(r is None or place_name(r) != said for r in other_rooms):
+        return said
+    taken = {n for r in other_rooms if r is not None and _info(kb, r) for n in _info(kb, r).names}
+    own = [n for n in (_info(kb, room).names if _info(kb, room) else ()) if n not in taken]
+    return _the(own[0]) if own else said
+
+
 def describe(kb: KnowledgeBase, noun: str, cands: Sequence[str], *, place_name=None) -> list[str]:
     """One distinguishing description per candidate, in order (see the module docstring).
 
@@ -64,7 +75,7 @@ def describe(kb: KnowledgeBase, noun: str, cands: Sequence[str], *, place_name=N
         if own:
             out.append(_the(own[0]))
         elif info.kind != "room" and info.room and all(o.room != info.room for o in others):
-            out.append(f"the one in {place_name(info.room)}")
+            out.append(f"the one in {_room_phrase(kb, info.room, [o.room for o in others], place_name)}")
         elif info.on and all(o.on != info.on for o in others):
             out.append(f"the one on {place_name(info.on)}")
         elif info.color and all(o.color != info.color for o in others):

@@ -63,7 +63,7 @@ RESTART_MARKS = ("—", "–", "--", " - ", "..", "…")
 # Markers of a self-correction; the longest match is taken.
 CORRECTION_MARKERS: tuple[tuple[str, ...], ...] = tuple(sorted((
     ("no", "wait"), ("wait", "no"), ("no", "sorry"), ("sorry", "i", "mean"), ("sorry", "i", "meant"),
-    ("i", "mean"), ("i", "meant"), ("sorry",), ("actually",), ("or", "rather"), ("rather",), ("oops",), ("whoops",), ("oopsie",), ("oh", "dear"),
+    ("i", "mean"), ("i", "meant"), ("sorry",), ("actually",), ("or", "rather"), ("rather",), ("oops",), ("whoops",), ("oopsie",),
     ("no", "no"), ("no",), ("make", "that"), ("i", "said"), ("correction",), ("scratch", "that"),
     ("sorry", "no"), ("no", "i", "mean"), ("no", "i", "meant"), ("no", "actually"), ("actually", "no"),
     ("hang", "on"), ("oh", "no"), ("um", "no"), ("or", "actually"), ("sorry", "not"),

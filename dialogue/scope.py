@@ -34,7 +34,7 @@ OFFER = "I can go places, and fetch, carry or put things down for you."
 
 DEVICE_VERBS = frozenset("switch open close shut lock unlock plug unplug dim brighten start boil heat "
                          "microwave unmute mute charge defrost".split())
-DEVICE_WITH_PARTICLE = frozenset({"turn", "put", "flip", "power", "shut"})  # "turn X on", "put the telly on"
+DEVICE_WITH_PARTICLE = frozenset({"turn", "put", "flip", "power", "shut", "leave", "keep"})  # "turn X on", "leave it on"
 SEARCH_VERBS = frozenset({"find", "locate", "search", "seek"})
 SEARCH_PHRASES = (("look", "for"), ("search", "for"), ("hunt", "for"), ("look", "around", "for"))
 ACCOMPANY_VERBS = frozenset({"follow", "accompany", "lead", "guide", "escort", "chase"})
@@ -171,7 +171,7 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
     verb = _lemma(words[h])
     nxt = words[h + 1] if h + 1 < len(words) else ""
     acts = any(w in lx.VERBS and w not in ("see", "show", "watch", "check") for w in words)
-    away = _away(words, h)
+    away = _away(words, h) or _no_place(words, h) or _onto_person(words, h, kb)
     if away is not None:
         return away
     # household chores and idioms worded with verbs the robot knows ("take out the rubbish", "get the door")
@@ -330,6 +330,44 @@ def _away(words: list[str], h: int) -> str | None:
         return DISPOSAL_REPLY
     if verb in AWAY_VERBS and "away" in rest:
         return PUT_AWAY_REPLY
+    return None
+
+
+PLACE_NEEDING_VERBS = frozenset({"push", "pull", "shove", "drag", "hide", "hang", "pour", "stick", "tip", "knock",
+                                 "tuck", "stash", "prop", "lean"})
+_DIRECTION_WORDS = frozenset("left right forward forwards back backward backwards ahead here there along".split())
+_FINAL_PARTICLES = frozenset({"on", "off", "over", "up", "down", "out", "away", "around", "round", "in"})
+
+
+def _no_place(words: list[str], h: int) -> str | None:
+    """"push the armchair", "hide the remote", "pour the jug": verbs that are one of our commands
+    only with a place ("hide the remote under the cushion" is a put, "pull up to the table" a
+    movement). Without one they name something else the robot cannot do, so it declines rather
+    than bend them into a pick-up or a turn."""
+    if words[h] not in PLACE_NEEDING_VERBS:
+        return None
+    rest = words[h + 1:]
+    while rest and rest[-1] in _FINAL_PARTICLES | {"please", "now", "for", "me"}:
+        rest = rest[:-1]
+    if any(w.split()[0] in lx.PREPOSITIONS and w not in ("of", "with") for w in rest) \
+            or any(w in _DIRECTION_WORDS for w in rest):  # ("up to" is one token)
+        return None
+    return f"Sorry, I can't {words[h]} things like that; " + OFFER
+
+
+ONTO_PERSON_REPLY = "Sorry, I can't put things on people or help you dress; I can hand it to you."
+
+
+def _onto_person(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
+    """"put the glasses on me", "put my slippers on for me": dressing a person is not a put."""
+    if words[h] not in ("put", "place", "set", "pop", "stick", "lay", "slip"):
+        return None
+    for k in range(h + 1, len(words) - 1):
+        if words[k] in ("on", "onto"):
+            rest = [w for w in words[k + 1:] if w not in lx.DETERMINERS and w not in ("please", "now")]
+            if rest and (rest[0] in ("me", "us", "him", "her", "them") or
+                         any(_kind(kb, g) == "person" for g in kb.lookup(rest[0]))):
+                return ONTO_PERSON_REPLY
     return None
 
 

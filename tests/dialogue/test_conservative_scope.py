@@ -1,0 +1,105 @@
+"""The out-of-scope screen is conservative by construction: a verb that is one of our commands
+only with a place, a disposal, a put onto a person or an idiom of "take" is declined unless the
+words name a place of ours; with a place, the same verbs still run. Also the smaller readings
+found on the second development batch: the recipient said first ("bring to me X"), a colour in
+a relative clause, "whoops" before a correction, and rooms sharing a name in a "which" question.
+Examples are our own, on the shipped and corpus maps; none is a corpus item."""
+from __future__ import annotations
+
+import pytest
+
+
+def _declined(out):
+    assert out.instructions == [] or list(out.instructions) == [], out.reply
+    assert out.clarification is None, out.reply
+    assert out.reply.startswith(("Sorry", "I don't know where")), out.reply
+    return out.reply
+
+
+@pytest.mark.parametrize("mp,utterance", [
+    ("flat", "chuck the newspaper out"),
+    ("flat", "toss the jar away"),
+    ("home", "bin the coke can"),
+    ("carehome", "dump the magazine"),
+    ("flat", "tidy the radio away"),
+    ("home", "put the remote away"),
+])
+def test_disposal_and_put_away_without_a_place_are_declined(scene_kb, talk, mp, utterance):
+    _declined(talk(scene_kb(mp), utterance)[0])
+
+
+def test_a_disposal_verb_with_a_place_is_a_put(scene_kb, talk):
+    out = talk(scene_kb("flat", holding="MAG"), "toss the magazine onto the armchair")[0]
+    assert [(i.command, i.figure, i.reference) for i in out.instructions] == \
+        [("object_movement", "MAG", ("F-armchair",))], out.reply
+
+
+@pytest.mark.parametrize("mp,utterance", [
+    ("flat", "shove the sofa"),
+    ("home", "hide the olive oil"),
+    ("carehome", "drag the armchair"),
+    ("flat", "tip the jug"),
+    ("home", "push the couch please"),
+])
+def test_verbs_that_need_a_place_are_declined_without_one(scene_kb, talk, mp, utterance):
+    reply = _declined(talk(scene_kb(mp), utterance)[0])
+    assert "can't" in reply
+
+
+@pytest.mark.parametrize("mp,holding,utterance,figure,reference", [
+    ("flat", "KEYS", "hang the keys in the study", "KEYS", "study"),
+    ("home", "R1", "hide the remote under the couch", "R1", "F-couch"),
+])
+def test_verbs_that_need_a_place_run_with_one(scene_kb, talk, mp, holding, utterance, figure, reference):
+    out = talk(scene_kb(mp, holding=holding), utterance)[0]
+    assert [(i.command, i.figure, i.reference) for i in out.instructions] == \
+        [("object_movement", figure, (reference,))], out.reply
+
+
+@pytest.mark.parametrize("mp,utterance", [
+    ("carehome", "put the slippers on me"),
+    ("lab", "place the mug on mary"),
+    ("flat", "leave the telly on"),
+    ("home", "keep the tv on"),
+])
+def test_dressing_a_person_and_leaving_a_device_on_are_declined(scene_kb, talk, mp, utterance):
+    _declined(talk(scene_kb(mp), utterance)[0])
+
+
+def test_leave_with_a_surface_is_still_a_put(scene_kb, talk):
+    out = talk(scene_kb("flat", holding="RADIO"), "leave the radio on the desk")[0]
+    assert [(i.command, i.figure, i.reference) for i in out.instructions] == \
+        [("object_movement", "RADIO", ("F-desk",))], out.reply
+
+
+@pytest.mark.parametrize("utterance", ["take a nap", "take a seat", "take my pulse", "take a photo"])
+def test_idioms_of_take_are_declined_not_asked_about(scene_kb, talk, utterance):
+    _declined(talk(scene_kb("carehome"), utterance)[0])
+
+
+@pytest.mark.parametrize("utterance,figure", [
+    ("give to me the remote", "REMOTE"),
+    ("please hand to me my keys", "KEYS"),
+])
+def test_the_recipient_said_first_is_a_retrieval(scene_kb, talk, utterance, figure):
+    out = talk(scene_kb("flat"), utterance)[0]
+    assert [(i.command, i.figure, i.reference) for i in out.instructions] == \
+        [("object_retrieval", figure, ("user",))], out.reply
+
+
+def test_a_colour_in_a_relative_clause_restricts_the_noun(scene_kb, talk):
+    out = talk(scene_kb("flat"), "bring me the mug which is blue")[0]
+    assert [(i.command, i.figure) for i in out.instructions] == [("object_retrieval", "MUG2")], out.reply
+
+
+def test_whoops_before_a_correction_corrects_the_last_instruction(scene_kb, talk):
+    first, fixed = talk(scene_kb("flat"), "go to the study", "whoops, I meant the bathroom")
+    assert [i.reference for i in first.instructions] == [("study",)]
+    kept = [(i.command, i.reference) for i in fixed.instructions if i.alteration != "cancel"]
+    assert kept == [("robot_movement", ("bathroom",))], fixed.reply
+
+
+def test_rooms_sharing_a_name_are_told_apart_in_a_question(scene_kb, talk):
+    out = talk(scene_kb("flat"), "go to the wardrobe")[0]
+    assert out.clarification is not None, out.reply
+    assert "main bedroom" in out.reply and "spare bedroom" in out.reply, out.reply
