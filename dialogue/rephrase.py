@@ -18,7 +18,42 @@ def rephrase(words: list[_Word], text: str) -> list[_Word]:
     """All rewrites, in the order they depend on each other."""
     out = _in_time_order(_dislocated(_right_hand(words), text), text)
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_done(out)))))))
-    return _quantifiers(_relatives(_dative_first(out)))
+    return _quantifiers(_relatives(_dative_first(_telegraphic(out))))
+
+
+_PART_NOUNS = frozenset({"edge", "end", "side", "corner", "half", "top", "middle", "front", "back", "left", "right"})
+_SEPARATORS = frozenset({".", ",", ";", ":", "-"})
+
+
+def _telegraphic(words: list[_Word]) -> list[_Word]:
+    """"Mug. Back edge of the desk." — a terse note with no verb: a thing, then where it goes,
+    is a put ("put the mug on the back edge of the desk"). Only when no word is a verb, the
+    first fragment is a bare noun phrase and the second names a place with a preposition, a
+    determiner or a part of a landmark; anything else is left to be read (or not understood)."""
+    w = [x[0] for x in words]
+    while w and w[-1] in _SEPARATORS | {"!", "?"}:
+        w, words = w[:-1], words[:-1]
+    if any(v in lx.VERBS for v in w):
+        return words
+    s = next((k for k, v in enumerate(w) if v in _SEPARATORS), -1)
+    if not 1 <= s <= 4 or s + 2 > len(w):
+        return words
+    first, second = words[:s], words[s + 1:]
+    if any(_is_p(v) or v in _SEPARATORS for v, _, _ in first):
+        return words
+    lead = second[0][0]
+    if not (_is_p(lead) or lead in lx.DETERMINERS or lead in lx.POSSESSIVES or lead in _PART_NOUNS):
+        return words
+    at = words[0][1]
+    out = [("put", at, at)]
+    if first[0][0] not in lx.DETERMINERS and first[0][0] not in lx.POSSESSIVES:
+        out.append(("the", at, at))
+    out.extend(first)
+    if lead in _PART_NOUNS or not _is_p(lead):  # "back edge of the desk": a part, not the particle "back"
+        out.append(("on", second[0][1], second[0][1]))
+        if lead in _PART_NOUNS:
+            out.append(("the", second[0][1], second[0][1]))
+    return out + second
 
 
 _GIVING = frozenset({"bring", "give", "hand", "pass", "fetch", "get", "carry", "take"})

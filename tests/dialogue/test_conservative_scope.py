@@ -103,3 +103,14 @@ def test_rooms_sharing_a_name_are_told_apart_in_a_question(scene_kb, talk):
     out = talk(scene_kb("flat"), "go to the wardrobe")[0]
     assert out.clarification is not None, out.reply
     assert "main bedroom" in out.reply and "spare bedroom" in out.reply, out.reply
+
+
+def test_a_terse_note_thing_then_place_is_a_put(scene_kb, talk):
+    out = talk(scene_kb("home", holding="R1"), "Remote. Left end of the couch.")[0]
+    assert [(i.command, i.figure, i.reference) for i in out.instructions] == \
+        [("object_movement", "R1", ("F-couch",))], out.reply
+
+
+def test_a_terse_note_that_names_no_place_is_not_guessed(scene_kb, talk):
+    out = talk(scene_kb("home", holding="R1"), "Remote, couch")[0]
+    assert list(out.instructions) == [], out.reply
