@@ -372,6 +372,9 @@ class Dialogue:
                 else "object" if g.kind in ("mobile", "unknown") else "one"
             if g.noun in ("me", "i", "myself", "us", "here"):
                 return "which", "Sorry, I can't find you on my map. Where are you?", (), slot
+            if g.noun in ("there", "here") and role == "place":  # "put it there" with no place said yet
+                what, example = ("put it", "on the table") if r.command == "object_movement" else ("go", "to the kitchen")
+                return "which", f"Where should I {what}? Tell me the place, for example \"{example}\".", (), slot
             if g.anaphor is not None:  # "bring it to me" with nothing mentioned yet
                 who = "who" if g.anaphor[0] == "person" else "what"
                 return "which", f"Sorry, {who} do you mean by \"{g.text}\"?", (), slot

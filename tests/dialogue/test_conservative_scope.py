@@ -114,3 +114,15 @@ def test_a_terse_note_thing_then_place_is_a_put(scene_kb, talk):
 def test_a_terse_note_that_names_no_place_is_not_guessed(scene_kb, talk):
     out = talk(scene_kb("home", holding="R1"), "Remote, couch")[0]
     assert list(out.instructions) == [], out.reply
+
+
+def test_put_it_there_with_no_place_said_asks_where(scene_kb, talk):
+    out = talk(scene_kb("carehome", holding="MAG"), "set it there")[0]
+    assert list(out.instructions) == [] and out.clarification is not None, out.reply
+    assert out.reply.startswith("Where should I put it?"), out.reply
+
+
+def test_there_after_a_place_is_that_place(scene_kb, talk):
+    _, out = talk(scene_kb("carehome", holding="MAG"), "go to the round table", "put it there")
+    assert [(i.command, i.figure, i.reference) for i in out.instructions] == \
+        [("object_movement", "MAG", ("F-table",))], out.reply
