@@ -13,7 +13,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from world2d import _polygon as pg
+from skills import geometry as pg
 from world2d import geometry
 from world2d.frames import to_world
 from world2d.layout import HomeLayout

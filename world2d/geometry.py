@@ -1,14 +1,15 @@
-"""Geometry derived from a ``HomeLayout``: rooms at points, walls with door gaps, adjacency.
+"""Home geometry derived from a ``HomeLayout``: rooms at points, walls with door gaps, adjacency.
 
 Used by physics (walls), grounding (which room an object is in) and planning (entrance boundaries
-for *through*/*to* conditions, seed-spatial §3.1, §4.3). Pure: plain tuples in, plain tuples out.
+for *through*/*to* conditions, seed-spatial §3.1, §4.3). Pure: plain tuples in, plain tuples out;
+the polygon primitives themselves live in ``skills.geometry``.
 """
 from __future__ import annotations
 
 import math
 from collections import defaultdict
 
-from world2d import _polygon as pg
+from skills import geometry as pg
 from world2d.layout import Door, HomeLayout, Point
 
 Segment = tuple[Point, Point]
@@ -84,14 +85,6 @@ def entrances(layout: HomeLayout, room_id: str, *, include_closed: bool = False)
     """The doors on a room's boundary: its entrance boundaries (seed-spatial §3.1 conditions)."""
     layout.room(room_id)  # KeyError for an unknown room
     return [d for d in layout.doors if room_id in d.rooms and (include_closed or not d.closed)]
-
-
-def polygon_distance(poly: tuple[Point, ...], point: Point) -> float:
-    """Minimum distance from ``point`` to a polygon (0 inside): the ``dist`` of Eq. (1)/(4)."""
-    if pg.contains_point(poly, point):
-        return 0.0
-    n = len(poly)
-    return min(pg.point_segment_distance(point, poly[i], poly[(i + 1) % n]) for i in range(n))
 
 
 # ---------------------------------------------------------------- 1D helpers on supporting lines

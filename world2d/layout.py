@@ -35,7 +35,7 @@ from typing import Literal, Union
 
 import msgspec
 
-from world2d import _polygon as pg
+from skills import geometry as pg
 
 MAPS_DIR = Path(__file__).parent / "maps"
 

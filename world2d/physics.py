@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import pymunk
 
-from world2d import _polygon as pg
+from skills import geometry as pg
 from world2d.layout import Furniture, MobileObject
 
 CAT_WALL, CAT_FURNITURE, CAT_ROBOT, CAT_OBJECT, CAT_PERSON, CAT_RAISED = 1, 2, 4, 8, 16, 32

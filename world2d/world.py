@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pymunk
 
-from world2d import _polygon as pg
+from skills import geometry as pg
 from world2d import geometry
 from world2d.frames import to_local, wrap_angle
 from world2d.laser import LaserConfig, LaserScan, StaticScene, cast_pymunk, finish

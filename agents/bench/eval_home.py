@@ -180,8 +180,8 @@ def referenced_ids(t: Task) -> set[str]:
 
 def _entity_distance(layout, ref: str, point: Sequence[float], final: dict) -> float:
     """Metres from ``point`` to the entity ``ref`` (objects and people where they are at the end)."""
-    from world2d import _polygon as pg
-    from world2d.geometry import polygon_distance
+    from skills import geometry as pg
+    from skills.geometry import polygon_distance
     from world2d.layout import Door, Furniture, MobileObject, Person, Room
 
     e = layout.entity(ref)
@@ -218,7 +218,7 @@ class Outcome:
 
 def check(task: Task, doc: dict, layout) -> list[str]:
     """The facts of ``task.expect`` that ``doc`` (a ``hearth home --json`` document) breaks."""
-    from world2d import _polygon as pg
+    from skills import geometry as pg
 
     e = task.expect
     bad: list[str] = []
@@ -308,13 +308,13 @@ def _target_point(layout, ref: str, final: dict) -> tuple[float, float]:
         return tuple(final["objects"][ref]["position"])
     if isinstance(e, Person):
         return e.position
-    from world2d import _polygon as pg
+    from skills import geometry as pg
 
     return pg.centroid(e.polygon) if hasattr(e, "polygon") else e.midpoint
 
 
 def _object_facts(layout, oid: str, o: dict, f: ObjectFacts, starts: dict, final: dict) -> list[str]:
-    from world2d import _polygon as pg
+    from skills import geometry as pg
 
     bad = []
     for key, want, got in (("on", f.on, o["on"]), ("in", f.in_, o["in"]), ("held_by", f.held_by, o["held_by"])):

@@ -15,6 +15,9 @@ FORBIDDEN = {
 }
 ZENOH_ALLOWED = {"agents/runtime/zenoh_bus.py", "agents/runtime/keyexpr.py", "agents/bench/_bare_zenoh.py"}
 RERUN_ALLOWED = {"agents/inspector.py"}
+# pymunk's autogeometry is plane geometry only (no space, no bodies): the polygon module uses its
+# convex decomposition rather than a hand-written one
+PURE_EXCEPTIONS = {"skills/geometry.py": {"pymunk"}}
 
 
 def imports(path: Path) -> set[str]:
@@ -34,8 +37,16 @@ def sources(pkg: str):
 
 @pytest.mark.parametrize("pkg", sorted(FORBIDDEN))
 def test_pure_packages_stay_pure(pkg):
-    bad = {str(p.relative_to(ROOT)): sorted(imports(p) & FORBIDDEN[pkg]) for p in sources(pkg)}
+    bad = {str(p.relative_to(ROOT)): sorted(imports(p) & FORBIDDEN[pkg] - PURE_EXCEPTIONS.get(str(p.relative_to(ROOT)), set()))
+           for p in sources(pkg)}
     assert {k: v for k, v in bad.items() if v} == {}
+
+
+def test_skills_geometry_uses_only_pymunks_autogeometry():
+    tree = ast.parse((ROOT / "skills/geometry.py").read_text())
+    used = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and (n.module or "").startswith("pymunk")}
+    used |= {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names if a.name.startswith("pymunk")}
+    assert used == {"pymunk.autogeometry"}
 
 
 def test_zenoh_and_rerun_each_have_one_home():

@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 
+from skills import geometry as sk_geometry
 from world2d import geometry
 from world2d.layout import load_map
 from world2d.scenarios import Scenario, matches, scenarios
@@ -38,13 +39,13 @@ def run_in_process(sc: Scenario) -> tuple[dict, float]:
 def _place_distance(layout, ident: str, point) -> float:
     for f in layout.furniture:
         if f.id == ident:
-            return geometry.polygon_distance(f.polygon, tuple(point))
+            return sk_geometry.polygon_distance(f.polygon, tuple(point))
     for p in layout.people:
         if p.id == ident:
             return math.dist(p.position, point)
     for r in layout.rooms:
         if r.id == ident:
-            return geometry.polygon_distance(r.polygon, tuple(point))
+            return sk_geometry.polygon_distance(r.polygon, tuple(point))
     raise AssertionError(f"no furniture, person or room {ident!r} in map {layout.map.name}")
 
 

@@ -6,6 +6,7 @@ import math
 import pytest
 from hypothesis import given, strategies as st
 
+from skills import geometry as pg
 from world2d import geometry as g
 from world2d.layout import load_map, parse_map
 
@@ -79,7 +80,7 @@ def test_every_point_of_the_home_is_in_exactly_one_room_interior_or_a_boundary(x
     lay = HOME
     rid = g.room_at(lay, (x, y))
     assert rid is not None
-    assert g.polygon_distance(lay.room(rid).polygon, (x, y)) == 0.0
+    assert pg.polygon_distance(lay.room(rid).polygon, (x, y)) == 0.0
 
 
 def test_layout_and_geometry_import_without_pymunk():

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from world2d import _polygon as pg
+from skills import geometry as pg
 from world2d import geometry as g
 from world2d.layout import MAPS_DIR, Furniture, HomeLayout, MapError, load_map, parse_map
 
@@ -216,7 +216,7 @@ def test_home_matches_the_seed_environment():
     assert len(tables) == 5
     assert all(f.room != "kitchen" for f in tables)
     kitchen = lay.room("kitchen").polygon
-    d = [min(g.polygon_distance(kitchen, p) for p in f.polygon) for f in tables]
+    d = [min(pg.polygon_distance(kitchen, p) for p in f.polygon) for f in tables]
     assert min(range(5), key=d.__getitem__) == 3  # Table 7.1: candidate 4 wins
     sinks = [f for f in lay.furniture if f.type == "sink"]
     assert sorted(f.room for f in sinks) == ["bathroom", "kitchen"]

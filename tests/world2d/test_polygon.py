@@ -4,7 +4,7 @@ from __future__ import annotations
 import pytest
 from hypothesis import given, strategies as st
 
-from world2d import _polygon as pg
+from skills import geometry as pg
 
 coord = st.floats(0, 10, allow_nan=False).map(lambda v: round(v, 2))
 
