@@ -208,8 +208,8 @@ def _pick_elbow(s: np.ndarray, h: np.ndarray, pts: np.ndarray, f: float, cfg: Ar
     perp = np.abs(rel[:, 0] * sh[1] - rel[:, 1] * sh[0]) / length
     from_hand = np.hypot(pts[:, 0] - h[0], pts[:, 1] - h[1])
     from_shoulder = np.hypot(rel[:, 0], rel[:, 1])
-    ok = (from_hand <= 1.25 * cfg.body.forearm * f) & (from_hand >= 0.5 * cfg.body.forearm * f) & \
-         (from_shoulder >= 0.6 * cfg.body.upper_arm * f)
+    ok = (from_hand <= 1.25 * cfg.body.forearm * f) & (from_hand >= 0.4 * cfg.body.forearm * f) & \
+         (from_shoulder >= 0.5 * cfg.body.upper_arm * f)
     if not ok.any():
         return _elbow_on_line(s, h, cfg), True
     i = int(np.argmax(np.where(ok, perp, -1.0)))
@@ -239,7 +239,7 @@ def fit_arm(region: np.ndarray, body: BodyFrame, side: str, cfg: ArmPoseConfig) 
     sxy = body.shoulder(side)
     s = np.array(sxy, float)
     sign = 1.0 if side == "left" else -1.0
-    band = 0.6 * f if cfg.segmentation == "motion" else None
+    band = 0.45 * f if cfg.segmentation == "motion" else None
     found = _component_near(crop, (sxy[0] - x_off, sxy[1]), cfg.seed_radius_f * f, band)
     if found is None:
         return None
@@ -265,7 +265,7 @@ def fit_arm(region: np.ndarray, body: BodyFrame, side: str, cfg: ArmPoseConfig) 
     tip = pts[d == dmax].mean(axis=0)
     near_tip = (np.hypot(pts[:, 0] - tip[0], pts[:, 1] - tip[1]) <= r.hand_length * f) & \
                (d >= dmax - 1.5 * r.hand_length * f / step)
-    hand = pts[near_tip].mean(axis=0)
+    hand = pts[near_tip].mean(axis=0) if near_tip.any() else tip  # never the mean of nothing
     if cfg.elbow_rule == "pixel":
         elbow, straight = _pick_elbow(s, hand, pts, f, cfg)
         return ArmFit(tuple(s), tuple(elbow), tuple(hand), straight)
@@ -321,7 +321,7 @@ def _fit_axes(s: np.ndarray, hand: np.ndarray, centre: np.ndarray, along: np.nda
     r = cfg.body
     from_s = np.hypot(centre[:, 0] - s[0], centre[:, 1] - s[1])
     from_h = np.hypot(centre[:, 0] - hand[0], centre[:, 1] - hand[1])
-    beyond_root = from_s >= 0.9 * f
+    beyond_root = from_s >= 0.67 * f
     # the level sets past the hand centre are the fingertip's shrinking caps, off the forearm's axis
     at_hand = float(along[int(np.argmin(from_h))])
     before_hand = (from_h >= 0.35 * r.hand_length * f) & (along < at_hand)
@@ -342,7 +342,7 @@ def _fit_axes(s: np.ndarray, hand: np.ndarray, centre: np.ndarray, along: np.nda
         s2, h2 = _project(s, line), _project(hand, line)
         return ArmFit(tuple(s2), tuple(_elbow_on_line(s2, h2, cfg)), tuple(h2), True)
     at = float(along[int(np.argmin(np.hypot(centre[:, 0] - elbow[0], centre[:, 1] - elbow[1])))])
-    margin = 0.5 * f  # the corner region where the two links' pixels mix
+    margin = 0.37 * f  # the corner region where the two links' pixels mix
     upper = _axis(centre[beyond_root & (along <= at - margin)])
     fore = _axis(centre[before_hand & (along >= at + margin)])
     if upper is None or fore is None:  # too little of a link to fit (e.g. a motion frame's slow root)
@@ -356,6 +356,6 @@ def _fit_axes(s: np.ndarray, hand: np.ndarray, centre: np.ndarray, along: np.nda
     sh = hand - s
     along_sh = float((joint - s) @ sh) / max(float(sh @ sh), 1e-6)
     reach = float(np.hypot(*(joint - s))) / (r.upper_arm * f)
-    if float(np.hypot(*(joint - elbow))) > 1.0 * f or not (0.05 <= along_sh <= 0.8 and 0.6 <= reach <= 1.4):
+    if float(np.hypot(*(joint - elbow))) > 0.75 * f or not (0.05 <= along_sh <= 0.8 and 0.5 <= reach <= 1.4):
         return ArmFit(tuple(s), tuple(elbow), tuple(hand), False)  # implausible joint: keep step 4's
     return ArmFit(tuple(_project(s, upper)), tuple(joint), tuple(_project(hand, fore)), False)

@@ -1,9 +1,8 @@
 """Configuration of the arm-pose recogniser (Fasola §4.5, seed-coach §6).
 
 The seed gives the four steps but no numbers; every ratio below is ours [IMPL] and is stated in
-units of the face width ``F`` that step 2 measures. The body-model ratios are anthropometric and were
-calibrated against ``world2d.camera`` (which draws adults with the same proportions) for OpenCV's
-``frontalface_alt2`` cascade, whose box is ≈ 1.35 F wide and centred on the face.
+units of the face box width ``F`` that step 2 measures. The body-model ratios come from adult
+anthropometry (sources in ``BodyRatios``), not from our renderer.
 """
 from __future__ import annotations
 
@@ -19,19 +18,31 @@ class ArmPoseError(ValueError):
 
 @dataclass(frozen=True)
 class BodyRatios:
-    """Where the body is, relative to the detected face box (units of the face width F)."""
+    """Where the body is, relative to the detected face box, in units of the box width F.
 
-    box_per_face: float = 1.35  # detector box width / face width (alt2; default cascade ≈ 1.39)
-    box_centre_dy: float = 0.06  # F, box centre below the face centre
-    shoulder_dx: float = 1.2  # F, shoulder joints beside the midline
-    shoulder_dy: float = 1.41  # F, shoulder line below the face centre
-    chest_dy: float = 0.6  # F, chest line below the shoulder line (the seed's "chest line")
-    torso_half: float = 1.0  # F, torso box half-width excluded from the arm search
-    head_half: float = 0.65  # F, head box half-width excluded from the arm search
-    upper_arm: float = 2.1  # F, shoulder to elbow
-    forearm: float = 2.3  # F, elbow to hand centre
-    hand_length: float = 0.75  # F
-    arm_width_min: float = 0.3  # F, slivers thinner than this are not arms (opening kernel)
+    A frontal Haar box on a real face spans about cheek to cheek and brow to chin (measured on
+    scikit-image's bundled photographs: LFW crops and the astronaut), so F ≈ the bizygomatic breadth,
+    ≈ 14 cm for adults, ≈ 0.08 of stature H. The body follows from adult anthropometry, NASA-STD-3000
+    Vol. I §3 (50th percentile) and Drillis & Contini's segment lengths as fractions of H: chin to
+    shoulder joints 0.052 H, shoulder joints 1.0–1.15 F from the midline (biacromial breadth 0.259 H,
+    the joint centre ≈ 4 cm inside the acromion), upper arm 0.186 H, forearm 0.146 H, hand 0.108 H.
+    ``world2d.camera`` draws a head about 1.4× too large for its body; the search windows in
+    ``arms`` are wide enough for both it and people (limbs 0.65–1.15 of these lengths).
+    """
+
+    box_per_face: float = 1.0  # detector box width / F (F is the box itself: ≈ face breadth)
+    box_centre_dy: float = 0.0  # F, reference point below the box centre
+    shoulder_dx: float = 1.1  # F, shoulder joints beside the midline
+    shoulder_dy: float = 1.15  # F, shoulder line below the box centre (box centre ≈ 0.5 F above the chin)
+    chest_dy: float = 0.45  # F, chest line below the shoulder line (the seed's "chest line")
+    torso_half: float = 0.85  # F, torso box half-width excluded from the arm search (chest half-breadth
+    #   ≈ 1.15 F, narrower at the armpits, where an arm leaves it)
+    head_half: float = 0.6  # F, head box half-width (head breadth ≈ 1.1 F, plus hair)
+    head_top: float = 1.25  # F, top of the head box above the box centre (vertex ≈ 1.13 F above)
+    upper_arm: float = 2.3  # F, shoulder to elbow
+    forearm: float = 2.4  # F, elbow to hand centre (forearm + half a loosely closed hand)
+    hand_length: float = 0.9  # F
+    arm_width_min: float = 0.22  # F, slivers thinner than this are not arms (opening kernel)
 
     def __post_init__(self) -> None:
         for name, value in self.__dict__.items():
@@ -50,22 +61,27 @@ class ArmPoseConfig:
     motion_history: int = 1  # motion frames OR-ed together (2+ fills slow limbs in but lags a frame)
     min_contrast: float = 25.0  # grey levels between Otsu's two classes below which nobody is in view
     open_px: int = 3  # step 1: opening kernel (px at work scale) against sensor noise
+    face_threshold: bool = True  # step 1: threshold from the face's and shirt's grey levels (else Otsu)
+    close_f: float = 0.2  # F, closing kernel that rejoins an arm cut by dark stripes or checks
+    measure_torso: bool = True  # fit the torso box to the silhouette's flanks (else the ratios' box)
+    arm_down_when_unseen: bool = True  # no arm pixels beside the torso: report the arm down at the side
     work_scale: float = 0.5  # steps 1, 3, 4 run on a copy shrunk by this factor
     cascade: str = "haarcascade_frontalface_alt2.xml"  # step 2: OpenCV's bundled frontal cascade
     face_tracking: bool = True  # step 2: search a shrunk region around the last face
     roi_face_px: float = 28.0  # px, face-box size the region of interest is shrunk to
     roi_margin: float = 0.35  # region = last box grown by this fraction of its width on every side
-    roi_misses_before_full: int = 8  # consecutive region misses before one full-frame search
-    face_blur_px: float = 1.0  # Gaussian σ (px at search scale) against sensor noise before the cascade
+    roi_wide_margin: float = 1.5  # after a miss, a region this much wider (the user shifted)
+    roi_misses_before_full: int = 3  # every this many region misses in a row, one full-frame search
+    face_blur_px: float = 1.0  # Gaussian σ (px at search scale) of the retry when the sharp search misses
     face_history: int = 5  # detections whose median box gives the body landmarks (1 = last only)
     full_scale_factor: float = 1.1  # detectMultiScale scaleFactor for full-frame searches
-    full_search_scale: float = 0.5  # full-frame search on a copy shrunk by this factor
+    full_search_scale: float = 1.0  # full-frame search on a copy shrunk by this factor (1: full size)
     min_neighbors: int = 3
     hand_rule: Literal["geodesic", "extrema", "farthest"] = "geodesic"  # step 3: ours, the seed's
     #   extrema rules, or the plain farthest-from-shoulder pixel
     elbow_rule: Literal["axes", "pixel"] = "axes"  # step 4: ours (link axes), or the seed's raw pixel
     seed_radius: float | None = None  # F, arm pixels this close to the shoulder start the wavefront
-    #   (None: 0.7 F on a silhouette; 2.2 F on a motion frame, where the slow-moving root is faint)
+    #   (None: 0.52 F on a silhouette; 1.6 F on a motion frame, where the slow-moving root is faint)
     geodesic_step_px: int = 2  # wavefront step (px at work scale); 1 is finer and twice the cost
     min_elbow_deg: float = -15.0  # a bend below this (backwards) is an artefact: the arm is straight
     straight_ratio: float = 0.02  # elbow offset / shoulder–hand distance below which the arm is straight
@@ -110,7 +126,7 @@ class ArmPoseConfig:
     def seed_radius_f(self) -> float:
         if self.seed_radius is not None:
             return self.seed_radius
-        return 2.2 if self.segmentation == "motion" else 0.7
+        return 1.6 if self.segmentation == "motion" else 0.52
 
 
 # The seed-style pipeline as the text describes it: full-resolution frames, the frontal cascade on

@@ -9,6 +9,7 @@ pipeline (``config.SEED_BASELINE``).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -16,11 +17,11 @@ import numpy as np
 
 from bus_schemas.perception import ArmAngles, ArmPoints, UserArmState
 from skills.activity.arms import SIDES, ArmFit, arm_angles, arm_region, fit_arm
-from skills.activity.body import BodyFrame, body_from_face
+from skills.activity.body import BodyFrame, body_from_face, torso_from_mask
 from skills.activity.config import ArmPoseConfig, ArmPoseError
 from skills.activity.face import FaceTracker
 from skills.activity.kalman import PointKalman
-from skills.activity.segment import fill_holes, motion_mask, threshold_mask
+from skills.activity.segment import body_threshold, fill_holes, motion_mask, repair, threshold_mask
 
 __all__ = ["ArmEstimate", "ArmPoseEstimator", "ArmPoseResult"]
 
@@ -104,7 +105,7 @@ class ArmPoseEstimator:
         face, detected = self.faces.update(gray)
         used = None
         if cfg.segmentation == "threshold":
-            mask, used = threshold_mask(small, cfg.threshold, cfg.open_px, cfg.min_contrast)
+            mask, used = self._silhouette(small, s, face)
         else:
             previous, self._previous = self._previous, small
             mask = None
@@ -125,6 +126,8 @@ class ArmPoseEstimator:
             return ArmPoseResult(present=False, threshold=used)
         fits: dict[str, ArmFit | None] = {side: None for side in SIDES}
         if mask is not None:
+            if cfg.segmentation == "threshold" and cfg.measure_torso:
+                body = torso_from_mask(mask, body)
             region = arm_region(mask, body, cfg)
             for side in SIDES:
                 fit = fit_arm(region, body, side, cfg)
@@ -132,6 +135,21 @@ class ArmPoseEstimator:
         arms = {side: self._estimate(side, fits[side], body_full) for side in SIDES}
         return ArmPoseResult(present=True, left=arms["left"], right=arms["right"], face=tuple(int(v) for v in face),
                              face_detected=detected, threshold=used, body=body_full)
+
+    def _silhouette(self, small: np.ndarray, s: float, face) -> tuple[np.ndarray, float]:
+        """Step 1: the body mask, thresholded where the face says the user's grey levels are."""
+        cfg = self.config
+        if cfg.threshold is not None or face is None or not cfg.face_threshold:
+            return threshold_mask(small, cfg.threshold, cfg.open_px, cfg.min_contrast)
+        body = body_from_face(self.faces.smoothed, cfg.body, small.shape[0] / s).scaled(s)
+        f = body.face_width
+        chest = (body.centre_x - 0.5 * f, body.shoulder_y + 0.2 * f, body.centre_x + 0.5 * f, body.shoulder_y + 1.2 * f)
+        box = tuple(v * s for v in face)
+        t = body_threshold(small, box, chest)
+        if t is None:
+            return threshold_mask(small, None, cfg.open_px, cfg.min_contrast)
+        _, mask = cv2.threshold(small, int(t), 1, cv2.THRESH_BINARY)
+        return repair(mask, int(round(cfg.close_f * f)) | 1, cfg.open_px), float(t)
 
     def _torso_filled(self, mask: np.ndarray, body: BodyFrame) -> bool:
         x0, y0, x1, y1 = body.torso_box
@@ -143,6 +161,20 @@ class ArmPoseEstimator:
         return cv2.countNonZero(mask[ya:yb, xa:xb]) >= self.config.present_torso_fill * (yb - ya) * (xb - xa)
 
     def _estimate(self, side: str, fit: ArmFit | None, body: BodyFrame) -> ArmEstimate | None:
+        est = self._estimate_fit(side, fit, body)
+        if est is not None and not (math.isfinite(est.angles.shoulder_deg) and math.isfinite(est.angles.elbow_deg)):
+            return None  # never a NaN angle: an arm that cannot be measured is not found
+        return est
+
+    def _estimate_fit(self, side: str, fit: ArmFit | None, body: BodyFrame) -> ArmEstimate | None:
+        if fit is None and self.config.segmentation == "threshold" and self.config.arm_down_when_unseen:
+            # seed-coach §6.2 rule 4: no body pixels beside the torso — the arm hangs at the side,
+            # against the torso (a silhouette cannot tell it from the shirt)
+            r, f = self.config.body, body.face_width
+            s = body.shoulder(side)
+            e = (s[0], s[1] + r.upper_arm * f)
+            h = (s[0], e[1] + r.forearm * f)
+            return ArmEstimate(ArmAngles(0.0, 0.0), ArmPoints(shoulder=_pt(s), elbow=_pt(e), hand=_pt(h)), True)
         if not self.config.kalman:
             if fit is None:
                 return None

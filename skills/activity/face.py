@@ -3,8 +3,14 @@
 "The most recent detected face location is used in the arm detection procedure if a face is not
 found in the current frame" (seed §4.5). For speed we search, once a face is known, only a region
 around the last face shrunk so the face is ≈ 30 px, at scales near the last one (vision-facts.md:
-full-frame Haar costs 30–60 ms, such a region ≈ 1–4 ms). After several misses in a row one
-full-frame search runs, in case the user moved.
+full-frame Haar costs 30–60 ms, such a region ≈ 1–4 ms).
+
+Acquisition is the plain search the seed names: the frontal cascade on the whole frame at full
+resolution, unblurred (a shrunk or blurred copy loses faces of ≈ 35 px: at half size they fall
+below the cascade's 20 px window). When the region misses, a wider region is searched first (the
+user shifted in the chair), and after ``roi_misses_before_full`` misses in a row the whole frame
+again (the user moved further, or left and came back). The region is searched unblurred first and
+blurred only when that misses, so noise does not hide a dim face and blur does not erase a small one.
 """
 from __future__ import annotations
 
@@ -69,35 +75,42 @@ class FaceTracker:
         m = np.median(np.asarray(self._recent, float), axis=0)
         return round(m[0]), round(m[1]), round(m[2]), round(m[3])
 
-    def _denoise(self, img: np.ndarray) -> np.ndarray:
-        # a dim, noisy face (grey ≈ 30 under noise σ 20) is found only once the noise is smoothed
+    def _search(self, img: np.ndarray, scale_factor: float, **sizes) -> np.ndarray:
+        """The cascade on ``img`` as it is, then (if that finds nothing) on a lightly blurred copy.
+
+        A dim, noisy face (grey ≈ 30 under noise σ 20) is found only once the noise is smoothed;
+        a small sharp one only unblurred.
+        """
+        n = self.config.min_neighbors
+        faces = self.cascade.detectMultiScale(img, scale_factor, n, **sizes)
         sigma = self.config.face_blur_px
-        return cv2.GaussianBlur(img, (0, 0), sigma) if sigma > 0 else img
+        if len(faces) == 0 and sigma > 0:
+            faces = self.cascade.detectMultiScale(cv2.GaussianBlur(img, (0, 0), sigma), scale_factor, n, **sizes)
+        return np.asarray(faces)
 
     def detect_full(self, gray: np.ndarray) -> Box | None:
-        """Whole-frame search (on a copy shrunk by ``full_search_scale``); the largest face wins."""
+        """Whole-frame search (at full resolution unless ``full_search_scale`` < 1); the largest face wins."""
         s = self.config.full_search_scale
         img = gray if s == 1.0 else cv2.resize(gray, None, fx=s, fy=s, interpolation=cv2.INTER_AREA)
-        img = self._denoise(img)
-        faces = self.cascade.detectMultiScale(img, self.config.full_scale_factor, self.config.min_neighbors,
-                                              minSize=(20, 20))
+        faces = self._search(img, self.config.full_scale_factor, minSize=(20, 20))
         if len(faces) == 0:
             return None
-        x, y, w, h = _pick_face(np.asarray(faces)) / s
+        x, y, w, h = _pick_face(faces) / s
         return round(x), round(y), round(w), round(h)
 
-    def detect_near(self, gray: np.ndarray, box: Box) -> Box | None:
+    def detect_near(self, gray: np.ndarray, box: Box, margin: float | None = None) -> Box | None:
         """Search a region around ``box``, shrunk so the face is ``roi_face_px``, near its scale."""
         x, y, w, h = box
-        m = self.config.roi_margin * w
+        m = (self.config.roi_margin if margin is None else margin) * w
         x0, y0 = max(0, int(x - m)), max(0, int(y - m))
         x1, y1 = min(gray.shape[1], int(x + w + m)), min(gray.shape[0], int(y + h + m))
         if x1 - x0 < w or y1 - y0 < h:
             return None
-        s = self.config.roi_face_px / w
-        roi = self._denoise(cv2.resize(gray[y0:y1, x0:x1], None, fx=s, fy=s, interpolation=cv2.INTER_AREA))
-        lo, hi = int(self.config.roi_face_px * 0.75), int(self.config.roi_face_px * 1.35) + 1
-        faces = self.cascade.detectMultiScale(roi, 1.1, self.config.min_neighbors, minSize=(lo, lo), maxSize=(hi, hi))
+        s = min(1.0, self.config.roi_face_px / w)  # never enlarged: a small face is searched as it is
+        crop = gray[y0:y1, x0:x1]
+        roi = crop if s == 1.0 else cv2.resize(crop, None, fx=s, fy=s, interpolation=cv2.INTER_AREA)
+        lo, hi = max(20, int(w * s * 0.75)), int(w * s * 1.35) + 1
+        faces = self._search(roi, 1.1, minSize=(lo, lo), maxSize=(hi, hi))
         if len(faces) == 0:
             return None
         faces = np.asarray(faces, float)
@@ -118,6 +131,8 @@ class FaceTracker:
             if found is None and (self.misses + 1) % self.config.roi_misses_before_full == 0:
                 found = self.detect_full(gray)
                 found_full = True
+            elif found is None:
+                found = self.detect_near(gray, self.last, margin=self.config.roi_wide_margin)
         if found is None:
             self.misses += 1
             return self.last, False

@@ -61,3 +61,59 @@ def fill_holes(mask: np.ndarray, fill_px: int) -> np.ndarray:
         return mask
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (fill_px, fill_px))
     return cv2.morphologyEx(mask, cv2.MORPH_CLOSE, kernel)
+
+
+def border_levels(gray: np.ndarray, band: float = 0.06) -> tuple[float, float]:
+    """Median and 90th percentile grey of the frame's top, left and right borders: the background.
+
+    The seated user fills the lower middle of the frame; arms reaching a border cover a small part
+    of it, which the percentiles ignore.
+    """
+    h, w = gray.shape
+    bh, bw = max(2, int(band * h)), max(2, int(band * w))
+    strip = np.concatenate([gray[:bh].ravel(), gray[:int(0.75 * h), :bw].ravel(), gray[:int(0.75 * h), -bw:].ravel()])
+    lo, hi = np.percentile(strip, (50, 90))
+    return float(lo), float(hi)
+
+
+def body_threshold(gray: np.ndarray, face_box, torso_box, min_step: float = 6.0) -> float | None:
+    """The experimenter's threshold, set from the frame: just above the curtain, below the user.
+
+    Seed §4.5 step 1: "the threshold is set by the experimenter to appropriately segment out the
+    user from the background". An experimenter would put it above the curtain and below everything
+    that is the user. We measure both: the curtain on the frame's borders (``border_levels``), the
+    user on the face (its skin: median of the box's centre) and on the shirt below the chin (its
+    darker stripes or checks: the 20th percentile). Otsu's single split fails exactly where this does
+    not: a white shirt on darker skin puts Otsu's threshold between shirt and skin, and hands and
+    face vanish. None when the user is not brighter than the curtain (no threshold separates them).
+    """
+    h, w = gray.shape
+    x, y, bw, bh = face_box
+    fx0, fx1 = int(max(0, x + 0.25 * bw)), int(min(w, x + 0.75 * bw))
+    fy0, fy1 = int(max(0, y + 0.3 * bh)), int(min(h, y + 0.8 * bh))
+    tx0, ty0, tx1, ty1 = (int(v) for v in torso_box)
+    tx0, tx1, ty0, ty1 = max(0, tx0), min(w, tx1), max(0, ty0), min(h, ty1)
+    if fx1 <= fx0 or fy1 <= fy0 or tx1 <= tx0 or ty1 <= ty0:
+        return None
+    skin = float(np.median(gray[fy0:fy1, fx0:fx1]))
+    shirt = float(np.percentile(gray[ty0:ty1, tx0:tx1], 20))
+    bg, bg_hi = border_levels(gray)
+    body_lo = min(skin, shirt)
+    if body_lo - bg_hi < min_step:
+        return None
+    # just above the curtain's brighter folds and noise (sleeves may be darker than face and shirt),
+    # never past the midpoint to the darkest part of the user we measured
+    return bg_hi + min(max(2.0 * (bg_hi - bg), min_step), 0.5 * (body_lo - bg_hi))
+
+
+def repair(mask: np.ndarray, close_px: int, open_px: int) -> np.ndarray:
+    """Close gaps narrower than ``close_px`` (a dark stripe or check across an arm), then open noise away.
+
+    Not in the seed: its users wore plain clothes in front of a black curtain. A striped sleeve
+    thresholded between the curtain and the dark stripes keeps every stripe, but blur and noise
+    still nick it; the closing rejoins the pieces so the arm stays one component from shoulder to hand.
+    """
+    if close_px > 1:
+        kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (close_px, close_px))
+        mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, kernel)
+    return _open(mask, open_px)
