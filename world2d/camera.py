@@ -278,14 +278,18 @@ def _draw_user(canvas: np.ndarray, left: ArmAngles, right: ArmAngles,
 
 def _finish(canvas: np.ndarray, settings: CameraSettings, rng: np.random.Generator) -> np.ndarray:
     """Lighting (gain and a left–right gradient), optics blur, sensor noise, 8-bit quantisation."""
-    img = canvas
-    if settings.blur_sigma_px > 0:
-        img = cv2.GaussianBlur(img, (0, 0), settings.blur_sigma_px)
+    # in place on float32 buffers: the same operations in the same order as the plain expressions
+    # img * gain + noise * σ, clip(img + 0.5), so the same bytes, without five frame-sized temporaries
+    img = cv2.GaussianBlur(canvas, (0, 0), settings.blur_sigma_px) if settings.blur_sigma_px > 0 else canvas.copy()
     gain = settings.gain * (1.0 + settings.gain_gradient * np.linspace(-1.0, 1.0, settings.width, dtype=np.float32))
-    img = img * gain[None, :]
+    np.multiply(img, gain[None, :], out=img)
     if settings.noise_sigma > 0:
-        img = img + rng.standard_normal(img.shape, dtype=np.float32) * np.float32(settings.noise_sigma)
-    return np.clip(img + 0.5, 0, 255).astype(np.uint8)
+        noise = rng.standard_normal(img.shape, dtype=np.float32)
+        np.multiply(noise, np.float32(settings.noise_sigma), out=noise)
+        np.add(img, noise, out=img)
+    np.add(img, np.float32(0.5), out=img)
+    np.clip(img, 0, 255, out=img)
+    return img.astype(np.uint8)
 
 
 def _backdrop(settings: CameraSettings, rng: np.random.Generator) -> np.ndarray:

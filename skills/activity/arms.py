@@ -232,15 +232,21 @@ def _extrema_hand(pts: np.ndarray, s: np.ndarray, side_sign: float, f: float, cf
     return max((top, outer, bottom), key=dist).astype(float)
 
 
-def fit_arm(region: np.ndarray, body: BodyFrame, side: str, cfg: ArmPoseConfig) -> ArmFit | None:
-    """Find one arm's hand and elbow in the arm region; None when no arm leaves the shoulder."""
+def fit_arm(region: np.ndarray, body: BodyFrame, side: str, cfg: ArmPoseConfig, faint_root: bool = False) -> ArmFit | None:
+    """Find one arm's hand and elbow in the arm region; None when no arm leaves the shoulder.
+
+    ``faint_root``: the arm's root may be missing from the mask (a motion frame, or the room path,
+    where the shoulder looks as it does in the background), so the wavefront starts from a wider disk.
+    """
     crop, x_off = _side_crop(region, body, side)
     f = body.face_width
     sxy = body.shoulder(side)
     s = np.array(sxy, float)
     sign = 1.0 if side == "left" else -1.0
-    band = 0.45 * f if cfg.segmentation == "motion" else None
-    found = _component_near(crop, (sxy[0] - x_off, sxy[1]), cfg.seed_radius_f * f, band)
+    faint = faint_root or cfg.segmentation == "motion"
+    band = 0.45 * f if faint else None
+    radius = cfg.seed_radius if cfg.seed_radius is not None else (1.6 if faint else 0.52)
+    found = _component_near(crop, (sxy[0] - x_off, sxy[1]), radius * f, band)
     if found is None:
         return None
     (bx, by), comp, seed = found

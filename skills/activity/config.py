@@ -54,7 +54,12 @@ class BodyRatios:
 class ArmPoseConfig:
     """Every knob of ``ArmPoseEstimator``; the defaults are our fast, accurate pipeline."""
 
-    threshold: int | None = None  # step 1: fixed grey threshold 0–255, None = Otsu on each frame
+    vision: Literal["seed", "room", "auto"] = "auto"  # step 1: the seed's threshold (dark curtain), the
+    #   learned room background (``room``), or chosen per session from the first frame's borders
+    room_bg_frames: int = 31  # room path: frames in the median background
+    room_bg_every: int = 10  # room path: one frame in this many joins the background
+    room_min_diff: float = 14.0  # room path: grey levels from the background that count as the user
+    threshold: int | None = None  # step 1: fixed grey threshold 0–255, None = from the face (or Otsu)
     segmentation: Literal["threshold", "motion"] = "threshold"  # seed §4.5 "motion frame" variant
     motion_threshold: int | None = None  # grey levels of frame difference that count as motion
     #   (None: adapted to the sensor noise on each frame)
@@ -96,6 +101,10 @@ class ArmPoseConfig:
     def __post_init__(self) -> None:
         if self.threshold is not None and not 0 <= self.threshold <= 255:
             raise ArmPoseError(f"threshold {self.threshold} outside 0–255 (None selects Otsu)")
+        if self.vision not in ("seed", "room", "auto"):
+            raise ArmPoseError(f"vision must be 'seed', 'room' or 'auto', not {self.vision!r}")
+        if self.room_bg_frames < 1 or self.room_bg_every < 1:
+            raise ArmPoseError("room_bg_frames and room_bg_every must be at least 1")
         if self.segmentation not in ("threshold", "motion"):
             raise ArmPoseError(f"segmentation must be 'threshold' or 'motion', not {self.segmentation!r}")
         if self.hand_rule not in ("geodesic", "extrema", "farthest"):

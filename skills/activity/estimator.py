@@ -21,6 +21,7 @@ from skills.activity.body import BodyFrame, body_from_face, torso_from_mask
 from skills.activity.config import ArmPoseConfig, ArmPoseError
 from skills.activity.face import FaceTracker
 from skills.activity.kalman import PointKalman
+from skills.activity.room import RoomModel, dark_background
 from skills.activity.segment import body_threshold, fill_holes, motion_mask, repair, threshold_mask
 
 __all__ = ["ArmEstimate", "ArmPoseEstimator", "ArmPoseResult"]
@@ -80,6 +81,8 @@ class ArmPoseEstimator:
     def __init__(self, config: ArmPoseConfig = ArmPoseConfig(), cascade: cv2.CascadeClassifier | None = None) -> None:
         self.config = config
         self.faces = FaceTracker(config, cascade)
+        self.room = RoomModel(config.room_bg_frames, config.room_bg_every, config.room_min_diff)
+        self.vision: str | None = None if config.vision == "auto" else config.vision  # the path in use
         self._previous: np.ndarray | None = None
         self._history: list[np.ndarray] = []  # the last motion masks (motion variant)
         self._filters = {(side, joint): PointKalman(config.kalman_process_noise, config.kalman_measurement_noise,
@@ -89,6 +92,8 @@ class ArmPoseEstimator:
     def reset(self) -> None:
         """Forget the last face, the previous frame and the filters (a new user or camera)."""
         self.faces.reset()
+        self.room.reset()
+        self.vision = None if self.config.vision == "auto" else self.config.vision
         self._previous = None
         self._history = []
         for f in self._filters.values():
@@ -104,7 +109,13 @@ class ArmPoseEstimator:
             self.reset()
         face, detected = self.faces.update(gray)
         used = None
-        if cfg.segmentation == "threshold":
+        if self.vision is None and cfg.vision == "auto" and face is not None:
+            self.vision = "seed" if dark_background(small) else "room"  # once per session
+        room = cfg.segmentation == "threshold" and self.vision == "room"
+        if room:
+            self.room.observe(small)
+            mask = self.room.mask(small, face[2] / cfg.body.box_per_face * s) if face is not None else None
+        elif cfg.segmentation == "threshold":
             mask, used = self._silhouette(small, s, face)
         else:
             previous, self._previous = self._previous, small
@@ -121,18 +132,18 @@ class ArmPoseEstimator:
             return ArmPoseResult(present=False)
         body_full = body_from_face(self.faces.smoothed, cfg.body, gray.shape[0])
         body = body_full.scaled(s)
-        if cfg.segmentation == "threshold" and not self._torso_filled(mask, body):
+        if cfg.segmentation == "threshold" and not room and not self._torso_filled(mask, body):
             self.reset()  # the user left: the next arrival is searched for on the whole frame
             return ArmPoseResult(present=False, threshold=used)
         fits: dict[str, ArmFit | None] = {side: None for side in SIDES}
         if mask is not None:
-            if cfg.segmentation == "threshold" and cfg.measure_torso:
+            if cfg.segmentation == "threshold" and cfg.measure_torso and not room:
                 body = torso_from_mask(mask, body)
             region = arm_region(mask, body, cfg)
             for side in SIDES:
-                fit = fit_arm(region, body, side, cfg)
+                fit = fit_arm(region, body, side, cfg, faint_root=room)
                 fits[side] = fit.scaled(1.0 / s) if fit is not None else None
-        arms = {side: self._estimate(side, fits[side], body_full) for side in SIDES}
+        arms = {side: self._estimate(side, fits[side], body_full, unseen_down=mask is not None) for side in SIDES}
         return ArmPoseResult(present=True, left=arms["left"], right=arms["right"], face=tuple(int(v) for v in face),
                              face_detected=detected, threshold=used, body=body_full)
 
@@ -160,14 +171,14 @@ class ArmPoseEstimator:
             return False
         return cv2.countNonZero(mask[ya:yb, xa:xb]) >= self.config.present_torso_fill * (yb - ya) * (xb - xa)
 
-    def _estimate(self, side: str, fit: ArmFit | None, body: BodyFrame) -> ArmEstimate | None:
-        est = self._estimate_fit(side, fit, body)
+    def _estimate(self, side: str, fit: ArmFit | None, body: BodyFrame, unseen_down: bool = True) -> ArmEstimate | None:
+        est = self._estimate_fit(side, fit, body, unseen_down)
         if est is not None and not (math.isfinite(est.angles.shoulder_deg) and math.isfinite(est.angles.elbow_deg)):
             return None  # never a NaN angle: an arm that cannot be measured is not found
         return est
 
-    def _estimate_fit(self, side: str, fit: ArmFit | None, body: BodyFrame) -> ArmEstimate | None:
-        if fit is None and self.config.segmentation == "threshold" and self.config.arm_down_when_unseen:
+    def _estimate_fit(self, side: str, fit: ArmFit | None, body: BodyFrame, unseen_down: bool) -> ArmEstimate | None:
+        if fit is None and unseen_down and self.config.segmentation == "threshold" and self.config.arm_down_when_unseen:
             # seed-coach §6.2 rule 4: no body pixels beside the torso — the arm hangs at the side,
             # against the torso (a silhouette cannot tell it from the shirt)
             r, f = self.config.body, body.face_width
