@@ -72,6 +72,7 @@ class CoachOptions:
     home: str = "coach1"  # the bus's {home} segment
     map: str = "apartment"  # the world the robot stands in (the coach never drives)
     game_selection: str | None = None  # override: schedule | random | user_choice | fixed_cycle
+    vision: str = "auto"  # perception's path: seed (dark curtain) | room (learned background) | auto per session
 
     def __post_init__(self) -> None:
         from agents.coach import CONDITIONS
@@ -92,6 +93,8 @@ class CoachOptions:
             raise CoachRunError(f"camera_hz must be within 0.5..{STEP_HZ:g}, got {self.camera_hz}")
         if self.speech not in SPEECH_ENGINES:
             raise CoachRunError(f"speech must be one of {SPEECH_ENGINES}, got {self.speech!r}")
+        if self.vision not in ("seed", "room", "auto"):
+            raise CoachRunError(f"vision must be seed, room or auto, got {self.vision!r}")
         if self.game_selection is not None and self.game_selection not in GAME_SELECTIONS:
             raise CoachRunError(f"game_selection must be one of {GAME_SELECTIONS}, got {self.game_selection!r}")
 
@@ -120,7 +123,7 @@ def coach_agents(bus, clock, opts: CoachOptions) -> dict:
     from agents.action import ActionAgent, ActionConfig
     from agents.coach import CoachAgent, CoachAgentConfig
     from agents.database import DatabaseAgent, DatabaseConfig
-    from agents.perception import PerceptionAgent
+    from agents.perception import PerceptionAgent, PerceptionAgentConfig
     from agents.speech import SpeechAgent, SpeechConfig
     from agents.user_sim import UserSimAgent, UserSimConfig
     from agents.world import WorldAgent, WorldAgentConfig
@@ -147,7 +150,7 @@ def coach_agents(bus, clock, opts: CoachOptions) -> dict:
                                                        watch_obstacles=False)),
     }
     if camera:
-        agents["perception"] = PerceptionAgent(bus, clock)
+        agents["perception"] = PerceptionAgent(bus, clock, PerceptionAgentConfig(vision=opts.vision))
     if opts.rerun_save or opts.rerun_connect:
         from agents.inspector import InspectorAgent, InspectorConfig
 

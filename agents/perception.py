@@ -24,6 +24,7 @@ from agents.runtime.agent import Agent, on
 from skills.activity import ArmPoseConfig, ArmPoseError, ArmPoseEstimator
 
 SEGMENTATIONS = ("threshold", "motion")
+VISIONS = ("seed", "room", "auto")
 
 
 class PerceptionAgentConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
@@ -31,10 +32,13 @@ class PerceptionAgentConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=T
     rate_hz: float = 20.0  # frames per second read from a device or file (the seed's camera: 20 fps)
     threshold: int | None = None  # step 1: the experimenter's grey threshold; None = Otsu per frame
     segmentation: str = "threshold"  # "threshold" (black curtain) or "motion" (frame differencing)
+    vision: str = "auto"  # "seed" (threshold: the dark curtain), "room" (learned background), "auto" per session
     kalman: bool = False  # Kalman filtering of hands and elbows (seed §4.5; on by default for motion)
     loop_file: bool = False  # restart a video file at its end
 
     def __post_init__(self) -> None:
+        if self.vision not in VISIONS:
+            raise ValueError(f"vision must be one of {VISIONS}, got {self.vision!r}")
         if self.segmentation not in SEGMENTATIONS:
             raise ValueError(f"segmentation must be one of {SEGMENTATIONS}, got {self.segmentation!r}")
         if not 0.5 <= self.rate_hz <= 240.0:
@@ -43,7 +47,7 @@ class PerceptionAgentConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=T
             raise ValueError(f"threshold must be within 0..255 (or null for Otsu), got {self.threshold}")
 
     def estimator_config(self) -> ArmPoseConfig:
-        return ArmPoseConfig(threshold=self.threshold, segmentation=self.segmentation,
+        return ArmPoseConfig(threshold=self.threshold, segmentation=self.segmentation, vision=self.vision,
                              kalman=self.kalman or self.segmentation == "motion")
 
 
@@ -75,6 +79,7 @@ class PerceptionAgent(Agent):
         self.frames = 0  # frames processed
         self.bad_frames = 0  # frames dropped as malformed
         self._file_seq = 0
+        self._vision_logged: str | None = None
 
     @on(W.CAMERA, maxsize=1)
     async def on_camera(self, msg: W.CameraFrame) -> None:
@@ -96,6 +101,9 @@ class PerceptionAgent(Agent):
             self.log.warning("perception.bad_frame", frame_seq=frame_seq, reason=str(exc))
             return
         self.frames += 1
+        if self.estimator.vision != self._vision_logged and self.estimator.vision is not None:
+            self._vision_logged = self.estimator.vision
+            self.log.info("perception.vision", path=self._vision_logged, chosen=self.config.vision == "auto")
         self.publish(PER.ARM_POSE, result.to_message(frame_seq=frame_seq))
 
     async def run(self) -> None:

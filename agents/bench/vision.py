@@ -43,6 +43,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--sessions", type=int, default=16, help="users (and rooms) per frame set (default 16)")
     parser.add_argument("--frames", type=int, default=8, help="frames per session (default 8)")
     parser.add_argument("--seed", type=int, default=2014)
+    parser.add_argument("--real-sessions", type=int, default=6,
+                        help="real-face sessions per background kind and split (default 6; 0 skips the real set)")
+    parser.add_argument("--real-frames", type=int, default=10, help="frames per real-face session (default 10)")
+    parser.add_argument("--write-real", metavar="DIR", help="also write the real-face frames and labels to DIR")
 
 
 @dataclass
@@ -203,6 +207,7 @@ def _run(args) -> list[dict]:
                    skip_missing=True)
     still = score(run_sessions(ArmPoseConfig(), moving, cascade)[0], skip_missing=True)
 
+    real_rows = _real_rows(args, cascade) if args.real_sessions > 0 else []
     acc, acc_b = score(ours_lib), score(base_lib)
     err, err_b, err_f = score(ours_rand), score(base_rand), score(far_rand)
     fps = {"frames": t_ours.frames, "resolution": "640x480", "threads": 1, "clock": "process CPU time",
@@ -227,4 +232,53 @@ def _run(args) -> list[dict]:
         result("hand_failure_rate", "fraction", err["hand_failures"], err_f["hand_failures"],
                "farthest-from-shoulder hand pixel (vision-facts.md)", "lower", None,
                definition="hand estimate more than half a face width from the true hand centre"),
+    ] + real_rows
+
+
+def _real_rows(args, cascade) -> list[dict]:
+    """The real-face set (``vision_set``): seed path on the dark curtain, room path in rooms, both splits."""
+    from agents.bench.vision_real import ROOM_WARMUP, evaluate, timed_fps
+    from agents.bench.vision_set import make_set, write_set
+
+    sets = {split: make_set(split, args.real_sessions, args.real_frames, seed=args.seed) for split in ("dev", "test")}
+    if args.write_real:
+        write_set(args.write_real, sets["dev"] + sets["test"])
+    out, tables = {}, {}
+    for split, sessions in sets.items():
+        dark = [s for s in sessions if s.background == "curtain"]
+        rooms = [s for s in sessions if s.background != "curtain"]
+        seed_t, _ = evaluate(dark, "seed", cascade, warmup=ROOM_WARMUP)
+        room_t, _ = evaluate(rooms, "room", cascade, warmup=ROOM_WARMUP)
+        seed_all, _ = evaluate(sessions, "seed", cascade, warmup=ROOM_WARMUP)
+        auto_t, auto_info = evaluate(sessions, "auto", cascade, warmup=ROOM_WARMUP)
+        out[split] = {"seed_dark": seed_t.summary(("scored", "curtain")),
+                      "room_rooms": room_t.summary(("scored", "room")),
+                      "room_warmup": room_t.summary(("warmup", "room")),
+                      "seed_rooms": seed_all.summary(("scored", "room")),
+                      "auto_all": auto_t.summary(("scored", "all")), "auto_chosen": auto_info["chosen"],
+                      "face_all": seed_all.summary(("scored", "all"))}
+        tables[split] = {"seed_path": seed_all.table(), "room_path": room_t.table()}
+    dark = [s for s in sets["test"] if s.background == "curtain"]
+    rooms = [s for s in sets["test"] if s.background != "curtain"]
+    seed_fps, room_fps = timed_fps(dark, "seed", cascade), timed_fps(rooms, "room", cascade)
+    dev, test = out["dev"], out["test"]
+    src = "real faces (scikit-image LFW + astronaut) on our anthropometric body drawing; see agents/bench/vision_set.py"
+    return [
+        result("real_seed_gesture_accuracy_dark", "fraction", test["seed_dark"]["accuracy"], None, "", "higher", 0.95,
+               dev=dev["seed_dark"]["accuracy"], arm_samples=test["seed_dark"]["arms"], set=src, split="test",
+               per_condition=tables),
+        result("real_seed_median_error_dark", "deg", test["seed_dark"]["median_deg"], None, "", "lower", 8.0,
+               dev=dev["seed_dark"]["median_deg"], split="test"),
+        result("real_room_gesture_accuracy", "fraction", test["room_rooms"]["accuracy"],
+               test["seed_rooms"]["accuracy"], "the seed path on the same room frames", "higher", 0.85,
+               dev=dev["room_rooms"]["accuracy"], median_deg=test["room_rooms"]["median_deg"],
+               warmup_accuracy=test["room_warmup"]["accuracy"], warmup_frames=ROOM_WARMUP, split="test"),
+        result("real_auto_gesture_accuracy", "fraction", test["auto_all"]["accuracy"], None, "", "higher", None,
+               dev=dev["auto_all"]["accuracy"], chosen=test["auto_chosen"], split="test"),
+        result("real_face_found", "fraction", test["face_all"]["face_found"], None,
+               "frames where a full-resolution Haar search finds the face", "higher", 0.98,
+               dev=dev["face_all"]["face_found"], reference_frames=test["face_all"]["face_ref"], split="test"),
+        result("real_seed_fps", "fps", seed_fps, None, "", "higher", 200.0, resolution="640x480", threads=1),
+        result("real_room_fps", "fps", room_fps, None, "", "higher", 30.0, resolution="640x480", threads=1,
+               background_every=10),
     ]

@@ -37,7 +37,8 @@ import numpy as np
 from bus_schemas.perception import ArmAngles
 from skills.activity.poses import ARM_POSES
 
-__all__ = ["ANTHRO", "BACKGROUNDS", "SHIRTS", "SLEEVES", "RealFrame", "RealSession", "make_set", "write_set"]
+__all__ = ["ANTHRO", "BACKGROUNDS", "SHIRTS", "SLEEVES", "RealFrame", "RealSession", "make_set", "one_session",
+           "write_set"]
 
 # Adult proportions in face breadths B (see the module docstring for the sources).
 ANTHRO = {
@@ -59,6 +60,7 @@ DARK_BACKGROUNDS = ("curtain",)
 SLEEVES = ("short", "long", "dark")
 SHIRTS = ("white", "dark", "striped", "checked")
 FACE_BINS = ((35, 45), (45, 60), (60, 80))
+REST_FRAMES = 3  # each session opens with the arms at rest (the room path's warm-up)
 
 
 @dataclass(frozen=True)
@@ -86,7 +88,7 @@ class RealSession:
     frames: list[RealFrame]
 
     @property
-    def face_bin(self) -> str:
+    def face_bin(self) -> str:  # noqa: D102
         for lo, hi in FACE_BINS:
             if lo <= self.face_px < hi or (hi == FACE_BINS[-1][1] and self.face_px == hi):
                 return f"{lo}-{hi}px"
@@ -166,6 +168,7 @@ def _background(kind: str, rng: np.random.Generator, tex: dict, shape=(480, 640)
         photo = tex[rng.choice(["coffee", "chelsea", "rocket", "camera"])]
         pw, ph = int(rng.uniform(90, 140)), int(rng.uniform(70, 110))
         px = int(rng.uniform(40, 110)) if side == 1 else int(rng.uniform(430, 520))
+        px = min(px, shape[1] - pw - 7)
         py = int(rng.uniform(30, 120))
         img[py - 6:py + ph + 6, px - 6:px + pw + 6] = rng.uniform(20, 60)
         img[py:py + ph, px:px + pw] = cv2.resize(photo, (pw, ph), interpolation=cv2.INTER_AREA)
@@ -315,12 +318,14 @@ def _finish(img: np.ndarray, rng: np.random.Generator, light: dict) -> np.ndarra
 
 
 def _fits(p: Person, left: ArmAngles, right: ArmAngles, shape=(480, 640)) -> bool:
-    """Both arms in the frame, beside the head, not crossing the midline."""
+    """Both arms in the frame (a hand may leave it at the bottom), beside the head, not crossing the midline."""
     for side, ang in (("left", left), ("right", right)):
         s, e, wr, hand, d = p.joints(ang, side)
         tip = hand + 0.6 * ANTHRO["hand_length"] * p.limb * p.b * d
         for q in (e, wr, hand, tip):
-            if not (0.15 * p.b <= q[0] <= shape[1] - 0.15 * p.b and 0.15 * p.b <= q[1] <= shape[0] - 1):
+            # the sides and top of the frame hold the arm; a hand may drop below the bottom edge
+            # (a camera at the waist sees a seated user's lap only in part)
+            if not (0.15 * p.b <= q[0] <= shape[1] - 0.15 * p.b and 0.15 * p.b <= q[1] <= shape[0] + 2.5 * p.b):
                 return False
             if (q[0] - p.cx) * (1 if side == "left" else -1) < 0.9 * p.b and q[1] < p.chin_y + 0.3 * p.b:
                 return False  # a hand over the face is not a planar side pose
@@ -329,8 +334,9 @@ def _fits(p: Person, left: ArmAngles, right: ArmAngles, shape=(480, 640)) -> boo
     return True
 
 
-def _person(face: np.ndarray, rng: np.random.Generator, face_px: float, sleeve: str, shirt: str) -> Person:
-    skin = float(rng.uniform(60, 215))
+def _person(face: np.ndarray, rng: np.random.Generator, face_px: float, sleeve: str, shirt: str,
+            skin: float | None = None) -> Person:
+    skin = float(rng.uniform(60, 215)) if skin is None else float(skin)
     if shirt == "white":
         levels = (float(rng.uniform(205, 245)),) * 2
     elif shirt == "dark":
@@ -350,11 +356,15 @@ def _jittered(rng, pose: ArmAngles) -> ArmAngles:
 
 
 def make_session(identity: str, face: np.ndarray, background: str, sleeve: str, shirt: str, face_px: float,
-                 frames: int, rng: np.random.Generator, tex: dict) -> RealSession | None:
-    """One session: a person placed so the most poses fit, then ``frames`` library poses that fit."""
+                 frames: int, rng: np.random.Generator, tex: dict, rest_frames: int = REST_FRAMES,
+                 skin: float | None = None, cx: float | None = None) -> RealSession | None:
+    """One session: a person placed so the most poses fit; ``rest_frames`` with the arms resting at
+    the sides (the coach greets first), then ``frames`` library poses that fit."""
     from dataclasses import replace
 
-    p = _person(face, rng, face_px, sleeve, shirt)
+    p = _person(face, rng, face_px, sleeve, shirt, skin)
+    if cx is not None:
+        p = replace(p, cx=float(cx))
     # shoulders low enough for raised arms when the face is small, else as low as the frame allows
     reach_up = (ANTHRO["upper_arm"] + ANTHRO["forearm"] + ANTHRO["hand_length"]) * p.limb * face_px
     shoulder_y = min(max(reach_up + 0.3 * face_px, 250.0), 480 - 1.3 * face_px)
@@ -370,9 +380,12 @@ def make_session(identity: str, face: np.ndarray, background: str, sleeve: str, 
              "noise": float(rng.uniform(2, 9)), "blur": float(rng.uniform(0.5, 1.2)), "jpeg": float(rng.uniform(40, 90))}
     poses = list(ARM_POSES.values())
     out = []
-    for _ in range(frames):
+    for k in range(rest_frames + frames):
         for _ in range(300):
-            left, right = (_jittered(rng, poses[rng.integers(len(poses))]) for _ in range(2))
+            if k < rest_frames:  # the greeting: arms resting at the sides
+                left, right = (_jittered(rng, ARM_POSES["down"]) for _ in range(2))
+            else:
+                left, right = (_jittered(rng, poses[rng.integers(len(poses))]) for _ in range(2))
             if _fits(p, left, right):
                 break
         else:
@@ -397,7 +410,7 @@ def make_set(split: str, sessions_per_kind: int = 6, frames: int = 8, seed: int 
         while made < sessions_per_kind:
             identity = ids[int(rng.integers(len(ids)))]
             sleeve, shirt = SLEEVES[n % 3], SHIRTS[(n // 3) % 4]
-            lo, hi = FACE_BINS[n % 3]
+            lo, hi = FACE_BINS[(n + n // 3) % 3]  # not in step with the sleeves
             face_px = float(rng.uniform(lo, hi))
             n += 1
             s = make_session(identity, faces[identity], background, sleeve, shirt, face_px, frames, rng, tex)
@@ -423,3 +436,17 @@ def write_set(folder: str, sessions: list[RealSession]) -> str:
     with open(path, "w") as fh:
         json.dump(labels, fh, indent=1)
     return path
+
+
+def one_session(identity: str, background: str, sleeve: str = "long", shirt: str = "white", face_px: float = 45.0,
+                frames: int = 4, seed: int = 0, skin: float | None = None, cx: float | None = None,
+                rest_frames: int = REST_FRAMES) -> RealSession:
+    """One session with the conditions given (for tests); ValueError if the poses do not fit the frame."""
+    faces = _faces()
+    if identity not in faces:
+        raise ValueError(f"unknown identity {identity!r}")
+    s = make_session(identity, faces[identity], background, sleeve, shirt, face_px, frames,
+                     np.random.default_rng(seed), _textures(), rest_frames, skin, cx)
+    if s is None:
+        raise ValueError("no poses fit the frame for these conditions")
+    return s

@@ -2,7 +2,7 @@
 
     hearth coach --user NAME [--minutes 20] [--profile typical|frail|fit] [--condition relational|plain]
                  [--choice] [--virtual] [--seed N] [--json] [--data DIR]
-                 [--perception auto|camera|direct] [--camera-hz HZ] [--record FILE.mcap]
+                 [--perception auto|camera|direct] [--vision seed|room|auto] [--camera-hz HZ] [--record FILE.mcap]
     hearth coach history --user NAME [--data DIR] [--json]
 
 The session runs in one process on the virtual clock (``agents.coach_run``): world (Bandit and
@@ -44,6 +44,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     g.add_argument("--virtual", action="store_true", help="an on-screen Bandit instead of the physical robot (ch. 6)")
     g.add_argument("--seed", type=int, default=0, help="seed of the session and of the simulated user")
     g.add_argument("--perception", default="auto", choices=("auto", "camera", "direct"), help=PERCEPTION_HELP)
+    g.add_argument("--vision", default="auto", choices=("seed", "room", "auto"),
+                   help="arm-pose method for --perception camera: seed (threshold, dark curtain), room (background "
+                        "learned from the fixed camera), auto (default: chosen from the first frame)")
     g.add_argument("--camera-hz", type=float, default=10.0, metavar="HZ",
                    help="camera frame rate for --perception camera (default 10; divisors of 20 are exact)")
     g.add_argument("--speech", default="estimate", choices=("estimate", "auto"),
@@ -73,7 +76,7 @@ def _session(args) -> int:
                             choice=args.choice, virtual=args.virtual, seed=args.seed, perception=args.perception,
                             camera_hz=args.camera_hz, data=args.data, speech=args.speech, record=args.record,
                             rerun_save=args.rerun_save, rerun_connect=args.rerun_connect,
-                            game_selection=args.selection)
+                            game_selection=args.selection, vision=args.vision)
     except CoachRunError as exc:
         print(f"hearth coach: {exc}", file=sys.stderr)
         return 2

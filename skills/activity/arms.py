@@ -232,20 +232,21 @@ def _extrema_hand(pts: np.ndarray, s: np.ndarray, side_sign: float, f: float, cf
     return max((top, outer, bottom), key=dist).astype(float)
 
 
-def fit_arm(region: np.ndarray, body: BodyFrame, side: str, cfg: ArmPoseConfig, faint_root: bool = False) -> ArmFit | None:
+def fit_arm(region: np.ndarray, body: BodyFrame, side: str, cfg: ArmPoseConfig, faint_root: float | None = None) -> ArmFit | None:
     """Find one arm's hand and elbow in the arm region; None when no arm leaves the shoulder.
 
-    ``faint_root``: the arm's root may be missing from the mask (a motion frame, or the room path,
-    where the shoulder looks as it does in the background), so the wavefront starts from a wider disk.
+    ``faint_root`` (F): the arm's root may be missing from the mask (a motion frame, or the room
+    path, where the shoulder looks as it does in the background), so the wavefront starts from a
+    disk of this radius, from the arm's pixels nearest the shoulder.
     """
     crop, x_off = _side_crop(region, body, side)
     f = body.face_width
     sxy = body.shoulder(side)
     s = np.array(sxy, float)
     sign = 1.0 if side == "left" else -1.0
-    faint = faint_root or cfg.segmentation == "motion"
+    faint = faint_root is not None or cfg.segmentation == "motion"
     band = 0.45 * f if faint else None
-    radius = cfg.seed_radius if cfg.seed_radius is not None else (1.6 if faint else 0.52)
+    radius = faint_root if faint_root is not None else cfg.seed_radius_f
     found = _component_near(crop, (sxy[0] - x_off, sxy[1]), radius * f, band)
     if found is None:
         return None
@@ -269,6 +270,8 @@ def fit_arm(region: np.ndarray, body: BodyFrame, side: str, cfg: ArmPoseConfig, 
     pts = np.column_stack([xs, ys]).astype(float) + origin
     dmax = int(d.max())
     tip = pts[d == dmax].mean(axis=0)
+    if float(np.hypot(*(tip - s))) < cfg.min_arm_reach * f:
+        return None  # a stub (a shoulder cap or sleeve edge beside the torso box) is no arm held out
     near_tip = (np.hypot(pts[:, 0] - tip[0], pts[:, 1] - tip[1]) <= r.hand_length * f) & \
                (d >= dmax - 1.5 * r.hand_length * f / step)
     hand = pts[near_tip].mean(axis=0) if near_tip.any() else tip  # never the mean of nothing

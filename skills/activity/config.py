@@ -59,6 +59,7 @@ class ArmPoseConfig:
     room_bg_frames: int = 31  # room path: frames in the median background
     room_bg_every: int = 10  # room path: one frame in this many joins the background
     room_min_diff: float = 14.0  # room path: grey levels from the background that count as the user
+    room_seed_radius: float = 1.6  # F, room path: arm pixels this close to the shoulder start the arm
     threshold: int | None = None  # step 1: fixed grey threshold 0–255, None = from the face (or Otsu)
     segmentation: Literal["threshold", "motion"] = "threshold"  # seed §4.5 "motion frame" variant
     motion_threshold: int | None = None  # grey levels of frame difference that count as motion
@@ -69,6 +70,7 @@ class ArmPoseConfig:
     face_threshold: bool = True  # step 1: threshold from the face's and shirt's grey levels (else Otsu)
     close_f: float = 0.2  # F, closing kernel that rejoins an arm cut by dark stripes or checks
     measure_torso: bool = True  # fit the torso box to the silhouette's flanks (else the ratios' box)
+    min_arm_reach: float = 1.2  # F, an arm's far end must be this far from the shoulder to be an arm
     arm_down_when_unseen: bool = True  # no arm pixels beside the torso: report the arm down at the side
     work_scale: float = 0.5  # steps 1, 3, 4 run on a copy shrunk by this factor
     cascade: str = "haarcascade_frontalface_alt2.xml"  # step 2: OpenCV's bundled frontal cascade

@@ -141,7 +141,7 @@ class ArmPoseEstimator:
                 body = torso_from_mask(mask, body)
             region = arm_region(mask, body, cfg)
             for side in SIDES:
-                fit = fit_arm(region, body, side, cfg, faint_root=room)
+                fit = fit_arm(region, body, side, cfg, faint_root=cfg.room_seed_radius if room else None)
                 fits[side] = fit.scaled(1.0 / s) if fit is not None else None
         arms = {side: self._estimate(side, fits[side], body_full, unseen_down=mask is not None) for side in SIDES}
         return ArmPoseResult(present=True, left=arms["left"], right=arms["right"], face=tuple(int(v) for v in face),
