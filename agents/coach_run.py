@@ -150,7 +150,7 @@ def coach_agents(bus, clock, opts: CoachOptions) -> dict:
                                                        watch_obstacles=False)),
     }
     if camera:
-        agents["perception"] = PerceptionAgent(bus, clock, PerceptionAgentConfig(vision=opts.vision))
+        agents["perception"] = PerceptionAgent(bus, clock, PerceptionAgentConfig(vision=opts.vision, body="renderer"))
     if opts.rerun_save or opts.rerun_connect:
         from agents.inspector import InspectorAgent, InspectorConfig
 

@@ -21,7 +21,7 @@ import numpy as np
 from bus_schemas import perception as PER
 from bus_schemas import world as W
 from agents.runtime.agent import Agent, on
-from skills.activity import ArmPoseConfig, ArmPoseError, ArmPoseEstimator
+from skills.activity import RENDERER_BODY, ArmPoseConfig, ArmPoseError, ArmPoseEstimator
 
 SEGMENTATIONS = ("threshold", "motion")
 VISIONS = ("seed", "room", "auto")
@@ -33,10 +33,13 @@ class PerceptionAgentConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=T
     threshold: int | None = None  # step 1: the experimenter's grey threshold; None = Otsu per frame
     segmentation: str = "threshold"  # "threshold" (black curtain) or "motion" (frame differencing)
     vision: str = "auto"  # "seed" (threshold: the dark curtain), "room" (learned background), "auto" per session
+    body: str = "human"  # body proportions: "human" (anthropometric) or "renderer" (world2d.camera's figure)
     kalman: bool = False  # Kalman filtering of hands and elbows (seed §4.5; on by default for motion)
     loop_file: bool = False  # restart a video file at its end
 
     def __post_init__(self) -> None:
+        if self.body not in ("human", "renderer"):
+            raise ValueError(f"body must be 'human' or 'renderer', got {self.body!r}")
         if self.vision not in VISIONS:
             raise ValueError(f"vision must be one of {VISIONS}, got {self.vision!r}")
         if self.segmentation not in SEGMENTATIONS:
@@ -47,7 +50,8 @@ class PerceptionAgentConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=T
             raise ValueError(f"threshold must be within 0..255 (or null for Otsu), got {self.threshold}")
 
     def estimator_config(self) -> ArmPoseConfig:
-        return ArmPoseConfig(threshold=self.threshold, segmentation=self.segmentation, vision=self.vision,
+        body = {"body": RENDERER_BODY, "measure_torso": False} if self.body == "renderer" else {}
+        return ArmPoseConfig(threshold=self.threshold, segmentation=self.segmentation, vision=self.vision, **body,
                              kalman=self.kalman or self.segmentation == "motion")
 
 

@@ -4,7 +4,7 @@ Fasola §4.5 reports 20 fps on a 2.4 GHz Core 2 Duo and no accuracy figure. Here
 on the same rendered frames (``world2d.camera``; users of varied size, girth, clothing, skin and hair,
 lighting 0.45–1.35 with a gradient, sensor noise σ 3–15), one OpenCV thread:
 
-* ours — ``ArmPoseConfig()``: half-size segmentation with Otsu, face tracked in a shrunk region,
+* ours — ``RENDER_OURS``: half-size segmentation thresholded from the face, face tracked in a shrunk region,
   geodesic hands, link-axis elbows;
 * baseline — ``SEED_BASELINE``: the text's pipeline at full size, the frontal cascade on the whole
   frame every frame (scaleFactor 1.1), the extrema hand rules and the raw farthest-from-line elbow
@@ -29,11 +29,15 @@ import numpy as np
 
 from agents.cli.bench_cmd import result
 from bus_schemas.perception import ArmAngles
-from skills.activity import ARM_POSES, SEED_BASELINE, ArmPoseConfig, ArmPoseEstimator, nearest_pose
+from skills.activity import ARM_POSES, RENDERER_BODY, SEED_BASELINE, ArmPoseConfig, ArmPoseEstimator, nearest_pose
 from skills.activity.face import load_cascade
 from world2d.camera import CameraSettings, RenderedFrame, pose_is_clear, render_user
 from world2d.camera_scenes import random_appearance, random_pose, random_settings
 
+# The renderer's frames are read with its own proportions (its head is ≈ 1.4× too large for its
+# body, see skills.activity.config.RENDERER_BODY); its torso box is the drawn torso.
+RENDER_OURS = ArmPoseConfig(body=RENDERER_BODY, vision="seed", measure_torso=False)
+RENDER_BASE = replace(SEED_BASELINE, body=RENDERER_BODY)
 SEED_FPS = 20.0
 SEED_FPS_SOURCE = "Fasola 2014 §4.5: 20 fps on a 2.4 GHz Core 2 Duo"
 BASELINE_NAME = "seed-style: full-frame Haar every frame, extrema hands, pixel elbows, full size"
@@ -191,24 +195,27 @@ def _run(args) -> list[dict]:
     random_sets = make_sessions(rng, args.sessions, args.frames, library=False)
     everything = library + random_sets
 
-    ours_lib, t_lib = run_sessions(ArmPoseConfig(), library, cascade)
-    ours_rand, t_rand = run_sessions(ArmPoseConfig(), random_sets, cascade)
-    _, t_ours = run_sessions(ArmPoseConfig(), everything, cascade)  # the timing pass, warm
-    base_lib, _ = run_sessions(SEED_BASELINE, library, cascade, per_session_threshold=True)
-    base_rand, t_base = run_sessions(SEED_BASELINE, random_sets, cascade, per_session_threshold=True)
-    far_rand, _ = run_sessions(ArmPoseConfig(hand_rule="farthest", elbow_rule="pixel"), random_sets, cascade)
+    ours_lib, t_lib = run_sessions(RENDER_OURS, library, cascade)
+    ours_rand, t_rand = run_sessions(RENDER_OURS, random_sets, cascade)
+    human_rand, _ = run_sessions(ArmPoseConfig(vision="seed"), random_sets, cascade)
+    human_lib, _ = run_sessions(ArmPoseConfig(vision="seed"), library, cascade)
+    _, t_ours = run_sessions(RENDER_OURS, everything, cascade)  # the timing pass, warm
+    base_lib, _ = run_sessions(RENDER_BASE, library, cascade, per_session_threshold=True)
+    base_rand, t_base = run_sessions(RENDER_BASE, random_sets, cascade, per_session_threshold=True)
+    far_rand, _ = run_sessions(replace(RENDER_OURS, hand_rule="farthest", elbow_rule="pixel"), random_sets, cascade)
     hard_lib = make_sessions(rng, args.sessions, args.frames, library=True, room=hard_settings)
     hard_rand = make_sessions(rng, args.sessions, args.frames, library=False, room=hard_settings)
     hard = {name: (score(run_sessions(cfg, hard_lib, cascade, seed)[0]), score(run_sessions(cfg, hard_rand, cascade, seed)[0]))
-            for name, cfg, seed in (("ours", ArmPoseConfig(), False), ("base", SEED_BASELINE, True))}
+            for name, cfg, seed in (("ours", RENDER_OURS, False), ("base", RENDER_BASE, True))}
 
     moving = motion_sessions(rng, max(2, args.sessions // 4), 40)
-    motion = score(run_sessions(ArmPoseConfig(segmentation="motion", kalman=True), moving, cascade)[0],
+    motion = score(run_sessions(replace(RENDER_OURS, segmentation="motion", kalman=True), moving, cascade)[0],
                    skip_missing=True)
-    still = score(run_sessions(ArmPoseConfig(), moving, cascade)[0], skip_missing=True)
+    still = score(run_sessions(RENDER_OURS, moving, cascade)[0], skip_missing=True)
 
     real_rows = _real_rows(args, cascade) if args.real_sessions > 0 else []
     acc, acc_b = score(ours_lib), score(base_lib)
+    err_h, acc_h = score(human_rand), score(human_lib)
     err, err_b, err_f = score(ours_rand), score(base_rand), score(far_rand)
     fps = {"frames": t_ours.frames, "resolution": "640x480", "threads": 1, "clock": "process CPU time",
            "wall_fps": t_ours.frames / t_ours.wall_s if t_ours.wall_s else None,
@@ -221,6 +228,10 @@ def _run(args) -> list[dict]:
                p90_deg=err["p90"], baseline_p90_deg=err_b["p90"], arm_samples=err["arms"]),
         result("gesture_accuracy", "fraction", acc["accuracy"], acc_b["accuracy"], BASELINE_NAME, "higher", 0.98,
                library=sorted(ARM_POSES), arm_samples=acc["arms"]),
+        result("renderer_with_human_ratios_median_error", "deg", err_h["median"], err["median"],
+               "the renderer's own proportions (RENDERER_BODY)", "lower", None, p90_deg=err_h["p90"],
+               gesture_accuracy=acc_h["accuracy"],
+               definition="the renderer's frames read with the anthropometric BodyRatios() a person gets"),
         result("gesture_accuracy_hard", "fraction", hard["ours"][0]["accuracy"], hard["base"][0]["accuracy"],
                BASELINE_NAME, "higher", None, conditions=hard_settings.__doc__),
         result("median_arm_angle_error_hard", "deg", hard["ours"][1]["median"], hard["base"][1]["median"],

@@ -323,9 +323,9 @@ def _fits(p: Person, left: ArmAngles, right: ArmAngles, shape=(480, 640)) -> boo
         s, e, wr, hand, d = p.joints(ang, side)
         tip = hand + 0.6 * ANTHRO["hand_length"] * p.limb * p.b * d
         for q in (e, wr, hand, tip):
-            # the sides and top of the frame hold the arm; a hand may drop below the bottom edge
-            # (a camera at the waist sees a seated user's lap only in part)
-            if not (0.15 * p.b <= q[0] <= shape[1] - 0.15 * p.b and 0.15 * p.b <= q[1] <= shape[0] + 2.5 * p.b):
+            # the sides and top of the frame hold the arm; an arm may leave it at the bottom edge
+            # (a camera at the waist sees a seated user's lap in part, a user close to it not at all)
+            if not (0.15 * p.b <= q[0] <= shape[1] - 0.15 * p.b and 0.15 * p.b <= q[1]):
                 return False
             if (q[0] - p.cx) * (1 if side == "left" else -1) < 0.9 * p.b and q[1] < p.chin_y + 0.3 * p.b:
                 return False  # a hand over the face is not a planar side pose

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-__all__ = ["ArmPoseConfig", "ArmPoseError", "BodyRatios", "SEED_BASELINE"]
+__all__ = ["RENDERER_BODY", "ArmPoseConfig", "ArmPoseError", "BodyRatios", "SEED_BASELINE"]
 
 
 class ArmPoseError(ValueError):
@@ -140,9 +140,17 @@ class ArmPoseConfig:
         return 1.6 if self.segmentation == "motion" else 0.52
 
 
+# ``world2d.camera``'s figure in the same units: its head is ≈ 1.4× too large for its body (shoulders
+# 0.89 F out, upper arm 1.56 F where people have 1.1 F and 2.3 F), so frames it draws are read with
+# its own proportions (tests of the renderer, the simulated coach's camera); people with BodyRatios().
+RENDERER_BODY = BodyRatios(shoulder_dx=0.889, shoulder_dy=1.0, chest_dy=0.444, torso_half=0.741, head_half=0.481,
+                           head_top=0.674, upper_arm=1.556, forearm=1.704, hand_length=0.556, arm_width_min=0.222)
+
 # The seed-style pipeline as the text describes it: full-resolution frames, the frontal cascade on
 # the whole frame every frame (scaleFactor 1.1), the extrema heuristics for the hands and the raw
 # farthest-from-line pixel for the elbows, a straight arm when that pixel is within 0.15 of the
 # shoulder–hand distance of the line (seed-coach §6.2 [IMPL]). Used as the benchmark baseline.
 SEED_BASELINE = ArmPoseConfig(work_scale=1.0, face_tracking=False, full_search_scale=1.0, hand_rule="extrema",
-                              elbow_rule="pixel", straight_ratio=0.15, face_history=1)
+                              elbow_rule="pixel", straight_ratio=0.15, face_history=1, vision="seed",
+                              face_threshold=False, measure_torso=False, arm_down_when_unseen=False, close_f=0.0,
+                              min_arm_reach=0.0)

@@ -22,7 +22,7 @@ from skills.activity.config import ArmPoseConfig, ArmPoseError
 from skills.activity.face import FaceTracker
 from skills.activity.kalman import PointKalman
 from skills.activity.room import RoomModel, dark_background
-from skills.activity.segment import body_threshold, fill_holes, motion_mask, repair, threshold_mask
+from skills.activity.segment import body_threshold, fill_holes, motion_mask, patterned, repair, threshold_mask
 
 __all__ = ["ArmEstimate", "ArmPoseEstimator", "ArmPoseResult"]
 
@@ -160,7 +160,8 @@ class ArmPoseEstimator:
         if t is None:
             return threshold_mask(small, None, cfg.open_px, cfg.min_contrast)
         _, mask = cv2.threshold(small, int(t), 1, cv2.THRESH_BINARY)
-        return repair(mask, int(round(cfg.close_f * f)) | 1, cfg.open_px), float(t)
+        close = int(round(cfg.close_f * f)) | 1 if patterned(small, chest) else 0
+        return repair(mask, close, cfg.open_px), float(t)
 
     def _torso_filled(self, mask: np.ndarray, body: BodyFrame) -> bool:
         x0, y0, x1, y1 = body.torso_box

@@ -117,3 +117,18 @@ def repair(mask: np.ndarray, close_px: int, open_px: int) -> np.ndarray:
         kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (close_px, close_px))
         mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, kernel)
     return _open(mask, open_px)
+
+
+def patterned(gray: np.ndarray, box, spread: float = 40.0) -> bool:
+    """Whether the shirt in ``box`` is striped or checked: its 20th and 80th grey percentiles far apart.
+
+    Only then is the closing of ``repair`` needed; on a plain shirt it would only bridge the narrow
+    gap between a hanging forearm and the torso.
+    """
+    h, w = gray.shape
+    x0, y0, x1, y1 = (int(v) for v in box)
+    x0, x1, y0, y1 = max(0, x0), min(w, x1), max(0, y0), min(h, y1)
+    if x1 <= x0 or y1 <= y0:
+        return False
+    lo, hi = np.percentile(gray[y0:y1, x0:x1], (20, 80))
+    return float(hi - lo) > spread

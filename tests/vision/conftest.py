@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from bus_schemas.perception import ArmAngles
-from skills.activity import ArmPoseConfig, ArmPoseEstimator
+from skills.activity import RENDERER_BODY, ArmPoseConfig, ArmPoseEstimator
 from skills.activity.face import load_cascade
 from world2d.camera import CameraSettings, UserAppearance, render_user
 
@@ -17,8 +17,13 @@ def cascade():
 
 @pytest.fixture
 def make_estimator(cascade):
-    """``make_estimator(**config_overrides)`` with the session's cascade (loading it costs ~20 ms)."""
+    """``make_estimator(**config_overrides)`` with the session's cascade (loading it costs ~20 ms).
+
+    The renderer's frames are read with the renderer's proportions (``RENDERER_BODY``, whose torso
+    box is the drawn torso, so it is not re-measured) on the seed path.
+    """
     def make(**overrides) -> ArmPoseEstimator:
+        overrides = {"body": RENDERER_BODY, "vision": "seed", "measure_torso": False, **overrides}
         return ArmPoseEstimator(ArmPoseConfig(**overrides), cascade=cascade if "cascade" not in overrides else None)
     return make
 

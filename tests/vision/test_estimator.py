@@ -187,7 +187,7 @@ def test_result_becomes_a_bus_message_that_round_trips(make_estimator, render):
 
 def test_a_user_who_moves_far_is_found_again_by_a_full_frame_search(make_estimator, render):
     # (a user who moves farther, out of the torso box, counts as gone and is searched for at once)
-    est = make_estimator(roi_misses_before_full=4)
+    est = make_estimator(roi_misses_before_full=4, roi_wide_margin=0.35)  # no wider region: the full search
     first = est.process(render((90, 0), (90, 0)).image)
     moved = UserAppearance(center_x=360.0)  # 40 px: out of the region searched around the last face
     results = [est.process(render((90, 0), (90, 0), seed=k, appearance=moved).image) for k in range(4)]
@@ -216,3 +216,11 @@ def test_arms_hanging_against_a_broad_torso_read_as_down(make_estimator, render,
         for arm in (result.left, result.right):
             assert arm.angles.elbow_deg >= -15.0  # an elbow never bends backwards
             assert nearest_pose(arm.angles) == "down"
+
+
+def test_a_user_who_shifts_is_found_at_once_in_a_wider_region(make_estimator, render):
+    est = make_estimator()
+    first = est.process(render((90, 0), (90, 0)).image)
+    moved = UserAppearance(center_x=360.0)
+    result = est.process(render((90, 0), (90, 0), seed=1, appearance=moved).image)
+    assert result.face_detected and result.face[0] - first.face[0] == pytest.approx(40, abs=5)

@@ -91,19 +91,25 @@ def test_fit_arm_on_an_almost_empty_region_is_not_found_or_finite(pixels):
 
 
 def test_white_shirt_on_dark_skin_keeps_the_hands(cascade):
-    session = one_session("lfw-07", "curtain", sleeve="short", shirt="white", face_px=42.0, frames=5, seed=4,
+    session = one_session("lfw-07", "curtain", sleeve="short", shirt="white", face_px=42.0, frames=5, seed=0,
                           skin=70.0)
     right, total = _right_arms(ArmPoseEstimator(ArmPoseConfig(vision="seed"), cascade=cascade), session.frames)
     assert right >= total - 1
+    # Otsu's one split of the same frames falls between the white shirt and the dark skin
+    otsu, _ = _right_arms(ArmPoseEstimator(ArmPoseConfig(vision="seed", face_threshold=False), cascade=cascade),
+                          session.frames)
+    assert otsu < right
 
 
 def test_room_path_reads_arms_in_front_of_a_light_wall(cascade):
-    session = one_session("lfw-30", "light_wall", sleeve="long", shirt="dark", face_px=40.0, frames=5, seed=5)
+    session = one_session("lfw-12", "light_wall", sleeve="long", shirt="dark", face_px=40.0, frames=5, seed=2)
     est = ArmPoseEstimator(ArmPoseConfig(vision="room", room_bg_every=1), cascade=cascade)
     for fr in session.frames[:3]:  # the rest frames: the room is learned
         est.process(fr.image)
     right, total = _right_arms(est, session.frames[3:])
-    assert right >= total - 1
+    assert right >= 0.8 * total
+    seed, _ = _right_arms(ArmPoseEstimator(ArmPoseConfig(vision="seed"), cascade=cascade), session.frames[3:])
+    assert seed < right  # no grey threshold separates a dark shirt from a light wall and a light hand
 
 
 @pytest.mark.parametrize("background,path", [("curtain", "seed"), ("light_wall", "room"), ("furniture", "room")])
