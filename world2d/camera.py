@@ -321,16 +321,65 @@ def render_empty(settings: CameraSettings = CameraSettings(), rng: np.random.Gen
     return RenderedFrame(image=_finish(_backdrop(settings, rng), settings, rng), truth=None)
 
 
+class _Drawn:
+    """The random numbers one frame takes, drawn ahead: the curtain's phase, then the sensor noise.
+
+    Stands in for the generator in ``_backdrop`` and ``_finish``, which ask for exactly these.
+    """
+
+    def __init__(self, rng: np.random.Generator, shape: tuple[int, int], noise: bool) -> None:
+        self.phase = rng.uniform(0, 2 * np.pi)
+        self.noise = rng.standard_normal(shape, dtype=np.float32) if noise else None
+
+    def uniform(self, low, high):
+        return self.phase
+
+    def standard_normal(self, shape, dtype=np.float32):
+        if self.noise is None or self.noise.shape != tuple(shape):
+            raise RuntimeError("drawn-ahead noise does not match the frame")  # a bug, not bad input
+        return self.noise
+
+
 class UserCamera:
-    """A seeded camera on one user: each ``render`` call draws a fresh noise sample."""
+    """A seeded camera on one user: each ``render`` call draws a fresh noise sample.
+
+    With ``prefetch`` the next frame's random numbers (a 640×480 Gaussian field costs ≈ 3 ms, about
+    half of a frame) are drawn on a worker thread while the caller does other work (numpy draws
+    without holding the GIL); they come from the same generator in the same order, so the frames are
+    the same bytes as without it.
+    """
 
     def __init__(self, appearance: UserAppearance = UserAppearance(), settings: CameraSettings = CameraSettings(),
-                 seed: int = 0) -> None:
+                 seed: int = 0, prefetch: bool = False) -> None:
         self.appearance = appearance
         self.settings = settings
         self._rng = np.random.default_rng(seed)
+        self._pool = None
+        self._next = None
+        if prefetch:
+            from concurrent.futures import ThreadPoolExecutor
+
+            self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="camera-noise")
+
+    def _draw(self) -> _Drawn:
+        return _Drawn(self._rng, (self.settings.height, self.settings.width), self.settings.noise_sigma > 0)
 
     def render(self, left: ArmAngles, right: ArmAngles, *, present: bool = True) -> RenderedFrame:
-        if not present:
-            return render_empty(self.settings, self._rng)
-        return render_user(left, right, appearance=self.appearance, settings=self.settings, rng=self._rng)
+        rng = self._rng
+        if self._pool is not None:
+            rng = self._next.result() if self._next is not None else self._draw()
+            self._next = None
+        frame = render_empty(self.settings, rng) if not present else \
+            render_user(left, right, appearance=self.appearance, settings=self.settings, rng=rng)
+        if self._pool is not None:
+            self._next = self._pool.submit(self._draw)
+        return frame
+
+    def close(self) -> None:
+        """Stop the worker thread (prefetch only); the camera renders without it afterwards."""
+        if self._pool is not None:
+            if self._next is not None:
+                self._next.result()
+                self._next = None
+            self._pool.shutdown(wait=True)
+            self._pool = None

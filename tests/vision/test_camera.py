@@ -118,3 +118,16 @@ def test_frame_is_640x480_uint8_grayscale(render):
     img = render((0, 0), (0, 0)).image
     assert img.shape == (480, 640) and img.dtype == np.uint8
     assert cv2.mean(img)[0] < 80  # mostly curtain
+
+
+def test_prefetching_camera_draws_the_same_bytes():
+    from world2d.camera import UserCamera as Cam
+
+    plain, ahead = Cam(seed=3), Cam(seed=3, prefetch=True)
+    try:
+        for present in (True, True, False, True, False, True):
+            a = plain.render(ArmAngles(90, 0), ArmAngles(45, 30), present=present).image
+            b = ahead.render(ArmAngles(90, 0), ArmAngles(45, 30), present=present).image
+            assert np.array_equal(a, b)
+    finally:
+        ahead.close()
