@@ -8,7 +8,7 @@ Euclidean-to-the-set heuristic) and heapq Dijkstra for the full wavefront search
 Baseline time = our plan time minus our search time plus the pure-Python search time; a second
 row per task compares the searches alone. The baseline is handed each problem's per-edge weights
 as Python lists without timing their construction (our searches read per-cell costs and need no
-such array), so its figure is if anything low. Issue 4 targets: ≤ 20 ms per plan and ≥ 10× the
+such array), so its figure is if anything low. Targets: ≤ 20 ms per plan and ≥ 10× the
 baseline (``speedup`` / ``speedup_met``, on wall-clock medians). Every row also carries CPU-time
 medians (``cpu_median_ms`` / ``baseline_cpu_median_ms`` / ``cpu_speedup``), which a machine
 shared with other work disturbs far less than wall time, and ``backend`` (``c``: the compiled
@@ -66,9 +66,9 @@ def _recording():
                          "box": box})
         return res
 
-    def nearest(graph, start, goal_mask, weights, reversed_weights=None):
+    def nearest(graph, start, goal_mask, weights):
         c, t = time.process_time(), time.perf_counter()
-        leg = orig_nearest(graph, start, goal_mask, weights, reversed_weights)
+        leg = orig_nearest(graph, start, goal_mask, weights)
         problems.append({"kind": "nearest", "seconds": time.perf_counter() - t, "cpu": time.process_time() - c,
                          "graph": graph, "weights": weights, "start": tuple(start), "goals": goal_mask.copy(),
                          "answer": None if leg is None else leg.cost})
@@ -178,7 +178,7 @@ def run(args) -> list[dict]:
         med = lambda xs: statistics.median(xs) * 1e3  # noqa: E731  (ms)
         common = dict(searches=len(searches), steps=[s.kind for s in plan.steps], variants=list(plan.variants),
                       max_cost_gap=round(max(gaps), 9), grid=list(grid.shape), resolution_m=grid.resolution,
-                      repeat=repeat, baseline_repeat=base_repeat, backend=search.backend(),
+                      repeat=repeat, baseline_repeat=base_repeat,
                       load_average=round(os.getloadavg()[0], 2))
         for row_name, metric, o, b, oc, bc, target, label in (
                 (name, "median_ms", ours, base, cpu, base_cpu, TARGET_MS,

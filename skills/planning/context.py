@@ -24,7 +24,6 @@ from skills.planning.types import PlanningError, Step
 from skills.scene import Scene
 
 _ext = load_extension()
-_HAS_POINTS_OF = _ext is not None
 
 EMPTY_FIELD = 1e-6  # a goal field whose maximum over free space is below this is empty
 SEQUENCE_FRACTION = 0.8  # §7.4.1: "80 % of the maximum weight value"
@@ -69,10 +68,6 @@ class PlanContext:
             self._weights[wkey] = self.costs.weights(self.graph, restrict)
         return self._weights[wkey]
 
-    def reversed_weights(self, restrict: np.ndarray | None = None, key=None) -> np.ndarray:
-        """The weights in reversed-edge order (what the scipy fallback of ``nearest`` reads; cached)."""
-        return self.weights(restrict, key).reversed_array()
-
     def search(self, start=None, restrict: np.ndarray | None = None, key=None, theta=None, box=None):
         """Full Dijkstra from ``start`` (default: the robot's cell), optionally inside a region
         (``theta``: also sum these angles along the tree; ``box``: a box holding the region and the
@@ -97,8 +92,15 @@ class PlanContext:
         """A* to the nearest cell of ``mask`` and drive there (``face_at(cell)`` gives a point to face)."""
         step = self.try_go_to_mask(mask, variant, restrict=restrict, key=key, face=face, face_at=face_at)
         if step is None:
-            raise PlanningError(f"I can't get {what} from here.")
+            raise PlanningError(self.no_way(what, mask))
         return step
+
+    def no_way(self, what: str, goal_mask: np.ndarray) -> str:
+        """"I can't get there from here", with what is in the way when the planner can tell."""
+        from skills.planning.blocked import why_no_way  # (blocked imports this module's users)
+
+        why = why_no_way(self, goal_mask & self.free)
+        return f"I can't get {what} from here; {why}." if why else f"I can't get {what} from here."
 
     def try_go_to_mask(self, mask: np.ndarray, variant: str, *, restrict=None, key=None, face=None,
                        face_at=None) -> Step | None:
@@ -150,7 +152,7 @@ class PlanContext:
         # The first cell holding the best free value is usually reachable; then so is the best.
         best = best_all if valid.flat[at] else _masked_max_at(values, valid)[0]
         if best < EMPTY_FIELD or best < UNREACHABLE_FRACTION * best_all:
-            raise PlanningError(f"I can't get {what} from here.")
+            raise PlanningError(self.no_way(what, free & (values >= UNREACHABLE_FRACTION * best_all)))
         if (self.in_sequence and policy != "exact") or policy == "sequence":
             if depth is not None:
                 # A region (a room): the minimum entry distance, so the robot is in it and not at
@@ -182,11 +184,7 @@ def _masked_max_at(values: np.ndarray, mask: np.ndarray) -> tuple[float, int]:
 
 def _points_of(grid: Grid, cells) -> tuple[tuple[tuple[float, float], ...], float]:
     """The centres of a path's cells (as ``grid.point_of`` computes them) and the path's length."""
-    if _HAS_POINTS_OF:
-        return _ext.points_of(cells, grid.resolution)
-    res = grid.resolution
-    path = tuple([((j + 0.5) * res, (i + 0.5) * res) for i, j in cells])
-    return path, sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(path, path[1:]))
+    return _ext.points_of(cells, grid.resolution)
 
 
 MOST_CENTRAL_MEMO = 64  # plateaus remembered per grid (a room's plateau recurs until people enter it)
