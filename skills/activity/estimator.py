@@ -6,6 +6,20 @@ frame has none), the previous frame (motion variant) and the Kalman filters of h
 Speed (vision-facts.md): steps 1, 3 and 4 run on a half-size copy, and the face is searched in a
 shrunk region around the last one; ``agents/bench/vision.py`` measures both against the seed-style
 pipeline (``config.SEED_BASELINE``).
+
+Step 1 has two paths behind the same output (``ArmPoseConfig.vision``): ``seed`` — the seed's
+single threshold in front of a dark curtain, set from the face's and shirt's grey levels
+(``segment.body_threshold``), stripes and checks closed (``segment.repair``), the torso box fitted
+to the silhouette (``body.torso_from_mask``); ``room`` — the difference from a median background
+of the fixed camera (``room.RoomModel``). ``auto`` picks one on the first frame with a face, by
+whether the frame's borders are a dark, even backdrop, and keeps it for the session.
+
+Where we go beyond §4.5, and why: the threshold is measured rather than set by an experimenter
+(a newcomer has none; Otsu's split lands between a white shirt and darker skin); the closing
+repairs patterned clothes the seed's users did not wear; an arm that leaves no pixels beside the
+torso is reported down at the side (seed-coach §6.2 rule 4 allows "down or unknown"); an arm whose
+far end is within ``min_arm_reach`` of the shoulder is a stub, not an arm; an angle that cannot be
+measured is "not found", never NaN.
 """
 from __future__ import annotations
 
