@@ -25,8 +25,18 @@ ROOM_WARMUP = REST_FRAMES  # the sessions' opening frames, arms at rest
 ROOM_KINDS = ("light_wall", "wallpaper", "furniture")
 
 
+_REFERENCE: dict[int, bool] = {}
+
+
 def reference_face(cascade, image: np.ndarray, box) -> bool:
-    """Whether the plain full-resolution Haar search finds the true face in ``image``."""
+    """Whether the plain full-resolution Haar search finds the true face in ``image`` (kept per image)."""
+    key = id(image)
+    if key not in _REFERENCE:
+        _REFERENCE[key] = _reference_face(cascade, image, box)
+    return _REFERENCE[key]
+
+
+def _reference_face(cascade, image: np.ndarray, box) -> bool:
     x, y, w, h = box
     faces = cascade.detectMultiScale(image, 1.1, 3, minSize=(20, 20))
     return any(abs(fx + fw / 2 - x - w / 2) < 0.3 * w and abs(fy + fh / 2 - y - h / 2) < 0.3 * w
