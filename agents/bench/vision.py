@@ -267,7 +267,7 @@ def _real_rows(args, cascade) -> list[dict]:
                       "room_warmup": room_t.summary(("warmup", "room")),
                       "seed_rooms": seed_all.summary(("scored", "room")),
                       "auto_all": auto_t.summary(("scored", "all")), "auto_chosen": auto_info["chosen"],
-                      "face_all": seed_all.summary(("scored", "all"))}
+                      "face_all": auto_t.summary(("scored", "all"))}
         tables[split] = {"seed_path": seed_all.table(), "room_path": room_t.table()}
     dark = [s for s in sets["test"] if s.background == "curtain"]
     rooms = [s for s in sets["test"] if s.background != "curtain"]
@@ -287,7 +287,7 @@ def _real_rows(args, cascade) -> list[dict]:
         result("real_auto_gesture_accuracy", "fraction", test["auto_all"]["accuracy"], None, "", "higher", None,
                dev=dev["auto_all"]["accuracy"], chosen=test["auto_chosen"], split="test"),
         result("real_face_found", "fraction", test["face_all"]["face_found"], None,
-               "frames where a full-resolution Haar search finds the face", "higher", 0.98,
+               "frames where a full-resolution Haar search finds the face (auto path, all rooms)", "higher", 0.98,
                dev=dev["face_all"]["face_found"], reference_frames=test["face_all"]["face_ref"], split="test"),
         result("real_seed_fps", "fps", seed_fps, None, "", "higher", 200.0, resolution="640x480", threads=1),
         result("real_room_fps", "fps", room_fps, None, "", "higher", 30.0, resolution="640x480", threads=1,
