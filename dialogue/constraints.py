@@ -7,6 +7,9 @@ apart; the rule written down here:
   * after a goal in the same utterance, a sentence with a constraint verb (stay, keep, avoid,
     remain), a path-shaping DSR (along, via, past) or introduced by "but"/"while" is a *prefer*
     constraint on that goal ("…but stay away from the TV", "…and walk along the wall");
+  * so is a movement through/around/across a place right after a goal unless a word orders it
+    in time ("…, and go through the dining room" qualifies the goal; "…, then go through the
+    hall" is a step of its own);
   * a trailing path PP with no verb of its own ("go to the kitchen via the hallway") is one too,
     and a trailing goal PP after a path-shaping sentence is its goal ("walk along the wall to the
     kitchen" = go to the kitchen, along the wall);
@@ -18,13 +21,15 @@ apart; the rule written down here:
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace as replace_reading
+
 from msgspec.structs import replace
 
 from bus_schemas.dialogue import Constraint, Instruction
 from dialogue import lexicon as lx
 from dialogue.chart_parser import noun_phrases
 from dialogue.grounding import LOW_EPS, MULTIPLE, TIE_RATIO, ground_np
-from dialogue.kb import KnowledgeBase
+from dialogue.kb import ROBOT, KnowledgeBase
 from dialogue.naive_bayes import NaiveBayesModel
 from dialogue.pos_tagger import Token
 from dialogue.semantics import Reading, reinterpret
@@ -33,6 +38,10 @@ OBJECT_COMMANDS = frozenset({"object_action", "object_movement", "object_retriev
 
 CONSTRAINT_VERBS = frozenset({"stay", "keep", "avoid", "remain"})
 PATH_SHAPING = frozenset({"along", "via", "past"})
+# A movement through or around a place, right after a goal and not ordered after it in time
+# ("take the milk to the table, and go through the dining room"), is how to reach that goal.
+LATE_PATH = frozenset({"through", "around", "across"})
+SEQUENCERS = frozenset({"then", "after", "afterwards", "next", "later", "finally", "first", "once", "before"})
 INTRODUCERS = frozenset({"but", "while", "though", "although"})
 _PATH_DSR = {"through": "through", "thru": "through", "via": "via", "by way of": "via", "along": "along",
              "past": "past", "across": "across", "around": "around"}
@@ -66,8 +75,28 @@ def _negated(r: Reading, toks: Sequence[Token]) -> bool:
     return False
 
 
+def _sequenced(r: Reading, toks: Sequence[Token], prev_end: int) -> bool:
+    """Whether a word between the previous goal and this sentence orders them in time ("…, then
+    go through the hall", "and after that"): then it is a step of its own, not the goal's path."""
+    return any(toks[k].text in SEQUENCERS for k in range(prev_end, r.sentence.start))
+
+
 def _introduced(r: Reading, toks: Sequence[Token]) -> bool:
     return any(toks[k].text in INTRODUCERS for k in range(max(0, r.sentence.start - 3), r.sentence.start))
+
+
+def _keep_clear(r: Reading, toks: Sequence[Token]) -> bool:
+    """"keep clear of the chair": an avoid constraint on being near it."""
+    p = r.sentence.root_prep
+    return p is not None and toks[p].text == "clear of"
+
+
+def constraint_from(r: Reading, *, avoid: bool) -> Constraint:
+    """The constraint a sentence states; avoiding "away from" X is avoiding being near X."""
+    c = as_constraint(r, avoid=avoid)
+    if avoid and c.ssr == "away_from":
+        c = replace(c, ssr="near")
+    return c
 
 
 def as_constraint(r: Reading, *, avoid: bool) -> Constraint:
@@ -133,9 +162,13 @@ def assemble(readings: Sequence[Reading], seg_tokens: Sequence[Sequence[Token]],
     ends: list[int] = []
     for r, toks in zip(readings, seg_tokens):
         verb = r.observation.verb if r.observation else ""
+        if goals and verb in ("need", "want") and r.resolved and r.figure == goals[-1].figure:
+            continue  # "fetch me the knife, I need it for the bread": a reason, not a second request
         neg = _negated(r, toks)
         after_goal = bool(goals)
-        shaping = verb in CONSTRAINT_VERBS or r.dsr in PATH_SHAPING or _introduced(r, toks)
+        shaping = verb in CONSTRAINT_VERBS or r.dsr in PATH_SHAPING or _introduced(r, toks) \
+            or (after_goal and r.command == "robot_movement" and r.dsr in LATE_PATH
+                and not _sequenced(r, toks, ends[-1]))
         goal = _trailing_goal(r, toks, utterance, loose) if not neg and not _introduced(r, toks) else None
         if goal is not None:
             goals.append(goal)
@@ -144,7 +177,13 @@ def assemble(readings: Sequence[Reading], seg_tokens: Sequence[Sequence[Token]],
             loose = []
             continue
         if neg or verb == "avoid" or (after_goal and shaping) or (not after_goal and r.dsr == "along" and last):
-            c = as_constraint(r, avoid=neg or verb == "avoid")
+            avoid = neg or verb == "avoid" or _keep_clear(r, toks)
+            if goals and r.flags == {MULTIPLE} and r.pending_slot is not None:
+                # "…but keep clear of the chair" with four chairs: ask which, then attach it to the goal
+                kept[-1] = replace_reading(r, constraint_of=kept[-1], avoid=avoid)
+                ends[-1] = r.sentence.end
+                continue
+            c = constraint_from(r, avoid=avoid)
             if goals:
                 goals[-1] = replace(goals[-1], constraints=goals[-1].constraints + (c,))
                 ends[-1] = r.sentence.end
@@ -156,10 +195,32 @@ def assemble(readings: Sequence[Reading], seg_tokens: Sequence[Sequence[Token]],
         if loose:
             ins = replace(ins, constraints=ins.constraints + tuple(loose))
             loose = []
-        goals.append(ins)
-        kept.append(r)
-        ends.append(r.sentence.end)
-    return goals, kept, loose, ends
+        for fig in referent_order(r.figures, kb) if r.figures else (ins.figure,):
+            goals.append(replace(ins, figure=fig))  # a plural figure: one instruction per referent
+            kept.append(r)
+            ends.append(r.sentence.end)
+    drop = _carried_groups(kept)
+    return ([g for i, g in enumerate(goals) if i not in drop], [r for i, r in enumerate(kept) if i not in drop],
+            loose, [e for i, e in enumerate(ends) if i not in drop])
+
+
+def _carried_groups(kept: Sequence[Reading]) -> set[int]:
+    """"Pick up both cups and put them on the desk": one hand carries one cup, so each cup is a
+    movement of its own; the group's pick-ups are part of those movements, not steps before."""
+    drop = set()
+    for i, r in enumerate(kept):
+        if len(r.figures) > 1 and r.action == "pick_up" and any(
+                set(q.figures) == set(r.figures) and q.command in ("object_movement", "object_retrieval")
+                for q in kept[i + 1:]):
+            drop.add(i)
+    return drop
+
+
+def referent_order(ids: Sequence[str], kb: KnowledgeBase) -> list[str]:
+    """The referents of a plural figure in the order the robot fetches them: nearest first, so
+    no trip passes an object it will come back for."""
+    near = kb.relation_scores("near", list(ids), [ROBOT])
+    return sorted(ids, key=lambda i: -float(near.get(i, 0.0)))
 
 
 _PLACE_SSRS = frozenset({"in", "at", "near"})

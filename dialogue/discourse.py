@@ -16,18 +16,24 @@ from dataclasses import dataclass, field
 
 from msgspec.structs import replace
 
-from bus_schemas.dialogue import Clarification, Instruction, Interpretation
-from dialogue import clarify, phrasing
+from bus_schemas.dialogue import CANCEL, Clarification, Instruction, Interpretation
+from dialogue import clarify, normalize, phrasing, scope
+from dialogue import lexicon as lx
+from dialogue.synonyms import known_words as synonym_words
 from dialogue.anaphora import RecentReferences
-from dialogue.constraints import assemble, feedback_alteration, reading_instruction, settle_by_constraints
+from dialogue.constraints import (assemble, constraint_from, feedback_alteration, reading_instruction,
+                                  referent_order, settle_by_constraints)
 from dialogue.explain import explanation
 from dialogue.grounding import LOW_PROBABLE, MULTIPLE, NO_GROUND
 from dialogue.kb import ROBOT, KnowledgeBase
 from dialogue.naive_bayes import Label, NaiveBayesModel
 from dialogue.pos_tagger import Token, segments, tokenize
+from dialogue.region_scope import scope_constraints, split_region_scope
 from dialogue.semantics import Reading, reinterpret
 from dialogue.sequence import SequenceContext, _held_after, _room_after, extract_segment
 
+_SYNONYMS = synonym_words()
+_CORRECTION_LEADS = frozenset("oh wait hmm um er erm well ah ok okay so right love dear darling pet".split())
 MAX_TOKENS = 200  # longer input is read up to here (and the reply says so)
 CONFIRM_BELOW = 0.5  # command posterior under which the robot asks "Would you like me to …?"
 MIN_VERB_SUPPORT = 2  # a verb seen in fewer training examples is unfamiliar: confirm (§10.4.4)
@@ -47,6 +53,8 @@ class _Work:
     done_readings: list[Reading] = field(default_factory=list)
     note: str = ""
     explained: list[str] = field(default_factory=list)  # why requests in it cannot be done, not yet said
+    tokens: list[Token] = field(default_factory=list)  # the utterance as read (a correction re-reads it)
+    before: tuple | None = None  # the discourse state before it: (room, held, held known, refs, came-from count)
 
 
 @dataclass
@@ -83,31 +91,149 @@ class Dialogue:
         self._last_readings: list[Reading] = []
         self._vocab = kb.vocabulary()
         self._expected_room: str | None = None
+        self._sent_room: str | None = None  # the room the last instructions sent the robot to
         self._expected_held: str | None = None
         self._held_known = False
         self._came_from: list[str] = []
         self.origins: dict[str, str] = {}
         self.exhaustive = exhaustive  # benchmark baseline only (see sequence.SequenceContext)
         self._answer_text: str | None = None  # set while an answer completes an interrupted utterance
+        self._last_tokens: list[Token] = []  # the last utterance that issued instructions, as read
+        self._before_last: tuple | None = None  # the discourse state before it (a correction restores it)
+        self._cancels = False  # the utterance being interpreted replaces what the last one asked for
 
     # ------------------------------------------------------------------ public
     def interpret(self, text: str) -> Interpretation:
         """The meaning of one utterance: instructions to run, or a question to ask first."""
         if not isinstance(text, str):
             raise TypeError(f"utterance must be str, not {type(text).__name__}")
+        rest, region = split_region_scope(text, self.kb) if self.pending is None else (text, None)
+        if region is not None and rest:  # "... while you are in the kitchen": constraints hold there
+            interp = self.interpret(rest)
+            return scope_constraints(replace(interp, utterance=text), region)
         self.turn += 1
-        tokens = tokenize(text, self._vocab)
+        self._cancels = False
+        raw = tokenize(text, self._vocab)
+        tokens = normalize.clean(raw, text, self.kb, self._vocab, self.model.verb_support)
+        if self.pending is not None and not [t for t in tokens if t.tags != ("END",)]:
+            tokens = raw  # "hmm": no answer, the question is asked again
         note = ""
         if len(tokens) > MAX_TOKENS:
             tokens = tokens[:MAX_TOKENS]
             note = f" (I only read the first {MAX_TOKENS} words.)"
         if not [t for t in tokens if t.tags != ("END",)]:
             return self._say(text, "I didn't catch that. What would you like me to do?")
+        if normalize.is_cancel(tokens):
+            return self._declined(self._cancel(text), [])
+        cancelled, tokens = normalize.split_cancel(tokens)  # "forget that, put it back"
+        screened, declined = scope.screen(tokens, self.kb, self.model.known_verb)
+        if declined:
+            tokens = screened
+        if declined and not [t for t in tokens if t.tags != ("END",)]:
+            reply = " ".join(declined)
+            if self.pending is not None:  # the question still stands
+                reply += " " + self.pending.question
+            return self._say(text, reply)
+        if cancelled:
+            self.pending = None
+            self._cancels = True
         if self.pending is not None:
             answered = self._answer(text, tokens)
             if answered is not None:
-                return answered
-        return self._fresh(text, tokens, note)
+                return self._declined(answered, declined)
+        elif not cancelled:
+            corrected = self._correction(text, tokens)
+            if corrected is not None:
+                return self._declined(corrected, declined)
+        return self._declined(self._fresh(text, tokens, note), declined)
+
+    def _declined(self, interp: Interpretation, declined: list[str]) -> Interpretation:
+        """The interpretation, saying also which parts of the request the robot will not do, and
+        whether it replaces what the last utterance asked for (a correction, "forget that, …")."""
+        if declined:
+            interp = replace(interp, reply=(interp.reply + " " + " ".join(declined)).strip())
+        if self._cancels:
+            interp = replace(interp, instructions=(cancel_instruction(interp.utterance), *interp.instructions))
+        return interp
+
+    def _cancel(self, text: str) -> Interpretation:
+        """"Forget it": the question is dropped, the last request called off."""
+        asked, self.pending = self.pending is not None, None
+        self._cancels = True
+        self.last_instructions = ()
+        self._last_readings = []
+        if asked:
+            return self._say(text, "Okay, I'll leave it. What would you like me to do?")
+        return self._say(text, "Okay, I won't do that.")
+
+    # ------------------------------------------------------------------ corrections
+    def _correction(self, text: str, tokens: list[Token], *, pending: _Pending | None = None) -> Interpretation | None:
+        """"No wait, the living room" / "sorry, I meant the study" / "the left one" after an
+        instruction: the last request (or the one a question interrupted) with that phrase put in
+        place of the phrase it corrects, re-read and issued instead. None when ``tokens`` are no
+        correction or there is nothing to correct."""
+        words = [t.text for t in tokens]
+        marker, k = None, 0
+        while True:  # "oh, no, sorry, I meant …"
+            m = normalize.correction_marker(words, k)
+            if m is not None:
+                marker, k = m, k + len(m)
+            elif k < len(words) and words[k] in _CORRECTION_LEADS:
+                k += 1
+            else:
+                break
+        if words[k:k + 1] == ["not"]:  # "not the kitchen, the living room"
+            k += 1
+            if k < len(words) and tokens[k].tags[0] in ("DET", "POSS"):
+                k += 1
+            while k < len(words) and tokens[k].tags[0] in ("N", "A", "NUM"):
+                k += 1
+            marker = marker or ("not",)
+        rest = [t for t in tokens[k:] if t.tags != ("END",)]
+        while rest and rest[0].text in ("instead", "then", "rather", "please"):
+            rest.pop(0)
+        while rest and rest[-1].text in ("instead", "rather", "sorry", "please"):  # "the study instead"
+            rest.pop()
+            marker = marker or ("instead",)
+        nots = [i for i, t in enumerate(rest) if t.text == "not"]
+        if nots and nots[-1] > 0 and all(t.tags[0] in ("DET", "POSS", "N", "A", "NUM") for t in rest[nots[-1] + 1:]):
+            rest = rest[:nots[-1]]  # "the study, not the kitchen"
+            marker = marker or ("not",)
+        if not rest or (marker is None and not _answer_like(rest)):
+            return None
+        if any(t.tags[0] == "V" and t.text in lx.VERBS for t in rest[:2]):
+            # "actually, put it back": a new instruction instead of the last one
+            self._cancels = pending is None and bool(self.last_instructions)
+            self.pending = None
+            return self._fresh(text, rest, "")
+        if pending is not None:
+            source = tokenize(pending.work.utterance, self._vocab)
+            source = normalize.clean(source, pending.work.utterance, self.kb, self._vocab, self.model.verb_support)
+            state = None
+        elif self.last_instructions and self._last_tokens:
+            source, state = self._last_tokens, self._before_last
+        elif _answer_like(rest):
+            return self._say(text, "I haven't asked which one, so I'm not sure what you mean. "
+                                   "What would you like me to do?")
+        else:
+            return None
+        cut = max((i + 1 for i, t in enumerate(source) if t.tags == ("END",)), default=0)
+        fixed = normalize.replace_phrase(list(source[cut:]), rest, self.kb, one_is_head=True)
+        if fixed is None:
+            if _answer_like(rest):  # "the left one" when there was only one
+                return self._say(text, "I haven't asked which one, so I'm not sure what you mean. "
+                                       "What would you like me to do?")
+            return None
+        new_text = _join(source[:cut] + fixed)
+        if state is not None:  # read it as the last utterance was read, before it ran
+            self._expected_room, self._expected_held, self._held_known, self.refs, came = state
+            del self._came_from[came:]
+        self.pending = None
+        self._cancels = pending is None  # what ran before a pending question is not what is corrected
+        new_tokens = normalize.clean(tokenize(new_text, self._vocab), new_text, self.kb, self._vocab,
+                                     self.model.verb_support)
+        interp = self._fresh(new_text, new_tokens, "")
+        return replace(interp, utterance=text)
 
     @property
     def kb(self) -> KnowledgeBase:
@@ -158,7 +284,9 @@ class Dialogue:
     def _fresh(self, text: str, tokens, note: str) -> Interpretation:
         self.pending = None
         work = _Work(text, [list(tokens[a:b]) for a, b in segments(tokens)], self.refs, self._robot_room(),
-                     self._expected_held, self._held_known, note=note)
+                     self._expected_held, self._held_known, note=note, tokens=list(tokens),
+                     before=(self._expected_room, self._expected_held, self._held_known, self.refs,
+                             len(self._came_from)))
         return self._continue(work)
 
     def _continue(self, work: _Work) -> Interpretation:
@@ -170,7 +298,7 @@ class Dialogue:
             ctx = SequenceContext(self.kb, self.model, work.refs, self.turn, work.room,
                                   previous_room=next((r for r in reversed(self._came_from) if r != work.room), None),
                                   origins=self.origins, held=work.held, held_known=work.held_known,
-                                  exhaustive=self.exhaustive)
+                                  exhaustive=self.exhaustive, sent_room=self._sent_room)
             cand = extract_segment(seg, ctx)
             if not cand.readings:
                 alt = feedback_alteration(seg, [*self.last_instructions, *work.done])
@@ -247,11 +375,24 @@ class Dialogue:
             if g.anaphor is not None:  # "bring it to me" with nothing mentioned yet
                 who = "who" if g.anaphor[0] == "person" else "what"
                 return "which", f"Sorry, {who} do you mean by \"{g.text}\"?", (), slot
+            if g.noun and self._unknown_word(g.noun):  # "credenza": ask about the word itself
+                if role == "place" and r.command == "object_movement" and r.ssr in ("on", "in", "near", None):
+                    role = "piece of furniture"
+                article = "an" if g.noun[0] in "aeiou" else "a"
+                return "which", f"I don't know what {article} '{g.noun}' is — which {role} do you mean?", (), slot
             return "which", f"Sorry, I don't know {g.text or 'that'}. Which {role} do you mean?", (), slot
         if not r.flags and (r.tied or r.inference.p_command < CONFIRM_BELOW
                             or self.model.verb_support(r.observation.verb) < MIN_VERB_SUPPORT):
             return "confirm", "", (), None
         return None
+
+    def _unknown_word(self, noun: str) -> bool:
+        """A head noun neither the map, the synonym lexicon nor the grammar's lexicon knows."""
+        words = noun.split()
+        head = words[-1] if words else noun
+        return not (head in self._vocab or head in _SYNONYMS or head in lx.GENERIC_NOUNS
+                    or head in lx.DIRECTION_NOUNS or head in lx.WALL_NOUNS or self.kb.lookup(head)
+                    or (head.endswith("s") and head[:-1] in self._vocab))
 
     def _ask(self, work: _Work, draft: Instruction, r: Reading, question) -> Interpretation:
         kind, qtext, cands, slot = question
@@ -270,7 +411,9 @@ class Dialogue:
     def _answer(self, text: str, tokens) -> Interpretation | None:
         p = self.pending
         assert p is not None
-        has_instruction = self._parses_as_instruction(tokens)
+        words = [t.text for t in tokens]
+        choosing = bool(words) and words[0] in ("the", "that", "this") and ("one" in words[:4] or "ones" in words[:4])
+        has_instruction = not choosing and self._parses_as_instruction(tokens)  # "the one holding the cup"
         described = phrasing.describe_candidates(self.kb, p.noun or "one", p.candidates[:6]) \
             if p.kind == "which" and len(p.candidates) > 1 else []
         ans = clarify.parse_answer(tokens, p.candidates, self.kb, suggested=p.suggested,
@@ -279,6 +422,10 @@ class Dialogue:
         if ans.kind == "new":
             self.pending = None
             return None
+        if ans.kind in ("unclear", "narrow", "no") and normalize.correction_marker([t.text for t in tokens], 0):
+            corrected = self._correction(text, list(tokens), pending=p)  # "sorry, I meant the study"
+            if corrected is not None:
+                return corrected
         if p.kind == "confirm" and p.slot is not None and ans.kind == "yes":
             ans = clarify.Answer("choose", p.suggested)  # "Do you mean the bookcase?" - "yes"
         if p.kind == "confirm" and p.slot is None:
@@ -298,6 +445,10 @@ class Dialogue:
             if why is not None:  # the chosen one cannot be moved: say so, the question is closed
                 self.pending = None
                 return self._say(text, why)
+            if fixed.valid and p.reading.constraint_of is not None:  # the answer named a constraint's reference
+                self.refs = self.refs.add(self.turn, [ans.choice])
+                filled = replace(p.draft, constraints=p.draft.constraints + (constraint_from(fixed, avoid=p.reading.avoid),))
+                return self._complete(text, filled, p.reading.constraint_of)
             if fixed.valid:
                 self.refs = self.refs.add(self.turn, [ans.choice])
                 extra = [c for c in p.draft.constraints if c not in p.reading.constraints]  # the goal's own
@@ -330,8 +481,9 @@ class Dialogue:
         assert p is not None
         self.pending = None
         work = p.work
-        work.done.append(filled)
-        work.done_readings.append(reading)
+        figures = referent_order(reading.figures, self.kb) if len(reading.figures) > 1 else [filled.figure]
+        work.done.extend(replace(filled, figure=f) for f in figures)  # a plural figure: one per referent
+        work.done_readings.extend([reading] * len(figures))
         work.refs = work.refs.add(self.turn, reading.mentioned)
         work.room = _room_after(reading, self.kb, work.room)
         work.held, work.held_known = _held_after(reading, work.held), True
@@ -355,9 +507,13 @@ class Dialogue:
             self._came_from.append(before)
         self.refs = work.refs
         self._expected_room = work.room
+        if work.room is not None and any(i.command in ("robot_movement", "object_movement", "object_retrieval")
+                                         for i in instructions):
+            self._sent_room = work.room
         self._expected_held, self._held_known = work.held, work.held_known
         self.last_instructions = tuple(instructions)
         self._last_readings = list(work.done_readings)
+        self._last_tokens, self._before_last = work.tokens, work.before
         phrases = [phrasing.verb_phrase(i, self.kb) for i in instructions]
         prefix = "Ok, " if self._answer_text else "Okay, "
         reply = prefix + "I'll " + ", then ".join(phrases) + "." + "".join(" " + e for e in work.explained) + work.note
@@ -388,3 +544,35 @@ class Dialogue:
                         continue
                     if info.kind == "mobile" and (info.on or info.room):
                         self.origins[gid] = info.on or info.room
+
+
+def _answer_like(tokens: list[Token]) -> bool:
+    """"the left one", "the one nearer the door", "the second one": a choice, without a verb."""
+    words = [t.text for t in tokens]
+    return bool(words) and words[0] in ("the", "that", "this") and any(
+        w in ("one", "ones", "other") or w in lx.ORDINALS for w in words) and not any(
+        t.tags == ("V",) for t in tokens)
+
+
+def _join(tokens: list[Token]) -> str:
+    """Words back into text that tokenizes to the same words ("do" + "n't" → "don't")."""
+    out: list[str] = []
+    for t in tokens:
+        if t.text in ("n't", "'s", "'d", "'ll", "'re", "'ve") and out:
+            out[-1] += t.text
+        elif t.tags == ("END",) and out:
+            out[-1] += t.text
+        else:
+            out.append(t.text)
+    return " ".join(out)
+
+
+def cancel_instruction(text: str) -> Instruction:
+    """First instruction of an utterance that calls off what the robot was doing or about to do
+    ("forget it", "no wait, the living room"): whoever runs instructions stops the running task
+    and drops the queued ones, and runs nothing for this one itself."""
+    return Instruction(command="robot_movement", alteration=CANCEL, text=text, probability=1.0)
+
+
+def is_cancel(ins: Instruction) -> bool:
+    return ins.alteration == CANCEL

@@ -16,6 +16,10 @@ class StoreError(ValueError):
     """Bad input to the store: an unknown kind, a missing or mistyped field, a closed session."""
 
 
+class DatabaseDamagedError(StoreError):
+    """SQLite reports the database file as malformed (a damaged page): nothing can be trusted."""
+
+
 class UnknownUserError(StoreError, LookupError):
     """No user of that name in the database."""
 
@@ -43,6 +47,9 @@ SPECS: dict[str, _Spec] = {
     "break_offer": {"accepted": ("bool", True)},
     "break": {"requested_by": ("str", False), "duration_s": ("float", False)},
     "choice": {"game": ("str", False), "by": ("str", False)},
+    "check_in": {"still_s": ("float", False), "game": ("str", False)},
+    "check_in_answer": {"answer": ("str", True), "after_s": ("float", False)},
+    "alert": {"reason": ("str", True), "still_s": ("float", False)},
     "session_end": {"exercises": ("count", False), "breaks": ("count", False), "next_session": ("str", False)},
 }
 RECORD_KINDS: frozenset[str] = frozenset(SPECS) | {"session_start"}

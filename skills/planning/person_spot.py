@@ -4,8 +4,10 @@ A standing person is approached with the at-field × robot safety × person safe
 ("Come to me"). A seated or lying person cannot come forward and her seat is no place for the
 robot, so the goal is the reachable free cell that is within hand-over reach of her, keeps clear of
 the furniture, and lies in front of her (her heading) when her front is free: the hand-over spot.
-``HANDOVER_REACH_M`` is the robot's arm (``ARM_REACH_M``, 0.90 m) plus about 0.30 m a seated older
-adult reaches out without leaning (half of a 0.6 m arm); ``agents.world`` checks the same figure.
+``HANDOVER_REACH_M`` is the robot's arm (``ARM_REACH_M``, 1.00 m) plus about 0.35 m a seated older
+adult reaches out from her body centre without leaning (a 0.6 m arm, elbow bent); ``agents.world``
+checks the same figure. Spots that keep clear of the furniture by a margin come first, even a
+little farther away: squeezing between a couch and its coffee table ends against the bumper.
 """
 from __future__ import annotations
 
@@ -14,12 +16,11 @@ import math
 import numpy as np
 
 from skills import pragmatic
-from skills.manipulation.grasp import REACH_MARGIN_M
 from skills.planning.context import EMPTY_FIELD, PlanContext
 from skills.planning.types import PlanningError
 
-HANDOVER_REACH_M = 1.20  # robot base centre to the person's centre
-HANDOVER_PLAN_M = HANDOVER_REACH_M - REACH_MARGIN_M - 0.05  # what plans aim within (follower tolerance)
+HANDOVER_REACH_M = 1.35  # robot base centre to the person's centre
+HANDOVER_PLAN_M = HANDOVER_REACH_M - 0.05  # what plans aim within (the follower's goal tolerance)
 PREFERRED_DISTANCE_M = 0.75  # base centre to a seated person's centre when there is room
 BASE_MARGIN_M = 0.05
 
@@ -40,7 +41,7 @@ def go_to_seated(ctx: PlanContext, person_id: str, *, variant: str = "to") -> No
         seat = ctx.scene.get(p.seated_on).name if ctx.scene.has(p.seated_on) else "seat"
         who = "you" if _is_speaker(ctx, person_id) else p.name
         raise PlanningError(f"I can't get close enough to {who} on the {seat}; "
-                            f"nowhere I can stand is within {HANDOVER_REACH_M:.1f} m.")
+                            f"nowhere I can stand is within {HANDOVER_REACH_M:.2f} m.")
     heading = p.heading if p.heading is not None else 0.0
     bearing = np.arctan2(grid.ys - y, grid.xs - x)
     front = 0.55 + 0.45 * np.cos(bearing - heading)

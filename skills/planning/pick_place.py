@@ -14,11 +14,12 @@ import numpy as np
 
 from skills.fields import FieldError, field as make_field
 from skills.fields.base import Constant
+from skills.manipulation.grasp import wall_clear_from
 from skills.manipulation import REACH_M, furniture_at, grasp_field, placement_field, placement_targets
 from skills.planning.context import EMPTY_FIELD, UNREACHABLE_FRACTION, PlanContext
 from skills.planning.path_to import phrase, plan_to
 from skills.planning.person_spot import go_to_seated, is_seated
-from skills.planning.reach import grasp_bases, why_unreachable
+from skills.planning.reach import BASE_MARGIN_M, grasp_bases, why_unreachable
 from skills.planning.types import PlanningError, Step
 from skills.pragmatic import placement_surfaces
 
@@ -71,7 +72,11 @@ def plan_place(ctx: PlanContext, object_id: str, ssr: str | None, reference_ids)
     if float(values.max(initial=0.0)) < UNREACHABLE_FRACTION * float(anywhere.max()):
         raise PlanningError(f"I can't reach anywhere {what}.")
     ctx.goal_field = values
-    bases, (pi, pj) = placement_targets(ctx.grid, values, reachable_free)
+    # a base that keeps a margin from the furniture first (the bumper stays clear), else any
+    roomy = reachable_free & (ctx.costs.dist_obstacle > ctx.grid.robot_radius + BASE_MARGIN_M)
+    bases, (pi, pj) = placement_targets(ctx.grid, values, roomy)
+    if not np.any(bases):
+        bases, (pi, pj) = placement_targets(ctx.grid, values, reachable_free)
     if not np.any(bases):
         raise PlanningError(f"I can't reach anywhere {what}.")
 
@@ -110,7 +115,7 @@ def plan_put_down(ctx: PlanContext, object_id: str) -> None:
     in_reach = (d <= REACH_M) & (d >= ctx.scene.robot_radius + 0.1)
     values = placement_field(ctx.grid, Constant(1.0), None, np.zeros(ctx.grid.shape, bool) | _cell_mask(ctx),
                              _others(ctx, object_id))
-    values = np.where(in_reach, values, 0.0)
+    values = np.where(in_reach & wall_clear_from(ctx.grid, (x, y)), values, 0.0)  # not through a wall
     if float(values.max(initial=0.0)) < EMPTY_FIELD:
         raise PlanningError("There is nowhere in reach to put it down.")
     best = float(values.max())

@@ -17,7 +17,6 @@ import math
 import numpy as np
 
 from skills.geometry import distance_to_polygon, distance_to_segments
-from skills.manipulation.placement import furniture_at
 from skills.manipulation.grasp import ARM_REACH_M, REACH_M, arm_clear, grasp_field
 from skills.planning.context import EMPTY_FIELD, PlanContext
 from skills.scene import PERSON_RADIUS_M, Entity
@@ -27,9 +26,20 @@ SIDE_NAMES = ("east", "north", "west", "south")
 
 
 def support_of(ctx: PlanContext, obj: Entity) -> Entity | None:
-    """The furniture under the object where it is now (its ``on``/``in`` may predate a move)."""
-    sid = furniture_at(ctx.scene, obj.position, ctx.grid)
-    return ctx.scene.get(sid) if sid is not None else None
+    """The furniture under the object where it is now (its ``on``/``in`` may predate a move):
+    ``placement.furniture_at`` read from a per-grid raster of its answers."""
+    grid = ctx.grid
+
+    def build():
+        pieces = [e for e in grid.scene.of_kind("static") if e.polygon is not None and e.type != "door"]
+        pieces.sort(key=lambda e: (e.parent is None, not e.receptacle))  # furniture_at's preference
+        label = np.full(grid.shape, -1, dtype=np.int32)
+        for k in range(len(pieces) - 1, -1, -1):  # the preferred piece is written last
+            label[grid.inside(pieces[k])] = k
+        return label, tuple(e.id for e in pieces)
+    label, ids = grid.cached(("support_raster",), build)
+    k = int(label[grid.cell_of(obj.position)])
+    return ctx.scene.get(ids[k]) if k >= 0 and ctx.scene.has(ids[k]) else None
 
 
 def allowed_mask(ctx: PlanContext, obj: Entity) -> np.ndarray:
@@ -40,22 +50,25 @@ def allowed_mask(ctx: PlanContext, obj: Entity) -> np.ndarray:
     if support is None:
         return np.sqrt((grid.xs - obj.position[0]) ** 2 + (grid.ys - obj.position[1]) ** 2) <= 0.1
     ids = {support.id, support.parent} | {e.id for e in ctx.scene.of_kind("static") if e.parent == support.id}
-    mask = np.zeros(grid.shape, bool)
-    for fid in ids:
-        if fid and ctx.scene.has(fid):
-            e = ctx.scene.get(fid)
-            mask |= grid.inside(e) | (grid.distance_to(e) <= grid.resolution)
-    return mask
+
+    def build():
+        mask = np.zeros(grid.shape, bool)
+        for fid in ids:
+            if fid and ctx.scene.has(fid):
+                e = ctx.scene.get(fid)
+                mask |= grid.inside(e) | (grid.distance_to(e) <= grid.resolution)
+        return mask
+    return grid.cached(("arm_allowed", tuple(sorted(i for i in ids if i))), build)  # furniture is static
 
 
 def grasp_bases(ctx: PlanContext, obj: Entity) -> tuple[np.ndarray, np.ndarray] | None:
     """(grasp values, base cells worth driving to), or None when no base position reaches it."""
     g = grasp_field(ctx.grid, obj, ctx.free)
-    g = g * arm_clear(ctx.grid, obj.position, allowed_mask(ctx, obj))
     reach = ctx.reach()
+    g = g * arm_clear(ctx.grid, obj.position, allowed_mask(ctx, obj), candidates=(g > 0) & reach)
     roomy = ctx.costs.dist_obstacle > ctx.grid.robot_radius + BASE_MARGIN_M
     for ok in (reach & roomy, reach):
-        best = float(np.max(g[ok], initial=0.0))
+        best = float(np.max(g, where=ok, initial=0.0))
         if best >= EMPTY_FIELD:
             return g, ok & (g >= 0.5 * best)
     return None
@@ -159,7 +172,7 @@ def why_unreachable(ctx: PlanContext, obj: Entity) -> str:
         probe = pos + np.stack([np.cos(ang), np.sin(ang)], 1) * (r + 0.2)
         reason = _side_report(ctx, obj, None, d <= span, probe)
         return (f"I can't reach the {obj.name} on the floor: from every side {reason}"
-                f" (my arm reaches {ARM_REACH_M:.2f} m from my centre).")
+                f" (I can reach {REACH_M:.2f} m from my centre).")
     merged: dict[str, list[str]] = {}  # sides that failed for the same reason go together
     for side, reason in clauses:
         merged.setdefault(reason, []).append(side)
@@ -168,4 +181,4 @@ def why_unreachable(ctx: PlanContext, obj: Entity) -> str:
         names = sides[0] if len(sides) == 1 else ", ".join(sides[:-1]) + " and " + sides[-1]
         parts.append(f"from the {names} side{'s' if len(sides) > 1 else ''} {reason}")
     return (f"I can't reach the {obj.name}{where}: " + "; ".join(parts)
-            + f" (my arm reaches {ARM_REACH_M:.2f} m from my centre).")
+            + f" (I can reach {REACH_M:.2f} m from my centre).")

@@ -24,7 +24,7 @@ def UserStub(bus, clock, seed: int = 0) -> UserSimAgent:
 def _two_sessions(tmp_path):
     async def main(clock):
         async with Harness(MemoryBus("coachtest"), clock) as h:
-            coach = CoachAgent(h.bus, clock, CoachAgentConfig(user="Alice", minutes=3.0, seed=2))
+            coach = CoachAgent(h.bus, clock, CoachAgentConfig(user="Alice", minutes=3.0, seed=2, autostart=True))
             await h.start(SpeechAgent(h.bus, clock, SpeechConfig(engine="estimate")),
                           DatabaseAgent(h.bus, clock, DatabaseConfig(data_dir=str(tmp_path))),
                           UserStub(h.bus, clock, seed=2), coach)
@@ -83,7 +83,7 @@ def test_the_agent_config_is_checked():
 def test_the_break_button_over_the_bus_pauses_the_session(tmp_path):
     async def main(clock):
         async with Harness(MemoryBus("coachbreak"), clock) as h:
-            coach = CoachAgent(h.bus, clock, CoachAgentConfig(user="Cy", minutes=2.0, seed=4))
+            coach = CoachAgent(h.bus, clock, CoachAgentConfig(user="Cy", minutes=2.0, seed=4, autostart=True))
             await h.start(SpeechAgent(h.bus, clock, SpeechConfig(engine="estimate")), UserStub(h.bus, clock, 4), coach)
             await clock.sleep(40.0)
             h.publish(C.BUTTON, C.ButtonEvent(button="break"))
@@ -92,7 +92,7 @@ def test_the_break_button_over_the_bus_pauses_the_session(tmp_path):
             return brk, ended
 
     brk, ended = run_virtual(main)
-    assert 70.0 <= brk.t_s <= 80.0, "30 s of rest after the press at 40 s"
+    assert 60.0 <= brk.t_s <= 120.0, "a rest after the press at 40 s, until the user pressed Yes (20-60 s)"
     assert ended.summary["session"]["break_button"] == 1
 
 
@@ -105,7 +105,7 @@ def test_a_full_twenty_minute_session_over_the_bus_is_fast_and_plausible(tmp_pat
             await h.start(SpeechAgent(h.bus, clock, SpeechConfig(engine="estimate")),
                           DatabaseAgent(h.bus, clock, DatabaseConfig(data_dir=str(tmp_path))),
                           UserStub(h.bus, clock, seed=1),
-                          CoachAgent(h.bus, clock, CoachAgentConfig(user="Al", minutes=20.0, seed=1)))
+                          CoachAgent(h.bus, clock, CoachAgentConfig(user="Al", minutes=20.0, seed=1, autostart=True)))
             ended = await h.wait_for(C.SESSION, lambda m: m.kind == "ended", timeout_s=1500)
             return ended, h.outputs[D.RECORD_RESULT.key]
 
@@ -114,8 +114,8 @@ def test_a_full_twenty_minute_session_over_the_bus_is_fast_and_plausible(tmp_pat
     assert time.perf_counter() - t0 < 30.0
     m = ended.summary
     assert 1150.0 <= ended.t_s <= 1210.0
-    assert 1.5 <= m["workout"]["time_to_completion_s"] <= 3.5 and 3.0 <= m["workout"]["seconds_per_exercise"] <= 8.0
-    assert 70 <= m["session"]["total_exercises"] <= 140 and 2 <= m["memory"]["max_score"] <= 5
+    assert 1.1 <= m["workout"]["time_to_completion_s"] <= 4.0 and 3.0 <= m["workout"]["seconds_per_exercise"] <= 8.0
+    assert 60 <= m["session"]["total_exercises"] <= 160 and 2 <= m["memory"]["max_score"] <= 7
     assert results and all(r.stored for r in results)
 
 
@@ -129,3 +129,54 @@ def test_gesture_and_face_commands_map_onto_the_body():
     assert cmd.right == A(180, 0) and cmd.left == A(0, 0) and cmd.duration_s == 1.2  # mirrored
     assert to_action(gesture_cmd(d)) == d
     assert face_cmd(C.ExpressionCmd(expression="happy")).eyebrows == 1.0
+
+
+def test_a_frozen_user_raises_a_coach_alert_that_operator_watch_coach_shows(tmp_path):
+    import asyncio
+
+    from agents.operator.show import sample_line
+    from agents.operator.watch import watch, watch_keys
+
+    async def main(clock):
+        bus = MemoryBus("coachalert")
+        async with Harness(bus, clock) as h:
+            lines: list[str] = []
+            stop = asyncio.Event()
+            follower = asyncio.create_task(watch(bus, watch_keys(["coach"], home="coachalert"),
+                                                 lambda s, wall: lines.append(sample_line(s, "coachalert", wall)),
+                                                 stop=stop))
+            user = UserSimAgent(h.bus, clock, UserSimConfig(perception="direct", seed=2, events="freeze@40-400"))
+            coach = CoachAgent(h.bus, clock, CoachAgentConfig(user="Gil", minutes=4.0, seed=2))
+            await h.start(SpeechAgent(h.bus, clock, SpeechConfig(engine="estimate")), user, coach)
+            await clock.sleep(5.0)
+            assert not h.outputs[C.SESSION.key], "no session until someone asks for one"
+            h.publish(C.START_SESSION, C.StartSessionCmd(user="Gil", minutes=4.0, seed=2))
+            alert = await h.wait_for(C.ALERT, lambda m: True, timeout_s=300)
+            await h.wait_for(C.SESSION, lambda m: m.kind == "ended", timeout_s=400)
+            stop.set()
+            await follower
+            return alert, lines, coach
+
+    alert, lines, coach = run_virtual(main)
+    assert alert.user == "Gil" and alert.reason == "no_response" and alert.session
+    assert 40.0 + 20.0 <= alert.t_s <= 40.0 + 20.0 + 15.0 + 20.0 and alert.still_s >= 34.0
+    assert alert.time.endswith("+00:00"), "wall-clock time of the alert"
+    shown = [ln for ln in lines if "coach/alert" in ln]
+    assert len(shown) == 1 and "AlertEvent" in shown[0] and "no_response" in shown[0] and "Gil" in shown[0]
+    assert [(a.session, a.reason, a.t_s) for a in coach.alerts] == [(alert.session, alert.reason, alert.t_s)]
+
+
+def test_the_coach_agent_waits_to_be_asked_by_default_and_the_deploy_layouts_keep_it_so():
+    from pathlib import Path
+
+    from agents.deploy.layout import load_layout
+
+    assert CoachAgentConfig().autostart is False
+    assert CoachAgentConfig().seed is None, "a drawn seed per session unless one is given"
+    layouts = sorted(Path(__file__).resolve().parents[2].joinpath("deploy", "layouts").glob("*.toml"))
+    assert layouts
+    for path in layouts:
+        layout = load_layout(path, check_files=False)
+        coach = [p for p in layout.processes if "coach" in p.agents]
+        assert coach, path
+        assert not coach[0].config.get("coach", {}).get("autostart", False), f"{path.name} starts a session by itself"

@@ -1,4 +1,4 @@
-"""Execution in a home drawn the way homes are (tests/world2d/maps/flat.toml): seated people, reach
+"""Execution in a home drawn the way homes are (tests/world2d/maps/exec_flat.toml): seated people, reach
 from any free side, leaving rooms, putting back, region constraints, clutter and narrow passages."""
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 
 from bus_schemas.dialogue import Constraint, Instruction
 from skills.grid import Grid
-from skills.manipulation import ARM_REACH_M, REACH_M
+from skills.manipulation import REACH_M
 from skills.planning import PlanningError, plan_instruction, prepare
 from skills.planning.costs import build_costs
 from skills.planning.person_spot import HANDOVER_REACH_M
@@ -19,7 +19,7 @@ from skills.scene import Scene
 from world2d.layout import parse_map
 from world2d.robot import PioneerSpec
 
-FLAT = Path(__file__).parents[2] / "world2d" / "maps" / "flat.toml"
+FLAT = Path(__file__).parents[2] / "world2d" / "maps" / "exec_flat.toml"
 RADIUS = PioneerSpec().radius_m  # the planning agent's robot circle
 
 
@@ -126,7 +126,7 @@ def test_an_unreachable_object_names_the_sides_tried_and_what_blocked_them(flat)
     assert "from the south side the bag on the floor is in the way" in msg, msg
     assert "east side" in msg and "bed" in msg, msg
     assert "north and west sides it is blocked by the wall" in msg, msg
-    assert f"{ARM_REACH_M:.2f} m" in msg
+    assert f"I can reach {REACH_M:.2f} m" in msg
 
 
 def test_too_far_in_the_middle_of_a_deep_table_says_how_far(flat):
@@ -249,8 +249,20 @@ def test_when_no_way_exists_the_plan_says_what_is_in_the_way(flat):
     assert "the bag on the floor in the hallway" in err.value.reason, err.value.reason
 
 
-def test_a_chair_pulled_into_the_only_doorway_leaves_no_passage():
+def test_a_walker_left_in_the_only_doorway_leaves_no_passage():
     scene, grid = _variant("box = [5.8, 6.4, 6.4, 6.9]", "box = [7.05, 5.55, 7.75, 6.1]")  # walker in the door
     with pytest.raises(PlanningError) as err:
         plan_instruction(scene, grid, go("in", "study"), robot_pose=(2.4, 5.0, 0.0))
-    assert "no passage there is wide enough for me" in err.value.reason, err.value.reason
+    assert "the walker blocks the door to the study" in err.value.reason, err.value.reason
+
+
+def test_put_it_down_never_reaches_through_a_wall(flat):
+    scene, grid = flat
+    # in the kitchen 0.4 m from the living-room wall, the living-room floor within reach behind it
+    ins = Instruction(command="object_action", action="put_down", figure="R1")
+    p = plan_instruction(scene, grid, ins, robot_pose=(5.4, 3.0, 3.14), holding="R1")  # facing the living room wall
+    point = p.steps[-1].place_point
+    from skills.manipulation.grasp import wall_cells
+    t = np.linspace(0, 1, 50)[:, None]
+    line = np.asarray((5.4, 3.0)) + t * (np.asarray(point) - (5.4, 3.0))
+    assert not any(wall_cells(grid)[grid.cell_of(q)] for q in line), point

@@ -1,0 +1,462 @@
+"""Requests the robot cannot do: found before interpretation, declined aloud, never acted on.
+
+The robot can go places, turn, pick things up, put them down, carry and hand them over. Anything
+else must not be bent into one of those ("switch on the lamp" is not a turn toward the lamp,
+"follow me" is not "go to me", "find my keys in the bedroom" is not a put). So each clause of an
+utterance — split where "and" / "then" start a new verb — is classified by what it asks for:
+
+  * **device control**: open / close / switch / lock / plug …, and "turn/put X on|off";
+  * **search** for something the map does not have ("find my keys", "look for my glasses");
+    searching for something on the map is the seed's "find the remote" = go to it;
+  * **accompanying a person**: follow / accompany / lead / guide me, "come with me";
+  * **questions** (a wh-word or auxiliary first, and no action verb): "what time is it",
+    "where are my glasses" — a "where is X" about a thing on the map is answered from the map;
+  * **other activities**: a clause headed by a verb of cooking, cleaning, communicating,
+    entertaining, caring (call, cook, wash, read, sing, help …), or by a verb neither the lexicon
+    nor the training data knows and followed by no spatial preposition ("vacuum the rug").
+    An unknown verb with a path ("scoot to the kitchen") is left to interpretation, which asks
+    the user to confirm an unfamiliar verb.
+
+A declined clause is removed from the tokens, with its connector; the rest is interpreted as
+usual, so in "go to the radio and switch it on" the robot goes and says it cannot switch it on.
+Every reply is one sentence and offers what the robot can do; none does anything.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from dialogue import lexicon as lx
+from dialogue.kb import KnowledgeBase
+from dialogue.pos_tagger import Token
+from dialogue.synonyms import PLURALIA_TANTUM
+
+OFFER = "I can go places, and fetch, carry or put things down for you."
+
+DEVICE_VERBS = frozenset("switch open close shut lock unlock plug unplug dim brighten start boil heat "
+                         "microwave unmute mute charge defrost".split())
+DEVICE_WITH_PARTICLE = frozenset({"turn", "put", "flip", "power", "shut"})  # "turn X on", "put the telly on"
+SEARCH_VERBS = frozenset({"find", "locate", "search", "seek"})
+SEARCH_PHRASES = (("look", "for"), ("search", "for"), ("hunt", "for"), ("look", "around", "for"))
+ACCOMPANY_VERBS = frozenset({"follow", "accompany", "lead", "guide", "escort", "chase"})
+ACTIVITY_VERBS = frozenset("""
+call phone ring text email e-mail message tell remind ask say speak talk chat sing play read write
+dance hug kiss wake cook make prepare bake fry brew microwave feed water wash clean vacuum hoover
+sweep mop dust tidy iron fold help fix repair mend order buy book pay record photograph film send contact
+watch listen count check show teach explain translate lock dress undress bathe shower shave comb
+massage kill destroy break eat drink smoke milk pour unload load pack unpack sew knit
+paint draw type print scan search google tweet post schedule note fill peel warm chop slice stir mix
+taste eat rinse scrub polish wipe
+""".split())
+ACTIVITY_REPLIES = {
+    "I can't check on things for you": "check",
+    "I can't show you around; I can go to a place you name, or come to you": "show",
+    "I can't make calls or pass on messages": "call phone ring text email e-mail message tell remind ask say "
+                                              "speak talk chat tweet post schedule note send contact",
+    "I can't cook or make drinks": "cook make prepare bake fry brew microwave boil heat pour fill peel warm chop "
+                                   "slice stir mix taste eat",
+    "I can't clean or tidy up": "wash clean vacuum hoover sweep mop dust tidy iron fold sew knit rinse scrub "
+                                "polish wipe",
+    "I can't play, read or sing for you": "sing play read dance watch listen count teach explain translate "
+                                          "record photograph film paint draw write type print scan google",
+    "I can't help with personal care": "help dress undress bathe shower shave comb massage hug kiss wake",
+    "I can't buy or order things": "order buy book pay",
+    "I can't repair things": "fix repair mend",
+    "I can't look after plants or pets": "water feed",
+}
+_ACTIVITY_REPLY = {v: reply for reply, verbs in ACTIVITY_REPLIES.items() for v in verbs.split()}
+QUESTION_WORDS = frozenset("what when who whom whose why how where which".split())
+AUXILIARIES = frozenset("is are am was were do does did have has will would can could should shall may "
+                        "might".split())
+POLITE_LEAD = frozenset({"please", "could", "would", "can", "will", "you", "u", "kindly", "just", "now", "hey",
+                         "robot", "ok", "okay", "so", "then", "and", "also", "first", "i", "need", "want",
+                         "like", "to", "'d", "mind", "maybe", "perhaps", "quickly", "um", "uh", "er", "well"})
+_NOT_A_QUESTION_AFTER = frozenset({"n't", "not", "never"})  # "don't go through the hall": a request
+
+
+_OUT_OF_SCOPE = DEVICE_VERBS | SEARCH_VERBS | ACCOMPANY_VERBS | ACTIVITY_VERBS
+
+
+def _lemma(word: str) -> str:
+    """Cheap verb lemma for matching the lists: "opening" → "open", "switches" → "switch"."""
+    for suffix, repl in (("ing", ""), ("es", ""), ("s", "")):
+        if word.endswith(suffix) and len(word) - len(suffix) >= 3:
+            base = word[: -len(suffix)] + repl
+            if base in DEVICE_VERBS | SEARCH_VERBS | ACCOMPANY_VERBS | ACTIVITY_VERBS or base in lx.VERBS:
+                return base
+            if len(base) > 3 and base[-1] == base[-2] and base[:-1] in DEVICE_VERBS | ACTIVITY_VERBS:
+                return base[:-1]  # "shopping", "stopping"
+    return word
+
+
+def _clauses(tokens: Sequence[Token]) -> list[tuple[int, int, int]]:
+    """(connector start, clause start, end) per clause: a new clause starts after "and" / "then"
+    / sentence end when a verb follows ("…and switch it on"); "the cup and the plate" is one."""
+    cuts = [0]
+    for k, t in enumerate(tokens):
+        if t.tags == ("END",) or t.text in ("and", "&", "then"):
+            j = k + 1
+            while j < len(tokens) and tokens[j].text in ("then", "and", "also", "please", "after", "that"):
+                j += 1
+            if t.tags == ("END",) or (j < len(tokens) and (("V" in tokens[j].tags and tokens[j].tags[0] != "N")
+                                                           or _lemma(tokens[j].text) in _OUT_OF_SCOPE
+                                                           or tokens[j].text in CHORES)):
+                cuts.append(k)
+        elif 0 < k and k + 1 < len(tokens) and tokens[k - 1].tags[0] in ("N", "PRO") \
+                and _lemma(t.text) in _OUT_OF_SCOPE - {"ring", "call", "book", "order"} and t.tags[0] != "DET" \
+                and tokens[k + 1].tags[0] in ("DET", "POSS", "PRO"):
+            cuts.append(k)  # "go to the kitchen, wash the cup": the comma is lost, the verb is not
+    cuts.append(len(tokens))
+    out = []
+    for a, b in zip(cuts, cuts[1:]):
+        start = a
+        while start < b and (tokens[start].tags == ("END",) or tokens[start].text in ("and", "&", "then")):
+            start += 1
+        if start < b:
+            out.append((a, start, b))
+    return out
+
+
+def _head(words: list[str]) -> int:
+    """Index of the clause's main verb: after politeness and "I need you to", "would you mind"."""
+    k = 0
+    while k < len(words):
+        if words[k:k + 3] == ["go", "ahead", "and"]:
+            k += 3
+        elif words[k] in POLITE_LEAD:
+            k += 1
+        else:
+            break
+    return min(k, len(words) - 1)
+
+
+def _thing_phrase(words: list[str], start: int) -> str:
+    """"my keys" of "find my keys in the bedroom": the noun phrase, up to a preposition."""
+    rest = []
+    for w in words[start:]:
+        if w in lx.PREPOSITIONS or w in lx.CONJUNCTIONS or w in ("please", "for", "now", "thanks", "thank", "?"):
+            break
+        if w != "me":
+            rest.append(w)
+    return " ".join(rest)
+
+
+INTERJECTIONS = frozenset("sorry oops actually wait hmm hang cheers perfect lovely brilliant fine cool instead rather "
+                          "excellent super wonderful alright whoops".split())
+
+
+QUESTION_REPLY = "Sorry, I can't answer questions like that; " + OFFER
+DEVICE_REPLY = "Sorry, I can't operate things like doors, windows, lights or switches; " + OFFER
+SWITCH_REPLY = "Sorry, I can't switch things on or off; " + OFFER
+ACCOMPANY_REPLY = "Sorry, I can't walk with you, follow or guide you; I can go to a place you name, or come to you."
+DEVICE_OBJECTS = frozenset("curtains curtain blinds blind shutters window windows door doors light lights lamp "
+                           "heating radiator tap taps volume thermostat fan kettle oven stove tv telly radio "
+                           "television music alarm".split())
+SUBJECTS = frozenset({"i", "we", "you", "it", "he", "she", "they", "that", "this", "there"})
+GREETINGS = frozenset({"hello", "hi", "hey", "morning", "evening", "afternoon", "goodnight", "night", "bye",
+                       "goodbye", "cheerio", "hiya", "howdy"})
+
+
+def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question: bool = False) -> str | None:
+    """The reply declining one clause, or None when the clause is something the robot can do.
+    ``question``: the clause ended with a question mark."""
+    words = [t.text for t in tokens if t.tags != ("END",)]
+    if not words:
+        return None
+    if words[0] in GREETINGS or words[:2] in (["good", "morning"], ["good", "night"], ["good", "evening"],
+                                              ["good", "afternoon"], ["see", "you"]):
+        if len(words) <= 3:
+            return "Hello! " + OFFER[0].upper() + OFFER[1:] if words[0] not in ("bye", "goodbye", "cheerio") \
+                and words[:2] != ["good", "night"] else "Goodbye! Call me whenever you need something."
+    h = _head(words)
+    verb = _lemma(words[h])
+    nxt = words[h + 1] if h + 1 < len(words) else ""
+    acts = any(w in lx.VERBS and w not in ("see", "show", "watch", "check") for w in words)
+    # household chores and idioms worded with verbs the robot knows ("take out the rubbish", "get the door")
+    chore = _chore(words, h, kb)
+    if chore is not None:
+        return chore
+    # questions: "what time is it", "is it raining", "where are my glasses", "have you seen my keys"
+    first = words[0].split("'")[0]
+    if first in QUESTION_WORDS and not (first in ("how", "what") and words[1:2] == ["about"]) and len(words) > 1:
+        second = words[1] if words[0] == first else "'s"
+        if first == "where":
+            return _where(words[1:], kb)
+        if not acts or second in AUXILIARIES or second in ("time", "day", "date", "weather", "'s", "old", "far"):
+            return QUESTION_REPLY
+    if words[0] in AUXILIARIES and len(words) > 1 and words[1] not in _NOT_A_QUESTION_AFTER and not (
+            words[0] in ("can", "could", "would", "will") and words[1] in ("you", "u")):
+        if words[1] in ("you", "u") and any(w in ("seen", "know", "find", "found") for w in words[2:4]):
+            return _where(words[2:], kb)  # "have you seen my keys", "do you know where my phone is"
+        return QUESTION_REPLY
+    if question and not acts:
+        return QUESTION_REPLY
+    # device control: "switch on the lamp", "open the window", "turn the tv off", "put the kettle on"
+    if verb in DEVICE_VERBS and not (verb == "close" and nxt in ("to", "by", "next", "in")) \
+            and not (verb == "start" and nxt in ("at", "from", "by")):
+        return DEVICE_REPLY
+    if verb in DEVICE_WITH_PARTICLE:
+        if (nxt in ("on", "off") and verb != "put" and not _direction_after(words, h + 2)) \
+                or (words[-1] in ("on", "off") and len(words) - h > 2):
+            return SWITCH_REPLY
+        if verb == "turn" and (nxt in ("up", "down") and not _room_after(words[h + 2:], kb)
+                               or words[-1] in ("up", "down") and len(words) - h > 2):
+            return SWITCH_REPLY  # "turn up the volume", "turn the radio down" (not "turn down the hall")
+    if verb in ("pull", "draw", "shut", "push") and any(w in DEVICE_OBJECTS for w in words[h + 1:h + 4]):
+        return DEVICE_REPLY
+    # checking on things, and postures the robot has not got
+    if verb in ("see", "check", "look", "find") and nxt in ("who", "what", "if", "whether", "why", "how", "when"):
+        return "Sorry, I can't check on things for you; " + OFFER
+    if words[h:h + 2] in (["sit", "down"], ["stand", "up"], ["lie", "down"], ["get", "up"], ["sit", "up"]) \
+            and all(w in ("please", "now") for w in words[h + 2:]):
+        return "Sorry, I can't sit, stand up or lie down; " + OFFER
+    # accompanying a person: "follow me", "come with me", "walk me to the bathroom", "stay with me"
+    if verb in ACCOMPANY_VERBS or (verb in ("come", "walk", "go", "stay", "sit", "wait", "be") and nxt == "with"):
+        return ACCOMPANY_REPLY
+    if verb in ("walk", "lead", "help", "guide", "show") and nxt in ("me", "us") \
+            and h + 2 < len(words) and words[h + 2] in ("to", "into", "through", "over", "up", "down", "back", "out"):
+        return ACCOMPANY_REPLY
+    # search: for something the map does not have, or an object (said where it is, if known)
+    if verb in SEARCH_VERBS or tuple(words[h:h + 2]) in SEARCH_PHRASES:
+        start = h + (2 if tuple(words[h:h + 2]) in SEARCH_PHRASES else 1)
+        if "for" in words[start:]:  # "search the bedroom for my slippers"
+            start = start + words[start:].index("for") + 1
+        found = _on_map(words[start:], kb)
+        if found is None or found:
+            thing = _thing_phrase(words, start) or "that"
+            thing = "your " + thing[3:] if thing.startswith("my ") else thing
+            if found:
+                return f"Sorry, I can't search the house, but {_where_is(found[0], kb)}"
+            verb_be = "are" if thing.endswith("s") and not thing.endswith("ss") else "is"
+            return f"Sorry, I can't search the house; I don't know where {thing} {verb_be}, only what is on my map."
+        return None
+    # other activities, and verbs nobody taught the robot
+    if verb in ACTIVITY_VERBS and (verb not in lx.VERBS or not _spatial_after(tokens, words[h])):
+        reply = _ACTIVITY_REPLY.get(verb, "I can't do that")
+        return f"Sorry, {reply}." if ";" in reply else f"Sorry, {reply}; " + OFFER
+    if (verb not in lx.VERBS and not known_verb(verb) and verb not in INTERJECTIONS and _unlisted(verb)
+            and (nxt == "" or nxt in lx.DETERMINERS or nxt in lx.POSSESSIVES or nxt in lx.PRONOUNS)
+            and len(words) > 1 and not _path_after(words, h) and not kb.lookup(verb)
+            and verb not in kb.vocabulary() and not (h > 0 and words[0] in SUBJECTS)):
+        return f"Sorry, I don't know how to {verb}; " + OFFER
+    return None
+
+
+def _room_after(words: list[str], kb: KnowledgeBase) -> bool:
+    """Whether the words name a room ("turn down the hall" moves; "turn down the radio" does not)."""
+    ws = [w for w in words if w not in lx.DETERMINERS and w not in lx.POSSESSIVES]
+    for n in range(len(ws), 0, -1):
+        for gid in kb.lookup(" ".join(ws[:n])):
+            try:
+                if kb.entity(gid).kind == "room":
+                    return True
+            except KeyError:
+                continue
+    return False
+
+
+HOUSEWORK_REPLY = "Sorry, I can't do housework like that; " + OFFER
+CHORES: dict[str, dict[str, str]] = {  # verb -> object -> reply: a chore or idiom, not a carry or a goal
+    "take": dict.fromkeys("rubbish trash garbage bin bins recycling".split(), HOUSEWORK_REPLY),
+    "put": {**dict.fromkeys("rubbish trash garbage bin bins recycling washing".split(), HOUSEWORK_REPLY),
+            "kettle": SWITCH_REPLY},
+    "set": {"table": HOUSEWORK_REPLY, **dict.fromkeys("alarm timer reminder".split(),
+                                                      "Sorry, I can't set alarms or reminders; " + OFFER)},
+    "lay": {"table": HOUSEWORK_REPLY},
+    "clear": dict.fromkeys("table dishes plates".split(), HOUSEWORK_REPLY),
+    "make": {**dict.fromkeys("bed beds".split(), HOUSEWORK_REPLY),
+             **dict.fromkeys("tea coffee dinner lunch breakfast cup sandwich toast".split(),
+                             "Sorry, I can't cook or make drinks; " + OFFER)},
+    "do": dict.fromkeys("dishes laundry washing ironing hoovering vacuuming cleaning shopping washing-up "
+                        "housework".split(), HOUSEWORK_REPLY),
+    "empty": dict.fromkeys("bin bins dishwasher rubbish trash".split(), HOUSEWORK_REPLY),
+    "load": dict.fromkeys("dishwasher washing machine".split(), HOUSEWORK_REPLY),
+    "walk": {"dog": HOUSEWORK_REPLY},
+    "change": {**dict.fromkeys("sheets bed bulb".split(), HOUSEWORK_REPLY), "channel": SWITCH_REPLY},
+    "get": dict.fromkeys("door phone".split(), "Sorry, I can't answer the door or the phone; " + OFFER),
+    "answer": dict.fromkeys("door phone".split(), "Sorry, I can't answer the door or the phone; " + OFFER),
+    "give": dict.fromkeys("hand hug kiss cuddle massage lift call ring bath".split(),
+                          "Sorry, I can't help with that myself; " + OFFER),
+    "keep": {"company": ACCOMPANY_REPLY},
+    "hold": {"hand": ACCOMPANY_REPLY},
+}
+
+
+def _chore(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
+    """"take out the rubbish", "set the table", "get the door": the reply, when nothing that names a
+    place follows (then it is a carry: "take the bin to the hall")."""
+    objects = CHORES.get(words[h])
+    if objects is None:
+        return None
+    said = words[h + 1:]
+    if "for" in said[1:]:  # "put the kettle on for a cup of tea": the purpose does not matter
+        said = said[:said.index("for", 1)]
+    rest = [w for w in said if w not in lx.DETERMINERS and w not in lx.POSSESSIVES
+            and w not in ("out", "up", "please", "me", "us", "now")]
+    if rest and rest[-1] in ("on", "off"):
+        rest = rest[:-1]  # "put the kettle on"
+    if rest and (rest[0] in lx.PRONOUNS or any(_kind(kb, g) == "person" for g in kb.lookup(rest[0]))):
+        rest = rest[1:]  # "give juan a hug"
+    if not rest or rest[0] not in objects:
+        return None
+    if any(w in lx.PREPOSITIONS and w not in ("out", "up") for w in rest[1:]):
+        return None
+    return objects[rest[0]]
+
+
+def _direction_after(words: list[str], k: int) -> bool:
+    """"turn on your left": a direction, not a device."""
+    return k < len(words) and words[k] in ("left", "right", "your", "the") and \
+        any(w in ("left", "right", "spot", "heel") for w in words[k:k + 3])
+
+
+PATH_WORDS = frozenset({"to", "into", "onto", "toward", "towards", "through", "thru", "past", "across", "along",
+                        "via", "over to", "up to", "away from", "out of", "around", "round", "back", "away"})
+
+
+def _path_after(words: list[str], h: int) -> bool:
+    """Whether a path preposition follows the verb: "scoot over to the couch" may be a movement
+    (the robot asks), "lick the remote on the couch" is only about the remote (declined)."""
+    return any(w in PATH_WORDS for w in words[h + 1:])
+
+
+def _spatial_after(tokens: Sequence[Token], verb: str) -> bool:
+    """Whether a path or static preposition follows the verb ("water the plant on the desk" is
+    still watering; "scoot to the kitchen" moves)."""
+    seen = False
+    for t in tokens:
+        if t.text == verb:
+            seen = True
+            continue
+        if seen and t.tags[0].startswith("P") and t.tags[0] not in ("PRO", "POSS") and t.text not in ("up", "down", "out", "off", "over"):
+            return True
+    return False
+
+
+def _unlisted(word: str) -> bool:
+    return not any(word in table for table in (lx.AMBIGUOUS, lx.PREPOSITIONS, lx.PRONOUNS, lx.DETERMINERS,
+                                                lx.POSSESSIVES, lx.CONJUNCTIONS, lx.NEGATIONS, lx.NUMBERS,
+                                                lx.ORDINALS, lx.FILLERS, lx.ADJECTIVES))
+
+
+def _on_map(words: list[str], kb: KnowledgeBase) -> tuple[str, ...] | None:
+    """What the phrase names: None for nothing on the map, () for a place or person (searching
+    for it is going there, the seed's "find the bathroom"), else the ids of the objects."""
+    stop = ("in", "on", "at", "by", "under", "near", "from", "inside", "for", "and", "then")
+    np = []
+    for w in words:
+        if w in stop:
+            break
+        np.append(w)
+    np = [w for w in np if w not in lx.DETERMINERS and w not in ("please", "?")]
+    if not np or np[-1] in ("me", "you", "him", "her", "us"):
+        return ()
+    ids = kb.lookup(" ".join(np)) or kb.lookup(" ".join(w for w in np if w not in lx.POSSESSIVES)) \
+        or kb.lookup(np[-1])
+    if not ids:
+        return None
+    objects = []
+    for gid in ids:
+        try:
+            if kb.entity(gid).kind == "mobile":
+                objects.append(gid)
+        except KeyError:
+            continue
+    return tuple(objects) if len(objects) == len(ids) else ()
+
+
+def _where_is(gid: str, kb: KnowledgeBase) -> str:
+    """"your keys are on the console in the hall; I can bring them to you." (an object)"""
+    from dialogue import phrasing
+
+    info = kb.entity(gid)
+    what = phrasing.name(kb, gid)
+    plural = what.endswith("s") and not what.endswith("ss")
+    where = []
+    if info.on:
+        where.append(f"on {phrasing.name(kb, info.on)}")
+    if info.room:
+        where.append(f"in {phrasing.name(kb, info.room)}")
+    it = "them" if plural else "it"
+    be = "are" if plural else "is"
+    if not where:
+        return f"I don't know where {what} {be} now."
+    return f"{what} {be} {' '.join(where)}; I can bring {it} to you if you like."
+
+
+def _where(words: list[str], kb: KnowledgeBase) -> str:
+    """Answer "where is the remote?", "where did I leave my glasses", "have you seen my keys" from
+    the map, else decline. Only the thing's place is said; nothing is done."""
+    from dialogue import phrasing
+
+    ws = [w for w in words if w not in lx.DETERMINERS and w not in ("?", "please", "now")]
+    ids: tuple[str, ...] = ()
+    for n in range(min(3, len(ws)), 0, -1):  # the longest phrase the map knows
+        for i in range(len(ws) - n, -1, -1):
+            phrase = ws[i:i + n]
+            if phrase[0] in lx.POSSESSIVES:
+                continue
+            ids = kb.lookup(" ".join(phrase))
+            if phrase[-1] in PLURALIA_TANTUM:  # "glasses" are not two drinking glasses
+                ids = tuple(g for g in ids if phrase[-1] in kb.entity(g).names or kb.entity(g).type == phrase[-1])
+            if ids:
+                break
+        if ids:
+            break
+    objects = [g for g in ids if _kind(kb, g) == "mobile"]
+    if len(objects) == 1:
+        return phrasing.sentence_case(_where_is(objects[0], kb))
+    if objects:
+        places = list(dict.fromkeys(f"on {phrasing.name(kb, kb.entity(g).on)}" if kb.entity(g).on else
+                                    f"in {phrasing.name(kb, kb.entity(g).room)}" for g in objects[:4]
+                                    if kb.entity(g).on or kb.entity(g).room))
+        if places:
+            where = places[0] if len(places) == 1 else ", ".join(places[:-1]) + " and " + places[-1]
+            return f"I know of {len(objects)}, {'all ' if len(places) == 1 else ''}{where}; " \
+                   "tell me which one you would like."
+    if len(ids) == 1 and _kind(kb, ids[0]) == "room":
+        return f"{phrasing.sentence_case(phrasing.name(kb, ids[0]))} is one of the rooms I know; " \
+               "I can go there if you like."
+    if len(ids) == 1 and _kind(kb, ids[0]) in ("static", "person"):
+        info = kb.entity(ids[0])
+        if info.room:
+            return f"{phrasing.sentence_case(phrasing.name(kb, ids[0]))} is in {phrasing.name(kb, info.room)}."
+    if not ids and any(w in ("my", "your", "our", "the") for w in words):
+        k = max(i for i, w in enumerate(words) if w in ("my", "your", "our", "the"))
+        thing = []
+        for w in words[k + 1:]:
+            if w in AUXILIARIES or w in lx.VERBS or w in lx.PREPOSITIONS or w in ("?", "."):
+                break
+            thing.append(w)
+        if thing:
+            owner = {"my": "your", "your": "my", "our": "your", "the": "the"}[words[k]]
+            be = "are" if thing[-1].endswith("s") and not thing[-1].endswith("ss") else "is"
+            return f"Sorry, I don't know where {owner} {' '.join(thing)} {be}; I only know what is on my map."
+    return QUESTION_REPLY
+
+
+
+def _kind(kb: KnowledgeBase, gid: str) -> str | None:
+    try:
+        return kb.entity(gid).kind
+    except KeyError:
+        return None
+
+
+def screen(tokens: Sequence[Token], kb: KnowledgeBase, known_verb) -> tuple[list[Token], list[str]]:
+    """Remove the clauses the robot cannot do; return the rest and one reply per removed clause."""
+    kept: list[Token] = []
+    replies: list[str] = []
+    clauses = _clauses(tokens)
+    for n, (a, start, end) in enumerate(clauses):
+        asked = end < len(tokens) and tokens[end].text == "?"
+        reply = classify(tokens[start:end], kb, known_verb, question=asked)
+        if reply is None:
+            kept.extend(tokens[a:end] if kept or n == 0 else tokens[start:end])
+            continue
+        if reply not in replies:
+            replies.append(reply)
+    while kept and kept[-1].text in ("and", "&", "then"):
+        kept.pop()
+    if replies and [t.text for t in kept if t.tags[0] != "FIL"] in (["go"], ["come"], ["run"], ["please", "go"]):
+        kept = []  # "go and see who is at the door": the going was only for what is declined
+    return kept, replies
