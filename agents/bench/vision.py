@@ -4,7 +4,7 @@ Fasola §4.5 reports 20 fps on a 2.4 GHz Core 2 Duo and no accuracy figure. Here
 on the same rendered frames (``world2d.camera``; users of varied size, girth, clothing, skin and hair,
 lighting 0.45–1.35 with a gradient, sensor noise σ 3–15), one OpenCV thread:
 
-* ours — ``ArmPoseConfig()``: half-size segmentation with Otsu, face tracked in a shrunk region,
+* ours — ``RENDER_OURS``: half-size segmentation thresholded from the face, face tracked in a shrunk region,
   geodesic hands, link-axis elbows;
 * baseline — ``SEED_BASELINE``: the text's pipeline at full size, the frontal cascade on the whole
   frame every frame (scaleFactor 1.1), the extrema hand rules and the raw farthest-from-line elbow
@@ -29,11 +29,15 @@ import numpy as np
 
 from agents.cli.bench_cmd import result
 from bus_schemas.perception import ArmAngles
-from skills.activity import ARM_POSES, SEED_BASELINE, ArmPoseConfig, ArmPoseEstimator, nearest_pose
+from skills.activity import ARM_POSES, RENDERER_BODY, SEED_BASELINE, ArmPoseConfig, ArmPoseEstimator, nearest_pose
 from skills.activity.face import load_cascade
 from world2d.camera import CameraSettings, RenderedFrame, pose_is_clear, render_user
 from world2d.camera_scenes import random_appearance, random_pose, random_settings
 
+# The renderer's frames are read with its own proportions (its head is ≈ 1.4× too large for its
+# body, see skills.activity.config.RENDERER_BODY); its torso box is the drawn torso.
+RENDER_OURS = ArmPoseConfig(body=RENDERER_BODY, vision="seed", measure_torso=False)
+RENDER_BASE = replace(SEED_BASELINE, body=RENDERER_BODY)
 SEED_FPS = 20.0
 SEED_FPS_SOURCE = "Fasola 2014 §4.5: 20 fps on a 2.4 GHz Core 2 Duo"
 BASELINE_NAME = "seed-style: full-frame Haar every frame, extrema hands, pixel elbows, full size"
@@ -43,6 +47,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--sessions", type=int, default=16, help="users (and rooms) per frame set (default 16)")
     parser.add_argument("--frames", type=int, default=8, help="frames per session (default 8)")
     parser.add_argument("--seed", type=int, default=2014)
+    parser.add_argument("--real-sessions", type=int, default=6,
+                        help="real-face sessions per background kind and split (default 6; 0 skips the real set)")
+    parser.add_argument("--real-frames", type=int, default=10, help="frames per real-face session (default 10)")
+    parser.add_argument("--write-real", metavar="DIR", help="also write the real-face frames and labels to DIR")
 
 
 @dataclass
@@ -187,23 +195,27 @@ def _run(args) -> list[dict]:
     random_sets = make_sessions(rng, args.sessions, args.frames, library=False)
     everything = library + random_sets
 
-    ours_lib, t_lib = run_sessions(ArmPoseConfig(), library, cascade)
-    ours_rand, t_rand = run_sessions(ArmPoseConfig(), random_sets, cascade)
-    _, t_ours = run_sessions(ArmPoseConfig(), everything, cascade)  # the timing pass, warm
-    base_lib, _ = run_sessions(SEED_BASELINE, library, cascade, per_session_threshold=True)
-    base_rand, t_base = run_sessions(SEED_BASELINE, random_sets, cascade, per_session_threshold=True)
-    far_rand, _ = run_sessions(ArmPoseConfig(hand_rule="farthest", elbow_rule="pixel"), random_sets, cascade)
+    ours_lib, t_lib = run_sessions(RENDER_OURS, library, cascade)
+    ours_rand, t_rand = run_sessions(RENDER_OURS, random_sets, cascade)
+    human_rand, _ = run_sessions(ArmPoseConfig(vision="seed"), random_sets, cascade)
+    human_lib, _ = run_sessions(ArmPoseConfig(vision="seed"), library, cascade)
+    _, t_ours = run_sessions(RENDER_OURS, everything, cascade)  # the timing pass, warm
+    base_lib, _ = run_sessions(RENDER_BASE, library, cascade, per_session_threshold=True)
+    base_rand, t_base = run_sessions(RENDER_BASE, random_sets, cascade, per_session_threshold=True)
+    far_rand, _ = run_sessions(replace(RENDER_OURS, hand_rule="farthest", elbow_rule="pixel"), random_sets, cascade)
     hard_lib = make_sessions(rng, args.sessions, args.frames, library=True, room=hard_settings)
     hard_rand = make_sessions(rng, args.sessions, args.frames, library=False, room=hard_settings)
     hard = {name: (score(run_sessions(cfg, hard_lib, cascade, seed)[0]), score(run_sessions(cfg, hard_rand, cascade, seed)[0]))
-            for name, cfg, seed in (("ours", ArmPoseConfig(), False), ("base", SEED_BASELINE, True))}
+            for name, cfg, seed in (("ours", RENDER_OURS, False), ("base", RENDER_BASE, True))}
 
     moving = motion_sessions(rng, max(2, args.sessions // 4), 40)
-    motion = score(run_sessions(ArmPoseConfig(segmentation="motion", kalman=True), moving, cascade)[0],
+    motion = score(run_sessions(replace(RENDER_OURS, segmentation="motion", kalman=True), moving, cascade)[0],
                    skip_missing=True)
-    still = score(run_sessions(ArmPoseConfig(), moving, cascade)[0], skip_missing=True)
+    still = score(run_sessions(RENDER_OURS, moving, cascade)[0], skip_missing=True)
 
+    real_rows = _real_rows(args, cascade) if args.real_sessions > 0 else []
     acc, acc_b = score(ours_lib), score(base_lib)
+    err_h, acc_h = score(human_rand), score(human_lib)
     err, err_b, err_f = score(ours_rand), score(base_rand), score(far_rand)
     fps = {"frames": t_ours.frames, "resolution": "640x480", "threads": 1, "clock": "process CPU time",
            "wall_fps": t_ours.frames / t_ours.wall_s if t_ours.wall_s else None,
@@ -216,6 +228,10 @@ def _run(args) -> list[dict]:
                p90_deg=err["p90"], baseline_p90_deg=err_b["p90"], arm_samples=err["arms"]),
         result("gesture_accuracy", "fraction", acc["accuracy"], acc_b["accuracy"], BASELINE_NAME, "higher", 0.98,
                library=sorted(ARM_POSES), arm_samples=acc["arms"]),
+        result("renderer_with_human_ratios_median_error", "deg", err_h["median"], err["median"],
+               "the renderer's own proportions (RENDERER_BODY)", "lower", None, p90_deg=err_h["p90"],
+               gesture_accuracy=acc_h["accuracy"],
+               definition="the renderer's frames read with the anthropometric BodyRatios() a person gets"),
         result("gesture_accuracy_hard", "fraction", hard["ours"][0]["accuracy"], hard["base"][0]["accuracy"],
                BASELINE_NAME, "higher", None, conditions=hard_settings.__doc__),
         result("median_arm_angle_error_hard", "deg", hard["ours"][1]["median"], hard["base"][1]["median"],
@@ -227,4 +243,53 @@ def _run(args) -> list[dict]:
         result("hand_failure_rate", "fraction", err["hand_failures"], err_f["hand_failures"],
                "farthest-from-shoulder hand pixel (vision-facts.md)", "lower", None,
                definition="hand estimate more than half a face width from the true hand centre"),
+    ] + real_rows
+
+
+def _real_rows(args, cascade) -> list[dict]:
+    """The real-face set (``vision_set``): seed path on the dark curtain, room path in rooms, both splits."""
+    from agents.bench.vision_real import ROOM_WARMUP, evaluate, timed_fps
+    from agents.bench.vision_set import make_set, write_set
+
+    sets = {split: make_set(split, args.real_sessions, args.real_frames, seed=args.seed) for split in ("dev", "test")}
+    if args.write_real:
+        write_set(args.write_real, sets["dev"] + sets["test"])
+    out, tables = {}, {}
+    for split, sessions in sets.items():
+        dark = [s for s in sessions if s.background == "curtain"]
+        rooms = [s for s in sessions if s.background != "curtain"]
+        seed_t, _ = evaluate(dark, "seed", cascade, warmup=ROOM_WARMUP)
+        room_t, _ = evaluate(rooms, "room", cascade, warmup=ROOM_WARMUP)
+        seed_all, _ = evaluate(sessions, "seed", cascade, warmup=ROOM_WARMUP)
+        auto_t, auto_info = evaluate(sessions, "auto", cascade, warmup=ROOM_WARMUP)
+        out[split] = {"seed_dark": seed_t.summary(("scored", "curtain")),
+                      "room_rooms": room_t.summary(("scored", "room")),
+                      "room_warmup": room_t.summary(("warmup", "room")),
+                      "seed_rooms": seed_all.summary(("scored", "room")),
+                      "auto_all": auto_t.summary(("scored", "all")), "auto_chosen": auto_info["chosen"],
+                      "face_all": auto_t.summary(("scored", "all"))}
+        tables[split] = {"seed_path": seed_all.table(), "room_path": room_t.table()}
+    dark = [s for s in sets["test"] if s.background == "curtain"]
+    rooms = [s for s in sets["test"] if s.background != "curtain"]
+    seed_fps, room_fps = timed_fps(dark, "seed", cascade), timed_fps(rooms, "room", cascade)
+    dev, test = out["dev"], out["test"]
+    src = "real faces (scikit-image LFW + astronaut) on our anthropometric body drawing; see agents/bench/vision_set.py"
+    return [
+        result("real_seed_gesture_accuracy_dark", "fraction", test["seed_dark"]["accuracy"], None, "", "higher", 0.95,
+               dev=dev["seed_dark"]["accuracy"], arm_samples=test["seed_dark"]["arms"], set=src, split="test",
+               per_condition=tables),
+        result("real_seed_median_error_dark", "deg", test["seed_dark"]["median_deg"], None, "", "lower", 8.0,
+               dev=dev["seed_dark"]["median_deg"], split="test"),
+        result("real_room_gesture_accuracy", "fraction", test["room_rooms"]["accuracy"],
+               test["seed_rooms"]["accuracy"], "the seed path on the same room frames", "higher", 0.85,
+               dev=dev["room_rooms"]["accuracy"], median_deg=test["room_rooms"]["median_deg"],
+               warmup_accuracy=test["room_warmup"]["accuracy"], warmup_frames=ROOM_WARMUP, split="test"),
+        result("real_auto_gesture_accuracy", "fraction", test["auto_all"]["accuracy"], None, "", "higher", None,
+               dev=dev["auto_all"]["accuracy"], chosen=test["auto_chosen"], split="test"),
+        result("real_face_found", "fraction", test["face_all"]["face_found"], None,
+               "frames where a full-resolution Haar search finds the face (auto path, all rooms)", "higher", 0.98,
+               dev=dev["face_all"]["face_found"], reference_frames=test["face_all"]["face_ref"], split="test"),
+        result("real_seed_fps", "fps", seed_fps, None, "", "higher", 200.0, resolution="640x480", threads=1),
+        result("real_room_fps", "fps", room_fps, None, "", "higher", 30.0, resolution="640x480", threads=1,
+               background_every=10),
     ]

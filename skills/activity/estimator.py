@@ -6,9 +6,24 @@ frame has none), the previous frame (motion variant) and the Kalman filters of h
 Speed (vision-facts.md): steps 1, 3 and 4 run on a half-size copy, and the face is searched in a
 shrunk region around the last one; ``agents/bench/vision.py`` measures both against the seed-style
 pipeline (``config.SEED_BASELINE``).
+
+Step 1 has two paths behind the same output (``ArmPoseConfig.vision``): ``seed`` — the seed's
+single threshold in front of a dark curtain, set from the face's and shirt's grey levels
+(``segment.body_threshold``), stripes and checks closed (``segment.repair``), the torso box fitted
+to the silhouette (``body.torso_from_mask``); ``room`` — the difference from a median background
+of the fixed camera (``room.RoomModel``). ``auto`` picks one on the first frame with a face, by
+whether the frame's borders are a dark, even backdrop, and keeps it for the session.
+
+Where we go beyond §4.5, and why: the threshold is measured rather than set by an experimenter
+(a newcomer has none; Otsu's split lands between a white shirt and darker skin); the closing
+repairs patterned clothes the seed's users did not wear; an arm that leaves no pixels beside the
+torso is reported down at the side (seed-coach §6.2 rule 4 allows "down or unknown"); an arm whose
+far end is within ``min_arm_reach`` of the shoulder is a stub, not an arm; an angle that cannot be
+measured is "not found", never NaN.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -16,11 +31,12 @@ import numpy as np
 
 from bus_schemas.perception import ArmAngles, ArmPoints, UserArmState
 from skills.activity.arms import SIDES, ArmFit, arm_angles, arm_region, fit_arm
-from skills.activity.body import BodyFrame, body_from_face
+from skills.activity.body import BodyFrame, body_from_face, torso_from_mask
 from skills.activity.config import ArmPoseConfig, ArmPoseError
 from skills.activity.face import FaceTracker
 from skills.activity.kalman import PointKalman
-from skills.activity.segment import fill_holes, motion_mask, threshold_mask
+from skills.activity.room import RoomModel, dark_background
+from skills.activity.segment import body_threshold, fill_holes, motion_mask, patterned, repair, threshold_mask
 
 __all__ = ["ArmEstimate", "ArmPoseEstimator", "ArmPoseResult"]
 
@@ -79,6 +95,8 @@ class ArmPoseEstimator:
     def __init__(self, config: ArmPoseConfig = ArmPoseConfig(), cascade: cv2.CascadeClassifier | None = None) -> None:
         self.config = config
         self.faces = FaceTracker(config, cascade)
+        self.room = RoomModel(config.room_bg_frames, config.room_bg_every, config.room_min_diff)
+        self.vision: str | None = None if config.vision == "auto" else config.vision  # the path in use
         self._previous: np.ndarray | None = None
         self._history: list[np.ndarray] = []  # the last motion masks (motion variant)
         self._filters = {(side, joint): PointKalman(config.kalman_process_noise, config.kalman_measurement_noise,
@@ -88,6 +106,8 @@ class ArmPoseEstimator:
     def reset(self) -> None:
         """Forget the last face, the previous frame and the filters (a new user or camera)."""
         self.faces.reset()
+        self.room.reset()
+        self.vision = None if self.config.vision == "auto" else self.config.vision
         self._previous = None
         self._history = []
         for f in self._filters.values():
@@ -103,8 +123,14 @@ class ArmPoseEstimator:
             self.reset()
         face, detected = self.faces.update(gray)
         used = None
-        if cfg.segmentation == "threshold":
-            mask, used = threshold_mask(small, cfg.threshold, cfg.open_px, cfg.min_contrast)
+        if self.vision is None and cfg.vision == "auto" and face is not None:
+            self.vision = "seed" if dark_background(small) else "room"  # once per session
+        room = cfg.segmentation == "threshold" and self.vision == "room"
+        if room:
+            self.room.observe(small)
+            mask = self.room.mask(small, face[2] / cfg.body.box_per_face * s) if face is not None else None
+        elif cfg.segmentation == "threshold":
+            mask, used = self._silhouette(small, s, face)
         else:
             previous, self._previous = self._previous, small
             mask = None
@@ -120,18 +146,36 @@ class ArmPoseEstimator:
             return ArmPoseResult(present=False)
         body_full = body_from_face(self.faces.smoothed, cfg.body, gray.shape[0])
         body = body_full.scaled(s)
-        if cfg.segmentation == "threshold" and not self._torso_filled(mask, body):
+        if cfg.segmentation == "threshold" and not room and not self._torso_filled(mask, body):
             self.reset()  # the user left: the next arrival is searched for on the whole frame
             return ArmPoseResult(present=False, threshold=used)
         fits: dict[str, ArmFit | None] = {side: None for side in SIDES}
         if mask is not None:
+            if cfg.segmentation == "threshold" and cfg.measure_torso and not room:
+                body = torso_from_mask(mask, body)
             region = arm_region(mask, body, cfg)
             for side in SIDES:
-                fit = fit_arm(region, body, side, cfg)
+                fit = fit_arm(region, body, side, cfg, faint_root=cfg.room_seed_radius if room else None)
                 fits[side] = fit.scaled(1.0 / s) if fit is not None else None
-        arms = {side: self._estimate(side, fits[side], body_full) for side in SIDES}
+        arms = {side: self._estimate(side, fits[side], body_full, unseen_down=mask is not None) for side in SIDES}
         return ArmPoseResult(present=True, left=arms["left"], right=arms["right"], face=tuple(int(v) for v in face),
                              face_detected=detected, threshold=used, body=body_full)
+
+    def _silhouette(self, small: np.ndarray, s: float, face) -> tuple[np.ndarray, float]:
+        """Step 1: the body mask, thresholded where the face says the user's grey levels are."""
+        cfg = self.config
+        if cfg.threshold is not None or face is None or not cfg.face_threshold:
+            return threshold_mask(small, cfg.threshold, cfg.open_px, cfg.min_contrast)
+        body = body_from_face(self.faces.smoothed, cfg.body, small.shape[0] / s).scaled(s)
+        f = body.face_width
+        chest = (body.centre_x - 0.5 * f, body.shoulder_y + 0.2 * f, body.centre_x + 0.5 * f, body.shoulder_y + 1.2 * f)
+        box = tuple(v * s for v in face)
+        t = body_threshold(small, box, chest)
+        if t is None:
+            return threshold_mask(small, None, cfg.open_px, cfg.min_contrast)
+        _, mask = cv2.threshold(small, int(t), 1, cv2.THRESH_BINARY)
+        close = int(round(cfg.close_f * f)) | 1 if patterned(small, chest) else 0
+        return repair(mask, close, cfg.open_px), float(t)
 
     def _torso_filled(self, mask: np.ndarray, body: BodyFrame) -> bool:
         x0, y0, x1, y1 = body.torso_box
@@ -142,7 +186,21 @@ class ArmPoseEstimator:
             return False
         return cv2.countNonZero(mask[ya:yb, xa:xb]) >= self.config.present_torso_fill * (yb - ya) * (xb - xa)
 
-    def _estimate(self, side: str, fit: ArmFit | None, body: BodyFrame) -> ArmEstimate | None:
+    def _estimate(self, side: str, fit: ArmFit | None, body: BodyFrame, unseen_down: bool = True) -> ArmEstimate | None:
+        est = self._estimate_fit(side, fit, body, unseen_down)
+        if est is not None and not (math.isfinite(est.angles.shoulder_deg) and math.isfinite(est.angles.elbow_deg)):
+            return None  # never a NaN angle: an arm that cannot be measured is not found
+        return est
+
+    def _estimate_fit(self, side: str, fit: ArmFit | None, body: BodyFrame, unseen_down: bool) -> ArmEstimate | None:
+        if fit is None and unseen_down and self.config.segmentation == "threshold" and self.config.arm_down_when_unseen:
+            # seed-coach §6.2 rule 4: no body pixels beside the torso — the arm hangs at the side,
+            # against the torso (a silhouette cannot tell it from the shirt)
+            r, f = self.config.body, body.face_width
+            s = body.shoulder(side)
+            e = (s[0], s[1] + r.upper_arm * f)
+            h = (s[0], e[1] + r.forearm * f)
+            return ArmEstimate(ArmAngles(0.0, 0.0), ArmPoints(shoulder=_pt(s), elbow=_pt(e), hand=_pt(h)), True)
         if not self.config.kalman:
             if fit is None:
                 return None
