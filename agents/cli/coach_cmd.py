@@ -2,7 +2,7 @@
 
     hearth coach --user NAME [--minutes 20] [--profile typical|frail|fit] [--condition relational|plain]
                  [--choice] [--virtual] [--seed N] [--json] [--data DIR]
-                 [--perception auto|camera|direct] [--camera-hz HZ] [--record FILE.mcap]
+                 [--perception auto|camera|direct] [--vision seed|room|auto] [--camera-hz HZ] [--record FILE.mcap]
                  [--user-events "freeze@300-660,absent@700-760,press:break@900"] [--next-session TEXT]
     hearth coach history --user NAME [--data DIR] [--json]
 
@@ -54,6 +54,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "no press), absent@START-END (out of view), press:BUTTON@T; comma-separated")
     g.add_argument("--next-session", metavar="TEXT", help="the next planned session, for the farewell (e.g. Thursday)")
     g.add_argument("--perception", default="auto", choices=("auto", "camera", "direct"), help=PERCEPTION_HELP)
+    g.add_argument("--vision", default="auto", choices=("seed", "room", "auto"),
+                   help="arm-pose method for --perception camera: seed (threshold, dark curtain), room (background "
+                        "learned from the fixed camera), auto (default: chosen from the first frame)")
     g.add_argument("--camera-hz", type=float, default=10.0, metavar="HZ",
                    help="camera frame rate for --perception camera (default 10; divisors of 20 are exact)")
     g.add_argument("--speech", default="estimate", choices=("estimate", "auto"),
@@ -98,7 +101,7 @@ def _session(args) -> int:
                             camera_hz=args.camera_hz, data=args.data, speech=args.speech, record=args.record,
                             rerun_save=args.rerun_save, rerun_connect=args.rerun_connect,
                             game_selection=args.selection, user_events=args.user_events,
-                            next_session=args.next_session)
+                            next_session=args.next_session, vision=args.vision)
     except CoachRunError as exc:
         print(f"hearth coach: {exc}", file=sys.stderr)
         return 2
