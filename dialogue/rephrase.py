@@ -17,7 +17,7 @@ _Word = tuple[str, int, int]  # (word, start, end) in the utterance
 def rephrase(words: list[_Word], text: str) -> list[_Word]:
     """All rewrites, in the order they depend on each other."""
     out = _in_time_order(_dislocated(_right_hand(words), text), text)
-    out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_done(out)))))))
+    out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
     return _quantifiers(_relatives(_dative_first(_telegraphic(out))))
 
 
@@ -124,6 +124,31 @@ def _wanted_done(words: list[_Word]) -> list[_Word]:
             a, b = words[k][1], words[k + n - 1][2]
             return words[:k] + [("take", a, b)] + words[k + n:j] + words[j + 1:]
     return words
+
+
+_WANTS = frozenset({"want", "wants", "need", "needs", "like", "likes"})
+_DESTINATION_PS = frozenset({"on", "onto", "in", "into", "by", "beside", "next", "near", "under", "behind",
+                             "in front of", "next to", "on top of"})
+
+
+def _wanted_placed(words: list[_Word]) -> list[_Word]:
+    """"Grandma wants her pills on the top shelf", "I'd like the jug on the table": a wish for a
+    thing to be somewhere is the put that makes it so. Only with a destination preposition
+    ("I need the pills from the nightstand" is a fetch, "I want to go" a movement) and a noun
+    phrase between the wish and it."""
+    w = [x[0] for x in words]
+    if any(v in lx.VERBS and v not in ("want", "need") for v in w):
+        return words
+    k = next((k for k, v in enumerate(w) if v in _WANTS and 0 < k <= 3), None)
+    if k is None or k + 2 >= len(w) or not (w[k + 1] in lx.DETERMINERS or w[k + 1] in lx.POSSESSIVES | {"her"}):
+        return words
+    if w[k - 1] in ("you", "u"):  # "would you like the jug on the table?" is a question to answer
+        return words
+    j = next((j for j in range(k + 2, min(len(w), k + 7)) if _is_p(w[j])), None)
+    if j is None or w[j] not in _DESTINATION_PS or j + 1 >= len(w):
+        return words
+    a = words[0][1]
+    return [("put", a, words[k][2])] + words[k + 1:]
 
 
 def _dislocated(words: list[_Word], text: str) -> list[_Word]:

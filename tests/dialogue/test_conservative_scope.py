@@ -126,3 +126,18 @@ def test_there_after_a_place_is_that_place(scene_kb, talk):
     _, out = talk(scene_kb("carehome", holding="MAG"), "go to the round table", "put it there")
     assert [(i.command, i.figure, i.reference) for i in out.instructions] == \
         [("object_movement", "MAG", ("F-table",))], out.reply
+
+
+@pytest.mark.parametrize("mp,utterance,figure,reference", [
+    ("flat", "dad would like his newspaper on the armchair", "PAPER", "F-armchair"),
+    ("carehome", "Nan wants her magazine on the round table", "MAG", "F-table"),
+])
+def test_a_wish_for_a_thing_to_be_somewhere_is_a_put(scene_kb, talk, mp, utterance, figure, reference):
+    out = talk(scene_kb(mp), utterance)[0]
+    assert [(i.command, i.figure, i.reference) for i in out.instructions] == \
+        [("object_movement", figure, (reference,))], out.reply
+
+
+def test_a_wish_for_a_thing_from_somewhere_is_not_a_put(scene_kb, talk):
+    out = talk(scene_kb("flat"), "I need the keys from the hall table")[0]
+    assert all(i.command != "object_movement" for i in out.instructions), out.reply
