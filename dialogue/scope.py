@@ -34,7 +34,8 @@ OFFER = "I can go places, and fetch, carry or put things down for you."
 
 DEVICE_VERBS = frozenset("switch open close shut lock unlock plug unplug dim brighten start boil heat "
                          "microwave unmute mute charge defrost".split())
-DEVICE_WITH_PARTICLE = frozenset({"turn", "put", "flip", "power", "shut", "leave", "keep"})  # "turn X on", "leave it on"
+DEVICE_WITH_PARTICLE = frozenset({"turn", "put", "flip", "power", "shut", "leave", "keep", "get", "have", "want",
+                                   "need", "like"})  # "turn X on", "leave it on", "I want the radio on"
 SEARCH_VERBS = frozenset({"find", "locate", "search", "seek"})
 SEARCH_PHRASES = (("look", "for"), ("search", "for"), ("hunt", "for"), ("look", "around", "for"))
 ACCOMPANY_VERBS = frozenset({"follow", "accompany", "lead", "guide", "escort", "chase"})
@@ -204,6 +205,12 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
         if verb == "turn" and (nxt in ("up", "down") and not _room_after(words[h + 2:], kb)
                                or words[-1] in ("up", "down") and len(words) - h > 2):
             return SWITCH_REPLY  # "turn up the volume", "turn the radio down" (not "turn down the hall")
+    said = list(words)
+    while said and said[-1] in ("please", "now", "thanks", "for", "me", "again", "?", ".", "!"):
+        said.pop()
+    if len(said) - h > 3 and said[-1] in ("on", "off") and said[-2] not in lx.PREPOSITIONS \
+            and said[-2] not in ("it", "them", "that", "this"):
+        return SWITCH_REPLY  # "bring me the radio on" (from "I want the radio on"): a device left on or off
     if verb in ("pull", "draw", "shut", "push") and any(w in DEVICE_OBJECTS for w in words[h + 1:h + 4]):
         return DEVICE_REPLY
     # checking on things, and postures the robot has not got
