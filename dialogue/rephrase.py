@@ -135,7 +135,8 @@ def _wanted_placed(words: list[_Word]) -> list[_Word]:
     """"Grandma wants her pills on the top shelf", "I'd like the jug on the table": a wish for a
     thing to be somewhere is the put that makes it so. Only with a destination preposition
     ("I need the pills from the nightstand" is a fetch, "I want to go" a movement) and a noun
-    phrase between the wish and it."""
+    phrase between the wish and it; "I want/need X on Y" is left alone, as it may name the X
+    that is on Y (the seed's robot asks to confirm "I need the bottle on the coffee table")."""
     w = [x[0] for x in words]
     if any(v in lx.VERBS and v not in ("want", "need") for v in w):
         return words
@@ -144,8 +145,10 @@ def _wanted_placed(words: list[_Word]) -> list[_Word]:
         return words
     if w[k - 1] in ("you", "u"):  # "would you like the jug on the table?" is a question to answer
         return words
-    j = next((j for j in range(k + 2, min(len(w), k + 7)) if _is_p(w[j])), None)
-    if j is None or w[j] not in _DESTINATION_PS or j + 1 >= len(w):
+    if w[k - 1] in ("i", "we") and w[k] in ("want", "need"):  # "I need the bottle on the coffee table" may
+        return words                                          # name the bottle that is there: left to read
+    j = next((j for j in range(k + 2, min(len(w), k + 7)) if _is_p(w[j]) or w[j] in _RELATIVE | _COPULA), None)
+    if j is None or w[j] not in _DESTINATION_PS or j + 1 >= len(w):  # "I want the one that's on …": a restriction
         return words
     a = words[0][1]
     return [("put", a, words[k][2])] + words[k + 1:]

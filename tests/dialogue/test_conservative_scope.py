@@ -146,3 +146,8 @@ def test_a_wish_for_a_thing_from_somewhere_is_not_a_put(scene_kb, talk):
 @pytest.mark.parametrize("utterance", ["I want the radio on", "can I have the telly off please", "I'd like the radio on"])
 def test_a_device_wanted_on_or_off_is_declined_not_fetched(scene_kb, talk, utterance):
     _declined(talk(scene_kb("flat"), utterance)[0])
+
+
+def test_a_wish_with_a_relative_clause_restricts_and_does_not_put(scene_kb, talk):
+    out = talk(scene_kb("flat"), "Dad would like the one that's on the armchair")[0]
+    assert all(i.command != "object_movement" for i in out.instructions), out.reply
