@@ -44,7 +44,8 @@ def test_secured_configs_use_tls_and_usrpwd_and_commit_no_secret():
     operator_rules = [rules[r] for r in policy["rules"]]
     allowed_puts = {k for r in operator_rules if r["permission"] == "allow" and "put" in r["messages"]
                     and "ingress" in r["flows"] for k in r["key_exprs"]}
-    assert allowed_puts == {"hearth/home1/dialogue/utterance", "hearth/home1/coach/button"}  # no wildcard home
+    assert allowed_puts == {"hearth/home1/dialogue/utterance", "hearth/home1/coach/button",
+                            "hearth/home1/coach/start_session"}  # no wildcard home
     assert any(r["permission"] == "deny" and "hearth/home1/action/**" in r["key_exprs"] and "put" in r["messages"]
                for r in operator_rules)
     denied = {k for r in operator_rules if r["permission"] == "deny" and "egress" in r["flows"] for k in r["key_exprs"]}
