@@ -168,6 +168,7 @@ def population():
             for s in POPULATION_SEEDS]
 
 
+@pytest.mark.slow  # seconds, not milliseconds: among the slowest tests of the quick selection
 def test_the_simulated_population_is_as_varied_as_the_study_and_centred_on_it(population):
     """Table 6.3 over 20 sessions: each mean within one of the table's SDs of its mean, each SD
     within a factor 2 of the table's SD (a count the table has at 0 ± 0: mean and SD under 0.5)."""

@@ -96,6 +96,7 @@ async def test_a_scripted_console_session_on_one_bus(home):
     assert f"error: no database agent answered on hearth/{home}/database/history within 0.1 s" in errors
 
 
+@pytest.mark.slow  # seconds, not milliseconds: among the slowest tests of the quick selection
 async def test_at_a_terminal_enter_or_a_command_stops_a_watch(home):
     bus = MemoryBus(home)
     bus.declare_token("dialogue")

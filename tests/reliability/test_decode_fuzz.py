@@ -122,6 +122,7 @@ async def _fuzz(system_, batch) -> dict:
             "restarts": {n: a.stats.restarts for n, a in agents.items()}}
 
 
+@pytest.mark.slow  # seconds, not milliseconds: among the slowest tests of the quick selection
 @settings(max_examples=12, deadline=None, suppress_health_check=list(HealthCheck))
 @given(batch=BATCH)
 def test_fuzzed_payloads_on_every_key_leave_every_agent_answering_and_are_counted(live, batch):

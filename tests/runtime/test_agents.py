@@ -1,6 +1,8 @@
 """Agents and runner: handlers, supervision, restarts, decode fuzzing, clock determinism, shutdown."""
 from __future__ import annotations
 
+import pytest
+
 import asyncio
 import random
 
@@ -85,6 +87,7 @@ def test_dead_task_restarted_with_backoff():
     assert abs(t - (0.1 + 0.2 + 0.4)) < 1e-6  # exponential backoff, measured on the virtual clock
 
 
+@pytest.mark.slow  # seconds, not milliseconds: among the slowest tests of the quick selection
 @settings(max_examples=2000, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(payloads=st.lists(st.binary(max_size=64), min_size=1, max_size=5))
 def test_decode_fuzz_agent_survives_and_counts(payloads):
