@@ -16,7 +16,7 @@ _Word = tuple[str, int, int]  # (word, start, end) in the utterance
 
 def rephrase(words: list[_Word], text: str) -> list[_Word]:
     """All rewrites, in the order they depend on each other."""
-    out = _in_time_order(_dislocated(_right_hand(words), text), text)
+    out = _in_time_order(_dislocated(_right_hand(_after_that(words)), text), text)
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_done(out)))))))
     return _quantifiers(_relatives(out))
 
@@ -47,6 +47,27 @@ def _in_time_order(words: list[_Word], text: str) -> list[_Word]:
             return rest + [then(rest[-1][2])] + clause
         return clause + [then(clause[-1][2])] + rest
     return words
+
+
+_AFTER = frozenset({"that", "this", "which"})
+_NP_START = frozenset({"the", "my", "your", "his", "her", "our", "their", "a", "an"})  # "…, after that the paper"
+
+
+def _after_that(words: list[_Word]) -> list[_Word]:
+    """"…, after that set it on the table" / "and after this put it away": "after that" between two
+    steps is "then". Left alone, "that" reads as a determiner and makes a verb that is also a noun
+    ("set", "place", "leave", "hand") the noun of an NP "that set", so the second step was lost."""
+    out, k = [], 0
+    while k < len(words):
+        w = words[k][0]
+        if (w == "after" and k > 0 and k + 2 < len(words) and words[k + 1][0] in _AFTER
+                and (words[k + 2][0] in lx.VERBS or words[k + 2][0] in _NP_START)):
+            out.append(("then", words[k][1], words[k + 1][2]))
+            k += 2
+            continue
+        out.append(words[k])
+        k += 1
+    return out
 
 
 def _right_hand(words: list[_Word]) -> list[_Word]:
