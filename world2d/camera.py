@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import cv2
 import numpy as np
@@ -54,6 +55,9 @@ HAND_WIDTH = 0.5  # F
 TORSO_HALF_WIDTH = 0.95  # F, chest half-width below the armpits (scaled by build)
 NECK_LENGTH = 0.75  # F, chin to the shoulder line
 HEAD_HALF_HEIGHT = 0.66  # F, drawn face ellipse semi-axis (semi-width is 0.5 F)
+# 8-connected edges: OpenCV anti-aliases only on 8-bit canvases, and the scene was first drawn on a
+# float one, so the detectors' figures were measured on these edges; the blur softens them anyway
+_LINE = cv2.LINE_8
 
 
 class CameraError(ValueError):
@@ -217,7 +221,7 @@ def _draw_face(canvas: np.ndarray, appearance: UserAppearance) -> None:
 
     def ell(cx, cy, ax, ay, level, angle=0.0):
         cv2.ellipse(canvas, (round(hx + cx * f), round(hy + cy * f)), (max(1, round(ax * f)), max(1, round(ay * f))),
-                    angle, 0, 360, float(level), -1, cv2.LINE_AA)
+                    angle, 0, 360, float(level), -1, _LINE)
 
     ell(0, -0.12, 0.55, 0.62, appearance.hair)  # hair cap, the face ellipse covers its lower part
     ell(0, 0.0, 0.5, HEAD_HALF_HEIGHT, skin)
@@ -230,13 +234,13 @@ def _draw_face(canvas: np.ndarray, appearance: UserAppearance) -> None:
         y1, x1 = y0 + h, x0 + w
         if y0 >= 0 and x0 >= 0 and y1 <= canvas.shape[0] and x1 <= canvas.shape[1]:
             region = canvas[y0:y1, x0:x1]
-            region[:] = mask * patch + (1 - mask) * region
+            region[:] = np.clip(mask * patch + (1 - mask) * region + 0.5, 0, 255)
         return
     for sx in (-1, 1):
         ell(sx * 0.2, -0.06, 0.16, 0.09, skin * 0.62)  # eye socket shading
         ell(sx * 0.2, -0.06, 0.09, 0.045, skin * 0.2)  # eye
         cv2.line(canvas, (round(hx + sx * 0.08 * f), round(hy - 0.2 * f)), (round(hx + sx * 0.32 * f), round(hy - 0.22 * f)),
-                 float(skin * 0.3), max(1, round(0.045 * f)), cv2.LINE_AA)  # brow
+                 float(skin * 0.3), max(1, round(0.045 * f)), _LINE)  # brow
     ell(0, 0.1, 0.06, 0.13, skin * 0.8)  # nose shading
     ell(0, 0.2, 0.09, 0.035, skin * 0.55)  # nostrils
     ell(0, 0.36, 0.17, 0.045, skin * 0.35)  # mouth
@@ -258,46 +262,67 @@ def _draw_user(canvas: np.ndarray, left: ArmAngles, right: ArmAngles,
                       p(cx + sh_half, sy - 0.28 * f * b), p(cx + torso_half, sy + 0.5 * f),
                       p(cx + torso_half * 1.12, bottom), p(cx - torso_half * 1.12, bottom),
                       p(cx - torso_half, sy + 0.5 * f), p(cx - sh_half, sy - 0.28 * f * b)], np.int32)
-    cv2.fillPoly(canvas, [torso], float(appearance.clothing), cv2.LINE_AA)
+    cv2.fillPoly(canvas, [torso], float(appearance.clothing), _LINE)
     cv2.rectangle(canvas, p(cx - 0.3 * f, sy - (NECK_LENGTH + 0.4) * f), p(cx + 0.3 * f, sy - 0.35 * f),
                   float(appearance.skin * 0.92), -1)  # neck
     geos = (arm_geometry(left, "left", appearance), arm_geometry(right, "right", appearance))
     for geo in geos:
         sh, el, ha = geo.shoulder, geo.elbow, geo.hand
-        cv2.line(canvas, p(*sh), p(*el), float(appearance.clothing), max(1, round(UPPER_ARM_THICK * f * b)), cv2.LINE_AA)
+        cv2.line(canvas, p(*sh), p(*el), float(appearance.clothing), max(1, round(UPPER_ARM_THICK * f * b)), _LINE)
         # forearm ends at the wrist; the hand ellipse is centred on the hand point
         wrist = np.array(el) + (np.array(ha) - np.array(el)) * (1.0 - 0.5 * HAND_LENGTH / FOREARM)
         cv2.line(canvas, p(*el), p(*wrist), float(appearance.clothing * 0.97), max(1, round(FOREARM_THICK * f * b)),
-                 cv2.LINE_AA)
+                 _LINE)
         ang = math.degrees(math.atan2(ha[1] - el[1], ha[0] - el[0]))
         cv2.ellipse(canvas, p(*ha), (max(1, round(0.5 * HAND_LENGTH * f)), max(1, round(0.5 * HAND_WIDTH * f))),
-                    ang, 0, 360, float(appearance.skin), -1, cv2.LINE_AA)
+                    ang, 0, 360, float(appearance.skin), -1, _LINE)
     _draw_face(canvas, appearance)
     return geos
 
 
+NOISE_BANK_SEED = 20141  # the fixed sample of sensor noise every camera reads from (see _noise_bank)
+
+
+@lru_cache(maxsize=4)
+def _noise_bank(height: int, width: int) -> np.ndarray:
+    """Unit Gaussian noise, twice the frame in each direction, drawn once per frame size.
+
+    A fresh 640×480 Gaussian field costs ≈ 3 ms, half of a frame; a frame instead reads a window
+    at an offset drawn from its own generator (≈ 0.3 million distinct windows). Within a frame the
+    pixels stay independent N(0, 1) samples; consecutive frames read different, unrelated windows.
+    The bank is the same for every camera: a seed picks the windows (and the curtain's folds).
+    """
+    bank = np.random.default_rng(NOISE_BANK_SEED).standard_normal((2 * height, 2 * width), dtype=np.float32)
+    bank.setflags(write=False)
+    return bank
+
+
 def _finish(canvas: np.ndarray, settings: CameraSettings, rng: np.random.Generator) -> np.ndarray:
-    """Lighting (gain and a left–right gradient), optics blur, sensor noise, 8-bit quantisation."""
-    # in place on float32 buffers: the same operations in the same order as the plain expressions
-    # img * gain + noise * σ, clip(img + 0.5), so the same bytes, without five frame-sized temporaries
-    img = cv2.GaussianBlur(canvas, (0, 0), settings.blur_sigma_px) if settings.blur_sigma_px > 0 else canvas.copy()
-    gain = settings.gain * (1.0 + settings.gain_gradient * np.linspace(-1.0, 1.0, settings.width, dtype=np.float32))
-    np.multiply(img, gain[None, :], out=img)
-    if settings.noise_sigma > 0:
-        noise = rng.standard_normal(img.shape, dtype=np.float32)
-        np.multiply(noise, np.float32(settings.noise_sigma), out=noise)
-        np.add(img, noise, out=img)
-    np.add(img, np.float32(0.5), out=img)
-    np.clip(img, 0, 255, out=img)
-    return img.astype(np.uint8)
+    """Optics blur, lighting (gain and a left–right gradient), sensor noise, 8-bit quantisation.
+
+    The scene is drawn and blurred in 8 bits (a quantisation step of ½ grey level under noise of
+    σ ≈ 6); lighting, noise, rounding and saturation then take one or two passes over the frame.
+    """
+    img = cv2.GaussianBlur(canvas, (0, 0), settings.blur_sigma_px) if settings.blur_sigma_px > 0 else canvas
+    if settings.gain != 1.0 or settings.gain_gradient != 0.0:
+        gain = settings.gain * (1.0 + settings.gain_gradient * np.linspace(-1.0, 1.0, settings.width, dtype=np.float32))
+        img = np.multiply(img, gain[None, :], dtype=np.float32)
+    if settings.noise_sigma <= 0:
+        return img.copy() if img.dtype == np.uint8 else cv2.add(img, 0.0, dtype=cv2.CV_8U)
+    h, w = img.shape
+    dy, dx = rng.integers(0, h + 1), rng.integers(0, w + 1)
+    noise = _noise_bank(h, w)[dy:dy + h, dx:dx + w]
+    return cv2.addWeighted(img, 1.0, noise, float(settings.noise_sigma), 0.0, dtype=cv2.CV_8U)  # rounds, saturates
 
 
 def _backdrop(settings: CameraSettings, rng: np.random.Generator) -> np.ndarray:
-    """Black curtain: a dark level with soft vertical folds."""
+    """Black curtain: a dark level with soft vertical folds (an 8-bit canvas to draw on)."""
     x = np.arange(settings.width, dtype=np.float32)
     phase = rng.uniform(0, 2 * np.pi)
     folds = 1.0 + 0.25 * np.sin(x / 23.0 + phase) * np.sin(x / 71.0 + 2 * phase)
-    return np.broadcast_to(settings.backdrop * folds, (settings.height, settings.width)).astype(np.float32).copy()
+    canvas = np.empty((settings.height, settings.width), np.uint8)
+    canvas[:] = np.clip(np.rint(settings.backdrop * folds), 0, 255).astype(np.uint8)
+    return canvas
 
 
 def render_user(left: ArmAngles, right: ArmAngles, *, appearance: UserAppearance = UserAppearance(),
@@ -321,32 +346,11 @@ def render_empty(settings: CameraSettings = CameraSettings(), rng: np.random.Gen
     return RenderedFrame(image=_finish(_backdrop(settings, rng), settings, rng), truth=None)
 
 
-class _Drawn:
-    """The random numbers one frame takes, drawn ahead: the curtain's phase, then the sensor noise.
-
-    Stands in for the generator in ``_backdrop`` and ``_finish``, which ask for exactly these.
-    """
-
-    def __init__(self, rng: np.random.Generator, shape: tuple[int, int], noise: bool) -> None:
-        self.phase = rng.uniform(0, 2 * np.pi)
-        self.noise = rng.standard_normal(shape, dtype=np.float32) if noise else None
-
-    def uniform(self, low, high):
-        return self.phase
-
-    def standard_normal(self, shape, dtype=np.float32):
-        if self.noise is None or self.noise.shape != tuple(shape):
-            raise RuntimeError("drawn-ahead noise does not match the frame")  # a bug, not bad input
-        return self.noise
-
-
 class UserCamera:
     """A seeded camera on one user: each ``render`` call draws a fresh noise sample.
 
-    With ``prefetch`` the next frame's random numbers (a 640×480 Gaussian field costs ≈ 3 ms, about
-    half of a frame) are drawn on a worker thread while the caller does other work (numpy draws
-    without holding the GIL); they come from the same generator in the same order, so the frames are
-    the same bytes as without it.
+    ``prefetch`` is accepted for older callers and ignored: the noise now comes from a shared bank
+    (``_noise_bank``), so there is nothing left worth drawing ahead on a second thread.
     """
 
     def __init__(self, appearance: UserAppearance = UserAppearance(), settings: CameraSettings = CameraSettings(),
@@ -354,32 +358,11 @@ class UserCamera:
         self.appearance = appearance
         self.settings = settings
         self._rng = np.random.default_rng(seed)
-        self._pool = None
-        self._next = None
-        if prefetch:
-            from concurrent.futures import ThreadPoolExecutor
-
-            self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="camera-noise")
-
-    def _draw(self) -> _Drawn:
-        return _Drawn(self._rng, (self.settings.height, self.settings.width), self.settings.noise_sigma > 0)
 
     def render(self, left: ArmAngles, right: ArmAngles, *, present: bool = True) -> RenderedFrame:
-        rng = self._rng
-        if self._pool is not None:
-            rng = self._next.result() if self._next is not None else self._draw()
-            self._next = None
-        frame = render_empty(self.settings, rng) if not present else \
-            render_user(left, right, appearance=self.appearance, settings=self.settings, rng=rng)
-        if self._pool is not None:
-            self._next = self._pool.submit(self._draw)
-        return frame
+        if not present:
+            return render_empty(self.settings, self._rng)
+        return render_user(left, right, appearance=self.appearance, settings=self.settings, rng=self._rng)
 
     def close(self) -> None:
-        """Stop the worker thread (prefetch only); the camera renders without it afterwards."""
-        if self._pool is not None:
-            if self._next is not None:
-                self._next.result()
-                self._next = None
-            self._pool.shutdown(wait=True)
-            self._pool = None
+        """Nothing to release; kept so callers can close any camera."""

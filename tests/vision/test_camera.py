@@ -70,7 +70,9 @@ def test_real_haar_cascade_finds_the_drawn_face(cascade, render, face_width, gai
     x, y, w, h = faces[0] * 2
     fx, fy, fw, fh = frame.truth.face_box
     assert abs((x + w / 2) - (fx + fw / 2)) < 0.15 * fw and abs((y + h / 2) - (fy + fh / 2)) < 0.2 * fh
-    assert 1.2 < w / fw < 1.5
+    # the cascade's box is 1.2–1.65 face widths: it grows in 1.1× scale steps, so the noise sample
+    # moves it by a step or two (over 30 seeds: 1.23–1.63 at widths 38–50 px)
+    assert 1.2 < w / fw < 1.65
 
 
 def test_no_face_on_the_empty_curtain(cascade):
@@ -120,14 +122,30 @@ def test_frame_is_640x480_uint8_grayscale(render):
     assert cv2.mean(img)[0] < 80  # mostly curtain
 
 
-def test_prefetching_camera_draws_the_same_bytes():
+def test_seeded_camera_repeats_its_frames_and_seeds_differ():
     from world2d.camera import UserCamera as Cam
 
-    plain, ahead = Cam(seed=3), Cam(seed=3, prefetch=True)
-    try:
-        for present in (True, True, False, True, False, True):
-            a = plain.render(ArmAngles(90, 0), ArmAngles(45, 30), present=present).image
-            b = ahead.render(ArmAngles(90, 0), ArmAngles(45, 30), present=present).image
-            assert np.array_equal(a, b)
-    finally:
-        ahead.close()
+    first, again, other = Cam(seed=3), Cam(seed=3), Cam(seed=4)
+    for present in (True, True, False, True):
+        a = first.render(ArmAngles(90, 0), ArmAngles(45, 30), present=present).image
+        b = again.render(ArmAngles(90, 0), ArmAngles(45, 30), present=present).image
+        c = other.render(ArmAngles(90, 0), ArmAngles(45, 30), present=present).image
+        assert np.array_equal(a, b) and not np.array_equal(a, c)
+
+
+def test_sensor_noise_has_the_set_sigma_and_is_fresh_every_frame():
+    import world2d.camera as cam
+
+    settings = CameraSettings(backdrop=100.0, blur_sigma_px=0.0, noise_sigma=6.0)
+    rng = np.random.default_rng(5)
+    clean = cam._backdrop(settings, np.random.default_rng(0)).astype(np.float64)
+    noises = []
+    for _ in range(3):
+        canvas = cam._backdrop(settings, np.random.default_rng(0))  # same curtain, fresh noise
+        noises.append(cam._finish(canvas, settings, rng).astype(np.float64) - clean)
+    for n in noises:
+        assert abs(n.mean()) < 0.1 and abs(n.std() - 6.0) < 0.15
+        # neighbouring pixels independent: no spatial correlation in one frame
+        assert abs(np.corrcoef(n[:, :-1].ravel(), n[:, 1:].ravel())[0, 1]) < 0.02
+    # consecutive frames do not repeat one noise pattern
+    assert abs(np.corrcoef(noises[0].ravel(), noises[1].ravel())[0, 1]) < 0.02
