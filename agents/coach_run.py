@@ -168,7 +168,8 @@ def coach_agents(bus, clock, opts: CoachOptions) -> dict:
                                                        watch_obstacles=False)),
     }
     if camera:
-        agents["perception"] = PerceptionAgent(bus, clock, PerceptionAgentConfig(vision=opts.vision, body="renderer"))
+        agents["perception"] = PerceptionAgent(bus, clock, PerceptionAgentConfig(vision=opts.vision, body="renderer",
+                                                                                overlap=True))
     if opts.rerun_save or opts.rerun_connect:
         from agents.inspector import InspectorAgent, InspectorConfig
 

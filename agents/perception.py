@@ -6,7 +6,10 @@ Listens to the world's camera (``world/camera``) or reads a real camera / video 
 ``skills.activity.ArmPoseEstimator``; this module only decodes frames and binds it to keys.
 
 Frames are processed on the event loop: ≈ 3–5 ms each (one full-frame face search, ≈ 25 ms, when a
-user first appears), and handing them to a thread would let the virtual clock run ahead of them.
+user first appears). With ``overlap`` (the simulated coach session) a world frame is recognised on
+a worker thread while the loop goes on (the world draws the next frame meanwhile, on the other
+core) and its arm state is published when the next frame arrives, after waiting for it: one camera
+period late, like a real camera's latency, and at the same virtual instant on every run of a seed.
 The camera subscription keeps only the newest frame, so a slow consumer skips frames rather than
 falling behind.
 """
@@ -36,6 +39,7 @@ class PerceptionAgentConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=T
     body: str = "human"  # body proportions: "human" (anthropometric) or "renderer" (world2d.camera's figure)
     kalman: bool = False  # Kalman filtering of hands and elbows (seed §4.5; on by default for motion)
     loop_file: bool = False  # restart a video file at its end
+    overlap: bool = False  # world frames: recognise on a worker thread, publish one frame late (see on_camera)
 
     def __post_init__(self) -> None:
         if self.body not in ("human", "renderer"):
@@ -84,6 +88,8 @@ class PerceptionAgent(Agent):
         self.bad_frames = 0  # frames dropped as malformed
         self._file_seq = 0
         self._vision_logged: str | None = None
+        self._pool = None  # overlap: the recognition thread
+        self._pending = None  # overlap: (future of the estimator's result, frame_seq) not yet published
 
     @on(W.CAMERA, maxsize=1)
     async def on_camera(self, msg: W.CameraFrame) -> None:
@@ -95,20 +101,48 @@ class PerceptionAgent(Agent):
             self.bad_frames += 1
             self.log.warning("perception.bad_frame", frame_seq=msg.frame_seq, reason=str(exc))
             return
-        self._process(img, msg.frame_seq)
+        if not self.config.overlap:
+            self._process(img, msg.frame_seq)
+            return
+        if self._pool is None:
+            from concurrent.futures import ThreadPoolExecutor
+
+            self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="perception")
+        self._publish_pending()  # waits for the previous frame: results go out in frame order
+        self._pending = (self._pool.submit(self._estimate, img), msg.frame_seq)
+
+    def _estimate(self, img: np.ndarray):
+        """The estimator's result, or the ArmPoseError it raised (worker thread: nothing is published here)."""
+        try:
+            return self.estimator.process(img)
+        except ArmPoseError as exc:
+            return exc
+
+    def _publish_pending(self) -> None:
+        if self._pending is not None:
+            future, frame_seq = self._pending
+            self._pending = None
+            self._publish(future.result(), frame_seq)
 
     def _process(self, img: np.ndarray, frame_seq: int) -> None:
-        try:
-            result = self.estimator.process(img)
-        except ArmPoseError as exc:
+        self._publish(self._estimate(img), frame_seq)
+
+    def _publish(self, result, frame_seq: int) -> None:
+        if isinstance(result, ArmPoseError):
             self.bad_frames += 1
-            self.log.warning("perception.bad_frame", frame_seq=frame_seq, reason=str(exc))
+            self.log.warning("perception.bad_frame", frame_seq=frame_seq, reason=str(result))
             return
         self.frames += 1
         if self.estimator.vision != self._vision_logged and self.estimator.vision is not None:
             self._vision_logged = self.estimator.vision
             self.log.info("perception.vision", path=self._vision_logged, chosen=self.config.vision == "auto")
         self.publish(PER.ARM_POSE, result.to_message(frame_seq=frame_seq))
+
+    async def teardown(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)  # the last frame's result is dropped: the session has ended
+            self._pool = None
+            self._pending = None
 
     async def run(self) -> None:
         """Read frames from a device or file when ``source`` is not the world's camera."""

@@ -128,7 +128,7 @@ class WorldAgent(Agent):
         if self._camera is None:
             from world2d.camera import UserCamera
 
-            self._camera = UserCamera(seed=self.config.seed, prefetch=True)  # next frame's noise on a second core
+            self._camera = UserCamera(seed=self.config.seed)
         left, right, present = self._user
         frame = self._camera.render(left, right, present=present)
         if self.config.camera_encoding == "mono8":

@@ -118,3 +118,30 @@ def test_bad_config_and_frames_are_rejected_with_messages():
         decode_frame(W.CameraFrame(width=4, height=4, encoding="mono8", data=b"\x00" * 3))
     with pytest.raises(ValueError, match="encoding"):
         decode_frame(W.CameraFrame(width=4, height=4, encoding="jpeg", data=b""))
+
+
+def test_overlapped_recognition_publishes_each_frame_when_the_next_arrives_with_the_same_result(home):
+    cam = UserCamera(settings=CameraSettings(noise_sigma=6.0), seed=4)
+    poses = [(LEFT, RIGHT), (ArmAngles(45.0, 0.0), ArmAngles(90.0, 0.0)), (LEFT, ArmAngles(135.0, 0.0))]
+    frames = [frame_msg(cam.render(left, right).image, i + 1, "mono8") for i, (left, right) in enumerate(poses)]
+
+    def session(overlap: bool):
+        async def main(clock):
+            async with Harness(MemoryBus(home), clock) as h:
+                agent = PerceptionAgent(h.bus, clock, PerceptionAgentConfig(overlap=overlap))
+                await h.start(agent)
+                seen = []  # arm-state frame numbers published by the time each frame has been handled
+                for f in frames:
+                    h.publish(W.CAMERA, f)
+                    await clock.sleep(0.1)  # virtual: returns once every task is idle
+                    seen.append([m.frame_seq for m in h.outputs[PER.ARM_POSE.key]])
+                return seen, list(h.outputs[PER.ARM_POSE.key])
+        return run_virtual(main)
+
+    plain_seen, plain = session(False)
+    late_seen, late = session(True)
+    assert plain_seen == [[1], [1, 2], [1, 2, 3]]
+    assert late_seen == [[], [1], [1, 2]]  # one frame late: the last waits for a frame that never comes
+    for a, b in zip(plain, late):
+        assert (a.frame_seq, a.left, a.right, a.face) == (b.frame_seq, b.left, b.right, b.face)
+    assert all(close(s.left, left) and close(s.right, right) for s, (left, right) in zip(late, poses))
