@@ -211,6 +211,7 @@ def run_summary(opts: CoachOptions, agents: dict, watch, ended) -> dict:
         "pipeline": {
             "camera_frames": world._frame_seq,
             "perception_frames": perception.frames if perception is not None else 0,
+            "perception_in_flight": perception.in_flight if perception is not None else 0,  # the last frame
             "perception_bad_frames": perception.bad_frames if perception is not None else 0,
             "user_steps": agents["user_sim"].steps,
             "button_presses": len(agents["user_sim"].presses),

@@ -111,6 +111,11 @@ class PerceptionAgent(Agent):
         self._publish_pending()  # waits for the previous frame: results go out in frame order
         self._pending = (self._pool.submit(self._estimate, img), msg.frame_seq)
 
+    @property
+    def in_flight(self) -> int:
+        """Frames handed to the recognition thread whose arm state is not published yet (overlap: 0 or 1)."""
+        return int(self._pending is not None)
+
     def _estimate(self, img: np.ndarray):
         """The estimator's result, or the ArmPoseError it raised (worker thread: nothing is published here)."""
         try:

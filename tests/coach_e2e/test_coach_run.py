@@ -24,7 +24,9 @@ def test_a_short_session_through_camera_and_perception_drives_the_physical_bandi
     pipe, m = doc["pipeline"], doc["measures"]
     assert doc["perception"] == "camera" and doc["camera_hz"] == 5.0 and doc["embodiment"] == "physical"
     assert pipe["camera_frames"] == pytest.approx(5.0 * doc["sim_seconds"], rel=0.05), "5 frames per clock second"
-    assert pipe["perception_frames"] == pipe["camera_frames"] and pipe["perception_bad_frames"] == 0
+    # recognition overlaps the next frame: the last one may still be on its thread as the session ends
+    assert pipe["perception_frames"] + pipe["perception_in_flight"] == pipe["camera_frames"]
+    assert pipe["perception_bad_frames"] == 0
     assert m["workout"]["completed"] >= 10 and m["workout"]["failures"] == 0
     assert 1.5 <= m["workout"]["time_to_completion_s"] <= 4.0, "seen through the camera, near Table 6.3's 2.18 s"
     assert 3.5 <= m["workout"]["seconds_per_exercise"] <= 8.0
