@@ -12,9 +12,10 @@ Perception (``CoachOptions.perception``) — the vision pipeline is what costs t
 often 3–6× slower in wall time):
 
 * ``camera``: user_sim's arm angles → the world renders 640×480 frames at ``camera_hz`` (raw
-  ``mono8`` in process, no PNG) → the perception agent recognises them → the coach; ≈ 10 ms per
-  frame in all (render ≈ 7, recognition ≈ 3). A 2-minute session: 11 s at 10 Hz, 6 s at 5 Hz;
-  20 minutes: ≈ 140 s at 10 Hz, ≈ 70 s at 5 Hz.
+  ``mono8`` in process, no PNG) → the perception agent recognises them → the coach; ≈ 5 ms CPU
+  per frame in all (render ≈ 1, recognition ≈ 4; recognition runs on a second thread, overlapping
+  the next frame, when a core is free). A 2-minute session: ≈ 5.5 s at 10 Hz; 20 minutes: ≈ 65 s
+  CPU at 10 Hz.
 * ``direct``: user_sim publishes its true angles as the arm state, camera and vision skipped
   (labelled: header source ``user_sim``, ``face_detected`` False). 20 minutes ≈ 2.6 s.
 * ``auto`` (default): ``camera`` for sessions up to ``CAMERA_AUTO_MAX_MIN`` minutes (≤ 30 s at

@@ -13,6 +13,10 @@ is deterministic for a seed, and follows skin brightness and lighting like the r
 ``UserAppearance.face_patch`` composites a real photographed face (any grayscale array) instead,
 for callers that have one; none ships offline in this environment's packages, so it is optional.
 
+Speed (≈ 1 ms a frame): the scene is drawn and blurred on an 8-bit canvas, and the sensor noise
+is a window, at a seeded offset, of one fixed bank of Gaussian samples (``_noise_bank``) instead of
+a fresh 640×480 draw (≈ 3 ms); noise, rounding and saturation take one pass.
+
 Body proportions are in units of the drawn face width ``F`` and follow adult anthropometry loosely
 (shoulder joints 1.2 F from the midline, upper arm 2.1 F, elbow to hand centre 2.3 F). A seated
 user with arms spread fits the frame up to F ≈ 50 px (vision-facts: ≈ 56 px); ``face_width_px``
@@ -347,14 +351,10 @@ def render_empty(settings: CameraSettings = CameraSettings(), rng: np.random.Gen
 
 
 class UserCamera:
-    """A seeded camera on one user: each ``render`` call draws a fresh noise sample.
-
-    ``prefetch`` is accepted for older callers and ignored: the noise now comes from a shared bank
-    (``_noise_bank``), so there is nothing left worth drawing ahead on a second thread.
-    """
+    """A seeded camera on one user: each ``render`` call reads a fresh window of sensor noise."""
 
     def __init__(self, appearance: UserAppearance = UserAppearance(), settings: CameraSettings = CameraSettings(),
-                 seed: int = 0, prefetch: bool = False) -> None:
+                 seed: int = 0) -> None:
         self.appearance = appearance
         self.settings = settings
         self._rng = np.random.default_rng(seed)
@@ -363,6 +363,3 @@ class UserCamera:
         if not present:
             return render_empty(self.settings, self._rng)
         return render_user(left, right, appearance=self.appearance, settings=self.settings, rng=self._rng)
-
-    def close(self) -> None:
-        """Nothing to release; kept so callers can close any camera."""
