@@ -42,5 +42,3 @@ class RecentReferences:
     def candidates(self, utterance: int, accept: Callable[[str], bool]) -> tuple[str, ...]:
         return tuple(gid for gid in self.recent(utterance) if accept(gid))
 
-    def as_list(self) -> list[list]:
-        return [[u, gid] for u, gid in self.entries]

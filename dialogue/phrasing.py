@@ -113,10 +113,6 @@ def describe_candidates(kb: KnowledgeBase, noun: str, cands: Sequence[str]) -> l
     return describe(kb, noun, cands, place_name=lambda gid: name(kb, gid))
 
 
-def name_from_label(label: str) -> str:
-    return "your " + label[3:] if label.startswith("my ") else f"the {label}"
-
-
 def spoken_order(kb: KnowledgeBase, noun: str, cands: Sequence[str]) -> tuple[str, ...]:
     """The candidates in the order the question lists them: as ranked, except that the one
     described as "the other one" comes last among those shown ("…, the bedroom door or the other
