@@ -20,6 +20,7 @@ rows repeat both on harsher rooms (no target: they show where the method starts 
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -213,7 +214,7 @@ def _run(args) -> list[dict]:
                    skip_missing=True)
     still = score(run_sessions(RENDER_OURS, moving, cascade)[0], skip_missing=True)
 
-    real_rows = _real_rows(args, cascade) if args.real_sessions > 0 else []
+    real_rows = _real_rows(args, cascade) if args.real_sessions > 0 and _have_real_faces() else []
     acc, acc_b = score(ours_lib), score(base_lib)
     err_h, acc_h = score(human_rand), score(human_lib)
     err, err_b, err_f = score(ours_rand), score(base_rand), score(far_rand)
@@ -244,6 +245,17 @@ def _run(args) -> list[dict]:
                "farthest-from-shoulder hand pixel (vision-facts.md)", "lower", None,
                definition="hand estimate more than half a face width from the true hand centre"),
     ] + real_rows
+
+
+def _have_real_faces() -> bool:
+    """The real-face set is built from photos bundled in scikit-image, a dev extra: say so, once."""
+    try:
+        import skimage.data  # noqa: F401
+    except ImportError:
+        print("hearth bench vision: the real-face set needs scikit-image (pip install -e '.[dev]'); "
+              "reporting the renderer's frames only", file=sys.stderr)
+        return False
+    return True
 
 
 def _real_rows(args, cascade) -> list[dict]:
