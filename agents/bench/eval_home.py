@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import math
 import time
-import tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -105,13 +104,10 @@ STATUSES = ("succeeded", "failed", "none")
 
 def load_tasks(path: str | Path, split: str | None = None) -> list[tuple[str, Task]]:
     """(split, task) pairs of one file; raises ``TaskError`` naming the file and the task."""
+    from agents.bench.language_corpus import read_toml
+
     p = Path(path)
-    try:
-        raw = tomllib.loads(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise TaskError(f"{p}: cannot read ({exc.strerror or exc})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise TaskError(f"{p}: not valid TOML ({exc})") from None
+    raw = read_toml(p, TaskError, "task file")
     entries = raw.get("task", [])
     if set(raw) - {"task"} or not isinstance(entries, list):
         raise TaskError(f"{p}: only [[task]] tables are allowed at the top level")

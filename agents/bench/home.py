@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from agents.runtime.ports import free_port, wait_listening_blocking
+from agents.runtime.ports import free_port, stop_processes, wait_listening_blocking
 
 DEFAULT_SCENARIOS = ("t8_2_run1", "t8_2_run4", "t8_7_run1", "t9_4_run1", "t9_4_run2", "t9_4_run3",
                      "ch10_which_medicine", "ch10_confirm_bottle")
@@ -105,15 +105,7 @@ class Cluster:
         p.wait(10)
 
     def close(self) -> None:
-        for p in self.procs.values():
-            if p.poll() is None:
-                p.send_signal(signal.SIGTERM)
-        for p in self.procs.values():
-            try:
-                p.wait(5)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait(5)
+        stop_processes(self.procs.values())
 
 
 async def wait_alive(bus, agents=AGENTS, timeout_s: float = 60.0) -> set[str]:

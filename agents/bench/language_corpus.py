@@ -41,6 +41,16 @@ _OBJECT_FACT_KEYS = {"on", "in", "room", "held", "held_by"}
 _ROBOT_FACT_KEYS = {"room", "holding"}
 
 
+def read_toml(path: Path, error: type[Exception], what: str = "file") -> dict:
+    """A TOML file as a dict; ``error`` (one line naming the file) when it cannot be read or parsed."""
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise error(f"{path}: cannot read {what} ({exc.strerror or exc})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{path}: not valid TOML ({exc})") from None
+
+
 class CorpusError(ValueError):
     """A corpus file or item breaks the format; the message names the file and the item."""
 
@@ -124,12 +134,7 @@ def load_corpus(paths: list[str | Path] | str | Path) -> Corpus:
     seen: dict[str, str] = {}
     for path in paths:
         path = Path(path)
-        try:
-            raw = tomllib.loads(path.read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise CorpusError(f"{path}: cannot read corpus file ({exc.strerror or exc})") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise CorpusError(f"{path}: not valid TOML ({exc})") from None
+        raw = read_toml(path, CorpusError, "corpus file")
         head = raw.get("corpus", {})
         split = head.get("split", "")
         for src in head.get("sources", []):

@@ -85,3 +85,19 @@ def wait_listening_blocking(port: int, timeout: float = 30.0, proc=None) -> None
             if time.monotonic() > deadline:
                 raise TimeoutError(f"nothing listens on {port} after {timeout} s") from None
             time.sleep(0.02)
+
+
+def stop_processes(procs, timeout: float = 5.0) -> None:
+    """SIGTERM every live ``Popen`` at once (so they shut down in parallel), then reap each,
+    SIGKILLing one that has not exited within ``timeout`` seconds."""
+    import subprocess
+
+    for p in procs:
+        if p.poll() is None:
+            p.terminate()
+    for p in procs:
+        try:
+            p.wait(timeout)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait(timeout)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -13,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from agents.runtime.ports import free_port, wait_listening_blocking
+from agents.runtime.ports import free_port, stop_processes, wait_listening_blocking
 
 from .wire import Client
 
@@ -46,15 +45,7 @@ class Processes:
         return (self.logs / f"{name}.log").read_text(errors="replace")
 
     def close(self) -> None:
-        for p in self.procs.values():
-            if p.poll() is None:
-                p.send_signal(signal.SIGTERM)
-        for p in self.procs.values():
-            try:
-                p.wait(5)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait(5)
+        stop_processes(self.procs.values())
 
 
 def wait_alive(client: Client, names: set[str], timeout: float = 60.0) -> None:
