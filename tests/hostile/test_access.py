@@ -96,20 +96,24 @@ def test_an_operator_never_receives_camera_frames_or_health_records_but_a_caregi
                                                                                           "user": "Nancy"})))
     try:
         seen: list[dict] = []  # everything the operator's "**" subscription delivered
-        got = None
-        deadline = time.monotonic() + 10
-        while got is None and time.monotonic() < deadline:  # until the subscriptions are in place at the router
+        got = alert = None
+        deadline = time.monotonic() + 60
+        # until both subscriptions are in place at the router (each is declared on its own link)
+        while (got is None or alert is None) and time.monotonic() < deadline:
             robot.put(f"hearth/{a}/world/camera", msgpack.packb({"type": "CameraFrame", "width": 2, "height": 1,
                                                                  "encoding": "mono8", "data": b"\x00\x01"}))
             robot.put(f"hearth/{a}/database/record", msgpack.packb({"type": "RecordEvent", "kind": "exercise"}))
             robot.put(f"hearth/{a}/coach/alert", msgpack.packb({"type": "CoachAlert", "text": "tired"}))
             robot.put(f"hearth/{a}/dialogue/reply", msgpack.packb({"type": "SpokenReply", "turn": 1, "text": "Okay."}))
             try:
-                got, _ = wait_for(op_all, lambda m: seen.append(m) or m.get("type") == "SpokenReply", 0.5)
+                if got is None:
+                    got, _ = wait_for(op_all, lambda m: seen.append(m) or m.get("type") == "SpokenReply", 0.5)
+                if alert is None:
+                    alert, _ = wait_for(care_alerts, lambda m: m.get("type") == "CoachAlert", 0.5)
             except TimeoutError:
                 pass
         assert got is not None, "the operator reads ordinary events"
-        wait_for(care_alerts, lambda m: m.get("type") == "CoachAlert", 10)
+        assert alert is not None, "the caregiver reads alerts"
         # the robot sent frame, record and alert before each reply on one link: had they passed, they would be here
         seen += drain(op_all)
         assert {m["type"] for m in seen} == {"SpokenReply"}, [m["type"] for m in seen]
