@@ -82,15 +82,19 @@ async def test_killing_the_database_agent_at_random_moments_never_loses_an_ackno
                 if ev.alive:
                     return
 
+        more_acked = asyncio.Condition()
+
         async def collect():
             async for s in results:
                 if s.msg.stored:
-                    acked.append(s.msg)
+                    async with more_acked:
+                        acked.append(s.msg)
+                        more_acked.notify_all()
 
         async def until_acked(n: int) -> None:
             """Until at least ``n`` records are acknowledged (a loaded machine writes slowly)."""
-            while len(acked) < n:
-                await asyncio.sleep(0.05)
+            async with more_acked:
+                await more_acked.wait_for(lambda: len(acked) >= n)
 
         collector = asyncio.ensure_future(collect())
         proc = children.spawn(*db_args)
