@@ -243,14 +243,11 @@ def _check_config(where: str, agent: str, config: dict) -> None:
         cls = agent_class(agent)
     except UnknownAgent:
         return  # reported by unavailable_agents() with the import error
-    config_type = getattr(cls, "Config", None)
-    if config_type is None:
-        if config:
-            raise LayoutError(f"{where}: config for {agent!r}, which takes no configuration")
-        return
+    from agents.runtime.launch import agent_config
+
     try:
-        msgspec.convert(json.loads(json.dumps(config)), config_type)  # what `agent run --config` will do
-    except msgspec.ValidationError as exc:
+        agent_config(agent, cls, json.loads(json.dumps(config)))  # as `agent run --config` will read it
+    except ValueError as exc:  # msgspec.ValidationError is a ValueError too
         raise LayoutError(f"{where}: config for {agent!r}: {exc}") from None
 
 

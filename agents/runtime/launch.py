@@ -46,15 +46,21 @@ def check_listen(endpoints, insecure_public: bool) -> None:
 STATUS_PERIOD_S = 1.0  # each agent's system/status report (hearth up and hearth operator agents read it)
 
 
+def agent_config(name: str, cls, data):
+    """``data`` (JSON-shaped, from ``--config`` or a layout table) as agent ``cls``'s ``Config``; None
+    for no data. ValueError if the agent takes no configuration, ``msgspec.ValidationError`` if
+    the data does not fit its Config."""
+    if not data:
+        return None
+    cfg_type = getattr(cls, "Config", None)
+    if cfg_type is None:
+        raise ValueError(f"agent {name!r} takes no configuration")
+    return msgspec.convert(data, cfg_type)
+
+
 def build_agent(name: str, bus, clock, config_json: str | None = None):
     cls = agent_class(name)
-    config = None
-    cfg_type = getattr(cls, "Config", None)
-    if config_json:
-        if cfg_type is None:
-            raise ValueError(f"agent {name!r} takes no configuration")
-        config = msgspec.convert(json.loads(config_json), cfg_type)
-    return cls(bus, clock, config)
+    return cls(bus, clock, agent_config(name, cls, json.loads(config_json) if config_json else None))
 
 
 def stop_with_supervisor(stop: asyncio.Event) -> None:
