@@ -4,7 +4,7 @@ Binds the pure ``skills.coach.Session`` to keys. Listens: the user's arms
 (``perception/arm_pose``), Wiimote buttons (``coach/button``), speech state (``speech/state``),
 session requests (``coach/start_session``). Says: speech requests (``speech/say``), arm actions
 (``coach/gesture``: demonstrate / rest; ``coach/mirror``: the Imitation stream; both for the
-``action`` agent, see ``arm_cmd``), faces
+``action`` agent), faces
 (``coach/expression``), progress (``coach/session``), safety alerts (``coach/alert``: an
 unanswered "Are you all right?", for an operator or caregiver) and every record for the database
 (``database/record``, session times from 0, plus a ``summary`` with the Table 6.3 measures).
@@ -18,8 +18,7 @@ At session start it asks the database for the user's history (continuity); with 
 carries on with a first-session history. The session is stepped at least every 50 ms of clock
 time, with the latest arm state, the buttons pressed since and the speech state.
 
-``to_action``/``heard_say`` are the adapters a simulated user needs to react to the coach's bus
-messages with ``world2d.user_model.SimulatedUser``.
+The conversions between the coach's actions and their bus messages are in ``skills.coach.messages``.
 """
 from __future__ import annotations
 
@@ -40,9 +39,9 @@ from agents.runtime.agent import Agent, on
 from skills.coach import (Action, Alert, CoachConfig, Demonstrate, FaceExpression, History, MirrorUser,
                           Observation, Record, RestArms, Say, Session, SessionEnded)
 from skills.coach.config import GAME_SELECTIONS
+from skills.coach.messages import gesture_cmd, history_from_reply
 from skills.coach.types import Button, CoachError
 
-REST = ArmAngles(0.0, 0.0)
 CONDITIONS = {"relational": True, "plain": False}
 
 
@@ -160,8 +159,6 @@ class CoachAgent(Agent):
         return summary
 
     async def _history(self, user: str, key: str) -> History:
-        from agents.database import coach_history
-
         try:
             reply = await self.request(D.HISTORY, D.HistoryRequest(request_id=key, user=user, exclude_session=key),
                                        timeout=self.config.history_timeout_s)
@@ -172,7 +169,7 @@ class CoachAgent(Agent):
             self.log.warning("coach.history_unreadable", user=user, reason=reply.error)
         if not reply.known:
             return History(user)
-        return coach_history(reply)
+        return history_from_reply(reply)
 
     def _execute(self, a: Action, key: str, t0: float, base: int, user: str) -> None:
         if isinstance(a, Say):
@@ -208,46 +205,3 @@ class CoachAgent(Agent):
                                                    t_s=self.clock.now() - t0, summary=summary))
             self.log.info("coach.session_ended", session=key,
                           exercises=summary.get("session", {}).get("total_exercises"))
-
-
-def gesture_cmd(a: Demonstrate | RestArms | MirrorUser) -> C.GestureCmd:
-    """The bus form of an arm action."""
-    if isinstance(a, Demonstrate):
-        return C.GestureCmd(kind="demonstrate", robot_left=a.robot_left, robot_right=a.robot_right,
-                            duration_s=a.duration_s, gesture=a.gesture, user_left=a.left, user_right=a.right,
-                            game=a.game, position=a.position)
-    if isinstance(a, RestArms):
-        return C.GestureCmd(kind="rest", robot_left=REST, robot_right=REST, duration_s=a.duration_s)
-    return C.GestureCmd(kind="mirror", robot_left=a.robot_left, robot_right=a.robot_right, duration_s=0.05)
-
-
-def to_action(msg: C.GestureCmd) -> Action | None:
-    """What a user sees: a demonstration or a rest, as the coach's own action (mirroring: None)."""
-    if msg.kind == "demonstrate":
-        return Demonstrate(msg.gesture, msg.user_left, msg.user_right, msg.robot_left or REST,
-                           msg.robot_right or REST, msg.duration_s, msg.game, msg.position)
-    if msg.kind == "rest":
-        return RestArms(msg.duration_s)
-    return None
-
-
-def heard_say(msg: SP.SayRequest) -> Say:
-    """What a user hears once the utterance has been spoken."""
-    return Say(msg.text, msg.category, msg.utterance_id, msg.game)
-
-
-EYEBROWS = {"happy": 1.0, "concerned": -0.5, "neutral": 0.0}  # IMPL: seed-coach §2.4 face mapping
-
-
-def arm_cmd(msg: C.GestureCmd):
-    """The physical body's arm command for a coach gesture (for the ``action`` agent)."""
-    from bus_schemas.world import ArmCmd
-
-    return ArmCmd(left=msg.robot_left, right=msg.robot_right, duration_s=msg.duration_s)
-
-
-def face_cmd(msg: C.ExpressionCmd):
-    """The physical body's face command for a coach expression (eyebrows up with praise)."""
-    from bus_schemas.world import FaceCmd
-
-    return FaceCmd(eyebrows=EYEBROWS.get(msg.expression, 0.0))

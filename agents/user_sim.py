@@ -2,7 +2,7 @@
 
 Wraps ``world2d.user_model.SimulatedUser(profile, seed)``. Listens to what the robot does: its
 demonstrations and rests (``coach/gesture``, turned back into the coach's own actions by
-``agents.coach.to_action``) the moment the arms start moving, and its utterances (``speech/say``)
+``skills.coach.messages.to_action``) the moment the arms start moving, and its utterances (``speech/say``)
 once the speech agent reports them finished (``speech/state``) — the user reacts to what was
 *heard*. Every ``1 / rate_hz`` s of clock time it steps the model and says:
 
@@ -13,7 +13,7 @@ once the speech agent reports them finished (``speech/state``) — the user reac
   straight on ``perception/arm_pose``, with ``frame_seq`` counting steps, no face box,
   ``face_detected=False`` and the header source ``user_sim`` — so anything reading the topic can
   tell these states from the perception agent's. The angles are the model's true ones, without
-  vision error: a long session runs in seconds instead of minutes (see ``agents.coach_run``).
+  vision error: a long session runs in seconds instead of minutes (see ``agents.systems.coach_run``).
 
 Button presses the model decides on (yes / no / break / attempt) go to ``coach/button``.
 ``events`` (``"freeze@300-660,absent@700-760,press:break@900"``, seconds from the first step)
@@ -29,7 +29,7 @@ from bus_schemas import perception as PER
 from bus_schemas import speech as SP
 from bus_schemas import world as W
 from bus_schemas.perception import ArmAngles
-from agents.coach import heard_say, to_action
+from skills.coach.messages import heard_say, to_action
 from agents.runtime.agent import Agent, on
 from world2d.user_model import PROFILES, ScriptedUser, SimulatedUser, parse_user_events
 

@@ -27,7 +27,7 @@ class WorldAgentConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     state_hz: float = 10.0
     camera_hz: float = 0.0  # 0 = no camera (the home scenario); the coach uses ~10-20 Hz
     camera_encoding: str = "png"  # "png" (small on a wire or in a recording) or "mono8" (raw: no
-    #                               encode/decode cost, for one-process runs; agents.coach_run)
+    #                               encode/decode cost, for one-process runs; agents.systems.coach_run)
     drive_timeout_s: float = 0.5
     people_walk: bool = True  # people with routes walk them
     reach_m: float = 1.0  # gripper reach from the base centre: the 0.26 m nose plus a JACO-class

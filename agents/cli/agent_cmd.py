@@ -5,17 +5,7 @@ import argparse
 import asyncio
 import sys
 
-
-def add_zenoh_arguments(p: argparse.ArgumentParser) -> None:
-    """The connection options every networked command shares."""
-    p.add_argument("--home", default="home1", help="home namespace (key prefix hearth/HOME)")
-    p.add_argument("--connect", action="append", default=[], metavar="ENDPOINT", help="e.g. tcp/127.0.0.1:7447")
-    p.add_argument("--listen", action="append", default=[], metavar="ENDPOINT", help="e.g. tcp/127.0.0.1:7447")
-    p.add_argument("--mode", choices=("peer", "client", "router"), default=None,
-                   help="zenoh mode (default: the config file's, else peer)")
-    p.add_argument("--zenoh-config", metavar="FILE", help="a zenoh JSON5 config file (TLS, access control, ...)")
-    p.add_argument("--insecure-public", action="store_true",
-                   help="allow listening without TLS on an address other machines reach (a trusted lab only)")
+from agents.systems.launch import add_zenoh_arguments
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -33,7 +23,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _list(args) -> int:
-    from agents.registry import AGENTS, UnknownAgent, agent_class
+    from agents.systems.registry import AGENTS, UnknownAgent, agent_class
 
     for name in sorted(AGENTS):
         try:
@@ -46,8 +36,8 @@ def _list(args) -> int:
 
 
 def _run(args) -> int:
-    from agents.registry import UnknownAgent
-    from agents.runtime.launch import run_process
+    from agents.systems.registry import UnknownAgent
+    from agents.systems.launch import run_process
 
     configs = {}
     for item in args.config:

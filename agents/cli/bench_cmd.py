@@ -1,6 +1,6 @@
 """``hearth bench NAME [--json]``: each benchmark runs ours and its baseline in one run (DESIGN.md).
 
-A benchmark is a module ``agents.bench.NAME`` with ``add_arguments(parser)`` (optional) and
+A benchmark is a module ``agents.tools.bench.NAME`` with ``add_arguments(parser)`` (optional) and
 ``run(args) -> list[dict]``; each dict is one result row of the DESIGN.md benchmark format.
 """
 from __future__ import annotations
@@ -11,40 +11,17 @@ import json
 import platform
 import sys
 
+from agents.tools.bench.rows import cpu_name
+
 BENCHMARKS = ("bus", "sim", "plan", "nlu", "vision", "home", "record", "load")
-
-
-def cpu_name() -> str:
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
-def result(name: str, metric: str, ours: float, baseline: float | None, baseline_name: str,
-           better: str, target: float | None = None, **extra) -> dict:
-    """One result row; ``ratio`` is always ours / baseline and ``met`` compares ours to target."""
-    ratio = (ours / baseline) if baseline not in (None, 0) else None
-    met = None
-    if target is not None:
-        met = ours <= target if better == "lower" else ours >= target
-    row = {"name": name, "metric": metric, "ours": ours, "baseline": baseline,
-           "baseline_name": baseline_name, "ratio": ratio, "better": better,
-           "target": target, "met": met}
-    row.update(extra)
-    return row
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("bench", help="benchmarks, each against its baseline in the same run")
     bsub = p.add_subparsers(dest="bench", required=True, metavar="NAME")
     for name in BENCHMARKS:
-        mod = importlib.import_module(f"agents.bench.{name}")
-        bp = bsub.add_parser(name, help=(mod.__doc__ or name).strip().splitlines()[0])
+        mod = importlib.import_module(f"agents.tools.bench.{name}")
+        bp = bsub.add_parser(name, help=(mod.__doc__ or name).strip().splitlines()[0].replace("%", "%%"))
         bp.add_argument("--json", action="store_true", help="print one JSON document on stdout")
         if hasattr(mod, "add_arguments"):
             mod.add_arguments(bp)

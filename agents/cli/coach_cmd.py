@@ -6,7 +6,7 @@
                  [--user-events "freeze@300-660,absent@700-760,press:break@900"] [--next-session TEXT]
     hearth coach history --user NAME [--data DIR] [--json]
 
-The session runs in one process on the virtual clock (``agents.coach_run``): world (Bandit and
+The session runs in one process on the virtual clock (``agents.systems.coach_run``): world (Bandit and
 the camera), user_sim, perception, coach, speech, database and action. The transcript of what the
 robot says and does goes to stderr; ``--json`` prints one JSON document on stdout (the Table 6.3
 measures per game, the pipeline counts and the database path), otherwise the measures are set
@@ -69,7 +69,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _run(args) -> int:
     if args.action == "history":
-        from agents.store.report import print_history
+        from agents.database.store.report import print_history
 
         return print_history(args.user, args.data, json=args.json)
     return _session(args)
@@ -77,7 +77,7 @@ def _run(args) -> int:
 
 def check_database(data: str | None) -> str | None:
     """Open (and so check) the database the session will use; the one-line reason if unusable."""
-    from agents.store import DATABASE_NAME, DataDirError, SchemaVersionError, Store, StoreError, data_dir
+    from agents.database.store import DATABASE_NAME, DataDirError, SchemaVersionError, Store, StoreError, data_dir
 
     try:
         path = data_dir(data) / DATABASE_NAME
@@ -92,8 +92,8 @@ def check_database(data: str | None) -> str | None:
 def _session(args) -> int:
     import sqlite3
 
-    from agents.coach_run import CoachOptions, CoachRunError, run_coach
-    from agents.store import DataDirError, SchemaVersionError, StoreError
+    from agents.systems.coach_run import CoachOptions, CoachRunError, run_coach
+    from agents.database.store import DataDirError, SchemaVersionError, StoreError
 
     try:
         opts = CoachOptions(user=args.user, minutes=args.minutes, profile=args.profile, condition=args.condition,

@@ -37,7 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _run(args) -> int:
-    from agents.store.paths import data_dir
+    from agents.database.store.paths import data_dir
 
     out = data_dir(args.data) / time.strftime("demo-%Y%m%d-%H%M%S")
     out.mkdir(parents=True, exist_ok=True)
@@ -70,8 +70,8 @@ def _printer(clock, phase: str):
 
 
 async def demo(clock, out: Path, args) -> dict:
-    from agents.coach_run import CoachOptions, play_coach
-    from agents.home import HomeOptions, play
+    from agents.systems.coach_run import CoachOptions, play_coach
+    from agents.systems.home import HomeOptions, play
     from agents.runtime.memory_bus import MemoryBus
     from agents.runtime.runner import Runner
 
@@ -79,7 +79,7 @@ async def demo(clock, out: Path, args) -> dict:
     try:
         async with contextlib.AsyncExitStack() as stack:
             if args.record:
-                from agents.recording import record_bus
+                from agents.tools.recording import record_bus
 
                 await stack.enter_async_context(record_bus(bus, str(Path(args.record).resolve()), clock))
             if not args.no_rerun:

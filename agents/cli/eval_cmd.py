@@ -11,7 +11,7 @@ import json
 import platform
 import sys
 
-from agents.bench import eval_home, eval_language
+from agents.tools.bench import eval_home, eval_language
 
 EVALS = ("nlu", "language", "home")
 TABLE_8_1 = {"command": 99.2, "path": 87.8, "static_relation": 80.7}
@@ -31,7 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def nlu_rows(data: str | None = None, seed: int = 0, repeats: int = 10) -> list[dict]:
-    from agents.cli.bench_cmd import result
+    from agents.tools.bench.rows import result
     from dialogue.training import load_examples, two_fold
 
     examples = load_examples(data)
@@ -48,7 +48,7 @@ def nlu_rows(data: str | None = None, seed: int = 0, repeats: int = 10) -> list[
 
 
 def _nlu(args) -> int:
-    from agents.cli.bench_cmd import cpu_name
+    from agents.tools.bench.rows import cpu_name
     from dialogue.training import TrainingDataError
 
     try:

@@ -39,8 +39,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _run(args) -> int:
-    from agents.home import HomeOptions, run_home
-    from agents.scenario import read_script
+    from agents.systems.home import HomeOptions, run_home
+    from agents.systems.scenario import read_script
     from world2d.layout import MapError, load_map
 
     from world2d.scenarios import ScenarioError, read_options

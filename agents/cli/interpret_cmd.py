@@ -10,6 +10,8 @@ import argparse
 import json
 import sys
 
+from agents.systems.scenario import interpretation_json
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("interpret", help="interpret utterances (JSON lines out, one per utterance)")
@@ -19,16 +21,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--holding", help="an object already in the gripper")
     p.add_argument("--json", action="store_true", help="accepted for symmetry; output is always JSON lines")
     p.set_defaults(func=_run)
-
-
-def interpretation_json(interp) -> dict:
-    """The DESIGN.md object for one utterance (no bus header)."""
-    import msgspec
-
-    doc = msgspec.to_builtins(interp)
-    doc.pop("header", None)
-    doc.pop("type", None)
-    return doc
 
 
 def _run(args) -> int:

@@ -13,14 +13,14 @@ import asyncio
 import signal
 import sys
 
-from agents.cli.agent_cmd import add_zenoh_arguments
+from agents.systems.launch import add_zenoh_arguments
 
 DEFAULT_CONNECT = "tcp/127.0.0.1:7447"
 CONSOLE_HELP = "an interactive prompt running all of the above on one connection"
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    from agents.operator import commands
+    from agents.tools.operator import commands
 
     p = sub.add_parser("operator", help="remote operator tools over Zenoh: say, press, watch, agents, history",
                        description=__doc__.splitlines()[0])
@@ -61,7 +61,7 @@ def _main(args) -> int:
 
 
 async def _session(args) -> int:
-    from agents.operator.client import OperatorError
+    from agents.tools.operator.client import OperatorError
     from agents.runtime.zenoh_bus import ZenohBus, zenoh_config
 
     connect = args.connect or ([] if args.zenoh_config else [DEFAULT_CONNECT])
@@ -84,8 +84,8 @@ async def _session(args) -> int:
 
 
 async def _command(bus, args) -> int:
-    from agents.operator import commands
-    from agents.operator.console import Console, stdin_lines
+    from agents.tools.operator import commands
+    from agents.tools.operator.console import Console, stdin_lines
 
     loop = asyncio.get_running_loop()
     if args.operator_command == "console":

@@ -16,7 +16,7 @@ import asyncio
 import json
 import sys
 
-from agents.cli.agent_cmd import add_zenoh_arguments
+from agents.systems.launch import add_zenoh_arguments
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -94,7 +94,7 @@ def _record_or_info(args) -> int:
 
 
 async def _record_live(args):
-    from agents.recording import Recorder
+    from agents.tools.recording import Recorder
     from agents.runtime.clock import WallClock
     from agents.runtime.runner import install_signal_handlers
     from agents.runtime.zenoh_bus import ZenohBus, zenoh_config
@@ -118,7 +118,7 @@ async def _record_live(args):
 
 
 def _info(args, files: list[str]) -> int:
-    from agents.recording import RecordingError, summarize
+    from agents.tools.recording import RecordingError, summarize
 
     if not files:
         _err("record info", "give the recording to summarise: hearth record info FILE.mcap")
@@ -168,7 +168,7 @@ def _info_text(info) -> str:
 
 # -- replay ----------------------------------------------------------------------------------------
 def _replay(args) -> int:
-    from agents.recording import Recording, RecordingError
+    from agents.tools.recording import Recording, RecordingError
 
     if args.speed <= 0:
         _err("replay", "--speed must be positive")
@@ -200,7 +200,7 @@ def _replay(args) -> int:
 
 
 async def _replay_live(args, rec):
-    from agents.recording import replay
+    from agents.tools.recording import replay
     from agents.runtime.clock import WallClock
     from agents.runtime.runner import install_signal_handlers
     from agents.runtime.zenoh_bus import ZenohBus, zenoh_config
@@ -227,7 +227,7 @@ async def _replay_live(args, rec):
         try:
             return await task
         except asyncio.CancelledError:
-            from agents.recording import ReplayStats
+            from agents.tools.recording import ReplayStats
 
             return ReplayStats()
     finally:
@@ -246,8 +246,8 @@ async def _wait_for_subscriber(bus, keys: list[str], timeout: float) -> None:
 
 
 def _compare(args) -> int:
-    from agents.recording import RecordingError, compare_replay
-    from agents.registry import UnknownAgent
+    from agents.tools.recording import RecordingError, compare_replay
+    from agents.systems.registry import UnknownAgent
 
     config = None
     if args.config:
@@ -260,8 +260,8 @@ def _compare(args) -> int:
         if config is not None:
             import msgspec
 
-            from agents.recording.compare import owner_agent
-            from agents.registry import agent_class
+            from agents.tools.recording.compare import owner_agent
+            from agents.systems.registry import agent_class
 
             rel = args.compare.split("/", 2)[2] if args.compare.startswith("hearth/") else args.compare
             cls = agent_class(args.agent) if args.agent else owner_agent(rel)

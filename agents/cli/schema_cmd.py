@@ -26,7 +26,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def export(directory: str | Path) -> dict:
     """Write the schemas and the index; returns the index."""
-    from agents.recording.schemas import json_schema, type_name
+    from agents.tools.recording.schemas import json_schema, type_name
     from bus_schemas import keys
 
     out = Path(directory)
@@ -62,6 +62,6 @@ def _export(args) -> int:
 
 
 def _doc(args) -> int:
-    from agents.deploy.bus_doc import main
+    from agents.tools.deploy.bus_doc import main
 
     return main([args.path] if args.path else [])

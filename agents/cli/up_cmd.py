@@ -29,7 +29,7 @@ def _resolve(name: str):
     path = Path(name)
     if path.exists() or path.suffix == ".toml" or "/" in name:
         return path
-    from agents.deploy.secrets import DeployFilesMissing, deploy_dir
+    from agents.tools.deploy.secrets import DeployFilesMissing, deploy_dir
 
     try:
         return deploy_dir() / "layouts" / f"{name}.toml"
@@ -43,8 +43,8 @@ def _human(ev: dict) -> str:
 
 
 def _up(args) -> int:
-    from agents.deploy.layout import LayoutError, load_layout
-    from agents.deploy.supervisor import Supervisor
+    from agents.tools.deploy.layout import LayoutError, load_layout
+    from agents.tools.deploy.supervisor import Supervisor
 
     try:
         layout = load_layout(_resolve(args.layout))

@@ -4,7 +4,7 @@
 hands, elbows and angles — and keeps what the seed keeps between frames: the last face (reused when a
 frame has none), the previous frame (motion variant) and the Kalman filters of hands and elbows.
 Speed (vision-facts.md): steps 1, 3 and 4 run on a half-size copy, and the face is searched in a
-shrunk region around the last one; ``agents/bench/vision.py`` measures both against the seed-style
+shrunk region around the last one; ``agents/tools/bench/vision.py`` measures both against the seed-style
 pipeline (``config.SEED_BASELINE``).
 
 Step 1 has two paths behind the same output (``ArmPoseConfig.vision``): ``seed`` — the seed's

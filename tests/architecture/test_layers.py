@@ -13,7 +13,7 @@ FORBIDDEN = {
     "dialogue": {"agents", "zenoh", "rerun", "pymunk", "world2d"},
     "world2d": {"agents", "zenoh", "rerun"},
 }
-ZENOH_ALLOWED = {"agents/runtime/zenoh_bus.py", "agents/runtime/keyexpr.py", "agents/bench/_bare_zenoh.py"}
+ZENOH_ALLOWED = {"agents/runtime/zenoh_bus.py", "agents/runtime/keyexpr.py", "agents/tools/bench/_bare_zenoh.py"}
 RERUN_ALLOWED = {"agents/inspector.py"}
 # pymunk's autogeometry is plane geometry only (no space, no bodies): the polygon module uses its
 # convex decomposition rather than a hand-written one
@@ -72,3 +72,65 @@ def test_topics_are_well_formed_and_keys_unique():
         assert issubclass(topic.type, msgspec.Struct)
     for key, service in SERVICES.items():
         assert key not in REGISTRY
+
+
+# --- the agents/ tree (DESIGN.md "Layout"): the runtime, the CLI, system assemblies, tools, and one module
+# or package per agent; dependencies point from assemblies and tools to agents and from agents to the runtime
+
+def agent_modules() -> dict[str, str]:
+    """Registry name → the dotted module (``agents.world``) or package (``agents.action``) of that agent."""
+    from agents.systems.registry import AGENTS
+
+    return {name: target.split(":")[0] for name, target in AGENTS.items()}
+
+
+def agents_imports(path: Path) -> set[str]:
+    """Every ``agents.…`` module a file imports, at top level or inside a function."""
+    tree = ast.parse(path.read_text(), filename=str(path))
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names if a.name.startswith("agents.")}
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0 and node.module.startswith("agents"):
+            if node.module == "agents":
+                out |= {f"agents.{a.name}" for a in node.names}
+            else:
+                out.add(node.module)
+    return out
+
+
+def within(module: str, prefix: str) -> bool:
+    return module == prefix or module.startswith(prefix + ".")
+
+
+def test_ls_agents_is_the_agent_table():
+    names = {p.stem for p in (ROOT / "agents").iterdir() if not p.name.startswith(("_", ".")) and p.name != "__pycache__"}
+    own = {m.split(".")[1] for m in agent_modules().values()}
+    assert own == set(agent_modules())  # each agent lives in agents/<its registry name>
+    assert names == own | {"runtime", "cli", "systems", "tools"}
+
+
+def test_the_runtime_imports_no_agent_cli_assembly_or_tool():
+    bad = {str(p.relative_to(ROOT)): sorted(m for m in agents_imports(p) if not within(m, "agents.runtime"))
+           for p in sources("agents/runtime")}
+    assert {k: v for k, v in bad.items() if v} == {}
+
+
+def test_no_agent_imports_another_agent_or_a_tool():
+    mods = agent_modules()
+    bad = {}
+    for name, mod in mods.items():
+        root = ROOT / mod.replace(".", "/")
+        files = sorted(root.rglob("*.py")) if root.is_dir() else [root.with_suffix(".py")]
+        for p in files:
+            wrong = sorted(m for m in agents_imports(p)
+                           if not within(m, mod) and not within(m, "agents.runtime"))
+            if wrong:
+                bad[str(p.relative_to(ROOT))] = wrong
+    assert bad == {}
+
+
+def test_tools_do_not_import_the_cli():
+    bad = {str(p.relative_to(ROOT)): sorted(m for m in agents_imports(p) if within(m, "agents.cli"))
+           for p in sources("agents/tools")}
+    assert {k: v for k, v in bad.items() if v} == {}

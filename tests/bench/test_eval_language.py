@@ -12,8 +12,8 @@ from types import SimpleNamespace
 
 import pytest
 
-from agents.bench import eval_language as ev
-from agents.bench.language_corpus import (CLASSES, CorpusError, corpus_files, load_corpus, parse_item,
+from agents.tools.bench import eval_language as ev
+from agents.tools.bench.language_corpus import (CLASSES, CorpusError, corpus_files, load_corpus, parse_item,
                                           referenced_ids)
 from world2d.layout import load_map
 

@@ -6,7 +6,8 @@ import pytest
 from bus_schemas import coach as C
 from bus_schemas import database as D
 from bus_schemas import speech as SP
-from agents.coach import CoachAgent, CoachAgentConfig, to_action
+from agents.coach import CoachAgent, CoachAgentConfig
+from skills.coach.messages import to_action
 from agents.database import DatabaseAgent, DatabaseConfig
 from agents.runtime.clock import run_virtual
 from agents.runtime.harness import Harness
@@ -120,7 +121,8 @@ def test_a_full_twenty_minute_session_over_the_bus_is_fast_and_plausible(tmp_pat
 
 
 def test_gesture_and_face_commands_map_onto_the_body():
-    from agents.coach import arm_cmd, face_cmd, gesture_cmd
+    from agents.action.coach_body import arm_cmd, face_cmd
+    from skills.coach.messages import gesture_cmd
     from skills.coach import Demonstrate
     from bus_schemas.perception import ArmAngles as A
 
@@ -134,8 +136,8 @@ def test_gesture_and_face_commands_map_onto_the_body():
 def test_a_frozen_user_raises_a_coach_alert_that_operator_watch_coach_shows(tmp_path):
     import asyncio
 
-    from agents.operator.show import sample_line
-    from agents.operator.watch import watch, watch_keys
+    from agents.tools.operator.show import sample_line
+    from agents.tools.operator.watch import watch, watch_keys
 
     async def main(clock):
         bus = MemoryBus("coachalert")
@@ -169,7 +171,7 @@ def test_a_frozen_user_raises_a_coach_alert_that_operator_watch_coach_shows(tmp_
 def test_the_coach_agent_waits_to_be_asked_by_default_and_the_deploy_layouts_keep_it_so():
     from pathlib import Path
 
-    from agents.deploy.layout import load_layout
+    from agents.tools.deploy.layout import load_layout
 
     assert CoachAgentConfig().autostart is False
     assert CoachAgentConfig().seed is None, "a drawn seed per session unless one is given"

@@ -1,4 +1,4 @@
-"""Shared helpers for the coach end-to-end tests (``agents.coach_run``, ``hearth coach``)."""
+"""Shared helpers for the coach end-to-end tests (``agents.systems.coach_run``, ``hearth coach``)."""
 from __future__ import annotations
 
 import pytest

@@ -1,4 +1,4 @@
-"""``agents.coach_run``: whole coaching sessions in one process on the virtual clock.
+"""``agents.systems.coach_run``: whole coaching sessions in one process on the virtual clock.
 
 Ranges for the ``typical`` simulated older adult are Table 6.3's older adults (n = 33): Workout
 2.18 s (SD 0.54) to completion and 5.07 s (0.58) per exercise, Sequence 5.95 s (1.26) per gesture,
@@ -12,7 +12,7 @@ import time
 import pytest
 
 from bus_schemas import world as W
-from agents.coach_run import CoachOptions, CoachRunError, play_coach, run_coach
+from agents.systems.coach_run import CoachOptions, CoachRunError, play_coach, run_coach
 from agents.runtime.clock import run_virtual
 from agents.runtime.memory_bus import MemoryBus
 from skills.coach import phrases as P
@@ -91,7 +91,7 @@ def test_a_second_session_greets_the_user_from_the_first(data):
     assert second["greeting"] in [g.format(name="Alice") for g in P.GREETING_RETURN]
     assert first["session"] != second["session"] and first["database"] == second["database"]
 
-    from agents.store import Store
+    from agents.database.store import Store
 
     with Store.open(first["database"]) as store:
         sessions = store.progress("Alice").sessions
@@ -122,7 +122,7 @@ def test_bad_options_are_refused_with_messages():
 
 
 def test_record_writes_the_whole_session_to_an_mcap_file(tmp_path):
-    from agents.recording.reader import Recording
+    from agents.tools.recording.reader import Recording
 
     path = tmp_path / "session.mcap"
     doc = run_coach(CoachOptions(user="Rae", minutes=2.0, seed=1, data=str(tmp_path), perception="direct",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import structlog
 
-from agents.deploy.audit import AuditTrail
+from agents.tools.deploy.audit import AuditTrail
 from agents.runtime.bus import LogLimiter
 
 DENIED = ("\x1b[2m2026-12-22T11:44:31.506671Z\x1b[0m \x1b[35mTRACE\x1b[0m  rx-1 ThreadId(09) "

@@ -7,8 +7,8 @@ import json
 import msgspec
 
 from agents.cli import main as hearth
-from agents.deploy import acl
-from agents.deploy.bus_doc import DOC_PATH, generate
+from agents.tools.deploy import acl
+from agents.tools.deploy.bus_doc import DOC_PATH, generate
 from bus_schemas import keys
 
 

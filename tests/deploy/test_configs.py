@@ -7,8 +7,8 @@ import stat
 import pytest
 import zenoh
 
-from agents.deploy.acl import render_block
-from agents.deploy.secrets import make_secrets, render
+from agents.tools.deploy.acl import render_block
+from agents.tools.deploy.secrets import make_secrets, render
 
 from .conftest import DEPLOY, REPO
 
@@ -37,7 +37,7 @@ def test_secured_configs_use_tls_and_usrpwd_and_commit_no_secret():
     assert get(router, "transport/auth/usrpwd/dictionary_file").endswith("passwords.txt")
     acl = get(router, "access_control")
     assert render_block(["home1"]) in (DEPLOY / "zenoh" / "router-secure.json5").read_text(), \
-        "the template's access_control block is what agents/deploy/acl.py generates"
+        "the template's access_control block is what agents/tools/deploy/acl.py generates"
     assert acl["enabled"] is True and acl["default_permission"] == "deny"
     rules = {r["id"]: r for r in acl["rules"]}
     policy = next(p for p in acl["policies"] if p["subjects"] == ["home1-operators"])

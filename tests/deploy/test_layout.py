@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import pytest
 
-from agents.deploy.layout import LayoutError, load_layout, parse_layout
-from agents.deploy.supervisor import endpoint_address
+from agents.tools.deploy.layout import LayoutError, load_layout, parse_layout
+from agents.tools.deploy.supervisor import endpoint_address
 
 from .conftest import DEPLOY
 
@@ -41,7 +41,7 @@ def test_single_host_groups_agents_as_designed():
     assert cmd[cmd.index("--mode") + 1] == "client" and cmd[cmd.index("--home") + 1] == "kitchen"
     assert cmd[cmd.index("--zenoh-config") + 1].endswith("deploy/zenoh/client.json5")
     router = lay.command(lay.router, python="py")
-    assert router[:3] == ["py", "-m", "agents.deploy.router"] and "tcp/127.0.0.1:7447" in router
+    assert router[:3] == ["py", "-m", "agents.tools.deploy.router"] and "tcp/127.0.0.1:7447" in router
 
 
 def test_peer_layout_hub_does_not_dial_itself():
@@ -51,7 +51,7 @@ def test_peer_layout_hub_does_not_dial_itself():
 
 
 def test_listening_beyond_this_computer_needs_tls_or_the_explicit_flag(tmp_path):
-    from agents.runtime.launch import public_plaintext
+    from agents.systems.launch import public_plaintext
 
     assert public_plaintext(["tcp/0.0.0.0:7447", "tcp/127.0.0.1:1", "tls/0.0.0.0:7447", "tcp/[::1]:2",
                              "tcp/localhost:3", "udp/10.0.0.2:4"]) == ["tcp/0.0.0.0:7447", "udp/10.0.0.2:4"]

@@ -8,8 +8,8 @@ import sys
 
 import zenoh
 
-from agents.deploy.layout import load_layout
-from agents.runtime.launch import public_plaintext
+from agents.tools.deploy.layout import load_layout
+from agents.systems.launch import public_plaintext
 
 from .conftest import DEPLOY, REPO, free_port
 
@@ -29,7 +29,7 @@ def test_shipped_plain_defaults_listen_on_loopback_only():
 
 def test_the_router_refuses_plain_tcp_on_all_interfaces_unless_told():
     port = free_port()
-    cmd = [sys.executable, "-m", "agents.deploy.router", "--home", "h", "--listen", f"tcp/0.0.0.0:{port}"]
+    cmd = [sys.executable, "-m", "agents.tools.deploy.router", "--home", "h", "--listen", f"tcp/0.0.0.0:{port}"]
     refused = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=60)
     assert refused.returncode == 2
     assert "without TLS" in refused.stderr and "--insecure-public" in refused.stderr

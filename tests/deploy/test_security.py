@@ -1,8 +1,8 @@
 """The secured bus (deploy/zenoh/*-secure.json5): nobody without credentials gets in, and an operator
 may say and press but its drive and arm commands never reach the robot.
 
-The router is a real ``python -m agents.deploy.router`` process with the rendered router config;
-certificates and passwords are generated per test by ``agents.deploy.secrets.make_secrets``.
+The router is a real ``python -m agents.tools.deploy.router`` process with the rendered router config;
+certificates and passwords are generated per test by ``agents.tools.deploy.secrets.make_secrets``.
 """
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ from bus_schemas.coach import ButtonEvent
 from bus_schemas.perception import ArmAngles
 from bus_schemas.dialogue import UtteranceEvent
 from bus_schemas.world import ArmCmd, VelocityCmd
-from agents.deploy.secrets import make_secrets
+from agents.tools.deploy.secrets import make_secrets
 from agents.runtime.zenoh_bus import ConnectRefused, ZenohBus, zenoh_config
 
 from .conftest import free_port, wait_port

@@ -1,5 +1,5 @@
 """The systemd unit templates: their ExecStart lines, fed the environment files that
-``agents.deploy.units`` writes, really start a router and an agent process that comes alive."""
+``agents.tools.deploy.units`` writes, really start a router and an agent process that comes alive."""
 from __future__ import annotations
 
 import os
@@ -11,8 +11,8 @@ import subprocess
 
 import pytest
 
-from agents.deploy.layout import LayoutError, load_layout
-from agents.deploy.units import unit_environment, write_unit_environment
+from agents.tools.deploy.layout import LayoutError, load_layout
+from agents.tools.deploy.units import unit_environment, write_unit_environment
 from agents.runtime.zenoh_bus import ZenohBus, zenoh_config
 
 from .conftest import DEPLOY, REPO, free_port, wait_alive, wait_port

@@ -14,7 +14,7 @@ import pytest
 from bus_schemas import system
 from bus_schemas.system import Ping
 from agents.cli import main as hearth
-from agents.registry import AGENTS
+from agents.systems.registry import AGENTS
 from agents.runtime.zenoh_bus import ZenohBus, zenoh_config
 
 from .conftest import DEPLOY, REPO, free_port, pid_exists, wait_alive
@@ -152,7 +152,7 @@ def test_check_reports_the_commands_of_each_process(tmp_path, capsys):
     assert hearth(["up", str(layout), "--check", "--json", "--home", "k1"]) == 0
     report = json.loads(capsys.readouterr().out)
     router, pinger = report["processes"]
-    assert router["command"][1:3] == ["-m", "agents.deploy.router"]
+    assert router["command"][1:3] == ["-m", "agents.tools.deploy.router"]
     assert pinger["command"][pinger["command"].index("run") + 1] == "echo"
     assert ["--mode", "client"] == pinger["command"][pinger["command"].index("--mode"):][:2]
     assert "tcp/127.0.0.1:7999" in pinger["command"] and "k1" in pinger["command"]
@@ -197,7 +197,7 @@ async def test_up_runs_the_secured_and_the_peer_layouts(tmp_path, home, variant)
     own session logs in as the agents) and gossiping peers (the hub does not dial itself)."""
     port = free_port()
     if variant == "secure":
-        from agents.deploy.secrets import make_secrets
+        from agents.tools.deploy.secrets import make_secrets
 
         dep = make_secrets(tmp_path / "etc", ["localhost", "127.0.0.1"], homes=[home])
         text = (DEPLOY / "layouts" / "secure.toml").read_text()

@@ -69,7 +69,7 @@ def robot(tmp_path_factory):
     procs = Processes(tmp)
     configs = {"coach": {"autostart": False}, "speech": {"engine": "estimate"}, "database": {"data_dir": str(tmp)}}
     try:
-        router = procs.spawn("router", "-m", "agents.deploy.router", "--home", home, "--listen", endpoint,
+        router = procs.spawn("router", "-m", "agents.tools.deploy.router", "--home", home, "--listen", endpoint,
                              "--zenoh-config", str(DEPLOY / "zenoh" / "router.json5"))
         wait_listening_blocking(port, proc=router)
         for name, agents in PROCESSES.items():

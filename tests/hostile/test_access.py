@@ -1,7 +1,7 @@
 """The secured router against a client written with zenoh and msgpack only: an operator of home A
 cannot put to home B or to wildcard keys, cannot drive, and never receives camera frames or health
 records; a caregiver reads alerts and history; the router logs each denial and refused login with
-identity and key. Certificates and passwords come from ``agents.deploy.secrets`` (set-up only)."""
+identity and key. Certificates and passwords come from ``agents.tools.deploy.secrets`` (set-up only)."""
 from __future__ import annotations
 
 import os
@@ -15,7 +15,7 @@ import msgpack
 import pytest
 import zenoh
 
-from agents.deploy.secrets import make_secrets
+from agents.tools.deploy.secrets import make_secrets
 from agents.runtime.ports import free_port, wait_listening_blocking
 
 from .conftest import REPO
@@ -33,7 +33,7 @@ def secured(tmp_path_factory):
     endpoint = f"tls/127.0.0.1:{port}"
     log_path = tmp / "router.log"
     with open(log_path, "wb") as log:
-        router = subprocess.Popen([sys.executable, "-m", "agents.deploy.router", "--home", a, "--listen", endpoint,
+        router = subprocess.Popen([sys.executable, "-m", "agents.tools.deploy.router", "--home", a, "--listen", endpoint,
                                    "--zenoh-config", str(dep.configs["router"])], cwd=REPO, stdin=subprocess.DEVNULL,
                                   stdout=subprocess.DEVNULL, stderr=log, env={**os.environ, "PYTHONUNBUFFERED": "1"})
     clients: list[Client] = []

@@ -4,7 +4,7 @@ from __future__ import annotations
 from datetime import datetime, timezone
 from pathlib import Path
 
-from agents.store import Store
+from agents.database.store import Store
 from agents.runtime.ports import free_port
 
 DAY1 = datetime(2026, 12, 1, 10, 0, tzinfo=timezone.utc)

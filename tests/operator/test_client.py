@@ -13,8 +13,8 @@ from bus_schemas import planning as P
 from bus_schemas import speech as S
 from bus_schemas._base import Header
 from agents.database import DatabaseAgent, DatabaseConfig
-from agents.operator import NoAnswer, OperatorError, history, live_agents, press, progress, say
-from agents.operator.render import history_text, say_text
+from agents.tools.operator import NoAnswer, OperatorError, history, live_agents, press, progress, say
+from agents.tools.operator.render import history_text, say_text
 from agents.runtime.harness import Harness
 from agents.runtime.memory_bus import MemoryBus
 
@@ -229,7 +229,7 @@ async def test_a_database_error_reply_is_reported(bus):
 
 async def test_start_session_through_the_real_coach_and_a_second_start_is_ignored(bus):
     from agents.coach import CoachAgent, CoachAgentConfig
-    from agents.operator import start_session
+    from agents.tools.operator import start_session
 
     async with Harness(bus) as h:
         await h.start(CoachAgent(bus, h.clock, CoachAgentConfig(autostart=False, history_timeout_s=0.05)))
@@ -248,7 +248,7 @@ async def test_start_session_through_the_real_coach_and_a_second_start_is_ignore
 
 
 async def test_inbox_returns_queued_samples_at_once_and_nothing_after_its_deadline(bus):
-    from agents.operator.client import Inbox
+    from agents.tools.operator.client import Inbox
 
     loop = asyncio.get_running_loop()
     async with Inbox(bus, [D.REPLY, D.UTTERANCE]) as inbox:

@@ -9,7 +9,7 @@ import pytest
 from bus_schemas import coach as C
 from bus_schemas import dialogue as D
 from bus_schemas import speech as S
-from agents.operator.console import Console, ConsoleError, console_parser, parse_line
+from agents.tools.operator.console import Console, ConsoleError, console_parser, parse_line
 from agents.runtime.memory_bus import MemoryBus
 
 

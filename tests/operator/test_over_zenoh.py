@@ -19,7 +19,7 @@ import uuid
 import pytest
 
 from bus_schemas import dialogue
-from agents.operator import say
+from agents.tools.operator import say
 from agents.runtime.zenoh_bus import ZenohBus, zenoh_config
 from skills.coach.phrases import BREAK_BUTTON
 from tests.support.processes import wait_all_alive

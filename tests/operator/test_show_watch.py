@@ -14,8 +14,8 @@ from bus_schemas import dialogue as D
 from bus_schemas import world as W
 from bus_schemas._base import Header
 from bus_schemas.keys import REGISTRY
-from agents.operator import OperatorError, default_keys, watch, watch_keys
-from agents.operator.show import sample_json, sample_line, value_text
+from agents.tools.operator import OperatorError, default_keys, watch, watch_keys
+from agents.tools.operator.show import sample_json, sample_line, value_text
 from agents.runtime.bus import Sample, encode
 from agents.runtime.memory_bus import MemoryBus
 

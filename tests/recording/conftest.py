@@ -23,7 +23,7 @@ from bus_schemas.perception import ArmAngles
 from bus_schemas.system import Ping
 from bus_schemas.world import CameraFrame, LaserScan, ObjectState, PersonState, RobotState, WorldState
 from agents.echo import EchoAgent
-from agents.recording import record_bus
+from agents.tools.recording import record_bus
 from agents.runtime.bus import encode
 from agents.runtime.clock import run_virtual
 from agents.runtime.memory_bus import MemoryBus

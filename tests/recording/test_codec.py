@@ -12,9 +12,9 @@ from bus_schemas._base import Header
 from bus_schemas.dialogue import UtteranceEvent
 from bus_schemas.system import Ping
 from bus_schemas.world import CameraFrame, ObjectState, RobotState, WorldState
-from agents.recording import codec
-from agents.recording.writer import BusWriter
-from agents.recording.reader import Recording
+from agents.tools.recording import codec
+from agents.tools.recording.writer import BusWriter
+from agents.tools.recording.reader import Recording
 from agents.runtime.bus import encode
 
 headers = st.builds(Header, stamp=st.floats(0, 1e6, allow_nan=False), source=st.text(max_size=8),
@@ -101,7 +101,7 @@ def test_log_and_publish_times_are_the_stamp_in_ns_or_the_delivery_time(tmp_path
 
     from mcap.reader import make_reader
 
-    from agents.recording.writer import seconds_to_ns
+    from agents.tools.recording.writer import seconds_to_ns
 
     buf = io.BytesIO()
     w = BusWriter(buf)

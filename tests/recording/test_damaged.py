@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 from mcap.opcode import Opcode
 
 from agents.cli import main as hearth
-from agents.recording import CodecError, Recording, RecordingError, summarize
-from agents.recording.compare import compare_replay
+from agents.tools.recording import CodecError, Recording, RecordingError, summarize
+from agents.tools.recording.compare import compare_replay
 
 SMALL_CHUNKS = 16 * 1024  # many chunks, so damage costs only part of the file
 

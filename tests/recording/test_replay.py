@@ -5,10 +5,10 @@ import asyncio
 
 import pytest
 
-import agents.registry
+import agents.systems.registry
 from bus_schemas import system
 from bus_schemas.system import Ping
-from agents.recording import Recording, compare_messages, compare_replay, diff, replay
+from agents.tools.recording import Recording, compare_messages, compare_replay, diff, replay
 from agents.runtime.agent import Agent, on
 from agents.runtime.clock import run_virtual
 from agents.runtime.memory_bus import MemoryBus
@@ -80,7 +80,7 @@ class _DriftingEcho(Agent):
 
 
 def test_compare_reports_the_differences_of_a_changed_agent(scenario, monkeypatch):
-    monkeypatch.setattr(agents.registry, "agent_class", lambda name: _DriftingEcho)
+    monkeypatch.setattr(agents.systems.registry, "agent_class", lambda name: _DriftingEcho)
     report = compare_replay(scenario.path, f"hearth/{scenario.home}/system/pong", agent="echo")
     assert not report.ok
     assert report.identical == 3 and len(report.differing) == 7
@@ -110,13 +110,13 @@ def test_relative_compare_key_needs_a_single_home(scenario, tmp_path):
     rec = Recording(scenario.path)
     assert rec.homes() == [] and list(rec.messages(keys=())) == [] and rec.homes() == [scenario.home]
     assert len(rec.read_channels()) == 8
-    with pytest.raises(agents.registry.UnknownAgent):
+    with pytest.raises(agents.systems.registry.UnknownAgent):
         compare_replay(scenario.path, "nobody/output")
 
 
 def test_recorder_exclude_and_overlapping_expressions(tmp_path, home):
     """Overlapping expressions record each message once; excluded keys are not recorded."""
-    from agents.recording import Recorder
+    from agents.tools.recording import Recorder
     from bus_schemas import world
     from bus_schemas.world import Clock
 
@@ -141,7 +141,7 @@ def test_recorder_exclude_and_overlapping_expressions(tmp_path, home):
 def test_batched_deliveries_are_written_in_publish_order(tmp_path, home, count):
     """The first expression's deliveries are collected in batches, the second's written at once:
     the file still holds every message in the order published, the last partial batch too."""
-    from agents.recording import Recorder
+    from agents.tools.recording import Recorder
     from bus_schemas import world
     from bus_schemas.world import Clock
 
@@ -200,7 +200,7 @@ class _Client(Agent):
 
 
 def test_compare_runs_the_services_an_agent_needs_beside_it(tmp_path, home, monkeypatch):
-    from agents.recording import record_bus
+    from agents.tools.recording import record_bus
     from agents.runtime.runner import Runner
 
     path = tmp_path / "svc.mcap"
@@ -216,7 +216,7 @@ def test_compare_runs_the_services_an_agent_needs_beside_it(tmp_path, home, monk
         await bus.close()
 
     run_virtual(main)
-    monkeypatch.setattr(agents.registry, "agent_class", {"client": _Client, "server": _Server}.__getitem__)
+    monkeypatch.setattr(agents.systems.registry, "agent_class", {"client": _Client, "server": _Server}.__getitem__)
     alone = compare_replay(path, "system/pong", agent="client")
     assert not alone.ok and {d.replayed for _, ds in alone.differing for d in ds} == {-1}
     together = compare_replay(path, "system/pong", agent="client", with_agents=["server"])
@@ -228,7 +228,7 @@ def test_new_epochs_let_a_running_agent_take_the_same_commands_again(tmp_path, h
     from bus_schemas import world
     from bus_schemas._base import Header
     from bus_schemas.world import VelocityCmd
-    from agents.recording import record_bus
+    from agents.tools.recording import record_bus
     from agents.runtime.runner import Runner
 
     path = tmp_path / "cmd.mcap"
@@ -270,8 +270,8 @@ def test_new_epochs_let_a_running_agent_take_the_same_commands_again(tmp_path, h
 
 
 def test_a_failing_writer_is_reported_when_the_recording_stops(tmp_path, home, monkeypatch):
-    from agents.recording import RecordingWriteError, record_bus
-    from agents.recording.writer import BusWriter
+    from agents.tools.recording import RecordingWriteError, record_bus
+    from agents.tools.recording.writer import BusWriter
 
     def broken(self, key, payload, recv_time):
         raise OSError(28, "No space left on device")
@@ -294,7 +294,7 @@ def test_a_failing_writer_is_reported_when_the_recording_stops(tmp_path, home, m
 
 
 def test_a_writer_that_falls_behind_holds_the_loop_back_and_loses_nothing(tmp_path, home):
-    from agents.recording import Recorder
+    from agents.tools.recording import Recorder
 
     path = tmp_path / "tight.mcap"
 

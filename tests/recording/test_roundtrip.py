@@ -11,8 +11,8 @@ from mcap.reader import make_reader
 
 from bus_schemas.keys import topic_for_key
 from bus_schemas.world import CameraFrame
-from agents.recording import Recording, summarize
-from agents.recording.schemas import IMAGE_SCHEMA_NAME, RecordedImage, resolve_type
+from agents.tools.recording import Recording, summarize
+from agents.tools.recording.schemas import IMAGE_SCHEMA_NAME, RecordedImage, resolve_type
 from agents.runtime.bus import decoder_for
 
 

@@ -11,7 +11,7 @@ import pytest
 from bus_schemas import system
 from bus_schemas._base import Header
 from bus_schemas.system import Ping
-from agents.recording import Recorder, Recording, replay
+from agents.tools.recording import Recorder, Recording, replay
 from agents.runtime.ports import free_port as _free_port
 
 pytestmark = pytest.mark.zenoh

@@ -65,7 +65,7 @@ class LiveSystem:
                 self._ready.set_exception(exc)
 
     async def _serve(self, clock) -> None:
-        from agents.registry import agent_class
+        from agents.systems.registry import agent_class
         from agents.runtime.memory_bus import MemoryBus
         from agents.runtime.runner import Runner
 

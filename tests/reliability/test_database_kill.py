@@ -135,7 +135,7 @@ async def test_killing_the_database_agent_at_random_moments_never_loses_an_ackno
     assert len({r.kind for r in acked}) >= 3
     incarnations = {r.header.epoch for r in acked}  # a restarted agent stamps a new random epoch
     assert len(incarnations) >= KILLS // 2, f"only {len(incarnations)} database processes stored anything"
-    from agents.store import Store
+    from agents.database.store import Store
 
     with Store.open(db_file) as store:  # the store itself still opens (and migrates) the file
         assert store.integrity_check() == "ok"

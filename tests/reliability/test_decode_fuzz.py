@@ -35,7 +35,7 @@ from .strategies import decodes, payloads
 
 def _typed_inputs() -> set[str]:
     """Keys some real agent subscribes to with its own type (the inspector takes the rest by "**")."""
-    from agents.registry import agent_class
+    from agents.systems.registry import agent_class
 
     from .conftest import ALL_AGENTS
 

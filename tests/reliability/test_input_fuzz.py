@@ -5,7 +5,7 @@
   short) returns a valid layout or raises ``MapError`` with a message — never another exception.
 * ``hearth map check`` and ``hearth home`` as subprocesses on corrupt files exit 1 or 2 with a
   one-line message on stderr and no "Traceback".
-* ``agents.scenario.read_script``, the scripts' option header and ``Dialogue.interpret`` on random
+* ``agents.systems.scenario.read_script``, the scripts' option header and ``Dialogue.interpret`` on random
   text give a result (or, for a bad header, a ``ScenarioError``), never another exception.
 """
 from __future__ import annotations
@@ -19,7 +19,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from agents.scenario import read_script
+from agents.systems.scenario import read_script
 from world2d.layout import MAPS_DIR, HomeLayout, MapError, parse_map
 from world2d.scenarios import ScenarioError, read_options
 

@@ -1,7 +1,7 @@
 """SIGKILL an agent process mid-task, with Zenoh across processes under the supervisor of
 ``hearth up``.
 
-Layout (``agents.deploy.supervisor.Supervisor``, run in this test's loop): a router process
+Layout (``agents.tools.deploy.supervisor.Supervisor``, run in this test's loop): a router process
 that also hosts ``world`` and ``grounding``, and one process each for ``action``, ``planning``
 and ``dialogue``, all clients of the router, clocks at ×8. This test's own Zenoh client says
 utterances and watches task statuses and liveliness.
@@ -25,8 +25,8 @@ import pytest
 
 from bus_schemas import dialogue as D
 from bus_schemas import planning as P
-from agents.deploy.layout import load_layout
-from agents.deploy.supervisor import Supervisor
+from agents.tools.deploy.layout import load_layout
+from agents.tools.deploy.supervisor import Supervisor
 from agents.runtime.zenoh_bus import ZenohBus, zenoh_config
 
 from .conftest import DEPLOY, free_port, unique_home

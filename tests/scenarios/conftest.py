@@ -28,7 +28,7 @@ def scenario(sid: str) -> Scenario:
 def run_in_process(sc: Scenario) -> tuple[dict, float]:
     """``run_home`` on the scenario (memoised per session): (document, wall seconds)."""
     if sc.id not in _RUNS:
-        from agents.home import HomeOptions, run_home
+        from agents.systems.home import HomeOptions, run_home
 
         t0 = time.perf_counter()
         doc = run_home(list(sc.lines), HomeOptions(map=sc.map, start=sc.start, holding=sc.holding))

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from agents.bench import home as bench
+from agents.tools.bench import home as bench
 
 
 def _args(**kw):

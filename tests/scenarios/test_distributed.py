@@ -1,7 +1,7 @@
 """A seed run with the agents split over three OS processes talking Zenoh on loopback.
 
 A = world + action (listens), B = grounding + dialogue, C = planning (both connect as clients);
-this test process drives the script through ``agents.scenario.run_script`` over its own
+this test process drives the script through ``agents.systems.scenario.run_script`` over its own
 ``ZenohBus`` with a ``WallClock`` of the same speed, and checks the same outcome as the in-process
 run from a ``world/state`` message. A second test SIGKILLs the planning process mid-task.
 """
@@ -14,9 +14,9 @@ import pytest
 from bus_schemas import dialogue as D
 from bus_schemas import planning as P
 from bus_schemas import world as W
-from agents.bench.home import AGENTS, Cluster, final_from_state, wait_alive
+from agents.tools.bench.home import AGENTS, Cluster, final_from_state, wait_alive
 from agents.runtime.clock import WallClock
-from agents.scenario import run_script
+from agents.systems.scenario import run_script
 
 from .conftest import check_outcome, scenario
 

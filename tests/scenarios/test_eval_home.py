@@ -9,7 +9,7 @@ import tomllib
 import msgspec
 import pytest
 
-from agents.bench import eval_home as H
+from agents.tools.bench import eval_home as H
 from world2d.layout import MAPS_DIR, load_map
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from agents.home import HomeOptions, run_home
+from agents.systems.home import HomeOptions, run_home
 from world2d import geometry
 from world2d.layout import load_map
 

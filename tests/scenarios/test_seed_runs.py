@@ -1,6 +1,6 @@
 """The seed's runs end to end in one process (seed ch. 8-10).
 
-Each script of ``world2d/scenarios`` runs through ``agents.home.run_home`` (all five agents on the
+Each script of ``world2d/scenarios`` runs through ``agents.systems.home.run_home`` (all five agents on the
 in-memory bus, virtual clock) and its outcome is checked against ``index.toml``: the seed's
 printed semantics per instruction, the questions asked and answered, every task succeeded and
 ended within 0.2 m of its planned goal, the robot in the room the text says, objects on/in the

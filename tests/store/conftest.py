@@ -5,7 +5,7 @@ from datetime import datetime, timezone
 
 import pytest
 
-from agents.store import Store
+from agents.database.store import Store
 
 DAY1 = datetime(2026, 12, 1, 10, 0, tzinfo=timezone.utc)
 

@@ -6,7 +6,8 @@ from __future__ import annotations
 import pytest
 
 from bus_schemas.database import HISTORY, RECORD, RECORD_RESULT, HistoryRequest, RecordEvent
-from agents.database import DatabaseAgent, DatabaseConfig, coach_history
+from agents.database import DatabaseAgent, DatabaseConfig
+from skills.coach.messages import history_from_reply
 from agents.runtime.harness import Harness
 from agents.runtime.memory_bus import MemoryBus
 
@@ -37,7 +38,7 @@ async def test_two_coach_sessions_through_the_database(home, tmp_path):
         await h.start(DatabaseAgent(h.bus, h.clock, DatabaseConfig(data_dir=str(tmp_path))))
         await store_session(h, "s1", first)
         reply = await h.bus.request(HISTORY, HistoryRequest(request_id="r", user="Alice"))
-        second = run("Alice", coach_history(reply), seed=12)
+        second = run("Alice", history_from_reply(reply), seed=12)
         await store_session(h, "s2", second)
         after = await h.bus.request(HISTORY, HistoryRequest(request_id="r2", user="Alice"))
 

@@ -15,7 +15,7 @@ from bus_schemas.database import (
 from agents.database import DatabaseAgent, DatabaseConfig
 from agents.runtime.harness import Harness
 from agents.runtime.memory_bus import MemoryBus
-from agents.store import DATABASE_NAME
+from agents.database.store import DATABASE_NAME
 
 SESSION_1 = [
     ("session_start", 0.0, {"user": "Alice", "condition": "relational", "game_selection": "schedule",

@@ -9,12 +9,12 @@ import sys
 import textwrap
 
 
-from agents.store import Store
+from agents.database.store import Store
 
 # The child prints "<session> <event id>" only after record() returned, i.e. after COMMIT.
 CHILD = textwrap.dedent("""
     import sys
-    from agents.store import Store
+    from agents.database.store import Store
     store = Store.open(sys.argv[1])
     sid = store.start_session(sys.argv[2], condition="relational")
     print("session", sid, flush=True)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from agents.store import DATABASE_NAME, DataDirError, data_dir, database_path
+from agents.database.store import DATABASE_NAME, DataDirError, data_dir, database_path
 
 
 def test_explicit_folder_wins_over_the_environment(tmp_path):

@@ -5,8 +5,8 @@ import io
 import json
 from datetime import datetime, timedelta, timezone
 
-from agents.store import DATABASE_NAME, Store
-from agents.store.report import print_history
+from agents.database.store import DATABASE_NAME, Store
+from agents.database.store.report import print_history
 
 DAY1 = datetime(2026, 12, 1, 10, 0, tzinfo=timezone.utc)
 

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from agents.store import (
+from agents.database.store import (
     LATEST_VERSION,
     RECORD_KINDS,
     SchemaVersionError,
@@ -17,7 +17,7 @@ from agents.store import (
     UnknownSessionError,
     UnknownUserError,
 )
-from agents.store.schema import migrate
+from agents.database.store.schema import migrate
 
 DAY1 = datetime(2026, 12, 1, 10, 0, tzinfo=timezone.utc)
 DAY2 = DAY1 + timedelta(days=3)
@@ -298,7 +298,7 @@ def _damage_a_page(path):
 
 
 def test_a_database_damaged_inside_a_page_is_refused_with_a_clear_error(tmp_path):
-    from agents.store import DatabaseDamagedError
+    from agents.database.store import DatabaseDamagedError
     path = tmp_path / "d.sqlite3"
     with Store.open(path, now=lambda: DAY1) as s:
         for i in range(3):
@@ -315,7 +315,8 @@ def test_last_time_means_the_last_session_and_best_means_best_ever(store):
     import asyncio
 
     from bus_schemas.database import HistoryRequest
-    from agents.database import DatabaseAgent, DatabaseConfig, coach_history
+    from agents.database import DatabaseAgent, DatabaseConfig
+    from skills.coach.messages import history_from_reply
     from agents.runtime.memory_bus import MemoryBus
 
     play_session(store, "Alice", DAY1, memory_score=4)
@@ -323,7 +324,7 @@ def test_last_time_means_the_last_session_and_best_means_best_ever(store):
     agent = DatabaseAgent(MemoryBus("hist"), None, DatabaseConfig())
     agent.store = store
     reply = asyncio.run(agent.history(HistoryRequest(request_id="r", user="Alice")))
-    h = coach_history(reply)
+    h = history_from_reply(reply)
     assert h.last_session["memory_max"] == 2 and h.high_scores["memory"] == 4
     assert h.last_session["total_exercises"] == 2 + 1  # two Workout completions, one correct Memory gesture
     assert h.last_workout_completion_s == pytest.approx(2.5)

@@ -45,7 +45,7 @@ class Children:
         return proc
 
     def router(self, listen: str, config: str | Path | None = None, home: str = "h") -> subprocess.Popen:
-        args = ["-m", "agents.deploy.router", "--home", home, "--listen", listen]
+        args = ["-m", "agents.tools.deploy.router", "--home", home, "--listen", listen]
         if config is not None:
             args += ["--zenoh-config", str(config)]
         return self.spawn(*args)

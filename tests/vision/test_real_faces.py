@@ -12,7 +12,7 @@ import pytest
 
 pytest.importorskip("skimage")
 
-from agents.bench.vision_set import one_session  # noqa: E402
+from agents.tools.bench.vision_set import one_session  # noqa: E402
 from skills.activity import ArmPoseConfig, ArmPoseEstimator, nearest_pose  # noqa: E402
 from skills.activity.arms import fit_arm  # noqa: E402
 from skills.activity.body import body_from_face  # noqa: E402

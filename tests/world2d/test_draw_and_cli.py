@@ -76,7 +76,7 @@ def test_map_draw_writes_a_png(tmp_path, capsys):
 
 
 def test_bench_sim_reports_both_rows():
-    from agents.bench import sim
+    from agents.tools.bench import sim
 
     rows = sim.run(argparse.Namespace(sim_seconds=5.0, repeats=1, seed=0))
     assert [r["name"] for r in rows] == ["home_drive_laser_10hz", "laser_scan_181_beams"]

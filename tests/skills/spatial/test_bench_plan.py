@@ -8,7 +8,7 @@ import pytest
 
 @pytest.mark.slow
 def test_bench_plan_rows():
-    from agents.bench import plan
+    from agents.tools.bench import plan
 
     rows = plan.run(argparse.Namespace(map="home", resolution=0.05, repeat=2, baseline_repeat=1))
     names = [r["name"] for r in rows]

@@ -1,0 +1,1 @@
+"""Tools around the agents: operator console, recording, benchmarks and deployment."""
