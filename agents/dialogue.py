@@ -1,27 +1,28 @@
 """``dialogue``: takes utterances, keeps the discourse, asks clarification questions, and
 publishes interpreted instruction sequences and spoken replies (seed §7.2, §9.1, §10.4.3).
 
-Each utterance costs one round trip to ``grounding`` (its live world model, sent only when it
-changed); grounding scores then run here over that snapshot. "Stop" cancels what the robot is
+Utterances are grounded here, in process, in the scene this agent keeps from ``world``: the map
+``world/map`` serves (fetched once per revision, ``MapFollower``) with objects, people and the robot
+where the latest ``world/state`` puts them — no request per utterance. "Stop" cancels what the robot is
 doing. Task failures come back from ``planning`` and are said aloud. When every task of a turn has
 ended — or the planner or the body died, so that no report will come — ``dialogue/turn`` says how the
 turn ended, once.
 """
 from __future__ import annotations
 
-import hashlib
+import asyncio
+import contextlib
 import re
-import uuid
 
 import msgspec
 
 from bus_schemas import dialogue as D
 from bus_schemas import planning as P
-from bus_schemas.grounding import SCENE, SceneRequest, SceneSnapshot
+from bus_schemas import world as W
 from bus_schemas.keys import UTTERANCE_TEXT_MAX_CHARS
 from agents.runtime.agent import Agent, on
+from agents.runtime.world_map import MapFollower, MapUnavailable
 from skills.scene import Scene
-from world2d.layout import parse_map
 
 # "wait" alone stops; "wait by the entryway" (Table 9.4) is an instruction. Only a bare stop is
 # handled here: "stop at the kitchen table" is an instruction, and "cancel that, put it back" a
@@ -43,9 +44,6 @@ def bounded(text: str) -> str:
     return " ".join(words[:MAX_TOKENS + 1]) if len(words) > MAX_TOKENS + 1 else text
 
 
-_SCENES: dict[str, Scene] = {}  # scenes are immutable values: one parse per map text and process
-
-
 EXECUTORS = ("planning", "action")  # the agents whose death leaves a task without an end
 EXECUTOR_LOST = {
     "planning": "I lost my plan, so I stopped. Please ask me again.",
@@ -64,7 +62,7 @@ def _turn_outcome(finals: list[P.TaskStatus]) -> tuple[str, str]:
 
 
 class DialogueConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
-    grounding_timeout_s: float = 2.0
+    world_timeout_s: float = 2.0  # how long an utterance waits for world's map and first state
     speak_reports: bool = True  # say why a task failed
 
 
@@ -77,8 +75,11 @@ class DialogueAgent(Agent):
         super().__init__(bus, clock, config)
         self._model = model
         self._dialogue = None
-        self._snapshot: SceneSnapshot | None = None
-        self._scenes = _SCENES  # map text hash -> Scene, shared by the dialogue agents of a process
+        self._dialogue_revision: str | None = None  # the map the discourse's references point into
+        self.world_map: MapFollower[Scene] = MapFollower(self, Scene.from_layout,
+                                                          timeout_s=self.config.world_timeout_s)
+        self._state: W.WorldState | None = None
+        self._first_state = asyncio.Event()
         self._turn_sizes: dict[int, int] = {}
         self._turn_done: dict[int, int] = {}
         self._turn_finals: dict[int, list[P.TaskStatus]] = {}  # open turns' final task reports so far
@@ -91,19 +92,20 @@ class DialogueAgent(Agent):
         import dialogue.discourse  # noqa: F401  (import the language side now, not on the first utterance)
         import dialogue.scene_kb  # noqa: F401
 
+    @on(W.WORLD_STATE)
+    async def on_world_state(self, msg: W.WorldState) -> None:
+        self._state = msg
+        self._first_state.set()
+        await self.world_map.follow(msg.map_revision)
+
     async def run(self) -> None:
-        """Fetch the world model once grounding answers (≈0.3 s for the home map, so the first
-        utterance does not wait for it), then watch the agents that carry out instructions: if the
-        planner or the body dies mid-task, stop everything and say so instead of leaving the user
-        waiting for a report that will never come."""
+        """Fetch world's map as soon as world serves it (so the first utterance does not wait for
+        it), then watch the agents that carry out instructions: if the planner or the body dies
+        mid-task, stop everything and say so instead of leaving the user waiting for a report that
+        will never come."""
         watch = self.bus.watch_liveliness("*")
         try:
-            for _ in range(60):
-                try:
-                    self._kb(await self._scene())
-                    break
-                except (TimeoutError, RuntimeError, KeyError, ValueError):
-                    await self.clock.sleep(1.0)
+            await self.world_map.get()
             async for ev in watch:
                 if ev.agent in EXECUTORS and not ev.alive and self._open_turns():
                     self._abandon(ev.agent)
@@ -122,27 +124,25 @@ class DialogueAgent(Agent):
             self.publish(D.REPLY, D.SpokenReply(turn=t, kind="report", text=EXECUTOR_LOST[agent]))
             self._close_turn(t, "failed", f"the {agent} agent stopped before the turn ended")
 
-    async def _scene(self) -> SceneSnapshot:
-        known = self._snapshot.revision if self._snapshot is not None else -1
-        snap = await self.request(SCENE, SceneRequest(request_id=uuid.uuid4().hex, known_revision=known),
-                                  timeout=self.config.grounding_timeout_s)
-        if not snap.unchanged:
-            self._snapshot = snap
-        return self._snapshot
-
-    def _kb(self, snap: SceneSnapshot):
+    async def _kb(self):
+        """The knowledge base of this moment: world's map with everything where the latest state has it."""
         from dialogue.scene_kb import SceneKnowledgeBase
 
-        key = hashlib.sha1(snap.map_toml.encode()).hexdigest()
-        base = self._scenes.get(key)
-        if base is None:
-            if len(self._scenes) >= 4:
-                self._scenes.clear()
-            base = self._scenes[key] = Scene.from_layout(parse_map(snap.map_toml, source=f"map {snap.map_name}"))
-        moves = {o.id: o.position for o in snap.objects if base.has(o.id)}
-        moves.update({p.id: p.position for p in snap.people if base.has(p.id)})
+        if self._state is None:  # world states come at 10 Hz: wait for one rather than guess the gripper
+            with contextlib.suppress(TimeoutError):
+                await asyncio.wait_for(self._first_state.wait(), self.config.world_timeout_s)
+        current = await self.world_map.get(wait_s=self.config.world_timeout_s)
+        s = self._state
+        if s is not None and s.map_revision != current.revision:  # a new map: take it before grounding
+            await self.world_map.follow(s.map_revision)
+            current = self.world_map.current
+        base = current.built
+        if s is None or s.map_revision != current.revision:  # no state of this map yet: the map as drawn
+            return SceneKnowledgeBase(base, robot_pose=tuple(current.layout.robot.pose)), current.revision
+        moves = {o.id: o.position for o in s.objects if base.has(o.id)}
+        moves.update({p.id: p.position for p in s.people if base.has(p.id)})
         scene = base.with_positions(moves) if moves else base
-        return SceneKnowledgeBase(scene, robot_pose=snap.robot_pose, holding=snap.holding)
+        return SceneKnowledgeBase(scene, robot_pose=s.robot.pose, holding=s.robot.holding), current.revision
 
     @on(D.UTTERANCE)
     async def on_utterance(self, msg: D.UtteranceEvent) -> None:
@@ -156,17 +156,20 @@ class DialogueAgent(Agent):
             self._emit(D.Interpretation(utterance=text, reply="Okay, I'm stopping.", turn=turn))
             return
         try:
-            snap = await self._scene()
-            kb = self._kb(snap)  # a world model that does not fit the map (KeyError, MapError) is no model
-        except (TimeoutError, RuntimeError, KeyError, ValueError) as exc:
+            kb, revision = await self._kb()  # a state that does not fit the map (KeyError) is no model
+        except (MapUnavailable, KeyError, ValueError) as exc:
             self.log.warning("dialogue.no_world_model", error=str(exc))
             self._emit(D.Interpretation(utterance=text, reply="I can't see the house right now. Please try again.",
                                         turn=-1))
             return
-        if self._dialogue is None:
+        if self._dialogue is None or revision != self._dialogue_revision:
             from dialogue import Dialogue
 
-            self._dialogue = Dialogue(kb, self._model)
+            turn = self._dialogue.turn if self._dialogue is not None else None
+            self._dialogue = Dialogue(kb, self._model)  # a new home: nothing said before refers into it
+            self._dialogue_revision = revision
+            if turn is not None:
+                self._dialogue.turn = turn
         else:
             self._dialogue.kb = kb
         try:

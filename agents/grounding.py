@@ -1,34 +1,25 @@
-"""``grounding``: owns the live world model the language side grounds noun phrases in.
+"""``grounding``: answers "which things does this noun phrase name?" (DESIGN.md agent table).
 
-It merges the static home (the map file) with what ``world`` reports (object and people
-positions, the robot's pose and gripper) and answers ``grounding/scene`` queries with the whole
-model — or "unchanged" when the caller's revision is current — so one utterance costs one round
-trip however many noun phrases it holds (seed-spatial §6, §7.2.2). Scoring of candidates then runs
-in the caller with ``skills.grounding`` over this snapshot.
+``grounding/ground`` takes a noun phrase (and optionally the robot's pose and where the speaker
+is) and answers every candidate entity, best first, with the field value of each relation the
+phrase states — grounded in the map ``world`` serves (``MapFollower``, once per revision) with
+objects, people and the robot where the latest ``world/state`` has them, by the same pure code the
+dialogue grounds with (``dialogue.phrase.ground_phrase``).
 """
 from __future__ import annotations
 
-from pathlib import Path
-
 import msgspec
 
+from bus_schemas import grounding as G
 from bus_schemas import world as W
-from bus_schemas.grounding import SCENE, SceneRequest, SceneSnapshot
+from bus_schemas.keys import UTTERANCE_TEXT_MAX_CHARS
 from agents.runtime.agent import Agent, on, serves
-from world2d.layout import MAPS_DIR, load_map
+from agents.runtime.world_map import MapFollower, MapUnavailable
+from skills.scene import Scene
 
 
 class GroundingConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
-    map: str = "home"
-    move_threshold_m: float = 0.02  # object moves smaller than this do not bump the revision
-    holding: str | None = None  # what the gripper holds before the world's first report (``--holding``)
-
-
-def map_text(name_or_path: str) -> str:
-    p = Path(name_or_path)
-    if not p.suffix and not p.exists():
-        p = MAPS_DIR / f"{name_or_path}.toml"
-    return p.read_text()
+    world_timeout_s: float = 2.0  # how long a query waits for world's map
 
 
 class GroundingAgent(Agent):
@@ -38,38 +29,51 @@ class GroundingAgent(Agent):
 
     def __init__(self, bus, clock=None, config: GroundingConfig | None = None):
         super().__init__(bus, clock, config)
-        self.layout = load_map(self.config.map)
-        self.toml = map_text(self.config.map)
-        self.revision = 0
+        self.world_map: MapFollower[Scene] = MapFollower(self, Scene.from_layout,
+                                                          timeout_s=self.config.world_timeout_s)
         self._state: W.WorldState | None = None
-        self._key: tuple | None = None
 
-    def _fingerprint(self, s: W.WorldState) -> tuple:
-        q = self.config.move_threshold_m
-        objs = tuple((o.id, round(o.position[0] / q), round(o.position[1] / q), o.on, o.in_, o.held, o.held_by)
-                     for o in s.objects)
-        people = tuple((p.id, round(p.position[0] / 0.1), round(p.position[1] / 0.1)) for p in s.people)
-        x, y, th = s.robot.pose
-        return objs, people, (round(x / 0.05), round(y / 0.05), round(th / 0.05)), s.robot.holding
+    async def setup(self) -> None:
+        import dialogue.phrase  # noqa: F401  (import the language side now, not on the first query)
 
     @on(W.WORLD_STATE)
     async def on_world_state(self, msg: W.WorldState) -> None:
-        key = self._fingerprint(msg)
-        if key != self._key:
-            self._key = key
-            self.revision += 1
         self._state = msg
+        await self.world_map.follow(msg.map_revision)
 
-    @serves(SCENE)
-    async def scene(self, req: SceneRequest) -> SceneSnapshot:
-        if req.known_revision == self.revision:
-            return SceneSnapshot(request_id=req.request_id, revision=self.revision,
-                                 map_name=self.layout.map.name, unchanged=True)
-        s = self._state
-        if s is None:
-            pose = self.layout.robot.pose
-            return SceneSnapshot(request_id=req.request_id, revision=self.revision, map_name=self.layout.map.name,
-                                 map_toml=self.toml, robot_pose=tuple(pose), holding=self.config.holding)
-        return SceneSnapshot(request_id=req.request_id, revision=self.revision, map_name=self.layout.map.name,
-                             map_toml=self.toml, robot_pose=s.robot.pose, holding=s.robot.holding,
-                             objects=s.objects, people=s.people)
+    @serves(G.GROUND)
+    async def ground(self, req: G.GroundRequest) -> G.GroundReply:
+        from dialogue.phrase import ground_phrase
+        from dialogue.scene_kb import SceneKnowledgeBase
+
+        text = req.text[:UTTERANCE_TEXT_MAX_CHARS]
+        try:
+            current = await self.world_map.get(wait_s=self.config.world_timeout_s)
+        except MapUnavailable as exc:
+            self.log.warning("grounding.no_map", text=text, error=str(exc))
+            return G.GroundReply(text=text, request_id=req.request_id, error="I can't see the house right now.")
+        scene, s = current.built, self._state
+        moves: dict[str, tuple[float, float]] = {}
+        pose = tuple(current.layout.robot.pose)
+        holding = None
+        if s is not None and s.map_revision == current.revision:
+            moves = {o.id: o.position for o in s.objects if scene.has(o.id)}
+            moves.update({p.id: p.position for p in s.people if scene.has(p.id)})
+            pose, holding = s.robot.pose, s.robot.holding
+        kb = SceneKnowledgeBase(scene.with_positions(moves) if moves else scene, robot_pose=pose, holding=holding)
+        speaker = kb.speaker()
+        if req.speaker_position is not None and speaker is not None:
+            moves[speaker] = tuple(req.speaker_position)
+        if req.robot_pose is not None or req.speaker_position is not None:
+            kb = SceneKnowledgeBase(scene.with_positions(moves) if moves else scene,
+                                    robot_pose=req.robot_pose or pose, holding=holding)
+        result = ground_phrase(kb, text)
+        cands = []
+        for c in result.candidates:
+            e = kb.scene.get(c.id) if kb.scene.has(c.id) else None  # "you": the robot is no map entity
+            cands.append(G.GroundCandidate(id=c.id, name=e.name if e else c.id, kind=e.kind if e else "robot",
+                                           score=c.score, fields=tuple(
+                G.FieldScore(ssr=f.ssr, reference=f.reference, value=f.value) for f in c.fields)))
+        error = "" if result.parsed else f"I can't read {text!r} as the name of a thing."
+        return G.GroundReply(text=text, request_id=req.request_id, candidates=tuple(cands), best=result.best,
+                             flags=result.flags, map_name=current.name, map_revision=current.revision, error=error)

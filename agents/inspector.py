@@ -5,6 +5,8 @@ other agent pays nothing when inspection is off. Entities mirror keys (``world/r
 ``planning/path``, ``fields/…``, ``camera/…``, ``transcript``); every log is stamped on the
 ``sim_time`` timeline with the message's header stamp.
 
+The static background is the map ``world`` serves (``world/map``), drawn again whenever a
+``world/state`` names a new revision.
 Map coordinates: rerun's 2D views point y down; the map is drawn with y negated so north is up.
 """
 from __future__ import annotations
@@ -16,16 +18,16 @@ import cv2
 import msgspec
 import numpy as np
 
-from bus_schemas.world import CameraFrame
+from bus_schemas.world import CameraFrame, WorldState
 from agents.runtime.agent import Agent, every, on
 from agents.runtime.bus import Sample
+from agents.runtime.world_map import MapFollower
 
 
 class InspectorConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     save: str | None = None  # .rrd file to write
     connect: str | None = None  # a running viewer, e.g. "rerun+http://127.0.0.1:9876/proxy"
     recording_id: str = "hearth"
-    map: str | None = None  # draw this map as the static background
     trail_points: int = 2000
     # Camera images are logged as JPEG (rerun decodes it in the viewer) and at most this often per
     # image stream on the sim timeline: raw 640x480 frames at 5-10 Hz made a two-minute demo
@@ -57,10 +59,7 @@ class InspectorAgent(Agent):
         self._trail: collections.deque = collections.deque(maxlen=cfg.trail_points)
         self._last_frame: dict[str, float] = {}  # image entity -> sim stamp of its last logged frame
         self.logged = collections.Counter()  # entity path -> rows, for tests and statistics
-
-    async def setup(self) -> None:
-        if self.config.map:
-            self._log_map(self.config.map)
+        self.world_map = MapFollower(self, self._log_map)  # drawn once per revision world serves
 
     async def teardown(self) -> None:
         self.rec.flush(timeout_sec=5.0)
@@ -70,11 +69,8 @@ class InspectorAgent(Agent):
         self.rec.log(path, archetype, static=static)
         self.logged[path] += 1
 
-    def _log_map(self, name: str) -> None:
-        from world2d.layout import load_map
-
+    def _log_map(self, layout) -> None:
         rr = self.rr
-        layout = load_map(name)
         rooms = [_flip(list(r.polygon) + [r.polygon[0]]) for r in layout.rooms]
         self._log("world/map/rooms", rr.LineStrips2D(rooms, colors=[180, 180, 180], radii=0.03,
                                                       labels=[r.names[0] for r in layout.rooms]), static=True)
@@ -95,6 +91,8 @@ class InspectorAgent(Agent):
         if msg is None:
             return
         self._time(msg)
+        if isinstance(msg, WorldState):
+            await self.world_map.follow(msg.map_revision)
         if isinstance(msg, CameraFrame):
             self._frame(msg, "camera/frame" if sample.key.endswith("world/camera") else "robot_view")
             return

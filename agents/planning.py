@@ -27,10 +27,10 @@ from bus_schemas import planning as P
 from bus_schemas import world as W
 from bus_schemas.dialogue import Instruction
 from agents.runtime.agent import Agent, on
+from agents.runtime.world_map import FollowedMap, MapFollower, MapUnavailable
 from skills.grid import Grid
 from skills.planning import PlanningError, plan_instruction, prepare
 from skills.scene import Scene
-from world2d.layout import load_map
 from world2d.robot import PioneerSpec
 
 
@@ -59,8 +59,11 @@ def shared_grid(scene: Scene) -> Grid:
     return grid
 
 
+NO_MAP = "I don't know the layout of the house yet, so I can't plan that. Please try again in a moment."
+
+
 class PlanningConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
-    map: str = "home"
+    world_timeout_s: float = 10.0  # how long an instruction waits for world's map before it fails
     max_replans: int = 3
     step_timeout_s: float = 300.0
     field_images: bool = True  # attach the goal field as a PNG to each TaskPlan (for the inspector)
@@ -89,13 +92,14 @@ class PlanningAgent(Agent):
 
     def __init__(self, bus, clock=None, config: PlanningConfig | None = None):
         super().__init__(bus, clock, config)
-        self.layout = load_map(self.config.map)
-        # Plan with the circle that covers the whole Pioneer footprint (nose included), so a goal
-        # beside furniture never puts the bumper against it.
-        self.base_scene = Scene.from_layout(self.layout, robot_radius=PioneerSpec().radius_m)
+        # The home is world's map (MapFollower): base scene, grid and mapped positions follow its revision.
+        self.world_map: MapFollower = MapFollower(self)
+        self._revision: str | None = None
+        self.layout = None
+        self.base_scene: Scene | None = None
         self._scenes: dict[tuple, Scene] = {}
         self._grid: Grid | None = None
-        self._map_positions = {o.id: (round(o.position[0], 2), round(o.position[1], 2)) for o in self.layout.objects}
+        self._map_positions: dict[str, tuple[float, float]] = {}
         self._state: W.WorldState | None = None
         self._state_changed = asyncio.Event()
         self._queue: asyncio.Queue[P.InstructionSequence] = asyncio.Queue()
@@ -105,16 +109,30 @@ class PlanningAgent(Agent):
         self._cancel_all_before = -1
         self._origins: dict[str, tuple[tuple[float, float], str | None]] = {}  # object -> (where, support) at pick-up
 
-    async def setup(self) -> None:
-        """Build the planning grid and search graph of the home as mapped before the first instruction
-        arrives (≈0.8 s on the home map), so the user does not wait for it."""
-        self._scene_now()
+    def _adopt(self, current: FollowedMap) -> None:
+        """Take a map world serves: the scene of its walls and furniture, where its objects start."""
+        if current.revision == self._revision:
+            return
+        self.layout = current.layout
+        # Plan with the circle that covers the whole Pioneer footprint (nose included), so a goal
+        # beside furniture never puts the bumper against it.
+        self.base_scene = Scene.from_layout(self.layout, robot_radius=PioneerSpec().radius_m)
+        self._map_positions = {o.id: (round(o.position[0], 2), round(o.position[1], 2)) for o in self.layout.objects}
+        self._scenes.clear()
+        self._grid = None
+        self._origins.clear()  # spots of the old home mean nothing in the new one
+        self._revision = current.revision
+
+    async def _ensure_map(self, wait_s: float | None) -> None:
+        self._adopt(await self.world_map.get(wait_s=wait_s))
 
     # -- inputs ------------------------------------------------------------------------------
     @on(W.WORLD_STATE)
     async def on_world_state(self, msg: W.WorldState) -> None:
         self._state = msg
         self._state_changed.set()
+        if await self.world_map.follow(msg.map_revision):
+            self._adopt(self.world_map.current)
 
     @on(P.ACTION_RESULT)
     async def on_action_result(self, msg: P.ActionResult) -> None:
@@ -138,7 +156,11 @@ class PlanningAgent(Agent):
             self._running.cancel()
 
     async def run(self) -> None:
-        """Execute queued instruction sequences one at a time, in order, while watching the body."""
+        """Fetch world's map and build its planning grid and search graph before the first instruction
+        arrives (≈0.8 s on the home map), so the user does not wait for it; then execute queued
+        instruction sequences one at a time, in order, while watching the body."""
+        await self._ensure_map(wait_s=None)
+        self._scene_now()
         watcher = asyncio.get_running_loop().create_task(self._watch_action())
         try:
             await self._execute_queue()
@@ -225,6 +247,12 @@ class PlanningAgent(Agent):
     async def _run_sequence(self, seq: P.InstructionSequence) -> None:
         instructions = _hold_between(seq.instructions)
         n = len(instructions)
+        try:
+            await self._ensure_map(wait_s=self.config.world_timeout_s)
+        except MapUnavailable:
+            for i in range(n):
+                self._status(seq.turn, i, "failed", NO_MAP)
+            return
         failed_reason: str | None = None
         done: list[str] = []
         for i, ins in enumerate(instructions):

@@ -1,11 +1,19 @@
 """``world``: steps the pymunk home on the clock; publishes state, laser, camera and clock;
 applies drive, gripper, arm and face commands (DESIGN.md "Agents").
 
+It owns the world model: the only agent that reads a map file. ``world/map`` serves the map it
+simulates (name, TOML, revision = a digest of the text) and every ``world/state`` names that
+revision, so other agents (``agents.runtime.world_map.MapFollower``) build their scene from it and
+fetch it again when it changes. ``world/load_map`` replaces the home by a map sent as TOML: a map
+that breaks the format's rules is refused with the reason; an accepted one restarts the physics
+from its initial state (the robot at the map's pose, empty-handed).
+
 Safety: a drive command holds for ``drive_timeout_s`` only — if the commander goes silent (or
 dies), the base stops by itself.
 """
 from __future__ import annotations
 
+import hashlib
 import math
 
 import msgspec
@@ -13,8 +21,8 @@ import numpy as np
 
 from bus_schemas import world as W
 from bus_schemas.perception import ArmAngles
-from agents.runtime.agent import Agent, on
-from world2d.layout import load_map
+from agents.runtime.agent import Agent, on, serves
+from world2d.layout import MapError, parse_map, read_map_text
 from world2d.world import World, WorldConfig as PhysicsConfig
 
 
@@ -34,7 +42,12 @@ class WorldAgentConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     #                       arm's ~0.74 m at table height (skills.manipulation.grasp)
 
 
-def to_world_state(snap, map_name: str) -> W.WorldState:
+def map_revision(toml: str) -> str:
+    """The revision of a map: the same text gives the same revision on every host and after a restart."""
+    return hashlib.sha256(toml.encode()).hexdigest()[:16]
+
+
+def to_world_state(snap, map_name: str, revision: str = "") -> W.WorldState:
     r = snap.robot
     joints = dict(snap.joints)
     robot = W.RobotState(
@@ -47,7 +60,7 @@ def to_world_state(snap, map_name: str) -> W.WorldState:
     people = tuple(W.PersonState(id=p.id, position=(float(p.position[0]), float(p.position[1])),
                                  heading=float(p.heading), room=p.room,
                                  moving=math.hypot(*p.velocity) > 0.05) for p in snap.people)
-    return W.WorldState(map_name=map_name, robot=robot, objects=objects, people=people, sim_time=snap.time)
+    return W.WorldState(map_name=map_name, map_revision=revision, robot=robot, objects=objects, people=people, sim_time=snap.time)
 
 
 class WorldAgent(Agent):
@@ -60,7 +73,9 @@ class WorldAgent(Agent):
         cfg = self.config
         if cfg.camera_encoding not in ("png", "mono8"):
             raise ValueError(f"camera_encoding must be 'png' or 'mono8', got {cfg.camera_encoding!r}")
-        self.layout = load_map(cfg.map)
+        text, source = read_map_text(cfg.map)
+        self.layout = parse_map(text, source=source)
+        self.map = W.WorldMap(name=self.layout.map.name, revision=map_revision(text), toml=text)
         self.world = world or World(self.layout, PhysicsConfig(seed=cfg.seed, reach_m=cfg.reach_m), start_pose=cfg.start)
         if cfg.holding:
             res = self.world.give_robot(cfg.holding)
@@ -71,6 +86,30 @@ class WorldAgent(Agent):
         self._user = (ArmAngles(0.0, 0.0), ArmAngles(0.0, 0.0), False)
         self._camera = None
         self._frame_seq = 0
+
+    @serves(W.MAP)
+    async def serve_map(self, req: W.MapRequest) -> W.WorldMap:
+        return self.map
+
+    @serves(W.LOAD_MAP)
+    async def load_map(self, req: W.LoadMapRequest) -> W.LoadMapReply:
+        """Replace the home: parse and check the map, rebuild the physics, announce the new revision."""
+        cfg = self.config
+        try:
+            layout = parse_map(req.toml, source="the map sent to world/load_map")
+            world = World(layout, PhysicsConfig(seed=cfg.seed, reach_m=cfg.reach_m))
+        except (MapError, ValueError) as exc:
+            self.log.warning("world.map_refused", error=str(exc))
+            return W.LoadMapReply(ok=False, revision=self.map.revision, name=self.map.name, error=str(exc))
+        self.layout, self.world = layout, world
+        self.map = W.WorldMap(name=layout.map.name, revision=map_revision(req.toml), toml=req.toml)
+        self._cmd, self._cmd_until = (0.0, 0.0), -1.0
+        self.log.info("world.map_loaded", map=self.map.name, revision=self.map.revision)
+        self._publish_state()  # followers see the new revision now, not at the next tick
+        return W.LoadMapReply(ok=True, revision=self.map.revision, name=self.map.name)
+
+    def _publish_state(self) -> None:
+        self.publish(W.WORLD_STATE, to_world_state(self.world.snapshot(), self.map.name, self.map.revision))
 
     @on(W.DRIVE)
     async def on_drive(self, msg: W.VelocityCmd) -> None:
@@ -156,7 +195,7 @@ class WorldAgent(Agent):
         cam_every = max(1, round(cfg.step_hz / cfg.camera_hz)) if cfg.camera_hz > 0 else 0
         tick = 0
         next_t = self.clock.now()
-        self.publish(W.WORLD_STATE, to_world_state(self.world.snapshot(), self.layout.map.name))
+        self._publish_state()
         while True:
             now = self.clock.now()
             v, w = self._cmd if now <= self._cmd_until else (0.0, 0.0)
@@ -165,7 +204,7 @@ class WorldAgent(Agent):
             tick += 1
             self._publish_scans()
             if tick % state_every == 0:
-                self.publish(W.WORLD_STATE, to_world_state(self.world.snapshot(), self.layout.map.name))
+                self._publish_state()
                 self.publish(W.CLOCK, W.Clock(sim_time=self.world.time))
             if cam_every and tick % cam_every == 0:
                 self._render_camera()

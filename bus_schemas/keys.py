@@ -71,6 +71,7 @@ DEFAULT_MAX_BYTES = 64 * KB
 UTTERANCE_TEXT_MAX_CHARS = 4 * KB  # an utterance's text; checked before any per-word work
 FRAME_MAX_PIXELS = 640 * 480  # the largest camera frame any agent sends (mono8, one byte a pixel)
 FRAME_MAX_BYTES = FRAME_MAX_PIXELS + 4 * KB  # the raw pixels (PNG is smaller) plus the envelope
+MAP_MAX_BYTES = 256 * KB  # a map's TOML text: the largest shipped map (flat) is under 10 KB
 MAX_BYTES: dict[str, int] = {
     "action/robot_view": FRAME_MAX_BYTES,
     "coach/button": 1 * KB,
@@ -82,9 +83,11 @@ MAX_BYTES: dict[str, int] = {
     "world/camera": FRAME_MAX_BYTES,
     "database/history": 4 * KB,  # service requests
     "database/progress": 4 * KB,
-    "grounding/scene": 4 * KB,
+    "grounding/ground": 8 * KB,  # a noun phrase and two poses
+    "world/map": 1 * KB,
+    "world/load_map": MAP_MAX_BYTES,
 }
-SERVICE_REPLY_MAX_BYTES = 4 * KB * KB  # replies come from the home's own agents
+SERVICE_REPLY_MAX_BYTES = 4 * KB * KB  # replies come from the home's own agents (a map fits many times)
 
 # -- replay protection -----------------------------------------------------------------------------
 # Inputs that make the robot act carry a Header; a repeated (source, epoch, seq), or a stamp older

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import msgspec
 
-from bus_schemas._base import Message, QoS, Topic
+from bus_schemas._base import Message, QoS, Service, Topic
 from bus_schemas.perception import ArmAngles
 
 
@@ -47,6 +47,7 @@ class WorldState(Message, frozen=True):
     objects: tuple[ObjectState, ...] = ()
     people: tuple[PersonState, ...] = ()
     sim_time: float = 0.0  # s
+    map_revision: str = ""  # the revision of the map ``world/map`` serves now: fetch it when it changes
 
 
 class LaserScan(Message, frozen=True):
@@ -120,6 +121,37 @@ class Clock(Message, frozen=True):
     sim_time: float  # s
 
 
+class MapRequest(Message, frozen=True):
+    """Ask ``world`` for the map it simulates now."""
+
+    request_id: str = ""
+
+
+class WorldMap(Message, frozen=True):
+    """The home as ``world`` simulates it: the map file's text (DESIGN.md map format) and its revision.
+
+    The revision is a digest of the text, so the same map has the same revision on every host and
+    after a restart; every ``WorldState`` names the current one."""
+
+    name: str
+    revision: str
+    toml: str
+
+
+class LoadMapRequest(Message, frozen=True):
+    """Replace the simulated home by this map (TOML text); the world restarts from its initial state."""
+
+    toml: str
+    request_id: str = ""
+
+
+class LoadMapReply(Message, frozen=True):
+    ok: bool
+    revision: str = ""  # the revision now served (the old one when the map was refused)
+    name: str = ""
+    error: str = ""  # why the map was refused, one sentence naming the entry
+
+
 WORLD_STATE = Topic("world", "state", WorldState, QoS.STATE, "home snapshot, 10 Hz")
 LASER = Topic("world", "laser", LaserScan, QoS.STATE, "laser scan, 10 Hz")
 CAMERA = Topic("world", "camera", CameraFrame, QoS.STATE, "coach camera frames")
@@ -130,3 +162,6 @@ GRIPPER = Topic("action", "gripper", GripperCmd, QoS.COMMAND)
 ARMS = Topic("action", "arms", ArmCmd, QoS.COMMAND, "Bandit arm targets")
 FACE = Topic("action", "face", FaceCmd, QoS.COMMAND, "Bandit face: mouth, eyebrows, neck")
 USER_ARMS = Topic("user_sim", "arms", UserArmsCmd, QoS.STATE, "simulated user's arm angles")
+MAP = Service("world", "map", MapRequest, WorldMap, "the map world simulates now, with its revision")
+LOAD_MAP = Service("world", "load_map", LoadMapRequest, LoadMapReply,
+                   "replace the simulated home by a map given as TOML")

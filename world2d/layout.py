@@ -237,14 +237,19 @@ _TOP_KEYS = {"map", "robot", *_SECTIONS}
 
 def load_map(path_or_name: str | Path) -> HomeLayout:
     """Load a map file, or a shipped map by bare name ("home" → ``world2d/maps/home.toml``)."""
+    text, source = read_map_text(path_or_name)
+    return parse_map(text, source=source)
+
+
+def read_map_text(path_or_name: str | Path) -> tuple[str, str]:
+    """(TOML text, where it came from) of a map file or a shipped map's bare name, unparsed."""
     p = Path(path_or_name)
     if not p.suffix and not p.exists() and "/" not in str(path_or_name):
         p = MAPS_DIR / f"{path_or_name}.toml"
     try:
-        text = p.read_text(encoding="utf-8")
+        return p.read_text(encoding="utf-8"), str(p)
     except OSError as exc:
         raise MapError(f"{p}: cannot read map file ({exc.strerror or exc})") from None
-    return parse_map(text, source=str(p))
 
 
 def parse_map(text: str, source: str = "<string>") -> HomeLayout:

@@ -3,7 +3,8 @@
 Drive steps run a pure-pursuit follower (``skills.control.path_follow``) against the world
 state, speed-limited, and stop within the goal tolerance; the laser is watched for unmapped
 obstacles on the path ahead (``skills.control.obstacles``), which stop the base and report
-"blocked" so the planner can replan (seed Fig. 9.3). Pick, place and hand-over go to the gripper.
+"blocked" so the planner can replan (seed Fig. 9.3); what the map already has (walls, furniture,
+from the map ``world`` serves) does not block. Pick, place and hand-over go to the gripper.
 The coach's gestures, faces and lip timing drive the physical or the virtual Bandit
 (``agents.action.coach_body.CoachBody``, ``embodiment``).
 """
@@ -20,14 +21,23 @@ from bus_schemas import planning as P
 from bus_schemas import world as W
 from agents.action.coach_body import CoachBody
 from agents.runtime.agent import Agent, on
+from agents.runtime.world_map import MapFollower, MapUnavailable
 from skills.control.obstacles import blocking_obstacles
 from skills.control.path_follow import FollowerConfig, PathFollower, wrap
 from world2d import geometry
-from world2d.layout import load_map
+
+
+def mapped_segments(layout) -> np.ndarray:
+    """Walls and furniture outlines of a map as (n, 2, 2) segments: what the laser may hit unblocked."""
+    segs = list(geometry.wall_segments(layout))
+    for f in layout.furniture:
+        n = len(f.polygon)
+        segs += [(f.polygon[i], f.polygon[(i + 1) % n]) for i in range(n)]
+    return np.asarray(segs, dtype=float).reshape(-1, 2, 2)
 
 
 class ActionConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
-    map: str = "home"
+    world_timeout_s: float = 10.0  # how long a drive waits for world's map (its walls) before it fails
     control_hz: float = 20.0
     max_speed_mps: float = 0.5
     goal_tolerance_m: float = 0.05
@@ -45,12 +55,7 @@ class ActionAgent(CoachBody, Agent):
 
     def __init__(self, bus, clock=None, config: ActionConfig | None = None):
         super().__init__(bus, clock, config)
-        layout = load_map(self.config.map)
-        segs = list(geometry.wall_segments(layout))
-        for f in layout.furniture:
-            n = len(f.polygon)
-            segs += [(f.polygon[i], f.polygon[(i + 1) % n]) for i in range(n)]
-        self._static = np.asarray(segs, dtype=float).reshape(-1, 2, 2)
+        self.world_map: MapFollower[np.ndarray] = MapFollower(self, mapped_segments)
         self._pose: tuple[float, float, float] | None = None
         self._bumper = False
         self._hits = np.zeros((0, 2))
@@ -64,6 +69,8 @@ class ActionAgent(CoachBody, Agent):
     async def on_world_state(self, msg: W.WorldState) -> None:
         self._pose = msg.robot.pose
         self._bumper = msg.robot.bumper
+        if self.config.watch_obstacles:  # the coach's body never drives: it needs no map
+            await self.world_map.follow(msg.map_revision)
 
     @on(W.LASER)
     async def on_laser(self, msg: W.LaserScan) -> None:
@@ -148,6 +155,12 @@ class ActionAgent(CoachBody, Agent):
         follower = PathFollower(path, heading, FollowerConfig(max_speed_mps=cfg.max_speed_mps,
                                                               goal_tolerance_m=cfg.goal_tolerance_m))
         dt = 1.0 / cfg.control_hz
+        if cfg.watch_obstacles:
+            try:
+                await self.world_map.get(wait_s=cfg.world_timeout_s)
+            except MapUnavailable:
+                self._result(req, False, "I don't know where the walls are yet, so I won't drive.")
+                return
         pose = await self._wait_pose()
         length = sum(math.dist(a, b) for a, b in zip((pose[:2],) + path, path))
         deadline = self.clock.now() + length / (0.3 * cfg.max_speed_mps) + 20.0
@@ -161,7 +174,8 @@ class ActionAgent(CoachBody, Agent):
             if math.dist(driven[-1], pose[:2]) > 0.1:
                 driven.append((round(pose[0], 3), round(pose[1], 3)))
             if cfg.watch_obstacles and not follower.done:
-                blocked = blocking_obstacles(self._hits, path, pose[:2], self._static, corridor_m=cfg.corridor_m)
+                static = self.world_map.current.built  # the map of this moment (world may load another)
+                blocked = blocking_obstacles(self._hits, path, pose[:2], static, corridor_m=cfg.corridor_m)
                 if self._bumper and bumper_armed and not blocked:  # touched something the laser cannot see
                     x, y, th = pose
                     blocked = [(x + 0.35 * math.cos(th), y + 0.35 * math.sin(th), 0.15)]

@@ -87,7 +87,7 @@ async def demo(clock, out: Path, args) -> dict:
 
                 taps = await stack.enter_async_context(Runner(bus, clock))
                 await taps.start(InspectorAgent(bus, clock, InspectorConfig(save=str(out / "demo.rrd"),
-                                                                            map="home", recording_id="hearth-demo")))
+                                                                            recording_id="hearth-demo")))
             say = _printer(clock, "coach")
             say(f"1/2  an exercise session with {args.user} ({args.minutes:g} min, simulated older adult)")
             coach = await play_coach(bus, clock, CoachOptions(user=args.user, minutes=args.minutes, seed=args.seed,

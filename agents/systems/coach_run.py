@@ -165,8 +165,7 @@ def coach_agents(bus, clock, opts: CoachOptions) -> dict:
             embodiment=opts.embodiment, seed=opts.seed, autostart=True, next_session=opts.next_session)),
         "speech": SpeechAgent(bus, clock, SpeechConfig(engine=opts.speech)),
         "database": DatabaseAgent(bus, clock, DatabaseConfig(data_dir=opts.data, synchronous="NORMAL")),
-        "action": ActionAgent(bus, clock, ActionConfig(map=opts.map, embodiment=opts.embodiment,
-                                                       watch_obstacles=False)),
+        "action": ActionAgent(bus, clock, ActionConfig(embodiment=opts.embodiment, watch_obstacles=False)),
     }
     if camera:
         agents["perception"] = PerceptionAgent(bus, clock, PerceptionAgentConfig(vision=opts.vision, body="renderer",

@@ -1,7 +1,7 @@
 """The household service robot as one system in one process (seed ch. 7-9; DESIGN.md ``hearth home``).
 
 ``run_home`` starts world, grounding, dialogue, planning and action on an in-memory bus with the
-virtual clock, plays a script through ``agents.systems.scenario.run_script``, and returns the DESIGN.md
+virtual clock (only world reads the map; the others take it from world), plays a script through ``agents.systems.scenario.run_script``, and returns the DESIGN.md
 document ``{"turns": [...], "final": {...}}``.
 """
 from __future__ import annotations
@@ -28,24 +28,23 @@ class HomeOptions:
 
 
 def home_agents(bus, clock, opts: HomeOptions) -> list:
-    from agents.action import ActionAgent, ActionConfig
+    from agents.action import ActionAgent
     from agents.dialogue import DialogueAgent
-    from agents.grounding import GroundingAgent, GroundingConfig
-    from agents.planning import PlanningAgent, PlanningConfig
+    from agents.grounding import GroundingAgent
+    from agents.planning import PlanningAgent
     from agents.world import WorldAgent, WorldAgentConfig
 
     agents = [
         WorldAgent(bus, clock, WorldAgentConfig(map=opts.map, start=opts.start, holding=opts.holding, seed=opts.seed)),
-        GroundingAgent(bus, clock, GroundingConfig(map=opts.map, holding=opts.holding)),
+        GroundingAgent(bus, clock),
         DialogueAgent(bus, clock),
-        PlanningAgent(bus, clock, PlanningConfig(map=opts.map)),
-        ActionAgent(bus, clock, ActionConfig(map=opts.map)),
+        PlanningAgent(bus, clock),
+        ActionAgent(bus, clock),
     ]
     if opts.rerun_save or opts.rerun_connect:
         from agents.inspector import InspectorAgent, InspectorConfig
 
-        agents.append(InspectorAgent(bus, clock, InspectorConfig(save=opts.rerun_save, connect=opts.rerun_connect,
-                                                                 map=opts.map)))
+        agents.append(InspectorAgent(bus, clock, InspectorConfig(save=opts.rerun_save, connect=opts.rerun_connect)))
     return agents
 
 

@@ -7,10 +7,10 @@ import pytest
 from bus_schemas import dialogue as D
 from bus_schemas import planning as P
 from agents.dialogue import DialogueAgent
-from agents.grounding import GroundingAgent, GroundingConfig
 from agents.runtime.clock import run_virtual
 from agents.runtime.harness import Harness
 from agents.runtime.memory_bus import MemoryBus
+from agents.world import WorldAgent, WorldAgentConfig
 
 
 def _turn(reports=(), *, lose=None, utterance="Go to the kitchen and then go to the bedroom"):
@@ -20,7 +20,7 @@ def _turn(reports=(), *, lose=None, utterance="Go to the kitchen and then go to 
     async def main(clock):
         async with Harness(MemoryBus("turns"), clock) as h:
             tokens = {a: h.bus.declare_token(a) for a in ("planning", "action")}  # (stand-ins, alive)
-            await h.start(GroundingAgent(h.bus, clock, GroundingConfig(map="home")), DialogueAgent(h.bus, clock))
+            await h.start(WorldAgent(h.bus, clock, WorldAgentConfig(map="home")), DialogueAgent(h.bus, clock))
             h.publish(D.UTTERANCE, D.UtteranceEvent(text=utterance))
             seq = await h.wait_for(P.INSTRUCTIONS, timeout_s=30.0)
             for i, (status, reason) in enumerate(reports):
@@ -76,7 +76,7 @@ def test_a_correction_cancels_the_running_turn_and_sends_only_the_new_instructio
     async def main(clock):
         async with Harness(MemoryBus("correct"), clock) as h:
             tokens = {a: h.bus.declare_token(a) for a in ("planning", "action")}  # (stand-ins, alive)
-            await h.start(GroundingAgent(h.bus, clock, GroundingConfig(map="home")), DialogueAgent(h.bus, clock))
+            await h.start(WorldAgent(h.bus, clock, WorldAgentConfig(map="home")), DialogueAgent(h.bus, clock))
             h.publish(D.UTTERANCE, D.UtteranceEvent(text="go to the kitchen"))
             first = await h.wait_for(P.INSTRUCTIONS, timeout_s=30.0)
             h.publish(D.UTTERANCE, D.UtteranceEvent(text=fix))

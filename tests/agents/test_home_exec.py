@@ -8,7 +8,7 @@ from pathlib import Path
 
 from bus_schemas import planning as P
 from bus_schemas.dialogue import Instruction
-from agents.action import ActionAgent, ActionConfig
+from agents.action import ActionAgent
 from agents.planning import PlanningAgent, PlanningConfig
 from agents.runtime.clock import run_virtual
 from agents.runtime.harness import Harness
@@ -23,8 +23,8 @@ def execute(*sequences, start=None, holding=None, timeout_s=600.0):
     async def main(clock):
         async with Harness(MemoryBus("home-exec"), clock) as h:
             world = WorldAgent(h.bus, clock, WorldAgentConfig(map=FLAT, start=start, holding=holding))
-            await h.start(world, ActionAgent(h.bus, clock, ActionConfig(map=FLAT)),
-                          PlanningAgent(h.bus, clock, PlanningConfig(map=FLAT, field_images=False)))
+            await h.start(world, ActionAgent(h.bus, clock),  # both take the map from world
+                          PlanningAgent(h.bus, clock, PlanningConfig(field_images=False)))
             out = []
             for turn, instructions in enumerate(sequences):
                 h.publish(P.INSTRUCTIONS, P.InstructionSequence(turn=turn, utterance="test",
@@ -92,7 +92,7 @@ def test_touching_the_furniture_on_arrival_still_lets_the_arm_work():
     """A drive that the bumper stops within a hand's breadth of a manipulation spot counts as arrived."""
     from bus_schemas import world as W
 
-    agent = PlanningAgent(MemoryBus("touch"), None, PlanningConfig(map=FLAT, field_images=False))
+    agent = PlanningAgent(MemoryBus("touch"), None, PlanningConfig(field_images=False))
     drive = P.PlanStep(kind="drive", path=((2.0, 1.5), (2.5, 1.3)), goal=(2.5, 1.3, -1.57))
     pick_step = P.PlanStep(kind="pick", object_id="R1")
     agent._state = W.WorldState(map_name="exec_flat", robot=W.RobotState(pose=(2.45, 1.36, -1.5)))

@@ -19,7 +19,7 @@ def test_recording_of_the_home_verifies(tmp_path):
 
     async def main(clock):
         async with Harness(MemoryBus("insp"), clock) as h:
-            insp = InspectorAgent(h.bus, clock, InspectorConfig(save=str(rrd), map="home"))
+            insp = InspectorAgent(h.bus, clock, InspectorConfig(save=str(rrd)))  # draws the map world serves
             await h.start(WorldAgent(h.bus, clock, WorldAgentConfig(map="home")), insp)
             h.publish(D.UTTERANCE, D.UtteranceEvent(text="go to the kitchen"))
             await clock.sleep(2.0)

@@ -25,7 +25,7 @@ def run(embodiment: str, home: str):
     async def main(clock):
         async with Harness(MemoryBus(home), clock) as h:
             world = WorldAgent(h.bus, clock, WorldAgentConfig(map="apartment"))
-            action = ActionAgent(h.bus, clock, ActionConfig(map="apartment", embodiment=embodiment))
+            action = ActionAgent(h.bus, clock, ActionConfig(embodiment=embodiment))
             await h.start(world, action)
             h.publish(C.GESTURE, DEMO)
             h.publish(C.EXPRESSION, C.ExpressionCmd(expression="happy"))
@@ -64,4 +64,4 @@ def test_the_virtual_embodiment_draws_frames_and_leaves_the_physical_body_still(
 
 def test_an_unknown_embodiment_is_refused():
     with pytest.raises(ValueError, match="embodiment"):
-        ActionAgent(MemoryBus("x"), None, ActionConfig(map="apartment", embodiment="hologram"))
+        ActionAgent(MemoryBus("x"), None, ActionConfig(embodiment="hologram"))

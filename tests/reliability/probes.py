@@ -17,7 +17,7 @@ from bus_schemas import system
 from bus_schemas import world as W
 from bus_schemas._base import Header
 from bus_schemas.dialogue import Instruction
-from bus_schemas.grounding import SCENE, SceneRequest
+from bus_schemas.grounding import GROUND, GroundRequest
 from bus_schemas.perception import ARM_POSE, ArmAngles
 
 from .conftest import next_matching
@@ -74,8 +74,9 @@ async def probe_all(system_) -> dict[str, object]:
         out["world"] = await next_matching(subs[W.GRIPPER_RESULT], lambda m: m.request_id == rid, 10)
         state = await next_matching(subs[W.WORLD_STATE], lambda m: m.header.source == "world", 5)
         out["world_state"] = state
-        reply = await bus.request(SCENE, stamped(SceneRequest(request_id=rid), clock), timeout=5)
+        reply = await bus.request(GROUND, stamped(GroundRequest(text="the kitchen", request_id=rid), clock), timeout=5)
         out["grounding"] = reply
+        out["world_map"] = await bus.request(W.MAP, stamped(W.MapRequest(request_id=rid), clock), timeout=5)
         pub(DB.RECORD, DB.RecordEvent(session=f"no-such-session-{n}", kind="exercise", t_s=0.0))
         out["database"] = await next_matching(subs[DB.RECORD_RESULT], lambda m: m.session == f"no-such-session-{n}", 10)
         out["database_history"] = await bus.request(DB.HISTORY, stamped(DB.HistoryRequest(request_id=rid, user="Probe"),

@@ -53,7 +53,7 @@ def test_the_fuzz_covers_every_registered_type_and_every_typed_input_of_every_ag
     assert {t.key for t in TOPICS} == set(REGISTRY) >= _typed_inputs()
     assert _typed_inputs() >= {"action/drive", "world/state", "dialogue/utterance", "perception/arm_pose",
                                "database/record", "speech/say", "coach/button", "world/camera"}
-    assert {s.key for s in SERVED} == {"grounding/scene", "database/history", "database/progress"}
+    assert {s.key for s in SERVED} == {"grounding/ground", "world/map", "world/load_map", "database/history", "database/progress"}
 
 
 def _target_payload(target):

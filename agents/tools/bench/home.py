@@ -40,7 +40,6 @@ DEFAULT_SCENARIOS = ("t8_2_run1", "t8_2_run4", "t8_7_run1", "t9_4_run1", "t9_4_r
 
 LAYOUT = {"A": ("world", "action"), "B": ("grounding", "dialogue"), "C": ("planning",)}
 AGENTS = frozenset(a for names in LAYOUT.values() for a in names)
-MAP_AGENTS = frozenset({"world", "action", "grounding", "planning"})
 
 
 
@@ -67,15 +66,14 @@ class Cluster:
         return f"tcp/127.0.0.1:{self.port}"
 
     def _config(self, name: str) -> str | None:
-        """``--config NAME=JSON`` for an agent that reads the map (dialogue gets it from grounding)."""
-        if name not in MAP_AGENTS:
+        """``--config NAME=JSON`` for world, the one agent that reads the map (the others get it from world)."""
+        if name != "world":
             return None
         cfg: dict = {"map": self.map}
-        if name == "world":
-            if self.start is not None:
-                cfg["start"] = list(self.start)
-            if self.holding is not None:
-                cfg["holding"] = self.holding
+        if self.start is not None:
+            cfg["start"] = list(self.start)
+        if self.holding is not None:
+            cfg["holding"] = self.holding
         return f"{name}={json.dumps(cfg)}"
 
     def _spawn(self, label: str, *net: str) -> None:
