@@ -1,4 +1,4 @@
-"""``hearth operator …``: remote operator tools over Zenoh (say, press, watch, agents, history, console).
+"""``hearth operator …``: remote operator tools over Zenoh (say, press, watch, agents, history, ground, console).
 
 Every command connects as a Zenoh client (the default here unless ``--mode`` or the config file
 says otherwise: the system's router, or the peer it reaches, routes everything for it) to

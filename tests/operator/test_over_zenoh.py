@@ -90,6 +90,17 @@ async def test_say_prints_the_interpretation_and_reply(system):
     assert doc["replies"][0]["header"]["source"] == "dialogue"
 
 
+async def test_ground_prints_the_candidates_and_their_field_scores(system):
+    home, port = system
+    rc, out, err = await operator("ground", "the", "cup", "by", "the", "sink", "--json", port=port, home=home)
+    assert rc == 0, err
+    doc = json.loads(out)
+    assert doc["best"] == "C1" and [c["id"] for c in doc["candidates"]] == ["C1", "C2"]
+    assert {tuple(f["reference"]) for f in doc["candidates"][0]["fields"]} == {("F-ksink",), ("F-bsink",)}
+    rc, out, err = await operator("ground", "go", "to", "the", "kitchen", port=port, home=home)
+    assert rc == 1 and "name of a thing" in err
+
+
 async def test_watch_shows_the_dialogue_of_a_say_one_readable_line_each_until_ctrl_c(system):
     home, port = system
     watcher = await asyncio.create_subprocess_exec(

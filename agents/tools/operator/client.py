@@ -21,6 +21,7 @@ import structlog
 from bus_schemas import coach as C
 from bus_schemas import database as DB
 from bus_schemas import dialogue as D
+from bus_schemas import grounding as G
 from bus_schemas import planning as P
 from bus_schemas import speech as S
 from bus_schemas._base import Header, Service, Topic
@@ -350,6 +351,21 @@ async def _statuses(reports, agents: set[str], wait_s: float) -> dict[str, Agent
             break
         got[sample.msg.agent] = sample.msg
     return got
+
+
+# -- grounding -------------------------------------------------------------------------------------
+async def ground(bus: Bus, text: str, *, timeout: float = 5.0) -> G.GroundReply:
+    """The grounding agent's candidates for a noun phrase (``grounding/ground``)."""
+    if not text.strip():
+        raise OperatorError("say which noun phrase to ground, e.g. \"the cup by the sink\"")
+    req = G.GroundRequest(header=operator_header(), request_id=uuid.uuid4().hex, text=text.strip())
+    try:
+        return await bus.request(G.GROUND, req, timeout=timeout)
+    except TimeoutError:
+        raise NoAnswer(f"no grounding agent answered on {bus.key(G.GROUND)} within {timeout:g} s; "
+                       f"is it running in home {bus.home!r}?") from None
+    except RuntimeError as exc:
+        raise OperatorError(f"the grounding agent failed: {exc}") from None
 
 
 # -- database --------------------------------------------------------------------------------------

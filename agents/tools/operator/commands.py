@@ -23,6 +23,7 @@ HELP = {
     "watch": "follow bus messages live, readable or as JSON lines",
     "agents": "list the live agents (liveliness tokens) and the keys each declares",
     "history": "a user's coach history from the database agent",
+    "ground": "ask the grounding agent which things a noun phrase names, with each candidate's field scores",
 }
 
 
@@ -55,6 +56,8 @@ def add_arguments(name: str, p: argparse.ArgumentParser) -> None:
         p.add_argument("--duration", type=float, metavar="S", help="stop after S seconds")
     elif name == "agents":
         pass
+    elif name == "ground":
+        p.add_argument("words", nargs="+", metavar="WORDS", help='the noun phrase, e.g. "the cup by the sink"')
     elif name == "history":
         p.add_argument("--user", required=True, metavar="NAME", help="the user's name")
         p.add_argument("--sessions", action="store_true", help="every session's measures, not only the last")
@@ -102,6 +105,12 @@ async def execute(bus, args: argparse.Namespace, out: IO[str], err: IO[str], *,
         ev = await client.start_session(bus, args.user, minutes=args.minutes, relational=not args.plain,
                                         game_selection=args.game_selection, seed=args.seed, timeout=timeout)
         _print(out, args.json, to_json(ev), f"session {ev.session} started for {ev.user}\n")
+    elif name == "ground":
+        reply = await client.ground(bus, " ".join(args.words), timeout=timeout)
+        _print(out, args.json, to_json(reply), render.ground_text(reply))
+        if reply.error:
+            print(reply.error, file=err)
+            return 1
     elif name == "watch":
         return await _watch(bus, args, out, err, stop, timeout)
     else:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from bus_schemas import database as DB
+from bus_schemas import grounding as G
 from agents.tools.operator.client import AgentInfo, PressOutcome, SayOutcome
 from agents.tools.operator.show import _num, instruction_text, message_text, relative_key, to_json
 
@@ -138,3 +139,16 @@ def history_json(h: DB.HistoryResult, sessions: DB.ProgressResult | None = None)
     if sessions is not None:
         doc["sessions"] = [to_json(s) for s in sessions.sessions]
     return doc
+
+
+def ground_text(r: G.GroundReply) -> str:
+    """One line per candidate, best first: id, name, score and each relation's field value."""
+    if r.error:
+        return ""
+    head = f"{r.text!r} in map {r.map_name}: " + (f"names {r.best}" if r.best else "names no one thing")
+    head += f" ({', '.join(r.flags)})" if r.flags else ""
+    lines = [head]
+    for c in r.candidates:
+        fields = ", ".join(f"{f.ssr}({'+'.join(f.reference)}) {f.value:.3g}" for f in c.fields)
+        lines.append(f"  {c.id:<14} {c.name:<18} {c.score:.3g}" + (f"   {fields}" if fields else ""))
+    return "\n".join(lines) + "\n"
