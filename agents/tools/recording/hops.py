@@ -83,18 +83,25 @@ def recording_messages(path: str | Path) -> list[tuple[str, object]]:
     return rows
 
 
-def measure_home(lines: Sequence[str], opts=None) -> list[UtteranceHops]:
-    """Run ``hearth home`` in memory on ``lines`` with a recording and a query tap; count per utterance."""
+def measure_home(lines: Sequence[str], opts=None, *, settle_states: int = 5) -> list[UtteranceHops]:
+    """Run ``hearth home`` in memory on ``lines`` with a recording and a query tap; count per utterance.
+
+    The script starts once ``settle_states`` world states have gone by: on the virtual clock that
+    is after every agent's start-up work (fetching the map, preparing the planning grid), so the
+    first utterance is not charged for it."""
+    from dataclasses import replace
+
+    from bus_schemas import world as W
     from agents.runtime.clock import run_virtual
     from agents.runtime.memory_bus import MemoryBus
-    from agents.systems.home import HomeOptions, play
+    from agents.runtime.runner import Runner
+    from agents.systems.home import HomeOptions, home_agents
+    from agents.systems.scenario import run_script
+    from agents.tools.recording import record_bus
 
+    opts = opts or HomeOptions()
     with tempfile.TemporaryDirectory() as tmp:
         path = str(Path(tmp) / "hops.mcap")
-        opts = opts or HomeOptions()
-        from dataclasses import replace
-
-        opts = replace(opts, record=path)
         queries: list[tuple[int, str]] = []
 
         async def main(clock):
@@ -107,9 +114,36 @@ def measure_home(lines: Sequence[str], opts=None) -> list[UtteranceHops]:
 
             bus._get = tapped  # count queries: a recording holds published messages only
             try:
-                return await play(bus, clock, lines, opts, lambda s: None)
+                async with record_bus(bus, path, clock), Runner(bus, clock) as runner:
+                    await runner.start(*home_agents(bus, clock, replace(opts, record=None)))
+                    states = bus.subscribe(W.WORLD_STATE)
+                    for _ in range(settle_states):
+                        await states.receive()
+                    states.close()
+                    await run_script(bus, clock, lines)
             finally:
                 await bus.close()
 
         run_virtual(main)
         return count_hops(recording_messages(path), queries)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m agents.tools.recording.hops "go to the kitchen" "take the cup to the dining table"``:
+    one JSON document with each utterance's counts (``--map NAME`` picks the map)."""
+    import argparse
+    import json
+
+    from agents.systems.home import HomeOptions
+
+    p = argparse.ArgumentParser(prog="python -m agents.tools.recording.hops", description=main.__doc__)
+    p.add_argument("lines", nargs="+", metavar="UTTERANCE")
+    p.add_argument("--map", default="home")
+    args = p.parse_args(argv)
+    doc = [h.to_json() for h in measure_home(args.lines, HomeOptions(map=args.map))]
+    print(json.dumps({"map": args.map, "utterances": doc}, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
