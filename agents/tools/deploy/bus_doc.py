@@ -137,6 +137,12 @@ def generate() -> str:
         f"  {keys.REPLAY_WINDOW_S:g} s behind the newest stamp of that sender, is dropped and counted.",
         f"* An utterance's `text` is read up to {keys.UTTERANCE_TEXT_MAX_CHARS} characters and its first 200 words.",
         "* Every agent publishes `system/status` about once a second: its health, lag and drops per key.",
+        "* The world model has one owner: `world` is the only agent that reads a map file. `world/map` serves",
+        "  the map it simulates (name, TOML text in the DESIGN.md map format, revision = a digest of the text);",
+        "  every `world/state` names the current `map_revision`, so a client fetches the map once and again",
+        "  whenever the revision changes. `world/load_map` replaces the home by a map sent as TOML.",
+        "* `grounding/ground` answers a noun phrase (\"the cup by the sink\") with every candidate entity, best",
+        "  first, and the field value of each spatial relation the phrase states.",
         "",
         "## Topics",
         "",
@@ -157,12 +163,12 @@ def generate() -> str:
               "## Services (zenoh get / queryable)", "",
               "Send the request as the get's payload; each reply's payload is the reply message "
               f"(replies up to {keys.SERVICE_REPLY_MAX_BYTES} bytes). An undecodable request gets an error reply.", "",
-              "| key | request | reply | max request bytes | served by | operator/caregiver may ask | may read replies |",
-              "|---|---|---|---|---|---|---|"]
+              "| key | request | reply | what | max request bytes | served by | operator/caregiver may ask | may read replies |",
+              "|---|---|---|---|---|---|---|---|"]
     for k in sorted(keys.SERVICES):
         s = keys.SERVICES[k]
         send, read = _roles(k, service=True)
-        lines.append(f"| `{k}` | `{s.request.__name__}` | `{s.reply.__name__}` | {keys.max_bytes(k)} | "
+        lines.append(f"| `{k}` | `{s.request.__name__}` | `{s.reply.__name__}` | {s.doc or '—'} | {keys.max_bytes(k)} | "
                      f"{_who(serves.get(k, ()))} | {send} | {read} |")
     private = ", ".join(f"`{k}` ({why})" for k, why in acl.PRIVATE.items())
     lines += ["", f"Private keys, never sent to an operator: {private}.", "", "## Message types", ""]
