@@ -4,8 +4,8 @@ Identities (zenoh user names, each with its own password in the router's diction
 
 * ``hearth-agent`` — the robot's own processes: everything, in every home the router serves.
 * ``operator-{home}`` — a person at the operator console of one home: may say (utterances) and
-  press (Wiimote buttons) in that home only, and read what happens there, except the private
-  streams below; never drive, move arms, query the health database or reach another home.
+  press (Wiimote buttons) in that home only, ask what a noun phrase names (``grounding/ground``),
+  and read what happens there, except the private streams below; never drive, move arms, query the health database or reach another home.
 * ``caregiver-{home}`` — a carer of the person in one home: may read coach alerts, session
   events and the exercise history (``database/history``, ``database/progress``); sends nothing.
 
@@ -24,6 +24,7 @@ AGENT_USER = "hearth-agent"
 ROLES = ("operator", "caregiver")
 
 OPERATOR_SENDS = ("dialogue/utterance", "coach/button", "coach/start_session")  # say, press, start
+OPERATOR_ASKS = ("grounding/ground",)  # hearth operator ground
 PRIVATE = {  # relative key -> why it is private
     "world/camera": "camera frames of the person",
     "database/record": "health records (exercise measures) on their way to the database",
@@ -63,6 +64,7 @@ def access_control(homes: Sequence[str]) -> dict:
         private = [f"{h}/{k}" for k in PRIVATE]
         rules += [
             _rule(f"{home}-operator-say", "allow", ["ingress"], ["put"], [f"{h}/{k}" for k in OPERATOR_SENDS]),
+            _rule(f"{home}-operator-ask", "allow", ["ingress"], ["query"], [f"{h}/{k}" for k in OPERATOR_ASKS]),
             _rule(f"{home}-operator-watch", "allow", ["ingress"], WATCH, [f"{h}/**"]),
             _rule(f"{home}-operator-read", "allow", ["egress"],
                   ["put", "delete", "declare_subscriber", "liveliness_token", "reply"], [f"{h}/**"]),
@@ -84,7 +86,7 @@ def access_control(homes: Sequence[str]) -> dict:
             subjects.append({"id": f"{home}-{role}s", "usernames": [user(role, home)]})
         policies += [
             {"id": f"{home}-operators", "subjects": [f"{home}-operators"],
-             "rules": [f"{home}-operator-{r}" for r in ("say", "watch", "read", "private", "no-motion")]},
+             "rules": [f"{home}-operator-{r}" for r in ("say", "ask", "watch", "read", "private", "no-motion")]},
             {"id": f"{home}-caregivers", "subjects": [f"{home}-caregivers"],
              "rules": [f"{home}-caregiver-{r}" for r in ("watch", "read", "alive", "ask", "answers")]},
         ]
