@@ -137,8 +137,10 @@ class DialogueAgent(Agent):
             await self.world_map.follow(s.map_revision)
             current = self.world_map.current
         base = current.built
-        if s is None or s.map_revision != current.revision:  # no state of this map yet: the map as drawn
+        if s is None:  # world has not reported yet: the home as the map draws it
             return SceneKnowledgeBase(base, robot_pose=tuple(current.layout.robot.pose)), current.revision
+        if s.map_revision != current.revision:  # a state of some other map is no model of this one
+            raise MapUnavailable(f"world's state names map revision {s.map_revision!r}, not {current.revision!r}")
         moves = {o.id: o.position for o in s.objects if base.has(o.id)}
         moves.update({p.id: p.position for p in s.people if base.has(p.id)})
         scene = base.with_positions(moves) if moves else base
