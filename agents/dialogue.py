@@ -80,6 +80,7 @@ class DialogueAgent(Agent):
                                                           timeout_s=self.config.world_timeout_s)
         self._state: W.WorldState | None = None
         self._first_state = asyncio.Event()
+        self._state_changed = asyncio.Event()
         self._turn_sizes: dict[int, int] = {}
         self._turn_done: dict[int, int] = {}
         self._turn_finals: dict[int, list[P.TaskStatus]] = {}  # open turns' final task reports so far
@@ -96,6 +97,7 @@ class DialogueAgent(Agent):
     async def on_world_state(self, msg: W.WorldState) -> None:
         self._state = msg
         self._first_state.set()
+        self._state_changed.set()
         await self.world_map.follow(msg.map_revision)
 
     async def run(self) -> None:
@@ -136,6 +138,7 @@ class DialogueAgent(Agent):
         if s is not None and s.map_revision != current.revision:  # a new map: take it before grounding
             await self.world_map.follow(s.map_revision)
             current = self.world_map.current
+            s = await self._state_of(current.revision)
         base = current.built
         if s is None:  # world has not reported yet: the home as the map draws it
             return SceneKnowledgeBase(base, robot_pose=tuple(current.layout.robot.pose)), current.revision
@@ -145,6 +148,17 @@ class DialogueAgent(Agent):
         moves.update({p.id: p.position for p in s.people if base.has(p.id)})
         scene = base.with_positions(moves) if moves else base
         return SceneKnowledgeBase(scene, robot_pose=s.robot.pose, holding=s.robot.holding), current.revision
+
+    async def _state_of(self, revision: str) -> W.WorldState:
+        """The latest state once it is one of map ``revision`` (a map just changed: its first state is
+        on its way), waiting at most ``world_timeout_s``; the stale one if none comes."""
+        loop = asyncio.get_running_loop()
+        end = loop.time() + self.config.world_timeout_s
+        while self._state.map_revision != revision and loop.time() < end:
+            self._state_changed.clear()
+            with contextlib.suppress(TimeoutError):
+                await asyncio.wait_for(self._state_changed.wait(), max(0.0, end - loop.time()))
+        return self._state
 
     @on(D.UTTERANCE)
     async def on_utterance(self, msg: D.UtteranceEvent) -> None:

@@ -49,6 +49,7 @@ class MapFollower(Generic[T]):
         self._lock = asyncio.Lock()
         self._failures = 0
         self._next_try = float("-inf")  # clock time before which a state tick does not re-ask
+        self._superseded: set[str] = set()  # revisions world had already replaced when we asked for them
 
     @property
     def revision(self) -> str | None:
@@ -75,7 +76,8 @@ class MapFollower(Generic[T]):
         """Fetch the map again if ``revision`` (from a ``world/state``) is not the one held.
 
         True when a new map was taken; a failed fetch is logged and retried on a later state."""
-        if revision == self.revision or not revision or self.agent.clock.now() < self._next_try:
+        if (revision == self.revision or not revision or revision in self._superseded
+                or self.agent.clock.now() < self._next_try):  # (states queued before a change name the old one)
             return False
         try:
             await self.refresh(expect=revision)
@@ -97,6 +99,10 @@ class MapFollower(Generic[T]):
                     log.warning("world_map.waiting", error=str(exc), attempts=self._failures,
                                 note="world is not serving its map yet; retrying")
                 raise MapUnavailable(f"world did not serve its map: {exc}") from None
+            if expect is not None and wm.revision != expect:
+                if len(self._superseded) > 64:
+                    self._superseded.clear()
+                self._superseded.add(expect)
             if wm.revision == self.revision:
                 return self.current
             from world2d.layout import MapError, parse_map

@@ -139,3 +139,50 @@ def test_no_agent_but_world_reads_a_map_file():
                      and "tools" not in p.parts and "systems" not in p.parts
                      and any(w in p.read_text() for w in ("load_map(", "read_map_text(")))
     assert readers == ["world.py"]
+
+
+@pytest.mark.zenoh
+async def test_over_zenoh_agents_started_before_world_take_its_map_and_a_new_one(home):
+    """Two sessions: dialogue, planning and action start first and wait; world joins later on the
+    other session; a map loaded into it reaches them and they ground and plan on it."""
+    from agents.runtime.ports import free_port
+    from agents.runtime.runner import Runner
+    from agents.runtime.zenoh_bus import ZenohBus, zenoh_config
+
+    port = free_port()
+    brain = ZenohBus(home, zenoh_config(listen=[f"tcp/127.0.0.1:{port}"]))
+    body = ZenohBus(home, zenoh_config(connect=[f"tcp/127.0.0.1:{port}"]))
+    lab_text, _ = read_map_text("lab")
+    interps, plans = brain.subscribe(D.INTERPRETATION), brain.subscribe(P.PLAN)
+
+    async def next_of(sub, pred, timeout=60.0):
+        async def scan():
+            while not pred(msg := (await sub.receive()).msg):
+                pass
+            return msg
+        return await asyncio.wait_for(scan(), timeout)
+
+    try:
+        async with Runner(brain) as thinkers, Runner(body) as physics:
+            dialogue = DialogueAgent(brain)
+            planning = PlanningAgent(brain, None, PlanningConfig(field_images=False))
+            await thinkers.start(dialogue, planning, ActionAgent(brain))
+            await physics.start(WorldAgent(body, None, WorldAgentConfig(map="home")))
+            reply = await body.request(W.LOAD_MAP, W.LoadMapRequest(toml=lab_text), timeout=10.0)
+            assert reply.ok
+            for _ in range(600):  # each agent takes the new map on a state tick
+                if dialogue.world_map.revision == planning.world_map.revision == reply.revision:
+                    break
+                await asyncio.sleep(0.05)
+            assert dialogue.world_map.revision == planning.world_map.revision == reply.revision
+            brain.publish(D.UTTERANCE, D.UtteranceEvent(text="go to the pen", speaker="user"))
+            interp = await next_of(interps, lambda m: m.utterance == "go to the pen")
+            plan = await next_of(plans, lambda m: m.turn == interp.turn)
+            brain.publish(P.CANCEL, P.CancelRequest(turn=-1, reason="test over"))
+    finally:
+        interps.close()
+        plans.close()
+        await body.close()
+        await brain.close()
+    assert [i.reference for i in interp.instructions] == [("pen",)]
+    assert plan.instruction.reference == ("pen",) and plan.steps

@@ -266,4 +266,7 @@ async def _superseded_before_it_started(system_) -> list:
 
 
 def test_every_action_request_gets_a_result_even_when_superseded_at_once(live):
-    assert sorted(live.call(_superseded_before_it_started)) == ["first", "second"]
+    # exactly one result each; the planner's own requests (a task an earlier test's utterance
+    # started in the shared system) are not this test's
+    got = live.call(_superseded_before_it_started)
+    assert sorted(r for r in got if r in ("first", "second")) == ["first", "second"]
