@@ -14,19 +14,36 @@ confused; Imitation poses are self-chosen with occasional pauses; yes/no/break/a
 follow a policy (accept some break offers, ask for a break now and then, pick games).
 
 Profiles: ``typical`` is calibrated so a 20-minute session lands near the older adults of
-Table 6.3; ``frail`` is slower and forgets more; ``fit`` is quicker. Each seed is one person drawn
-around the profile: her own pace (reaction and joint speed, lognormal, within ``PACE_RANGE``),
-memory span, Memory recall time, readiness to rest, accuracy and how quickly she tires — so a
-population of seeds is as varied as the study's 33 older adults, not 33 copies of its mean.
+Table 6.3; ``frail`` is slower and forgets more; ``fit`` is quicker.
 
-Calibration, ``typical``, 20 seeded users × 20 min (``simulate_session``; seeds 1–20, the set the
-spread was tuned on), mean (SD) vs Table 6.3: Workout 2.26 s (0.56) vs 2.18 (0.54) to completion,
-5.07 s (0.73) vs 5.07 (0.58) per exercise, feedback 6.0 % (4.1) vs 5.2 (4.9); Sequence 6.30 s (1.88)
-vs 5.95 (1.26), 5.6 (2.0) vs 5.0 (1.4) sequences, 17.9 (5.4) vs 15.1 (4.1) pairs, feedback 25 % (14)
-vs 22 (12); Memory best 3.9 (0.8) vs 3.26 (1.31), 7.3 s (2.3) vs 7.64 (4.03) per attempt; Imitation
-prompts 0.95 (0.87) vs 0.64 (1.13); 118 (18) vs 104 (27) exercises; 1.3 (1.2) vs 1.08 (1.23) breaks.
-On seeds 100–119 (not tuned on) every mean is within one SD and every SD within a factor 2 except
-total exercises, SD 13.3 against 27.3 (ratio 0.49).
+People differ (``draw_person``): each seed is one person around her profile, so a population of
+seeds is as varied as the study's 33 older adults rather than 33 copies of its mean, and the spread
+of the session measures comes from the people, not from noise added to a count. Her traits:
+
+* a shared *frailty* (standard normal). Fasola tested whether his four session measures capture
+  "a single underlying variable – user performance" and found them strongly intercorrelated
+  (Table 6.4, sign-aligned: completion time–feedback .91, completion time–total exercises .78, Memory
+  score–others .24–.50). Every trait below loads on it (``FRAILTY_LOADING``): a slow mover is also,
+  more often than not, a slow recaller, less accurate, quicker to tire and readier to rest;
+* pace (reaction, Sequence holds, ÷ joint speed): lognormal, SD of log 0.24, within ``PACE_RANGE``,
+  sized by Workout completion 2.18 s (SD 0.54, CV 25 %) and Sequence completion 5.95 s (1.26);
+* accuracy (aim error, wrong arm / direction, forgetting a Sequence pose): lognormal, within
+  ``SLOPPINESS_RANGE``, sized by Workout feedback 5.2 % (4.9) and Sequence feedback 22.3 % (11.8);
+* memory span: normal, SD 1 item, sized by the average best Memory score 3.26 (1.31);
+* Memory recall time: lognormal, SD of log 0.85 — time per attempt has the widest spread of the
+  table, 7.64 s (4.03, CV 53 %) — with no single recall longer than ``RECALL_THINK_MAX_S``;
+* tiring (fatigue per minute): lognormal, SD of log 0.4 (no figure in the seed; IMPL);
+* rest: readiness to accept a break offer (0.25 ± 0.25), how often she asks for a rest and how
+  long her own rests last, how often she pauses in free movement (lognormal); sized by breaks
+  taken 1.08 (1.23) of three offers a session (seed-coach §4.6.1).
+
+How long she dwells on feedback is not a trait of its own: after a correction she moves again
+after her own reaction time, which scales with her pace. Total exercises (103.59, SD 27.3; 100,
+SD 18.6 over all four sessions in Table 6.4) is not drawn at all: it follows from pace, recall time,
+span, accuracy, tiring and rests together, which the shared frailty makes add up rather than cancel.
+
+Calibration: tuned only on the dev seeds of ``world2d.user_population.SEED_SPLITS``, measured on
+its test seeds afterwards (``hearth eval coach``); figures in that module's docstring.
 """
 from __future__ import annotations
 
@@ -40,8 +57,9 @@ from skills.coach.gestures import gesture as lookup
 from skills.coach.types import Action, Button, CoachError, Demonstrate, Say
 
 
-PACE_RANGE = (0.65, 1.5)  # fastest and slowest person relative to the profile
-RECALL_THINK_MAX_S = 12.0  # nobody thinks longer than this about one Memory pose without moving
+PACE_RANGE = (0.65, 1.3)  # fastest and slowest person relative to the profile
+SLOPPINESS_RANGE = (0.4, 1.7)  # most and least accurate (1.7: about Table 6.3's mean + 2.5 SD feedback)
+RECALL_THINK_MAX_S = 14.0  # nobody thinks longer than this about one Memory pose without moving
 
 
 @dataclass(frozen=True)
@@ -59,11 +77,14 @@ class UserProfile:
     fatigue_per_min: float = 0.012  # fractional slow-down per minute of exercise
     memory_span: float = 3.5  # items recalled reliably in the Memory game
     memory_span_sd: float = 0.8  # round-to-round variation of the span
-    between_users: float = 0.33  # each seeded user draws speed and reaction within ±this (1 SD, lognormal)
-    span_between_users: float = 1.0  # … and a span of their own (SD, items)
-    think_between_users: float = 0.6  # … a Memory recall time of their own (1 SD, lognormal)
-    accept_between_users: float = 0.25  # … a readiness to rest of their own (SD of p_accept_break)
-    accuracy_between_users: float = 0.6  # … an aim and a share of mistakes of their own (1 SD, lognormal)
+    # How people of this kind differ from one another (``draw_person``; 1 SD of each trait):
+    between_users: float = 0.24  # pace: reaction, holds and joint speed (log scale)
+    span_between_users: float = 1.0  # memory span (items)
+    think_between_users: float = 0.85  # Memory recall time (log scale)
+    accept_between_users: float = 0.25  # readiness to accept a break offer (probability)
+    accuracy_between_users: float = 0.6  # aim and share of mistakes (log scale)
+    tiring_between_users: float = 0.4  # fatigue rate (log scale)
+    rest_between_users: float = 0.5  # how often she asks for a rest and how long it lasts (log scale)
     p_recall_beyond: float = 0.3  # chance to get an item beyond the span right
     p_recall_helped: float = 0.6  # … an item the robot re-showed this game
     recall_think_s: float = 4.8  # to recall the next Memory pose
@@ -74,7 +95,7 @@ class UserProfile:
     imitation_change_s: tuple[float, float] = (2.0, 4.5)
     p_imitation_pause: float = 0.03
     imitation_pause_s: tuple[float, float] = (5.5, 9.0)
-    p_accept_break: float = 0.33
+    p_accept_break: float = 0.25
     rest_s: tuple[float, float] = (20.0, 60.0)  # a rest she asked for lasts this long
     break_request_per_min: float = 0.01
     p_switch_game: float = 0.5
@@ -102,6 +123,67 @@ def profile(name: str) -> UserProfile:
         return PROFILES[name]
     except KeyError:
         raise CoachError(f"unknown user profile {name!r}; known: {sorted(PROFILES)}") from None
+
+
+# How strongly each trait follows the person's shared frailty (0: independent of it, 1: fully).
+# Fasola found the session measures to be largely one variable, "user performance" (Table 6.4,
+# sign-aligned correlations: completion time–feedback .91, completion time–total exercises .78,
+# max Memory score with the others .24–.50); the loadings give traits that correlate like that.
+FRAILTY_LOADING = {"pace": 0.8, "accuracy": 0.6, "span": 0.4, "think": 0.5, "tiring": 0.5, "rest": 0.5}
+
+
+@dataclass(frozen=True)
+class Person:
+    """One simulated older adult: her traits as multiples of (or values beside) her profile's.
+
+    ``frailty`` is the shared latent (SD 1, positive = frailer); each trait is its loading times
+    ``frailty`` plus an independent part of its own, scaled by the profile's ``*_between_users``.
+    """
+
+    frailty: float
+    pace: float  # × reaction, hold and think times, ÷ joint speed
+    sloppiness: float  # × aim error (square root), wrong arm / direction / forgetting
+    memory_span: float
+    think: float  # × Memory recall time
+    tiring: float  # × fatigue per minute
+    p_accept_break: float
+    rest: float  # × break requests per minute and × the length of her own rests
+
+    def apply(self, p: UserProfile) -> UserProfile:
+        """The profile of this person."""
+        return replace(p, reaction_s=p.reaction_s * self.pace, speed_dps=p.speed_dps / self.pace,
+                       sequence_think_s=p.sequence_think_s * self.pace,
+                       sequence_hold_s=p.sequence_hold_s * self.pace,
+                       memory_span=self.memory_span, recall_think_s=p.recall_think_s * self.think,
+                       angle_sd_deg=p.angle_sd_deg * self.sloppiness ** 0.5,
+                       p_wrong_arm=p.p_wrong_arm * self.sloppiness,
+                       p_wrong_direction=p.p_wrong_direction * self.sloppiness,
+                       p_sequence_forget=min(0.5, p.p_sequence_forget * self.sloppiness),
+                       fatigue_per_min=p.fatigue_per_min * self.tiring, p_accept_break=self.p_accept_break,
+                       break_request_per_min=p.break_request_per_min * self.rest,
+                       p_imitation_pause=min(0.5, p.p_imitation_pause * self.rest),
+                       rest_s=(p.rest_s[0] * self.rest ** 0.5, p.rest_s[1] * self.rest ** 0.5))
+
+
+def draw_person(p: UserProfile, rng: random.Random) -> Person:
+    """One person of kind ``p``: a shared frailty and, around it, traits of her own."""
+    z = rng.gauss(0.0, 1.0)
+
+    def trait(name: str) -> float:  # standard normal, correlated with z by its loading
+        w = FRAILTY_LOADING[name]
+        return w * z + math.sqrt(1.0 - w * w) * rng.gauss(0.0, 1.0)
+
+    pace = min(max(math.exp(p.between_users * trait("pace")), PACE_RANGE[0]), PACE_RANGE[1])
+    return Person(
+        frailty=z, pace=pace,
+        sloppiness=min(max(math.exp(p.accuracy_between_users * trait("accuracy")), SLOPPINESS_RANGE[0]),
+                       SLOPPINESS_RANGE[1]),
+        memory_span=max(1.5, p.memory_span - p.span_between_users * trait("span")),
+        think=math.exp(p.think_between_users * trait("think")),
+        tiring=math.exp(p.tiring_between_users * trait("tiring")),
+        p_accept_break=min(0.95, max(0.0, p.p_accept_break + p.accept_between_users * trait("rest"))),
+        rest=math.exp(p.rest_between_users * trait("rest")),
+    )
 
 
 class _Arm:
@@ -139,21 +221,8 @@ class SimulatedUser:
     def __init__(self, prof: UserProfile | str = "typical", seed: int = 0) -> None:
         p = profile(prof) if isinstance(prof, str) else prof
         self.rng = random.Random(seed)
-        # One seed is one person: their own pace and memory around the profile's (Table 6.3's SDs).
-        # a person's pace: lognormal, kept within PACE_RANGE (no one is twice the study's slowest)
-        pace = min(max(math.exp(self.rng.gauss(0.0, p.between_users)), PACE_RANGE[0]), PACE_RANGE[1])
-        span = max(1.5, self.rng.gauss(p.memory_span, p.span_between_users))
-        think = math.exp(self.rng.gauss(0.0, p.think_between_users))
-        accept = min(0.95, max(0.0, self.rng.gauss(p.p_accept_break, p.accept_between_users)))
-        sloppy = math.exp(self.rng.gauss(0.0, p.accuracy_between_users))
-        tiring = math.exp(self.rng.gauss(0.0, 0.4))  # how quickly she tires: her own
-        self.p = replace(p, reaction_s=p.reaction_s * pace, speed_dps=p.speed_dps / pace, memory_span=span,
-                         recall_think_s=p.recall_think_s * think, p_accept_break=accept,
-                         sequence_think_s=p.sequence_think_s * pace, sequence_hold_s=p.sequence_hold_s * pace,
-                         angle_sd_deg=p.angle_sd_deg * sloppy ** 0.5, p_wrong_arm=p.p_wrong_arm * sloppy,
-                         p_wrong_direction=p.p_wrong_direction * sloppy,
-                         p_sequence_forget=min(0.5, p.p_sequence_forget * sloppy),
-                         fatigue_per_min=p.fatigue_per_min * tiring)
+        self.person = draw_person(p, self.rng)  # one seed is one person (see ``Person``)
+        self.p = self.person.apply(p)
         self.profile = p
         self.left, self.right = _Arm(), _Arm()
         self.now = 0.0

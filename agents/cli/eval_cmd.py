@@ -11,7 +11,7 @@ import json
 import platform
 import sys
 
-from agents.bench import eval_home, eval_language
+from agents.bench import eval_coach, eval_home, eval_language
 
 EVALS = ("nlu", "language", "home")
 TABLE_8_1 = {"command": 99.2, "path": 87.8, "static_relation": 80.7}
@@ -28,6 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     e.set_defaults(func=_nlu)
     eval_language.register(esub)
     eval_home.register(esub)
+    eval_coach.register(esub)
 
 
 def nlu_rows(data: str | None = None, seed: int = 0, repeats: int = 10) -> list[dict]:

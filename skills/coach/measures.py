@@ -145,11 +145,16 @@ TABLE_6_3: tuple[tuple[str, tuple[str, str], float, float], ...] = (
 )
 
 
+SPREAD_FACTOR = 2.0  # a population's SD of a measure counts as the study's if within this factor of it
+ZERO_SD_TOL = 0.5  # for the counts the table has at 0 ± 0: mean and SD below this
+
+
 def versus_table_6_3(sessions: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
     """Per measure: mean and SD over ``sessions`` (each a ``compute`` result) beside Table 6.3.
 
-    ``within_sd`` says whether our mean lies within one of the paper's SDs of its mean (for the
-    zero-SD counts: within 0.5 of it).
+    ``within_sd``: our mean lies within one of the paper's SDs of its mean; ``sd_factor``: our SD
+    over the paper's; ``within_spread``: that factor lies within ``1/SPREAD_FACTOR..SPREAD_FACTOR``
+    (for the zero-SD counts both tests are against ``ZERO_SD_TOL``).
     """
     runs = list(sessions)
     rows = []
@@ -157,7 +162,10 @@ def versus_table_6_3(sessions: Iterable[dict[str, Any]]) -> list[dict[str, Any]]
         xs = [r[group][key] for r in runs if r[group][key] is not None]
         ours = round(fmean(xs), 3) if xs else None
         spread = round(pstdev(xs), 3) if len(xs) > 1 else 0.0
-        ok = None if ours is None else abs(ours - mean) <= (sd if sd > 0 else 0.5)
+        ok = None if ours is None else abs(ours - mean) <= (sd if sd > 0 else ZERO_SD_TOL)
+        factor = round(spread / sd, 3) if sd > 0 else None
+        spread_ok = (1 / SPREAD_FACTOR <= factor <= SPREAD_FACTOR) if factor is not None else spread < ZERO_SD_TOL
         rows.append({"name": name, "ours": ours, "ours_sd": spread, "paper": mean, "paper_sd": sd,
-                     "sessions": len(xs), "within_sd": ok})
+                     "sessions": len(xs), "within_sd": ok, "sd_factor": factor,
+                     "within_spread": spread_ok if len(xs) > 1 else None})
     return rows
