@@ -89,11 +89,11 @@ class UserProfile:
     p_recall_helped: float = 0.6  # … an item the robot re-showed this game
     recall_think_s: float = 4.8  # to recall the next Memory pose
     press_delay_s: float = 1.0  # in the pose → press the attempt button
-    sequence_hold_s: float = 2.3  # each pose of the periodic Sequence movement
+    sequence_hold_s: float = 2.7  # each pose of the periodic Sequence movement (keeping time with the count)
     sequence_think_s: float = 1.3
     p_sequence_forget: float = 0.08
     imitation_change_s: tuple[float, float] = (2.0, 4.5)
-    p_imitation_pause: float = 0.03
+    p_imitation_pause: float = 0.02
     imitation_pause_s: tuple[float, float] = (5.5, 9.0)
     p_accept_break: float = 0.25
     rest_s: tuple[float, float] = (20.0, 60.0)  # a rest she asked for lasts this long
@@ -153,7 +153,7 @@ class Person:
         """The profile of this person."""
         return replace(p, reaction_s=p.reaction_s * self.pace, speed_dps=p.speed_dps / self.pace,
                        sequence_think_s=p.sequence_think_s * self.pace,
-                       sequence_hold_s=p.sequence_hold_s * self.pace,
+                       sequence_hold_s=p.sequence_hold_s * self.pace ** 0.5,  # a hold keeps time: half as personal
                        memory_span=self.memory_span, recall_think_s=p.recall_think_s * self.think,
                        angle_sd_deg=p.angle_sd_deg * self.sloppiness ** 0.5,
                        p_wrong_arm=p.p_wrong_arm * self.sloppiness,

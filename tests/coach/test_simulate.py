@@ -159,48 +159,7 @@ def test_games_change_every_one_to_two_and_a_half_minutes(typical_session):
     assert imitation and all(d <= 105.0 for d in imitation)
 
 
-POPULATION_SEEDS = range(1, 21)  # 20 typical older adults, one session each
-
-
-@pytest.fixture(scope="module")
-def population():
-    return [simulate_session(CoachConfig(user_name="Alice"), SimulatedUser("typical", seed=s), seed=s).measures
-            for s in POPULATION_SEEDS]
-
-
-@pytest.mark.slow  # seconds, not milliseconds: among the slowest tests of the quick selection
-def test_the_simulated_population_is_as_varied_as_the_study_and_centred_on_it(population):
-    """Table 6.3 over 20 sessions: each mean within one of the table's SDs of its mean, each SD
-    within a factor 2 of the table's SD (a count the table has at 0 ± 0: mean and SD under 0.5)."""
-    from skills.coach.measures import TABLE_6_3, versus_table_6_3
-
-    rows = {r["name"]: r for r in versus_table_6_3(population)}
-    assert set(rows) == {name for name, *_ in TABLE_6_3}
-    assert all(r["sessions"] == len(POPULATION_SEEDS) for r in rows.values())
-    missed = {n: (r["ours"], r["paper"], r["paper_sd"]) for n, r in rows.items() if not r["within_sd"]}
-    assert missed == {}
-    spread = {n: (r["ours_sd"], r["paper_sd"]) for n, r in rows.items()
-              if not (r["paper_sd"] / 2 <= r["ours_sd"] <= 2 * r["paper_sd"] if r["paper_sd"] else r["ours_sd"] < 0.5)}
-    assert spread == {}, "SD outside a factor 2 of Table 6.3's"
-
-
-def test_every_simulated_session_is_a_plausible_older_adult(population):
-    """Each individual session within 3.5 of the table's SDs of its mean (the slowest and quickest of
-    a 33-person study sit about 2.5 SD out; a 0 ± 0 count: at most 2)."""
-    from skills.coach.measures import TABLE_6_3
-
-    for seed, m in zip(POPULATION_SEEDS, population):
-        for name, (group, key), mean, sd in TABLE_6_3:
-            v = m[group][key]
-            assert v is not None, (seed, name)
-            assert (abs(v - mean) <= 3.5 * sd) if sd else v <= 2, (seed, name, v, mean, sd)
-        assert m["safety"]["alerts"] == 0, "a typical user who is fine never raises an alert"
-
-
-def test_a_twenty_minute_session_repeats_itself_rarely(population):
-    fractions = [m["speech"]["exact_repeat_fraction"] for m in population]
-    assert max(fractions) <= 0.15, fractions
-    assert all(m["speech"]["utterances"] >= 100 for m in population), "and it still talks"
+# The population tests (Table 6.3 means, spread, individual sessions) are in test_population.py.
 
 
 def test_praise_comes_on_a_schedule_not_after_every_success():
