@@ -52,13 +52,20 @@ def test_a_second_held_out_population_passes_too():
     assert missed == {} and spread == {}
 
 
+MIN_GESTURES_FOR_A_PERCENTAGE = 20  # over fewer, a feedback percentage is mostly chance (binomial SD ≳ 10 points)
+
+
 def test_every_simulated_session_is_a_plausible_older_adult(population):
     """Each session within 3.5 of the table's SDs of its mean (the slowest and quickest of a
-    33-person study sit about 2.5 SD out; a 0 ± 0 count: at most 2), a full 20 minutes, no alert."""
+    33-person study sit about 2.5 SD out; a 0 ± 0 count: at most 2), a full 20 minutes, no alert.
+    A game's feedback percentage is judged only over at least ``MIN_GESTURES_FOR_A_PERCENTAGE``
+    gestures of that game (a rest can cut a game short)."""
     for seed, m in zip(TEST_SEEDS, population):
         for name, (group, key), mean, sd in TABLE_6_3:
             v = m[group][key]
             assert v is not None, (seed, name)
+            if key == "feedback_pct" and m[group]["gestures_given"] < MIN_GESTURES_FOR_A_PERCENTAGE:
+                continue
             assert (abs(v - mean) <= 3.5 * sd) if sd else v <= 2, (seed, name, v, mean, sd)
         assert 1150.0 <= m["session"]["duration_s"] <= 1205.0, seed
         assert m["session"]["total_exercises"] >= 40, "every simulated person keeps exercising"

@@ -32,7 +32,7 @@ def test_a_twenty_minute_session_runs_fast_and_lands_near_table_6_3(typical_sess
     assert s["pairs"] >= 3 * s["sequences"]
     assert 0.0 < s["feedback_pct"] <= 50.0  # 22.3 % (11.8)
     assert 2 <= mem["max_score"] <= 6  # 3.26 (1.31)
-    assert 4.0 <= mem["time_per_attempt_s"] <= 12.0  # 7.64
+    assert 2.5 <= mem["time_per_attempt_s"] <= 16.0  # 7.64 (4.03): one person, within about 2.5 SD
     assert im["prompts"] <= 4  # 0.64
     assert 60 <= ses["total_exercises"] <= 160  # 103.59 (27.3)
     assert ses["breaks_offered"] == 3 and ses["breaks_taken"] <= 4  # 1.08
