@@ -25,7 +25,8 @@ of the session measures comes from the people, not from noise added to a count. 
   (Table 6.4, sign-aligned: completion time–feedback .91, completion time–total exercises .78, Memory
   score–others .24–.50). Every trait below loads on it (``FRAILTY_LOADING``): a slow mover is also,
   more often than not, a slow recaller, less accurate, quicker to tire and readier to rest;
-* pace (reaction, Sequence holds, ÷ joint speed): lognormal, SD of log 0.24, within ``PACE_RANGE``,
+* pace (reaction, Sequence think, ÷ joint speed; Sequence holds by its square root, as a hold
+  keeps time with the robot's count): lognormal, SD of log 0.24, within ``PACE_RANGE``,
   sized by Workout completion 2.18 s (SD 0.54, CV 25 %) and Sequence completion 5.95 s (1.26);
 * accuracy (aim error, wrong arm / direction, forgetting a Sequence pose): lognormal, within
   ``SLOPPINESS_RANGE``, sized by Workout feedback 5.2 % (4.9) and Sequence feedback 22.3 % (11.8);
@@ -128,7 +129,9 @@ def profile(name: str) -> UserProfile:
 # How strongly each trait follows the person's shared frailty (0: independent of it, 1: fully).
 # Fasola found the session measures to be largely one variable, "user performance" (Table 6.4,
 # sign-aligned correlations: completion time–feedback .91, completion time–total exercises .78,
-# max Memory score with the others .24–.50); the loadings give traits that correlate like that.
+# max Memory score with the others .24–.50). Loadings as chosen give the simulated measures that
+# pattern on the dev seeds: completion–total exercises -.88, completion–feedback .71, best Memory
+# score–total .63 (tests/coach/test_population.py checks the first on held-out seeds).
 FRAILTY_LOADING = {"pace": 0.8, "accuracy": 0.6, "span": 0.4, "think": 0.5, "tiring": 0.5, "rest": 0.5}
 
 

@@ -14,6 +14,8 @@ import platform
 import sys
 import time
 
+from skills.coach.measures import SPREAD_FACTOR, ZERO_SD_TOL
+
 BASELINE = "seed Table 6.3 (n = 33 older adults, session 4)"
 
 
@@ -30,16 +32,18 @@ def register(esub) -> None:
 
 def json_rows(rows: list[dict], seeds: range, label: str) -> list[dict]:
     """Two results per measure in the bench format: the mean (target: within one table SD) and
-    the SD (target: within a factor 2 of the table's)."""
-    from agents.cli.bench_cmd import result
-
-    out = []
+    the SD (target: within a factor 2 of the table's). A measure no session had is ``null``."""
     extra = {"split": label, "seeds": f"{seeds.start}-{seeds.stop - 1}", "sessions": len(seeds)}
+    out = []
     for r in rows:
-        out.append(result(f"{r['name']}_mean", "mean", r["ours"], r["paper"], BASELINE, "closer",
-                          target=r["paper_sd"] or 0.5, **extra) | {"met": r["within_sd"]})
-        out.append(result(f"{r['name']}_sd", "sd", r["ours_sd"], r["paper_sd"], BASELINE, "closer",
-                          target=2.0, **extra) | {"met": r["within_spread"], "ratio": r["sd_factor"]})
+        for kind, ours, base, target, met in (
+                ("mean", r["ours"], r["paper"], r["paper_sd"] or ZERO_SD_TOL, r["within_sd"]),
+                ("sd", r["ours_sd"] if r["ours"] is not None else None, r["paper_sd"], SPREAD_FACTOR,
+                 r["within_spread"])):
+            ratio = round(ours / base, 3) if ours is not None and base else None
+            out.append({"name": f"{r['name']}_{kind}", "metric": kind, "ours": ours, "baseline": base,
+                        "baseline_name": BASELINE, "ratio": ratio, "better": "closer", "target": target,
+                        "met": bool(met), **extra})
     return out
 
 
