@@ -9,7 +9,7 @@ import json
 
 import pytest
 
-from agents.bench import eval_coach
+from agents.tools.bench import eval_coach
 from skills.coach.measures import TABLE_6_3
 
 
