@@ -34,9 +34,10 @@ of the session measures comes from the people, not from noise added to a count. 
 * Memory recall time: lognormal, SD of log 0.85 — time per attempt has the widest spread of the
   table, 7.64 s (4.03, CV 53 %) — with no single recall longer than ``RECALL_THINK_MAX_S``;
 * tiring (fatigue per minute): lognormal, SD of log 0.4 (no figure in the seed; IMPL);
-* rest: readiness to accept a break offer (0.25 ± 0.25), how often she asks for a rest and how
-  long her own rests last, how often she pauses in free movement (lognormal); sized by breaks
-  taken 1.08 (1.23) of three offers a session (seed-coach §4.6.1).
+* readiness to accept a break offer (0.25 ± 0.25) and, a trait of its own, rest: how often she
+  asks for a rest, how long her own rests last and how often she pauses in free movement
+  (lognormal, SD of log 0.5); both sized by breaks taken 1.08 (1.23), three offers a session
+  (seed-coach §4.6.1), and Imitation prompts 0.64 (1.13).
 
 How long she dwells on feedback is not a trait of its own: after a correction she moves again
 after her own reaction time, which scales with her pace. Total exercises (103.59, SD 27.3; 100,
@@ -59,7 +60,7 @@ from skills.coach.types import Action, Button, CoachError, Demonstrate, Say
 
 
 PACE_RANGE = (0.65, 1.3)  # fastest and slowest person relative to the profile
-SLOPPINESS_RANGE = (0.4, 1.7)  # most and least accurate (1.7: about Table 6.3's mean + 2.5 SD feedback)
+SLOPPINESS_RANGE = (0.4, 1.7)  # most and least accurate (at 1.7: Workout feedback ≈ 15–20 %, mean + 2–3 SD)
 RECALL_THINK_MAX_S = 14.0  # nobody thinks longer than this about one Memory pose without moving
 
 
@@ -79,7 +80,7 @@ class UserProfile:
     memory_span: float = 3.5  # items recalled reliably in the Memory game
     memory_span_sd: float = 0.8  # round-to-round variation of the span
     # How people of this kind differ from one another (``draw_person``; 1 SD of each trait):
-    between_users: float = 0.24  # pace: reaction, holds and joint speed (log scale)
+    between_users: float = 0.24  # pace: reaction, Sequence think and hold, joint speed (log scale)
     span_between_users: float = 1.0  # memory span (items)
     think_between_users: float = 0.85  # Memory recall time (log scale)
     accept_between_users: float = 0.25  # readiness to accept a break offer (probability)
@@ -132,7 +133,8 @@ def profile(name: str) -> UserProfile:
 # max Memory score with the others .24–.50). Loadings as chosen give the simulated measures that
 # pattern on the dev seeds: completion–total exercises -.88, completion–feedback .71, best Memory
 # score–total .63 (tests/coach/test_population.py checks the first on held-out seeds).
-FRAILTY_LOADING = {"pace": 0.8, "accuracy": 0.6, "span": 0.4, "think": 0.5, "tiring": 0.5, "rest": 0.5}
+FRAILTY_LOADING = {"pace": 0.8, "accuracy": 0.6, "span": 0.4, "think": 0.5, "tiring": 0.5, "accept": 0.5,
+                   "rest": 0.5}
 
 
 @dataclass(frozen=True)
@@ -144,7 +146,7 @@ class Person:
     """
 
     frailty: float
-    pace: float  # × reaction, hold and think times, ÷ joint speed
+    pace: float  # × reaction and Sequence think times (holds × its square root), ÷ joint speed
     sloppiness: float  # × aim error (square root), wrong arm / direction / forgetting
     memory_span: float
     think: float  # × Memory recall time
@@ -184,7 +186,7 @@ def draw_person(p: UserProfile, rng: random.Random) -> Person:
         memory_span=max(1.5, p.memory_span - p.span_between_users * trait("span")),
         think=math.exp(p.think_between_users * trait("think")),
         tiring=math.exp(p.tiring_between_users * trait("tiring")),
-        p_accept_break=min(0.95, max(0.0, p.p_accept_break + p.accept_between_users * trait("rest"))),
+        p_accept_break=min(0.95, max(0.0, p.p_accept_break + p.accept_between_users * trait("accept"))),
         rest=math.exp(p.rest_between_users * trait("rest")),
     )
 

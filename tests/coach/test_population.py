@@ -103,3 +103,26 @@ def test_seed_ranges_are_read_strictly():
             parse_seeds(bad)
     with pytest.raises(CoachError, match="unknown user profile"):
         simulate_population(range(1), "athlete")
+
+
+def test_people_are_drawn_around_their_profile_with_one_shared_frailty():
+    """Traits follow the shared frailty by their loadings and stay within the stated ranges."""
+    import math
+    import random
+
+    from world2d.user_model import FRAILTY_LOADING, PACE_RANGE, PROFILES, SLOPPINESS_RANGE, draw_person
+
+    rng = random.Random(7)
+    people = [draw_person(PROFILES["typical"], rng) for _ in range(2000)]
+    z = [p.frailty for p in people]
+    assert all(PACE_RANGE[0] <= p.pace <= PACE_RANGE[1] for p in people)
+    assert all(SLOPPINESS_RANGE[0] <= p.sloppiness <= SLOPPINESS_RANGE[1] for p in people)
+    assert all(0.0 <= p.p_accept_break <= 0.95 and p.memory_span >= 1.5 for p in people)
+    think = correlation(z, [math.log(p.think) for p in people])
+    assert abs(think - FRAILTY_LOADING["think"]) < 0.06, "an uncapped trait correlates with frailty by its loading"
+    assert correlation(z, [math.log(p.pace) for p in people]) > 0.6
+    assert correlation(z, [p.memory_span for p in people]) < -0.25, "frailer people remember less"
+    assert correlation(z, [math.log(p.rest) for p in people]) > 0.35, "... and rest more"
+    frail = SimulatedUser("frail", seed=5).p
+    fit = SimulatedUser("fit", seed=5).p  # the same person drawn around each profile
+    assert frail.reaction_s > fit.reaction_s and frail.speed_dps < fit.speed_dps
