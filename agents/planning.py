@@ -253,6 +253,7 @@ class PlanningAgent(Agent):
             for i in range(n):
                 self._status(seq.turn, i, "failed", NO_MAP)
             return
+        await self._await_state(lambda st: st.map_revision == self._revision)  # not a state of a replaced map
         failed_reason: str | None = None
         done: list[str] = []
         for i, ins in enumerate(instructions):
