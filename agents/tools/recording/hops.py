@@ -140,6 +140,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("lines", nargs="+", metavar="UTTERANCE")
     p.add_argument("--map", default="home")
     args = p.parse_args(argv)
+    from agents.runtime.logging import configure_logging
+
+    configure_logging("warning")  # stdout holds the JSON document only
     doc = [h.to_json() for h in measure_home(args.lines, HomeOptions(map=args.map))]
     print(json.dumps({"map": args.map, "utterances": doc}, indent=1))
     return 0
