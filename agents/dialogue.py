@@ -93,6 +93,8 @@ class DialogueAgent(Agent):
         import dialogue.discourse  # noqa: F401  (import the language side now, not on the first utterance)
         import dialogue.scene_kb  # noqa: F401
 
+        await self.world_map.try_now()  # the home's scene too, if world already serves it
+
     @on(W.WORLD_STATE)
     async def on_world_state(self, msg: W.WorldState) -> None:
         self._state = msg

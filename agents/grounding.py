@@ -36,6 +36,8 @@ class GroundingAgent(Agent):
     async def setup(self) -> None:
         import dialogue.phrase  # noqa: F401  (import the language side now, not on the first query)
 
+        await self.world_map.try_now()  # and the home's scene, if world already serves it
+
     @on(W.WORLD_STATE)
     async def on_world_state(self, msg: W.WorldState) -> None:
         self._state = msg

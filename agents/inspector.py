@@ -61,6 +61,9 @@ class InspectorAgent(Agent):
         self.logged = collections.Counter()  # entity path -> rows, for tests and statistics
         self.world_map = MapFollower(self, self._log_map)  # drawn once per revision world serves
 
+    async def setup(self) -> None:
+        await self.world_map.try_now()  # draw the home at once if world already serves it
+
     async def teardown(self) -> None:
         self.rec.flush(timeout_sec=5.0)
         self.rec.disconnect()

@@ -126,6 +126,15 @@ class PlanningAgent(Agent):
     async def _ensure_map(self, wait_s: float | None) -> None:
         self._adopt(await self.world_map.get(wait_s=wait_s))
 
+    async def setup(self) -> None:
+        """Build the planning grid and search graph of the home before the first instruction arrives
+        (≈0.8 s on the home map), so the user does not wait for it — when world already serves its
+        map (in one process it does: queryables are declared before any setup); otherwise ``run``
+        waits for world and builds them then."""
+        if await self.world_map.try_now():
+            self._adopt(self.world_map.current)
+            self._scene_now()
+
     # -- inputs ------------------------------------------------------------------------------
     @on(W.WORLD_STATE)
     async def on_world_state(self, msg: W.WorldState) -> None:
@@ -156,8 +165,7 @@ class PlanningAgent(Agent):
             self._running.cancel()
 
     async def run(self) -> None:
-        """Fetch world's map and build its planning grid and search graph before the first instruction
-        arrives (≈0.8 s on the home map), so the user does not wait for it; then execute queued
+        """Wait for world's map (if ``setup`` did not get it) and build its grid, then execute queued
         instruction sequences one at a time, in order, while watching the body."""
         await self._ensure_map(wait_s=None)
         self._scene_now()

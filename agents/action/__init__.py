@@ -64,6 +64,10 @@ class ActionAgent(CoachBody, Agent):
         self._current_req: P.ActionRequest | None = None
         self._answered: set[str] = set()  # request ids that have had their ActionResult
 
+    async def setup(self) -> None:
+        if self.config.watch_obstacles:
+            await self.world_map.try_now()  # the walls before the first drive, if world already serves them
+
     # -- inputs ------------------------------------------------------------------------------
     @on(W.WORLD_STATE)
     async def on_world_state(self, msg: W.WorldState) -> None:

@@ -2,7 +2,8 @@
 
 ``world`` answers ``world/map`` with the map it simulates (name, revision, TOML) and names that
 revision on every ``world/state``. An agent keeps a ``MapFollower``: ``await follower.get()`` gives
-the current map (fetching it the first time, waiting and retrying while ``world`` is not up), and
+the current map (fetching it the first time, waiting and retrying while ``world`` is not up; ``try_now()`` in
+``setup`` fetches it before the first input when world already answers), and
 ``await follower.follow(state.map_revision)`` from its ``world/state`` handler fetches the map again
 when the revision changes — a map loaded into ``world`` reaches every agent within a state tick.
 There is no retained message on Zenoh; a queryable plus a revision on a periodic topic is what lets
@@ -71,6 +72,18 @@ class MapFollower(Generic[T]):
                 if deadline is not None and clock.now() + pause > deadline:
                     raise
             await clock.sleep(pause)
+
+    async def try_now(self) -> bool:
+        """One fetch, no waiting: for an agent's ``setup``, so its first input does not pay for parsing
+        the map. In one process world already answers (the runner declares every queryable before
+        any setup); across processes world may not be up yet, and ``get``/``follow`` catch up later."""
+        if self.current is not None:
+            return True
+        try:
+            await self.refresh()
+        except MapUnavailable:
+            return False
+        return True
 
     async def follow(self, revision: str) -> bool:
         """Fetch the map again if ``revision`` (from a ``world/state``) is not the one held.

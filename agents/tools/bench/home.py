@@ -150,20 +150,27 @@ async def timed_script(bus, clock, lines, *, sim_now, task_timeout_s: float = 30
     said: dict[str, float] = {}
     interp_at: dict[int, tuple[str, float]] = {}
     plan_at: dict[int, float] = {}
-    subs = [bus.subscribe(D.UTTERANCE), bus.subscribe(D.INTERPRETATION), bus.subscribe(P.PLAN)]
+    import msgspec
+
+    utterance = msgspec.msgpack.Decoder(D.UtteranceEvent)
+
+    def heard(key: str, payload: bytes) -> None:
+        # stamped on delivery, not when a pump task gets to it: a dialogue that answers without
+        # awaiting anything would otherwise publish its interpretation before the utterance is timed
+        said[utterance.decode(payload).text] = time.perf_counter()
+
+    subs = [bus.subscribe(D.UTTERANCE, sink=heard), bus.subscribe(D.INTERPRETATION), bus.subscribe(P.PLAN)]
 
     async def pump(sub):
         async for sample in sub:
             now = time.perf_counter()
             m = sample.msg
-            if isinstance(m, D.UtteranceEvent):
-                said[m.text] = now
-            elif isinstance(m, D.Interpretation):
+            if isinstance(m, D.Interpretation):
                 interp_at.setdefault(m.turn, (m.utterance, now))
             elif isinstance(m, P.TaskPlan) and m.index == 0 and m.attempt == 0:
                 plan_at.setdefault(m.turn, now)
 
-    pumps = [asyncio.ensure_future(pump(s)) for s in subs]
+    pumps = [asyncio.ensure_future(pump(s)) for s in subs[1:]]  # (the utterance tap needs none)
     try:
         sim0, wall0 = sim_now(), time.perf_counter()
         turns = await run_script(bus, clock, lines, task_timeout_s=task_timeout_s)
