@@ -139,7 +139,7 @@ class PlanningAgent(Agent):
 
     async def run(self) -> None:
         """Execute queued instruction sequences one at a time, in order, while watching the body."""
-        watcher = asyncio.get_running_loop().create_task(self._watch_action())
+        watcher = self.spawn(self._watch_action(), name="watch-action")
         try:
             await self._execute_queue()
         finally:
@@ -161,7 +161,7 @@ class PlanningAgent(Agent):
         while True:
             seq = await self._queue.get()
             self._cancel_all_before = -1 if self._queue.empty() else self._cancel_all_before
-            self._running = asyncio.get_running_loop().create_task(self._run_sequence(seq))
+            self._running = self.spawn(self._run_sequence(seq), name="sequence")
             try:
                 await self._running
             except asyncio.CancelledError:

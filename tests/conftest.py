@@ -7,6 +7,8 @@ import uuid
 
 import pytest
 
+from tests.support.failures import _watch_agent_failures, agent_failures  # noqa: F401  (fixtures)
+
 _homes = itertools.count()
 
 

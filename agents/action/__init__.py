@@ -93,7 +93,7 @@ class ActionAgent(CoachBody, Agent):
                 # cancelled before it ever ran: it still gets its one result
                 self._result(old_req, False, "superseded")
         self._current_req = msg
-        self._current = asyncio.get_running_loop().create_task(self._execute(msg))
+        self._current = self.spawn(self._execute(msg), name="execute")
 
     async def teardown(self) -> None:
         if self._current is not None:

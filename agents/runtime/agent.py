@@ -19,7 +19,10 @@ An agent is a small class::
 Handlers of one subscription run one at a time, in order; different subscriptions run
 concurrently on the one loop. An exception in a handler is logged with the message key and the
 agent keeps serving. ``run()`` (optional) is the agent's long-running main; if it dies the
-runner restarts it with backoff. Agents never read time ambiently: use ``self.clock``.
+runner restarts it with backoff. Other background work an agent starts with ``self.spawn(coro)``:
+it runs in the agent's task group, so stopping the agent cancels and awaits it, and an exception in
+it is logged (``agent.task_died``) instead of vanishing with an unawaited task. Agents never read
+time ambiently: use ``self.clock``.
 """
 from __future__ import annotations
 
@@ -36,6 +39,7 @@ from bus_schemas._base import Header, Message, Service, Topic
 from bus_schemas.keys import is_guarded
 from agents.runtime.bus import LIMITED_LOG, Bus, Sample
 from agents.runtime.clock import Clock, WallClock
+from agents.runtime.failures import HANDLER_ERROR, TASK_DIED, log_failure
 from agents.runtime.replay import REPEAT, ReplayGuard
 
 ANY: tuple = ("*",)  # publishes = ANY for tap-like agents (operator, replay)
@@ -99,6 +103,7 @@ class Agent:
         self._seq: dict[str, int] = {}
         self._epoch = random.SystemRandom().getrandbits(31)
         self._replay: dict[str, ReplayGuard] = {}  # per handler (kept across its restarts): guarded inputs
+        self._group: asyncio.TaskGroup | None = None  # held open by the runner while the agent runs
 
     def default_config(self) -> Any:
         cfg = getattr(type(self), "Config", None)
@@ -149,6 +154,34 @@ class Agent:
     async def teardown(self) -> None:
         """Called once on stop."""
 
+    # -- background work -----------------------------------------------------------------------
+    def spawn(self, coro, *, name: str | None = None) -> asyncio.Task:
+        """Run ``coro`` in this agent's task group; returns its task (cancel or await it as usual).
+
+        Stopping the agent cancels and awaits it. An exception in it is logged as ``agent.task_died``
+        and ends only that task (a one-off coroutine cannot be restarted; a task that must come back
+        belongs in ``run()``). Callable while the agent runs (handlers, ``run()``, periodic tasks)."""
+        if self._group is None:
+            coro.close()
+            raise RuntimeError(f"{self.name}: spawn() needs the agent started by a runner and not stopping")
+        what = name or getattr(coro, "__qualname__", "task")
+        return self._group.create_task(self._guarded(coro, what), name=f"{self.name}:{what}")
+
+    async def _guarded(self, coro, what: str) -> Any:
+        try:
+            return await coro
+        except asyncio.CancelledError:
+            raise
+        except Exception:
+            log_failure(self.log, TASK_DIED, self.name, task=what, restart_in_s=None)
+            return None
+
+    def _attach(self, group: asyncio.TaskGroup) -> None:
+        self._group = group
+
+    def _detach(self) -> None:
+        self._group = None
+
     # -- outputs -------------------------------------------------------------------------------
     def header(self, key: str) -> Header:
         seq = self._seq[key] = self._seq.get(key, 0) + 1
@@ -174,7 +207,7 @@ class Agent:
         except Exception:
             self.stats.handler_errors += 1
             seq = getattr(getattr(item, "header", None), "seq", None)
-            self.log.exception("agent.handler_error", key=key, seq=seq)
+            log_failure(self.log, HANDLER_ERROR, self.name, key=key, seq=seq)
 
     def _refused(self, sample: Sample, guard: ReplayGuard) -> bool:
         """A guarded input without a usable header, seen before, or stale (``ReplayGuard``).

@@ -4,6 +4,10 @@
 subscriptions, queryables and liveliness token first, and only then starts handlers, periodic
 tasks and ``run()`` mains — so nothing an agent publishes at start-up is lost to a sibling that
 was not yet listening. ``stop()`` cancels everything and returns within a bounded time.
+
+Each agent's tasks (its handlers, periodic tasks, ``run()`` and whatever it starts with
+``Agent.spawn``) live in one ``asyncio.TaskGroup`` the runner holds open for that agent, so stopping
+the agent cancels and awaits all of them; no task of an agent outlives it.
 """
 from __future__ import annotations
 
@@ -17,6 +21,7 @@ from bus_schemas.system import AGENT_STATUS, AgentStatus
 from agents.runtime.agent import Agent
 from agents.runtime.bus import Bus, Declaration
 from agents.runtime.clock import Clock, WallClock
+from agents.runtime.failures import TASK_DIED, log_failure
 
 log = structlog.get_logger("hearth.runner")
 MAX_DROP_ENTRIES = 64  # per status report: the keys are the agent's own inputs, this is a backstop
@@ -32,7 +37,7 @@ class Runner:
         self.bus = bus
         self.clock = clock if clock is not None else WallClock()
         self.agents: list[Agent] = []
-        self._tasks: set[asyncio.Task] = set()
+        self._tasks: set[asyncio.Task] = set()  # the runner's own: one host per agent, the status reporter
         self._declarations: list[Declaration] = []
         self._subs: list = []
         self._subs_of: dict[str, list] = {}
@@ -70,18 +75,38 @@ class Runner:
             self.agents.append(agent)
         for agent in agents:  # alive = subscribed and set up: ready to serve
             self._declarations.append(self.bus.declare_token(agent.name))
-        for agent, fn, sub, wants_sample in wiring:
-            self._spawn(self._supervise(agent, f"on:{sub.expr}", lambda a=agent, f=fn, s=sub, w=wants_sample: a._consume(f, s, w)),
-                        f"{agent.name}:{sub.expr}")
+        readies = []
         for agent in agents:
-            for attr, period in agent.periodic():
-                self._spawn(self._supervise(agent, f"every:{attr}",
-                                            lambda a=agent, f=getattr(agent, attr), p=period: self._periodic(a, f, p)),
-                            f"{agent.name}:{attr}")
-            if agent.has_run():
-                self._spawn(self._supervise(agent, "run", agent.run), f"{agent.name}:run")
+            ready = asyncio.get_running_loop().create_future()
+            mine = [(fn, sub, w) for a, fn, sub, w in wiring if a is agent]
+            self._spawn(self._host(agent, mine, ready), f"{agent.name}:group")
+            readies.append(ready)
+        await asyncio.gather(*readies)
         if self._status_period_s:
             self._spawn(self._report_status(self._status_period_s), "runner:status")
+
+    async def _host(self, agent: Agent, wiring, ready: asyncio.Future) -> None:
+        """Hold the agent's task group open until cancelled: its handlers, periodic tasks, ``run()``
+        and spawned work all run in it, supervised, and end with it."""
+        try:
+            async with asyncio.TaskGroup() as group:
+                for fn, sub, wants_sample in wiring:
+                    group.create_task(self._supervise(agent, f"on:{sub.expr}",
+                                                      lambda f=fn, s=sub, w=wants_sample: agent._consume(f, s, w)),
+                                      name=f"{agent.name}:{sub.expr}")
+                for attr, period in agent.periodic():
+                    group.create_task(self._supervise(agent, f"every:{attr}",
+                                                      lambda f=getattr(agent, attr), p=period: self._periodic(agent, f, p)),
+                                      name=f"{agent.name}:{attr}")
+                if agent.has_run():
+                    group.create_task(self._supervise(agent, "run", agent.run), name=f"{agent.name}:run")
+                agent._attach(group)
+                ready.set_result(None)
+                await asyncio.get_running_loop().create_future()  # until stop() cancels this host
+        finally:
+            agent._detach()
+            if not ready.done():
+                ready.set_result(None)
 
     def status(self, agent: Agent) -> AgentStatus:
         """The agent's health now: its input queues' depth and lag, and what it dropped, per key."""
@@ -137,7 +162,7 @@ class Runner:
                 if loop.time() - started >= self._healthy_after_s:
                     delay = first
                 agent.stats.restarts += 1
-                log.exception("agent.task_died", agent=agent.name, task=what, restart_in_s=delay)
+                log_failure(log, TASK_DIED, agent.name, task=what, restart_in_s=delay)
                 await asyncio.sleep(delay)
                 delay = min(delay * 2, cap)
 
@@ -147,8 +172,10 @@ class Runner:
             return
         self.stopped.set()
         tasks = list(self._tasks)
+        for agent in self.agents:
+            agent._detach()  # no new background work from here on
         for t in tasks:
-            t.cancel()
+            t.cancel()  # a host's task group then cancels and awaits every task of its agent
         if tasks:
             await asyncio.wait(tasks, timeout=timeout)
         for agent in reversed(self.agents):

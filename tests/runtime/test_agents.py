@@ -31,7 +31,7 @@ class Echo(Agent):
         self.publish(system.PONG, Ping(n=msg.n))
 
 
-async def test_handler_error_logged_and_agent_keeps_serving(home):
+async def test_handler_error_logged_and_agent_keeps_serving(home, agent_failures):
     bus = MemoryBus(home)
     pongs = bus.subscribe(system.PONG)
     async with Runner(bus) as runner:
@@ -42,6 +42,9 @@ async def test_handler_error_logged_and_agent_keeps_serving(home):
         got = await asyncio.wait_for(pongs.receive(), 1)
     assert got.msg.n == 2 and got.msg.header.source == "echo" and got.msg.header.seq == 1
     assert echo.stats.handler_errors == 1 and echo.stats.handled == 1
+    [failure] = agent_failures.failures
+    assert (failure.event, failure.agent, failure.context["key"]) == ("agent.handler_error", "echo", bus.key(system.PING))
+    assert failure.error == "ValueError: negative ping"
 
 
 async def test_publish_outside_declared_outputs_is_refused(home):
@@ -72,7 +75,7 @@ class Flaky(Agent):
         await asyncio.Event().wait()
 
 
-def test_dead_task_restarted_with_backoff():
+def test_dead_task_restarted_with_backoff(agent_failures):
     async def main(clock: VirtualClock):
         bus = MemoryBus("restart")
         status = bus.subscribe(system.AGENT_STATUS)
@@ -85,6 +88,8 @@ def test_dead_task_restarted_with_backoff():
     msg, t, started = run_virtual(main)
     assert started == 4 and msg.restarts == 3
     assert abs(t - (0.1 + 0.2 + 0.4)) < 1e-6  # exponential backoff, measured on the virtual clock
+    assert [(f.event, f.context["task"], f.context["restart_in_s"]) for f in agent_failures.failures] == [
+        ("agent.task_died", "run", 0.1), ("agent.task_died", "run", 0.2), ("agent.task_died", "run", 0.4)]
 
 
 @pytest.mark.slow  # seconds, not milliseconds: among the slowest tests of the quick selection

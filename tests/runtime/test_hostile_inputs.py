@@ -65,7 +65,7 @@ async def _settle(runner) -> None:
     await asyncio.sleep(0)
 
 
-async def test_nested_huge_and_failing_inputs_are_counted_and_the_consumer_keeps_going(home):
+async def test_nested_huge_and_failing_inputs_are_counted_and_the_consumer_keeps_going(home, agent_failures):
     bus = MemoryBus(home)
     key = bus.key(D.UTTERANCE)
     with structlog.testing.capture_logs() as logs:
@@ -80,6 +80,8 @@ async def test_nested_huge_and_failing_inputs_are_counted_and_the_consumer_keeps
             await _settle(runner)
             status = runner.status(agent)
     assert agent.heard == ["hello"] and agent.stats.handler_errors == 1 and agent.stats.restarts == 0
+    assert [(f.event, f.agent, f.error) for f in agent_failures.failures] == [
+        ("agent.handler_error", "listener", "RuntimeError: handler bug")]
     assert bus.stats.decode_errors[key] == 5 and bus.stats.oversize[key] == 1
     assert status.drops == {f"decode_error {key}": 5, f"oversize {key}": 1} and status.decode_errors == 5
     decode_logs = [e for e in logs if e["event"] == "bus.decode_error"]
@@ -194,7 +196,7 @@ class Dies(Agent):
         raise RuntimeError("died")
 
 
-def test_backoff_resets_after_a_healthy_period():
+def test_backoff_resets_after_a_healthy_period(agent_failures):
     async def main(clock):
         bus = MemoryBus("backoff")
         async with Runner(bus, clock, backoff_s=(1.0, 64.0), healthy_after_s=10.0) as runner:
@@ -208,6 +210,7 @@ def test_backoff_resets_after_a_healthy_period():
     gaps = [round(b - a, 3) for a, b in zip(starts, starts[1:])]
     # dies at once three times (1, 2, 4 s back-off), then lives 50 s: the next delay starts over at 1 s
     assert gaps == [1.0, 2.0, 4.0, 51.0, 2.0], gaps
+    assert agent_failures.events() == ["agent.task_died"] * 5
 
 
 def test_the_dialogue_reads_a_bounded_utterance_before_any_per_word_work():

@@ -1,0 +1,111 @@
+"""Structured concurrency: an agent's background work lives in its task group, and failures show."""
+from __future__ import annotations
+
+import asyncio
+
+import pytest
+
+from bus_schemas import system
+from bus_schemas.system import Ping
+from agents.runtime.agent import Agent, on
+from agents.runtime.memory_bus import MemoryBus
+from agents.runtime.runner import Runner
+from tests.support.failures import no_unexpected_failures
+
+
+class Spawner(Agent):
+    """Each ping starts background work: n >= 0 waits forever, n < 0 raises."""
+
+    name = "spawner"
+    publishes = (system.PONG,)
+
+    def __init__(self, bus, clock=None):
+        super().__init__(bus, clock)
+        self.started = asyncio.Event()
+        self.cleaned_up = 0
+
+    @on(system.PING)
+    async def on_ping(self, msg: Ping) -> None:
+        self.spawn(self._work(msg.n), name=f"work{msg.n}")
+
+    async def _work(self, n: int) -> None:
+        if n < 0:
+            raise ValueError("background bug")
+        try:
+            self.started.set()
+            self.publish(system.PONG, Ping(n=n))
+            await asyncio.get_running_loop().create_future()
+        finally:
+            await asyncio.sleep(0)  # cleanup that itself awaits: stop() must wait for it
+            self.cleaned_up += 1
+
+
+async def test_stopping_the_runner_cancels_and_awaits_what_an_agent_spawned(home):
+    bus = MemoryBus(home)
+    runner = Runner(bus)
+    agent = Spawner(bus)
+    await runner.start(agent)
+    bus.publish(system.PING, Ping(n=1))
+    bus.publish(system.PING, Ping(n=2))
+    pongs = bus.subscribe(system.PONG)
+    await asyncio.wait_for(agent.started.wait(), 5)
+    await runner.stop()
+    assert agent.cleaned_up == 2
+    with pytest.raises(RuntimeError, match="spawner: spawn"):
+        agent.spawn(agent._work(3))  # a stopped agent starts nothing
+    pongs.close()
+
+
+async def test_a_spawned_task_that_raises_is_logged_and_the_agent_keeps_serving(home, agent_failures):
+    bus = MemoryBus(home)
+    pongs = bus.subscribe(system.PONG)
+    async with Runner(bus) as runner:
+        agent = Spawner(bus)
+        await runner.start(agent)
+        bus.publish(system.PING, Ping(n=-1))
+        bus.publish(system.PING, Ping(n=7))
+        got = await asyncio.wait_for(pongs.receive(), 5)
+    assert got.msg.n == 7
+    [failure] = agent_failures.failures
+    assert (failure.event, failure.agent, failure.context["task"]) == ("agent.task_died", "spawner", "work-1")
+    assert failure.error == "ValueError: background bug"
+
+
+def test_spawn_before_the_runner_started_the_agent_is_refused():
+    agent = Spawner(MemoryBus("nostart"))
+    with pytest.raises(RuntimeError, match="needs the agent started"):
+        agent.spawn(agent._work(1))
+
+
+async def test_an_unexpected_handler_error_fails_the_test_and_names_agent_and_key(home, agent_failures):
+    class Broken(Agent):
+        name = "broken"
+
+        @on(system.PING)
+        async def on_ping(self, msg: Ping) -> None:
+            raise KeyError("missing")
+
+    bus = MemoryBus(home)
+    with pytest.raises(pytest.fail.Exception) as failed:
+        with no_unexpected_failures():
+            async with Runner(bus) as runner:
+                agent = Broken(bus)
+                await runner.start(agent)
+                bus.publish(system.PING, Ping(n=1))
+                while agent.stats.handler_errors == 0:
+                    await asyncio.sleep(0)
+    text = str(failed.value)
+    assert agent_failures.events() == ["agent.handler_error"]  # this test's own watch heard it too
+    assert f"agent.handler_error in broken (key={bus.key(system.PING)} seq=0): KeyError: 'missing'" in text
+
+
+@pytest.mark.agent_errors_expected
+async def test_a_test_marked_as_expecting_agent_errors_passes_with_them(home):
+    bus = MemoryBus(home)
+    async with Runner(bus) as runner:
+        agent = Spawner(bus)
+        await runner.start(agent)
+        bus.publish(system.PING, Ping(n=-1))
+        while agent.stats.handled == 0:
+            await asyncio.sleep(0)
+        await asyncio.sleep(0)
