@@ -134,3 +134,62 @@ def test_tools_do_not_import_the_cli():
     bad = {str(p.relative_to(ROOT)): sorted(m for m in agents_imports(p) if within(m, "agents.cli"))
            for p in sources("agents/tools")}
     assert {k: v for k, v in bad.items() if v} == {}
+
+
+# --- structured concurrency: agents start background work with Agent.spawn (their task group); only the
+# runtime's implementation creates tasks itself
+
+TASK_STARTERS = {"create_task", "ensure_future"}
+
+
+def bare_task_starts(path: Path) -> list[int]:
+    """Lines calling ``create_task``/``ensure_future`` other than on a TaskGroup opened in the same
+    function by ``async with asyncio.TaskGroup() as name``."""
+    tree = ast.parse(path.read_text(), filename=str(path))
+    groups: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.AsyncWith):
+            for item in node.items:
+                call = item.context_expr
+                if isinstance(call, ast.Call) and getattr(call.func, "attr", getattr(call.func, "id", "")) == "TaskGroup" \
+                        and isinstance(item.optional_vars, ast.Name):
+                    groups.add(item.optional_vars.id)
+    lines = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call):
+            f = node.func
+            name = f.attr if isinstance(f, ast.Attribute) else f.id if isinstance(f, ast.Name) else ""
+            on_group = isinstance(f, ast.Attribute) and isinstance(f.value, ast.Name) and f.value.id in groups
+            if name in TASK_STARTERS and not on_group:
+                lines.append(node.lineno)
+    return lines
+
+
+# Tools and assemblies that still own loose pump tasks (each cancels and awaits them itself); agents have none.
+LOOSE_TASKS_LEFT = {"agents/cli/record_cmd.py", "agents/systems/coach_transcript.py", "agents/systems/scenario.py",
+                    "agents/tools/bench/_bare_zenoh.py", "agents/tools/bench/home.py",
+                    "agents/tools/deploy/supervisor.py", "agents/tools/operator/client.py",
+                    "agents/tools/operator/console.py", "agents/tools/operator/watch.py",
+                    "agents/tools/recording/recorder.py"}
+
+
+def test_only_the_runtime_creates_tasks_outside_a_task_group():
+    bad = {str(p.relative_to(ROOT)): lines for p in sources("agents")
+           if not within(".".join(p.relative_to(ROOT).with_suffix("").parts), "agents.runtime")
+           and (lines := bare_task_starts(p))}
+    agent_files = {f for f in bad if any(within(".".join(Path(f).with_suffix("").parts), m)
+                                         for m in agent_modules().values())}
+    assert agent_files == set()  # agents start background work with Agent.spawn
+    assert set(bad) <= LOOSE_TASKS_LEFT, sorted(set(bad) - LOOSE_TASKS_LEFT)
+    assert LOOSE_TASKS_LEFT <= set(bad), sorted(LOOSE_TASKS_LEFT - set(bad))  # keep the list honest
+
+
+def test_the_task_check_sees_bare_tasks_and_lets_task_groups_pass(tmp_path):
+    src = tmp_path / "m.py"
+    src.write_text("import asyncio\n"
+                   "async def f(loop, c):\n"
+                   "    async with asyncio.TaskGroup() as tg:\n"
+                   "        tg.create_task(c())\n"
+                   "    loop.create_task(c())\n"
+                   "    asyncio.ensure_future(c())\n")
+    assert bare_task_starts(src) == [5, 6]
