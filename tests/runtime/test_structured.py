@@ -109,3 +109,64 @@ async def test_a_test_marked_as_expecting_agent_errors_passes_with_them(home):
         while agent.stats.handled == 0:
             await asyncio.sleep(0)
         await asyncio.sleep(0)
+
+
+# --- @on checks the handler's annotation against what the key delivers, when the class is made
+
+def test_a_handler_annotated_with_another_type_than_its_topic_is_refused_at_class_creation():
+    from bus_schemas.system import AgentStatus
+
+    with pytest.raises(TypeError) as err:
+        class Crossed(Agent):
+            name = "crossed"
+
+            @on(system.PING)
+            async def on_ping(self, msg: AgentStatus) -> None:
+                pass
+    assert str(err.value) == ("agent 'crossed': handler Crossed.on_ping is annotated AgentStatus "
+                              "but @on('system/ping') delivers Ping")
+
+
+def test_a_sample_handler_must_take_a_sample():
+    with pytest.raises(TypeError, match=r"handler Tap.on_any is annotated Ping but @on\('system/\*'\) delivers Sample"):
+        class Tap(Agent):
+            name = "tap"
+
+            @on("system/*")
+            async def on_any(self, sample: Ping) -> None:
+                pass
+
+
+def test_matching_supertype_union_and_unannotated_handlers_are_accepted():
+    from agents.runtime.bus import Sample
+    from bus_schemas._base import Message
+
+    class Fine(Agent):
+        name = "fine"
+
+        @on(system.PING)
+        async def exact(self, msg: Ping) -> None: ...
+
+        @on(system.PING)
+        async def base(self, msg: Message) -> None: ...
+
+        @on(system.PING)
+        async def union(self, msg: Ping | None) -> None: ...
+
+        @on(system.PING)
+        async def bare(self, msg) -> None: ...
+
+        @on(system.PING, sample=True)
+        async def raw(self, sample: Sample) -> None: ...
+
+    assert len(Fine.handlers()) == 5
+
+
+def test_an_annotation_naming_a_later_defined_class_is_checked_by_name():
+    with pytest.raises(TypeError, match="annotated NotYetDefined but @on"):
+        class Early(Agent):
+            name = "early"
+
+            @on(system.PING)
+            async def on_ping(self, msg: "NotYetDefined") -> None:  # noqa: F821
+                pass
