@@ -32,7 +32,7 @@ import random
 import types
 import typing
 from collections.abc import Callable
-from typing import Any, ClassVar
+from typing import Any, ClassVar, TypeVar
 
 import msgspec
 import structlog
@@ -45,6 +45,7 @@ from agents.runtime.clock import Clock, WallClock
 from agents.runtime.failures import HANDLER_ERROR, TASK_DIED, log_failure
 from agents.runtime.replay import REPEAT, ReplayGuard
 
+T = TypeVar("T")
 ANY: tuple = ("*",)  # publishes = ANY for tap-like agents (operator, replay)
 
 
@@ -212,7 +213,10 @@ class Agent:
             coro.close()
             raise RuntimeError(f"{self.name}: spawn() needs the agent started by a runner and not stopping")
         what = name or getattr(coro, "__qualname__", "task")
-        return self._group.create_task(self._guarded(coro, what), name=f"{self.name}:{what}")
+        task = self._group.create_task(self._guarded(coro, what), name=f"{self.name}:{what}")
+        # a task cancelled before it ever ran never entered ``coro``: close it, as a plain task would
+        task.add_done_callback(lambda _: coro.close())
+        return task
 
     async def _guarded(self, coro, what: str) -> Any:
         try:
@@ -222,6 +226,13 @@ class Agent:
         except Exception:
             log_failure(self.log, TASK_DIED, self.name, task=what, restart_in_s=None)
             return None
+
+    async def run_in_thread(self, fn: Callable[..., T], /, *args, **kwargs) -> T:
+        """``fn(*args, **kwargs)`` in a worker thread, so CPU-heavy work (a plan, a grid) or a blocking
+        call does not hold up the agents sharing this loop. On the virtual clock time stands still
+        while it runs and the result arrives deterministically (``VirtualTimeLoop``). ``fn`` must not
+        touch the bus or the loop; hand it a snapshot of the state it needs."""
+        return await asyncio.to_thread(fn, *args, **kwargs)
 
     def _attach(self, group: asyncio.TaskGroup) -> None:
         self._group = group

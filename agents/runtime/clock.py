@@ -10,6 +10,7 @@ would make "idle" unknowable.
 from __future__ import annotations
 
 import asyncio
+import collections
 import selectors
 from collections.abc import Awaitable, Callable
 from typing import Protocol, TypeVar
@@ -64,8 +65,10 @@ class _SkippingSelector(selectors.DefaultSelector):
         if events or (timeout is not None and timeout <= 0):
             return events
         loop = self.loop
-        if loop._threads_in_flight:  # work in a thread: wait for it in real time, time stands still
-            return super().select(0.005 if timeout is None else min(timeout, 0.005))
+        if loop._in_flight:  # idle, with work in a thread: time stands still until the oldest is done
+            if loop._deliver_oldest():
+                return []
+            return super().select(0.005)  # real time; the thread's completion also wakes us
         if timeout is None:  # no timers at all: only outside I/O can wake us
             return super().select(None)
         loop._now += timeout
@@ -73,9 +76,13 @@ class _SkippingSelector(selectors.DefaultSelector):
 
 
 class VirtualTimeLoop(asyncio.SelectorEventLoop):
+    """Worker threads (``asyncio.to_thread``, ``run_in_executor``) take no simulated time, and their
+    results arrive in the order the work was handed out, each when everything else runnable at that
+    instant has run — so a seed gives the same trace however fast the threads happen to be."""
+
     def __init__(self, start_s: float = 0.0):
         self._now = start_s
-        self._threads_in_flight = 0
+        self._in_flight: collections.deque[tuple[asyncio.Future, asyncio.Future]] = collections.deque()
         selector = _SkippingSelector()
         super().__init__(selector)
         selector.loop = self
@@ -83,15 +90,33 @@ class VirtualTimeLoop(asyncio.SelectorEventLoop):
     def time(self) -> float:
         return self._now
 
+    @property
+    def threads_in_flight(self) -> int:
+        """Work handed to threads whose result has not been delivered yet."""
+        return len(self._in_flight)
+
     def run_in_executor(self, executor, func, *args):
-        fut = super().run_in_executor(executor, func, *args)
-        self._threads_in_flight += 1
+        inner = super().run_in_executor(executor, func, *args)
+        outer = self.create_future()  # not chained to ``inner``: a running thread is busy until it returns
+        self._in_flight.append((inner, outer))
+        return outer
 
-        def finished(_):
-            self._threads_in_flight -= 1
-
-        fut.add_done_callback(finished)
-        return fut
+    def _deliver_oldest(self) -> bool:
+        """Hand the oldest thread's result to its awaiter if that thread is done."""
+        inner, outer = self._in_flight[0]
+        if not inner.done():
+            return False
+        self._in_flight.popleft()
+        if outer.done():  # the awaiter gave up (cancelled)
+            if not inner.cancelled():
+                inner.exception()  # retrieved: not reported as never retrieved
+        elif inner.cancelled():
+            outer.cancel()
+        elif inner.exception() is not None:
+            outer.set_exception(inner.exception())
+        else:
+            outer.set_result(inner.result())
+        return True
 
 
 class VirtualClock:

@@ -122,6 +122,7 @@ async def _fuzz(system_, batch) -> dict:
             "restarts": {n: a.stats.restarts for n, a in agents.items()}}
 
 
+@pytest.mark.agent_errors_expected  # hostile input: handlers reject it by raising, counted
 @pytest.mark.slow  # seconds, not milliseconds: among the slowest tests of the quick selection
 @settings(max_examples=12, deadline=None, suppress_health_check=list(HealthCheck))
 @given(batch=BATCH)
@@ -170,6 +171,7 @@ async def _nan_drive(system_) -> tuple[int, int, list, W.WorldState]:
     return n0, world.stats.handler_errors, [e for e in logs if e["event"] == "agent.handler_error"], state
 
 
+@pytest.mark.agent_errors_expected  # hostile input: handlers reject it by raising, counted
 def test_nan_velocities_are_handler_errors_counted_and_logged_and_the_robot_stays_put(live):
     n0, n1, logs, state = live.call(_nan_drive)
     assert n1 - n0 == 3
@@ -207,6 +209,7 @@ async def _nan_arms_mid_session(system_) -> dict:
         says.close()
 
 
+@pytest.mark.agent_errors_expected  # hostile input: handlers reject it by raising, counted
 def test_a_nan_arm_pose_mid_session_is_a_handler_error_and_the_session_goes_on(live):
     """One NaN arm angle must not end the running session silently (``Observation`` would raise
     inside ``run_session``): ``CoachAgent.on_arm_pose`` reports it as a handler error and goes on."""

@@ -170,3 +170,18 @@ def test_an_annotation_naming_a_later_defined_class_is_checked_by_name():
             @on(system.PING)
             async def on_ping(self, msg: "NotYetDefined") -> None:  # noqa: F821
                 pass
+
+
+async def test_background_work_cancelled_before_it_started_leaves_no_unawaited_coroutine(home):
+    bus = MemoryBus(home)
+    async with Runner(bus) as runner:
+        agent = Spawner(bus)
+        await runner.start(agent)
+        task = agent.spawn(agent._work(1))
+        task.cancel()  # before the loop ever ran it: filterwarnings=error turns a "never awaited" into a failure
+        with pytest.raises(asyncio.CancelledError):
+            await task
+    import gc
+
+    gc.collect()
+    assert agent.cleaned_up == 0
