@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import asyncio
 import math
+import threading
 import uuid
 
 import cv2
@@ -41,6 +42,7 @@ BODY_LOST = "I can't move right now, so I stopped."
 
 
 _GRIDS: dict[tuple, Grid] = {}  # Scene.static_key() -> prepared grid, shared by the planners of a process
+_GRIDS_LOCK = threading.Lock()  # planners prepare grids in worker threads: one builds, the others wait
 
 
 def shared_grid(scene: Scene) -> Grid:
@@ -50,12 +52,14 @@ def shared_grid(scene: Scene) -> Grid:
     by geometry, so planners of the same home (tests, ``hearth home`` runs) can share it.
     """
     key = scene.static_key()
-    grid = _GRIDS.get(key)
-    if grid is None:
-        if len(_GRIDS) >= 4:
-            _GRIDS.clear()
-        grid = _GRIDS[key] = Grid(scene)
-        prepare(grid)
+    with _GRIDS_LOCK:
+        grid = _GRIDS.get(key)
+        if grid is None:
+            if len(_GRIDS) >= 4:
+                _GRIDS.clear()
+            grid = Grid(scene)
+            prepare(grid)
+            _GRIDS[key] = grid
     return grid
 
 
@@ -107,8 +111,9 @@ class PlanningAgent(Agent):
 
     async def setup(self) -> None:
         """Build the planning grid and search graph of the home as mapped before the first instruction
-        arrives (≈0.8 s on the home map), so the user does not wait for it."""
-        self._scene_now()
+        arrives (≈0.8 s on the home map), so the user does not wait for it — in a worker thread, so
+        agents sharing the loop keep going meanwhile."""
+        await self.run_in_thread(self._scene_now)
 
     # -- inputs ------------------------------------------------------------------------------
     @on(W.WORLD_STATE)
@@ -169,9 +174,9 @@ class PlanningAgent(Agent):
                     raise
 
     # -- planning ----------------------------------------------------------------------------
-    def _scene_now(self) -> tuple[Scene, Grid, dict]:
-        """The scene with objects where the world says they are (cached per arrangement) and the grid."""
-        s = self._state
+    def _scene_now(self, state: W.WorldState | None = None) -> tuple[Scene, Grid, dict]:
+        """The scene with objects where ``state`` says they are (cached per arrangement) and the grid."""
+        s = state
         moves: dict[str, tuple[float, float]] = {}
         people: dict[str, tuple[float, float]] = {}
         if s is not None:
@@ -203,9 +208,10 @@ class PlanningAgent(Agent):
             return None  # "put it back on the table" when it came from the couch: the table it is
         return point
 
-    def _plan(self, ins: Instruction, in_sequence: bool, obstacles) -> "object":
-        scene, grid, people = self._scene_now()
-        s = self._state
+    def _plan(self, ins: Instruction, in_sequence: bool, obstacles, s: W.WorldState | None):
+        """Plan ``ins`` from world state ``s`` (a snapshot: this runs in a worker thread); the plan and
+        its goal field as PNG."""
+        scene, grid, people = self._scene_now(s)
         held_by = {o.id: o.held_by for o in s.objects if o.held_by} if s is not None else {}
         if ins.figure in held_by and ins.command in ("object_movement", "object_retrieval", "object_action"):
             who = held_by[ins.figure]
@@ -217,10 +223,11 @@ class PlanningAgent(Agent):
         # objects lying on the floor are obstacles the map does not have (except the one to fetch)
         floor = tuple((o.position[0], o.position[1], FLOOR_OBJECT_RADIUS_M) for o in (s.objects if s else ())
                       if o.on is None and o.in_ is None and not o.held and o.held_by is None and o.id != ins.figure)
-        return plan_instruction(scene, grid, ins, robot_pose=pose, holding=holding, in_sequence=in_sequence,
+        plan = plan_instruction(scene, grid, ins, robot_pose=pose, holding=holding, in_sequence=in_sequence,
                                 extra_obstacles=floor + tuple(obstacles), people=people,
                                 return_field=self.config.field_images,
                                 put_back=self._put_back_point(ins, holding))
+        return plan, field_png(plan.field)
 
     async def _run_sequence(self, seq: P.InstructionSequence) -> None:
         instructions = _hold_between(seq.instructions)
@@ -274,13 +281,13 @@ class PlanningAgent(Agent):
         obstacles: list[tuple[float, float, float]] = []
         executed: list[tuple[float, float]] = []
         for attempt in range(self.config.max_replans + 1):
-            try:
-                plan = self._plan(ins, in_sequence, obstacles)
+            try:  # off the loop: dialogue keeps answering while a plan is computed
+                plan, png = await self.run_in_thread(self._plan, ins, in_sequence, tuple(obstacles), self._state)
             except PlanningError as exc:
                 return False, exc.reason, executed
             steps = tuple(to_bus_step(s) for s in plan.steps)
             self.publish(P.PLAN, P.TaskPlan(turn=turn, index=index, instruction=ins, steps=steps, attempt=attempt,
-                                            summary=plan.summary, field_png=field_png(plan.field)))
+                                            summary=plan.summary, field_png=png))
             self.publish(P.TASK_STATUS, P.TaskStatus(turn=turn, index=index, status="running"))
             blocked = False
             for k, step in enumerate(steps):

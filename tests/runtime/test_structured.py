@@ -185,3 +185,54 @@ async def test_background_work_cancelled_before_it_started_leaves_no_unawaited_c
 
     gc.collect()
     assert agent.cleaned_up == 0
+
+
+# --- work in threads on the virtual clock: time stands still while it runs, results come in order
+
+class Worker(Agent):
+    """Hands each ping to a thread that takes a random real time; notes when the result came back."""
+
+    publishes = ()
+
+    def __init__(self, bus, clock, name: str, trace: list):
+        self.name = name
+        super().__init__(bus, clock)
+        self.trace = trace
+
+    @on(system.PING)
+    async def on_ping(self, msg: Ping) -> None:
+        import random as real_random
+        import time
+
+        def work(n: int) -> int:
+            time.sleep(real_random.uniform(0.0, 0.004))  # thread timing that differs run to run
+            return n
+
+        n = await self.run_in_thread(work, msg.n)
+        self.trace.append((round(self.clock.now(), 6), self.name, n))
+
+
+def _thread_trace() -> list:
+    from agents.runtime.clock import run_virtual
+
+    async def main(clock):
+        bus = MemoryBus("threads")
+        trace: list = []
+        async with Runner(bus, clock) as runner:
+            workers = [Worker(bus, clock, f"w{i}", trace) for i in range(3)]
+            await runner.start(*workers)
+            for n in range(8):
+                bus.publish(system.PING, Ping(n=n))
+                await clock.sleep(0.5)
+            while len(trace) < 24:
+                await clock.sleep(0.5)
+        return trace
+
+    return run_virtual(main)
+
+
+def test_thread_results_arrive_in_a_deterministic_order_at_the_instant_the_work_started():
+    a, b, c = _thread_trace(), _thread_trace(), _thread_trace()
+    assert a == b == c
+    assert [t for t, _, _ in a] == [0.5 * n for n in range(8) for _ in range(3)]  # no simulated time passed
+    assert [(w, n) for _, w, n in a] == [(f"w{i}", n) for n in range(8) for i in range(3)]  # in hand-out order
