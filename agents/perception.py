@@ -15,7 +15,6 @@ falling behind.
 """
 from __future__ import annotations
 
-import asyncio
 
 import cv2
 import msgspec
@@ -163,7 +162,7 @@ class PerceptionAgent(Agent):
             try:
                 while True:
                     t0 = self.clock.now()
-                    frame = await asyncio.to_thread(reader.read) if source.isdigit() else reader.read()
+                    frame = await self.run_in_thread(reader.read) if source.isdigit() else reader.read()
                     if frame is None:
                         break
                     self._file_seq += 1

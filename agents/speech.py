@@ -95,7 +95,7 @@ class SpeechAgent(Agent):
         if self.synth.engine == ESTIMATE:
             speech = self.synth.synthesize(req.text, path)  # pure arithmetic, no thread needed
         else:
-            speech = await asyncio.to_thread(self.synth.synthesize, req.text, path)
+            speech = await self.run_in_thread(self.synth.synthesize, req.text, path)
         self._log_notice()
         reusable = speech.wav_path is None or self.config.audio_dir is not None  # temp WAVs are deleted
         if reusable and self.config.cache_size:
