@@ -203,6 +203,7 @@ async def _replay_live(args, rec):
     from agents.tools.recording import replay
     from agents.runtime.clock import WallClock
     from agents.runtime.runner import install_signal_handlers
+    from agents.runtime.tasks import TaskSet
     from agents.runtime.zenoh_bus import ZenohBus, zenoh_config
 
     rec.read_channels()  # which homes and keys the file holds
@@ -215,21 +216,21 @@ async def _replay_live(args, rec):
     try:
         keys = [ch.key if args.home is None else f"hearth/{home}/{ch.relative_key}" for ch in rec.channels.values()]
         await _wait_for_subscriber(bus, keys, args.wait)
-        task = asyncio.ensure_future(replay(bus, rec, clock=WallClock(), speed=args.speed,
-                                            as_fast_as_possible=args.as_fast_as_possible, keys=args.keys,
-                                            exclude=args.exclude, home=args.home, new_epochs=args.new_epochs))
-        stopper = asyncio.ensure_future(stop.wait())
-        await asyncio.wait({task, stopper}, return_when=asyncio.FIRST_COMPLETED)
-        stopper.cancel()
-        if not task.done():
-            task.cancel()
-            _err("replay", "interrupted")
-        try:
-            return await task
-        except asyncio.CancelledError:
-            from agents.tools.recording import ReplayStats
+        async with TaskSet() as tasks:
+            task = tasks.start(replay(bus, rec, clock=WallClock(), speed=args.speed,
+                                      as_fast_as_possible=args.as_fast_as_possible, keys=args.keys,
+                                      exclude=args.exclude, home=args.home, new_epochs=args.new_epochs))
+            stopper = tasks.start(stop.wait())
+            await asyncio.wait({task, stopper}, return_when=asyncio.FIRST_COMPLETED)
+            if not task.done():
+                task.cancel()
+                _err("replay", "interrupted")
+            try:
+                return await task
+            except asyncio.CancelledError:
+                from agents.tools.recording import ReplayStats
 
-            return ReplayStats()
+                return ReplayStats()
     finally:
         await bus.close()
 

@@ -21,6 +21,7 @@ from bus_schemas import database as D
 from bus_schemas import speech as SP
 from bus_schemas import world as W
 from bus_schemas.perception import ArmAngles
+from agents.runtime.tasks import TaskSet
 
 REACH_TOL_DEG = 3.0
 _FACES = {"happy": "smiles, eyebrows up", "concerned": "looks concerned", "neutral": "relaxes its face"}
@@ -58,12 +59,12 @@ class SessionWatch:
         if watch_body:
             handlers[W.WORLD_STATE] = self._world
         self._subs = [(bus.subscribe(topic), fn) for topic, fn in handlers.items()]
-        self._tasks = [asyncio.get_running_loop().create_task(self._pump(sub, fn)) for sub, fn in self._subs]
+        self._tasks = TaskSet()
+        for sub, fn in self._subs:
+            self._tasks.start(self._pump(sub, fn))
 
     async def close(self) -> None:
-        for t in self._tasks:
-            t.cancel()
-        await asyncio.gather(*self._tasks, return_exceptions=True)
+        await self._tasks.close()
         for sub, _ in self._subs:
             sub.close()
 

@@ -136,8 +136,8 @@ def test_tools_do_not_import_the_cli():
     assert {k: v for k, v in bad.items() if v} == {}
 
 
-# --- structured concurrency: agents start background work with Agent.spawn (their task group); only the
-# runtime's implementation creates tasks itself
+# --- structured concurrency: agents start background work with Agent.spawn (their task group), tools and
+# assemblies with a TaskSet or a TaskGroup; only the runtime's implementation creates tasks itself
 
 TASK_STARTERS = {"create_task", "ensure_future"}
 
@@ -165,12 +165,9 @@ def bare_task_starts(path: Path) -> list[int]:
     return lines
 
 
-# Tools and assemblies that still own loose pump tasks (each cancels and awaits them itself); agents have none.
-LOOSE_TASKS_LEFT = {"agents/cli/record_cmd.py", "agents/systems/coach_transcript.py", "agents/systems/scenario.py",
-                    "agents/tools/bench/_bare_zenoh.py", "agents/tools/bench/home.py",
-                    "agents/tools/deploy/supervisor.py", "agents/tools/operator/client.py",
-                    "agents/tools/operator/console.py", "agents/tools/operator/watch.py",
-                    "agents/tools/recording/recorder.py"}
+# Following a turn still pumps its subscriptions with loose tasks that it cancels and awaits itself; the
+# other tools and assemblies own theirs in a TaskSet (agents.runtime.tasks), agents in their task group.
+LOOSE_TASKS_LEFT = {"agents/systems/scenario.py", "agents/tools/operator/client.py"}
 
 
 def test_only_the_runtime_creates_tasks_outside_a_task_group():

@@ -236,3 +236,33 @@ def test_thread_results_arrive_in_a_deterministic_order_at_the_instant_the_work_
     assert a == b == c
     assert [t for t, _, _ in a] == [0.5 * n for n in range(8) for _ in range(3)]  # no simulated time passed
     assert [(w, n) for _, w, n in a] == [(f"w{i}", n) for n in range(8) for i in range(3)]  # in hand-out order
+
+
+# --- TaskSet: the tasks of a tool or an assembly end with their owner
+
+async def test_a_task_set_cancels_and_awaits_its_tasks_and_then_refuses_new_ones():
+    from agents.runtime.tasks import TaskSet
+
+    ended: list[str] = []
+
+    async def forever(tag: str) -> None:
+        try:
+            await asyncio.get_running_loop().create_future()
+        finally:
+            await asyncio.sleep(0)
+            ended.append(tag)
+
+    async def fails() -> None:
+        raise ValueError("pump bug")
+
+    async with TaskSet() as tasks:
+        tasks.start(forever("a"))
+        tasks.start(forever("b"))
+        failing = tasks.start(fails())
+        with pytest.raises(ValueError, match="pump bug"):
+            await failing  # the awaiter gets the exception, as with any task
+        await asyncio.sleep(0)
+        assert len(tasks) == 2
+    assert sorted(ended) == ["a", "b"] and len(tasks) == 0
+    with pytest.raises(RuntimeError, match="closed"):
+        tasks.start(forever("c"))

@@ -74,11 +74,8 @@ if __name__ == "__main__":
     import signal
 
     async def main():
-        task = asyncio.ensure_future(echo(int(sys.argv[2]), sys.argv[3]))
-        asyncio.get_running_loop().add_signal_handler(signal.SIGTERM, task.cancel)
-        try:
-            await task
-        except asyncio.CancelledError:
-            pass
+        async with asyncio.TaskGroup() as group:
+            task = group.create_task(echo(int(sys.argv[2]), sys.argv[3]))
+            asyncio.get_running_loop().add_signal_handler(signal.SIGTERM, task.cancel)
 
     asyncio.run(main())

@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from agents.runtime.ports import free_port, stop_processes, wait_listening_blocking
+from agents.runtime.tasks import TaskSet
 
 DEFAULT_SCENARIOS = ("t8_2_run1", "t8_2_run4", "t8_7_run1", "t9_4_run1", "t9_4_run2", "t9_4_run3",
                      "ch10_which_medicine", "ch10_confirm_bottle")
@@ -165,15 +166,15 @@ async def timed_script(bus, clock, lines, *, sim_now, task_timeout_s: float = 30
             elif isinstance(m, P.TaskPlan) and m.index == 0 and m.attempt == 0:
                 plan_at.setdefault(m.turn, now)
 
-    pumps = [asyncio.ensure_future(pump(s)) for s in subs]
+    pumps = TaskSet()
     try:
+        for s in subs:
+            pumps.start(pump(s))
         sim0, wall0 = sim_now(), time.perf_counter()
         turns = await run_script(bus, clock, lines, task_timeout_s=task_timeout_s)
         wall, sim = time.perf_counter() - wall0, sim_now() - sim0
     finally:
-        for t in pumps:
-            t.cancel()
-        await asyncio.gather(*pumps, return_exceptions=True)
+        await pumps.close()
         for s_ in subs:
             s_.close()
     to_plan, to_interp = [], []
@@ -231,13 +232,10 @@ async def _run_zenoh(sc, speed: float, settle_s: float = 0.0) -> dict:
             async for sample in states:
                 last["sim"] = sample.msg.sim_time
 
-        follower = asyncio.ensure_future(follow())
-        try:
+        async with TaskSet() as tasks:
+            tasks.start(follow())
             turns, plan, interp, sim, wall = await timed_script(bus, WallClock(speed), sc.lines,
                                                                 sim_now=lambda: last["sim"])
-        finally:
-            follower.cancel()
-            await asyncio.gather(follower, return_exceptions=True)
         return {"turns": turns, "plan": plan, "interp": interp, "sim": sim, "wall": wall}
     finally:
         if bus is not None:

@@ -32,6 +32,7 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+from agents.runtime.tasks import TaskSet
 from agents.tools.deploy.layout import Layout, ProcessSpec
 
 Event = dict
@@ -105,7 +106,7 @@ class Supervisor:
         self._stopping = False
         self._t0 = 0.0
         self._bus = None
-        self._tasks: set[asyncio.Task] = set()
+        self._tasks = TaskSet()
         self.events: list[Event] = []
 
     # -- events --------------------------------------------------------------------------------
@@ -115,10 +116,7 @@ class Supervisor:
         self._on_event(ev)
 
     def _spawn_task(self, coro) -> asyncio.Task:
-        task = asyncio.get_running_loop().create_task(coro)
-        self._tasks.add(task)
-        task.add_done_callback(self._tasks.discard)
-        return task
+        return self._tasks.start(coro)
 
     def child_of(self, agent: str) -> Child | None:
         return next((c for c in self.children if agent in c.spec.agents), None)
@@ -181,17 +179,18 @@ class Supervisor:
                 pass
         if not live:
             return
-        waits = [asyncio.ensure_future(c.proc.wait()) for c in live]
-        _, pending = await asyncio.wait(waits, timeout=self.settings.stop_timeout_s)
-        for c in live:
-            if c.running:
-                self._emit("killed", process=c.spec.name, pid=c.proc.pid)
-                try:
-                    c.proc.kill()
-                except ProcessLookupError:
-                    pass
-        if pending:
-            await asyncio.wait(pending, timeout=2.0)
+        async with TaskSet() as reaping:
+            waits = [reaping.start(c.proc.wait()) for c in live]
+            _, pending = await asyncio.wait(waits, timeout=self.settings.stop_timeout_s)
+            for c in live:
+                if c.running:
+                    self._emit("killed", process=c.spec.name, pid=c.proc.pid)
+                    try:
+                        c.proc.kill()
+                    except ProcessLookupError:
+                        pass
+            if pending:
+                await asyncio.wait(pending, timeout=2.0)
 
     # -- liveliness ----------------------------------------------------------------------------
     async def _open_bus(self):
@@ -324,10 +323,7 @@ class Supervisor:
             await self._terminate([c for c in self.children if c.spec.router])
             if self._bus is not None:
                 await self._bus.close()
-            for t in list(self._tasks):
-                if not t.done():
-                    t.cancel()
-            await asyncio.wait(list(self._tasks), timeout=1.0) if self._tasks else None
+            await self._tasks.close(timeout=1.0)
             self._emit("stopped")
         return rc
 

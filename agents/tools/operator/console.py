@@ -17,6 +17,7 @@ import threading
 from dataclasses import dataclass
 from typing import IO
 
+from agents.runtime.tasks import TaskSet
 from agents.tools.operator import commands
 from agents.tools.operator.client import OperatorError
 
@@ -151,23 +152,20 @@ class Console:
         return 0
 
     async def _run(self, args: argparse.Namespace) -> None:
-        stopper = None
-        if args.operator_command == "watch":
-            self._watch_stop = asyncio.Event()
-            if self.interactive:
-                if not args.count and not args.duration:
-                    print("(press Enter to stop watching)", file=self.err)
-                stopper = asyncio.ensure_future(self._stop_on_line(self._watch_stop))
-        try:
-            await commands.execute(self.bus, args, self.out, self.err, stop=self._watch_stop)
-        except OperatorError as exc:
-            self.failures += 1
-            print(f"error: {exc}", file=self.err)
-        finally:
-            self._watch_stop = None
-            if stopper is not None:
-                stopper.cancel()
-                await asyncio.gather(stopper, return_exceptions=True)
+        async with TaskSet() as tasks:  # the watch's stopper ends with the command
+            if args.operator_command == "watch":
+                self._watch_stop = asyncio.Event()
+                if self.interactive:
+                    if not args.count and not args.duration:
+                        print("(press Enter to stop watching)", file=self.err)
+                    tasks.start(self._stop_on_line(self._watch_stop))
+            try:
+                await commands.execute(self.bus, args, self.out, self.err, stop=self._watch_stop)
+            except OperatorError as exc:
+                self.failures += 1
+                print(f"error: {exc}", file=self.err)
+            finally:
+                self._watch_stop = None
 
     async def _stop_on_line(self, stop: asyncio.Event) -> None:
         line = await self.lines.get()

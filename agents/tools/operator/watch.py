@@ -19,6 +19,7 @@ from bus_schemas.keys import REGISTRY
 from agents.tools.operator.client import Inbox, OperatorError
 from agents.runtime.bus import Bus, Sample
 from agents.runtime.keyexpr import KeyExprError, validate
+from agents.runtime.tasks import TaskSet
 
 log = structlog.get_logger("hearth.operator")
 HIGH_RATE_COMMANDS = frozenset({"action/drive"})  # sent at the control rate (20 Hz) while driving
@@ -84,8 +85,8 @@ async def watch(bus: Bus, exprs: Sequence[str], emit: Callable[[Sample, float], 
     summary = WatchSummary()
     loop = asyncio.get_running_loop()
     end = loop.time() + duration_s if duration_s is not None else float("inf")
-    stopper = asyncio.ensure_future(stop.wait()) if stop is not None else None
-    async with Inbox(bus, exprs) as inbox:
+    async with TaskSet() as tasks, Inbox(bus, exprs) as inbox:
+        stopper = tasks.start(stop.wait()) if stop is not None else None
         if on_ready is not None:
             on_ready()
         try:
@@ -93,7 +94,7 @@ async def watch(bus: Bus, exprs: Sequence[str], emit: Callable[[Sample, float], 
                 if count is not None and summary.messages >= count:
                     summary.reason = "count"
                     break
-                getter = asyncio.ensure_future(inbox.get(end))
+                getter = tasks.start(inbox.get(end))
                 waits = {getter} | ({stopper} if stopper is not None else set())
                 done, _ = await asyncio.wait(waits, return_when=asyncio.FIRST_COMPLETED)
                 if getter not in done:
@@ -112,8 +113,6 @@ async def watch(bus: Bus, exprs: Sequence[str], emit: Callable[[Sample, float], 
                     summary.unprintable += 1
                     log.warning("operator.unprintable", key=sample.key, error=f"{type(exc).__name__}: {exc}"[:200])
         finally:
-            if stopper is not None:
-                stopper.cancel()
             stats = inbox.statistics()
             summary.undecodable = sum(s["decode_errors"] for s in stats)
             summary.oversize = sum(s["oversize"] for s in stats)

@@ -29,6 +29,7 @@ from agents.tools.recording.writer import DEFAULT_CHUNK_BYTES, BusWriter, Writer
 from agents.runtime.bus import Bus, Subscription
 from agents.runtime.clock import Clock, WallClock, is_virtual
 from agents.runtime.keyexpr import intersects
+from agents.runtime.tasks import TaskSet
 
 log = structlog.get_logger("hearth.recorder")
 WRITE_BATCH = 64  # deliveries collected on the loop before they are written (all of them on stop)
@@ -125,7 +126,7 @@ class Recorder:
         self._max_pending = max_pending_bytes
         self._chunk_bytes = chunk_bytes
         self._subs: list[Subscription] = []
-        self._tasks: list[asyncio.Task] = []
+        self._tasks = TaskSet()
         self._writer: BusWriter | None = None
         self._thread: _WriterThread | None = None
         self._skip_cache: dict[tuple[int, str], bool] = {}
@@ -156,7 +157,7 @@ class Recorder:
         for i, expr in enumerate(self.exprs):
             if self._threaded:
                 sub = self.bus.subscribe(expr, raw=True, maxsize=0)
-                self._tasks.append(loop.create_task(self._pump(i, sub), name=f"recorder:{sub.expr}"))
+                self._tasks.start(self._pump(i, sub), name=f"recorder:{sub.expr}")
             else:  # written as it is delivered: no queue, no task to wake per message
                 sink = self._write_one if i == 0 and not self.exclude else \
                     lambda key, payload, i=i: self._hand_over(i, [(key, payload)])
@@ -174,9 +175,7 @@ class Recorder:
         for i, sub in enumerate(self._subs):
             sub.close()
             self._hand_over(i, self._drain(sub))
-        for t in self._tasks:
-            t.cancel()
-        await asyncio.gather(*self._tasks, return_exceptions=True)
+        await self._tasks.close()
         if self._thread is not None:
             self._thread.queue.put(_STOP)
             await asyncio.get_running_loop().run_in_executor(None, self._thread.join)
