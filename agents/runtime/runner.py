@@ -79,7 +79,8 @@ class Runner:
         for agent in agents:
             ready = asyncio.get_running_loop().create_future()
             mine = [(fn, sub, w) for a, fn, sub, w in wiring if a is agent]
-            self._spawn(self._host(agent, mine, ready), f"{agent.name}:group")
+            host = self._spawn(self._host(agent, mine, ready), f"{agent.name}:group")
+            host.add_done_callback(lambda _, r=ready: r.done() or r.set_result(None))  # stopped before it ran
             readies.append(ready)
         await asyncio.gather(*readies)
         if self._status_period_s:
@@ -105,8 +106,6 @@ class Runner:
                 await asyncio.get_running_loop().create_future()  # until stop() cancels this host
         finally:
             agent._detach()
-            if not ready.done():
-                ready.set_result(None)
 
     def status(self, agent: Agent) -> AgentStatus:
         """The agent's health now: its input queues' depth and lag, and what it dropped, per key."""
