@@ -21,6 +21,7 @@ import structlog
 
 from bus_schemas._base import Header, Message, QoS, Service, Topic, alive_key, full_key, home_prefix
 from bus_schemas.keys import SERVICE_REPLY_MAX_BYTES, is_guarded, max_bytes, topic_for_key
+from agents.runtime.failures import QUERY_HANDLER_ERROR, log_failure
 from agents.runtime.keyexpr import validate
 
 log = structlog.get_logger("hearth.bus")
@@ -405,7 +406,8 @@ class Bus(abc.ABC):
             try:
                 result = await handler(request)
             except Exception as exc:  # reported to the caller, the server keeps serving
-                log.exception("bus.query_handler_error", key=key)
+                server = getattr(getattr(handler, "__self__", None), "name", "") or "?"
+                log_failure(log, QUERY_HANDLER_ERROR, server, key=key)
                 return [(full, None, f"{type(exc).__name__}: {exc}")]
             if result is None:
                 return []

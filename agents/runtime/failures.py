@@ -1,9 +1,9 @@
 """Failures an agent survives — a handler raised, a task died — logged and told to whoever watches.
 
-The runtime keeps an agent serving through a bug (it logs ``agent.handler_error`` or
-``agent.task_died`` and goes on), so an outcome can still look right while something failed. A
-watcher (the test suite's, see tests/support/failures.py) hears every such failure whatever the
-logging set-up is, also while a test captures structlog output itself.
+The runtime keeps an agent serving through a bug (it logs ``agent.handler_error``,
+``agent.task_died`` or ``bus.query_handler_error`` and goes on), so an outcome can still look right
+while something failed. A watcher (the test suite's, see tests/support/failures.py) hears every such
+failure whatever the logging set-up is, also while a test captures structlog output itself.
 """
 from __future__ import annotations
 
@@ -15,11 +15,12 @@ from dataclasses import dataclass, field
 
 HANDLER_ERROR = "agent.handler_error"
 TASK_DIED = "agent.task_died"
+QUERY_HANDLER_ERROR = "bus.query_handler_error"  # a queryable's handler raised (the caller got an error reply)
 
 
 @dataclass(frozen=True)
 class Failure:
-    event: str  # HANDLER_ERROR or TASK_DIED
+    event: str  # HANDLER_ERROR, TASK_DIED or QUERY_HANDLER_ERROR
     agent: str
     context: dict = field(default_factory=dict)  # key and seq of the message, or the task
     error: str = ""  # the exception, one line

@@ -109,13 +109,14 @@ async def test_query_several_repliers(bus_pair):
         d1.undeclare(), d2.undeclare(), d3.undeclare()
 
 
-async def test_query_error_and_nobody(bus):
+async def test_query_error_and_nobody(bus, agent_failures):
     async def broken(req):
         raise ValueError("no such plan")
 
     d = bus.declare_queryable("svc/broken", broken)
     replies = await bus.get("svc/broken", b"", timeout=1.0)
     assert len(replies) == 1 and not replies[0].ok and "no such plan" in replies[0].error
+    assert [(f.event, f.error) for f in agent_failures.failures] == [("bus.query_handler_error", "ValueError: no such plan")]
     d.undeclare()
     assert await bus.get("svc/nobody", b"", timeout=0.5) == []
 

@@ -1,4 +1,5 @@
-"""Fail a test in which an in-process agent logged ``agent.handler_error`` or ``agent.task_died``.
+"""Fail a test in which an in-process agent logged ``agent.handler_error``, ``agent.task_died`` or
+``bus.query_handler_error``.
 
 The runtime keeps agents serving through a bug, so a test's outcome can look right while a handler
 raised on the way. Every test is watched (``agents.runtime.failures``); one that provokes failures on
