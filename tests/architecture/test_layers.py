@@ -140,11 +140,12 @@ def test_tools_do_not_import_the_cli():
 # assemblies with a TaskSet or a TaskGroup; only the runtime's implementation creates tasks itself
 
 TASK_STARTERS = {"create_task", "ensure_future"}
+THREAD_STARTERS = {"to_thread", "run_in_executor"}  # agents use Agent.run_in_thread
 
 
-def bare_task_starts(path: Path) -> list[int]:
-    """Lines calling ``create_task``/``ensure_future`` other than on a TaskGroup opened in the same
-    function by ``async with asyncio.TaskGroup() as name``."""
+def bare_task_starts(path: Path, starters: set[str] = TASK_STARTERS) -> list[int]:
+    """Lines calling ``create_task``/``ensure_future`` (``starters``) other than on a TaskGroup opened
+    by ``async with asyncio.TaskGroup() as name``."""
     tree = ast.parse(path.read_text(), filename=str(path))
     groups: set[str] = set()
     for node in ast.walk(tree):
@@ -160,7 +161,7 @@ def bare_task_starts(path: Path) -> list[int]:
             f = node.func
             name = f.attr if isinstance(f, ast.Attribute) else f.id if isinstance(f, ast.Name) else ""
             on_group = isinstance(f, ast.Attribute) and isinstance(f.value, ast.Name) and f.value.id in groups
-            if name in TASK_STARTERS and not on_group:
+            if name in starters and not on_group:
                 lines.append(node.lineno)
     return lines
 
@@ -177,6 +178,10 @@ def test_only_the_runtime_creates_tasks_outside_a_task_group():
     agent_files = {f for f in bad if any(within(".".join(Path(f).with_suffix("").parts), m)
                                          for m in agent_modules().values())}
     assert agent_files == set()  # agents start background work with Agent.spawn
+    threads = {str(p.relative_to(ROOT)): lines for p in sources("agents")
+               if any(within(".".join(p.relative_to(ROOT).with_suffix("").parts), m) for m in agent_modules().values())
+               and (lines := bare_task_starts(p, THREAD_STARTERS))}
+    assert threads == {}  # ... and hand work to threads with Agent.run_in_thread
     assert set(bad) <= LOOSE_TASKS_LEFT, sorted(set(bad) - LOOSE_TASKS_LEFT)
     assert LOOSE_TASKS_LEFT <= set(bad), sorted(LOOSE_TASKS_LEFT - set(bad))  # keep the list honest
 
