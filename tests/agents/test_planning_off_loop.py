@@ -86,3 +86,12 @@ def test_on_the_virtual_clock_too_and_time_stands_still_while_the_plan_computes(
     t_entered, t_interpreted, t_planned = r["times"]
     # the world ticks on its own timer, yet no simulated time passed while the search was held
     assert t_entered == t_interpreted == t_planned
+
+
+def test_a_home_run_with_plans_computed_in_threads_is_the_same_twice():
+    from agents.systems.home import run_home
+
+    lines = ["go to the kitchen", "go to the bedroom and then go to the living room"]
+    a, b = run_home(lines), run_home(lines)
+    assert [t["status"] for t in a["final"]["tasks"]][:2] == ["succeeded"] * 2  # (the shoes block the third)
+    assert a == b  # plans, times and the final world: the threads' timing does not show
