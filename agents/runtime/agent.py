@@ -27,10 +27,7 @@ time ambiently: use ``self.clock``.
 from __future__ import annotations
 
 import asyncio
-import inspect
 import random
-import types
-import typing
 from collections.abc import Callable
 from typing import Any, ClassVar, TypeVar
 
@@ -43,6 +40,7 @@ from bus_schemas.keys import is_guarded
 from agents.runtime.bus import LIMITED_LOG, Bus, Sample
 from agents.runtime.clock import Clock, WallClock
 from agents.runtime.failures import HANDLER_ERROR, TASK_DIED, log_failure
+from agents.runtime.handler_types import check_handler_annotation
 from agents.runtime.replay import REPEAT, ReplayGuard
 
 T = TypeVar("T")
@@ -84,48 +82,6 @@ def serves(service: Service):
     return mark
 
 
-def _message_annotation(fn) -> Any:
-    """The annotation of a handler's message parameter (the one after ``self``), resolved if it can be
-    at class creation; the raw string otherwise; ``inspect.Parameter.empty`` when there is none."""
-    params = list(inspect.signature(fn).parameters.values())
-    if len(params) < 2:
-        return inspect.Parameter.empty
-    ann = params[1].annotation
-    if isinstance(ann, str):
-        try:
-            ann = typing.get_type_hints(fn).get(params[1].name, ann)
-        except Exception:  # a name defined later in the module (or only under TYPE_CHECKING): compare names
-            ann = ann.strip("'\"")
-    return ann
-
-
-def _accepts(ann: Any, delivered: type) -> bool:
-    """Whether a handler annotated ``ann`` can take a ``delivered`` instance."""
-    if ann is inspect.Parameter.empty or ann is Any or ann is object:
-        return True
-    if isinstance(ann, str):  # unresolved: the last dotted name, unions split on "|"
-        names = {part.strip().rsplit(".", 1)[-1] for part in ann.split("|")}
-        return delivered.__name__ in names or bool(names & {c.__name__ for c in delivered.__mro__[1:]})
-    args = typing.get_args(ann)
-    if typing.get_origin(ann) in (typing.Union, types.UnionType):
-        return any(_accepts(a, delivered) for a in args if a is not type(None))
-    origin = typing.get_origin(ann) or ann
-    return isinstance(origin, type) and issubclass(delivered, origin)
-
-
-def _check_handler_annotation(cls, attr: str, fn, expr, wants_sample: bool) -> None:
-    """``@on(TOPIC)`` hands the handler ``TOPIC.type``; ``sample=True`` or a key expression a ``Sample``.
-    An annotation saying otherwise is a wiring mistake: refuse the class at once."""
-    delivered = Sample if wants_sample else expr.type
-    ann = _message_annotation(fn)
-    if _accepts(ann, delivered):
-        return
-    key = expr.key if isinstance(expr, Topic) else expr
-    shown = ann if isinstance(ann, str) else getattr(ann, "__name__", repr(ann))
-    raise TypeError(f"agent {getattr(cls, 'name', '') or cls.__name__!r}: handler {cls.__name__}.{attr} is annotated "
-                    f"{shown} but @on({key!r}) delivers {delivered.__name__}")
-
-
 class AgentStats(msgspec.Struct):
     handled: int = 0
     handler_errors: int = 0
@@ -162,7 +118,7 @@ class Agent:
             if mark is not None and not isinstance(mark[0], (Topic, str)):
                 raise TypeError(f"{cls.__name__}.{attr}: @on takes a Topic or a key expression")
             if mark is not None:
-                _check_handler_annotation(cls, attr, value, mark[0], mark[1])
+                check_handler_annotation(cls, attr, value, Sample if mark[1] else mark[0].type, mark[0])
 
     # -- declared behaviour --------------------------------------------------------------------
     @classmethod

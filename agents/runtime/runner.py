@@ -12,6 +12,7 @@ the agent cancels and awaits all of them; no task of an agent outlives it.
 from __future__ import annotations
 
 import asyncio
+import functools
 import signal
 
 import msgspec
@@ -92,13 +93,11 @@ class Runner:
         try:
             async with asyncio.TaskGroup() as group:
                 for fn, sub, wants_sample in wiring:
-                    group.create_task(self._supervise(agent, f"on:{sub.expr}",
-                                                      lambda f=fn, s=sub, w=wants_sample: agent._consume(f, s, w)),
-                                      name=f"{agent.name}:{sub.expr}")
+                    group.create_task(self._supervise(agent, f"on:{sub.expr}", functools.partial(
+                        agent._consume, fn, sub, wants_sample)), name=f"{agent.name}:{sub.expr}")
                 for attr, period in agent.periodic():
-                    group.create_task(self._supervise(agent, f"every:{attr}",
-                                                      lambda f=getattr(agent, attr), p=period: self._periodic(agent, f, p)),
-                                      name=f"{agent.name}:{attr}")
+                    group.create_task(self._supervise(agent, f"every:{attr}", functools.partial(
+                        self._periodic, agent, getattr(agent, attr), period)), name=f"{agent.name}:{attr}")
                 if agent.has_run():
                     group.create_task(self._supervise(agent, "run", agent.run), name=f"{agent.name}:run")
                 agent._attach(group)

@@ -152,8 +152,8 @@ def bare_task_starts(path: Path, starters: set[str] = TASK_STARTERS) -> list[int
         if isinstance(node, ast.AsyncWith):
             for item in node.items:
                 call = item.context_expr
-                if isinstance(call, ast.Call) and getattr(call.func, "attr", getattr(call.func, "id", "")) == "TaskGroup" \
-                        and isinstance(item.optional_vars, ast.Name):
+                called = getattr(call.func, "attr", getattr(call.func, "id", "")) if isinstance(call, ast.Call) else ""
+                if called == "TaskGroup" and isinstance(item.optional_vars, ast.Name):
                     groups.add(item.optional_vars.id)
     lines = []
     for node in ast.walk(tree):
