@@ -218,6 +218,7 @@ async def test_history_without_a_database_agent_times_out(bus):
         await history(bus, "Alice", timeout=0.1)
 
 
+@pytest.mark.agent_errors_expected  # the queryable fails on purpose
 async def test_a_database_error_reply_is_reported(bus):
     async def broken(req):
         raise RuntimeError("disk on fire")
