@@ -50,6 +50,10 @@ MULTIWORD_PREPOSITIONS: dict[tuple[str, ...], str] = {
 VERB_PHRASES: dict[tuple[str, ...], str] = {
     ("let", "go", "of"): "release", ("let", "go"): "release it", ("get", "hold", "of"): "grab",
     ("pick", "out"): "pick",
+    ("take", "hold", "of"): "grab", ("grab", "hold", "of"): "grab", ("catch", "hold", "of"): "grab",
+    # a reflexive object of a turn or a move says nothing more: "turn yourself around"
+    ("turn", "yourself"): "turn", ("spin", "yourself"): "spin", ("move", "yourself"): "move",
+    ("rotate", "yourself"): "rotate", ("swing", "yourself"): "swing",
     # requests in the first person: "can I have the remote" = "bring me the remote"
     ("can", "i", "have"): "bring me", ("could", "i", "have"): "bring me", ("may", "i", "have"): "bring me",
     ("can", "i", "get"): "bring me", ("could", "i", "get"): "bring me", ("can", "you", "get", "me"): "bring me",

@@ -80,6 +80,20 @@ def _in_time_order(words: list[_Word], text: str) -> list[_Word]:
     for k in range(1, len(w) - 1):
         if w[k] == "first" and w[k - 1] in ("but", "and") and k >= 3:
             return words[k + 1:] + [then(words[k + 1][1])] + words[:k - 1]
+        # "go to the window, but before that turn around": the step said second is done first
+        n = _before_that(w, k)
+        if n and k >= 3 and k + n < len(w):
+            lead = k - 1 if w[k - 1] in ("but", "and") else k
+            return words[k + n:] + [then(words[k + n][1])] + words[:lead]
+    # "go to the bathroom after you've been to the kitchen": the step after "after" comes first
+    for k in range(3, len(w) - 3):
+        if w[k] in ("after", "once") and w[k + 1] in ("you", "you've", "you'd"):
+            j = k + 2
+            while j < len(w) and w[j] in ("have", "'ve", "'d", "had"):
+                j += 1
+            if j < len(w) and w[j] in ("been", "gone") and j + 1 < len(w) and w[j + 1] in ("to", "into"):
+                rest = [("go", words[j][1], words[j][2])] + words[j + 1:]
+                return rest + [then(words[k][1])] + words[:k]
     comma = text.find(",")
     if w and w[0] in ("before", "after", "once") and comma > 0:
         head = [x for x in words if x[2] <= comma]
@@ -99,6 +113,36 @@ def _in_time_order(words: list[_Word], text: str) -> list[_Word]:
 
 
 _AFTER = frozenset({"that", "this", "which"})
+_BEFORE_THAT = (("before", "you", "do", "that"), ("before", "doing", "that"), ("before", "that"), ("before", "this"))
+
+
+_THEN_TAILS = tuple(sorted((tuple(p.split()) for p in (
+    "get there", "'re there", "are there", "arrive", "'re done there", "'re done", "are done", "'ve done that",
+    "have done that", "'re finished", "'ve finished", "are finished", "finish", "'ve got there", "'ve done it")),
+    key=len, reverse=True))
+
+
+def _then_phrase(w: list[str], k: int) -> int:
+    """Length of "once you get there" / "when you're done (there)" at ``k`` — a plain "then"
+    before the next step's verb — else 0."""
+    if w[k] not in ("when", "once") or k + 1 >= len(w) or w[k + 1] not in ("you", "you've", "you're"):
+        return 0
+    subj = w[k + 1]
+    said = ({"you've": ["'ve"], "you're": ["'re"]}.get(subj, [])) + w[k + 2:k + 6]
+    for tail in _THEN_TAILS:
+        if tuple(said[:len(tail)]) == tail:
+            end = k + 2 + len(tail) - (subj != "you")
+            if end < len(w) and (w[end] in lx.VERBS or w[end] == "then"):
+                return end - k
+    return 0
+
+
+def _before_that(w: list[str], k: int) -> int:
+    """Length of "before that" / "before you do that" at ``k`` (a step to do first), else 0."""
+    for p in _BEFORE_THAT:
+        if tuple(w[k:k + len(p)]) == p:
+            return len(p)
+    return 0
 _NP_START = frozenset({"the", "my", "your", "his", "her", "our", "their", "a", "an"})  # "…, after that the paper"
 
 
@@ -107,10 +151,18 @@ def _after_that(words: list[_Word]) -> list[_Word]:
     steps is "then". Left alone, "that" reads as a determiner and makes a verb that is also a noun
     ("set", "place", "leave", "hand") the noun of an NP "that set", so the second step was lost."""
     out, k = [], 0
+    w_all = [x[0] for x in words]
     while k < len(words):
         w = words[k][0]
+        n = _then_phrase(w_all, k) if k > 0 else 0
+        if n:  # "…, once you get there turn right": the second step follows the first
+            if not out or out[-1][0] != "then":
+                out.append(("then", words[k][1], words[k + n - 1][2]))
+            k += n
+            continue
         if (w == "after" and k > 0 and k + 2 < len(words) and words[k + 1][0] in _AFTER
-                and (words[k + 2][0] in lx.VERBS or words[k + 2][0] in _NP_START)):
+                and (words[k + 2][0] in lx.VERBS or words[k + 2][0] in _NP_START
+                     or words[k + 2][0] in ("to", "into", "onto", "back"))):
             out.append(("then", words[k][1], words[k + 1][2]))
             k += 2
             continue
@@ -288,6 +340,12 @@ def _verb_phrases(words: list[_Word]) -> list[_Word]:
     out: list[_Word] = []
     k = 0
     while k < len(words):
+        let_go = _let_go(words, k)
+        if let_go:  # "let the cup go", "let it go": release it
+            out.append(("release", words[k][1], words[k][2]))
+            out.extend(words[k + 1:let_go])
+            k = let_go + 1
+            continue
         for phrase, verb in lx.VERB_PHRASES.items():
             n = len(phrase)
             if tuple(w for w, _, _ in words[k:k + n]) == phrase:
@@ -301,22 +359,55 @@ def _verb_phrases(words: list[_Word]) -> list[_Word]:
     return out
 
 
+_ANGLE_WORDS = frozenset("a one two three four five fifteen twenty thirty forty fifty sixty seventy eighty ninety "
+                         "hundred and".split())
+
+
+def _angle_word(word: str) -> bool:
+    """A word of a spoken angle: "90", "ninety", "forty-five", "a hundred and eighty"."""
+    return word.isdigit() or word in lx.NUMBERS or all(p in _ANGLE_WORDS for p in word.split("-") if p)
+
+
+def _let_go(words: list[_Word], k: int) -> int:
+    """Index of "go" in "let <it / the cup / my glasses> go" starting at ``k``, else 0."""
+    if words[k][0] != "let" or k + 2 >= len(words):
+        return 0
+    first = words[k + 1][0]
+    if first in ("it", "them", "that", "this") and words[k + 2][0] == "go":
+        return k + 2
+    if first in lx.DETERMINERS or first in lx.POSSESSIVES:
+        for j in range(k + 2, min(len(words), k + 6)):
+            if words[j][0] == "go":
+                return j
+            if _is_p(words[j][0]) or words[j][0] in lx.VERBS:
+                return 0
+    return 0
+
+
 def _angles(words: list[_Word]) -> list[_Word]:
     """"turn (right) (by) 90 degrees": the angle is the turn the direction already names (a right
-    or left turn is a quarter turn); "180 degrees" is turning around. Other angles are dropped."""
+    or left turn is a quarter turn); "180 degrees" is turning around. Other angles are dropped.
+    The angle may be said in words ("ninety degrees", "a hundred and eighty degrees")."""
     out: list[_Word] = []
-    for k, x in enumerate(words):
-        if x[0] in ("degrees", "degree", "deg"):
+    for x in words:
+        if x[0] not in ("degrees", "degree", "deg"):
+            out.append(x)
             continue
-        nxt = words[k + 1][0] if k + 1 < len(words) else ""
-        after = words[k + 2][0] if k + 2 < len(words) else ""
-        if nxt in ("degrees", "degree", "deg") and (x[0].isdigit() or x[0] in lx.NUMBERS):
-            if x[0] in ("180", "one-eighty"):
-                out.append(("around", x[1], words[k + 1][2]))
+        j = len(out)
+        while j > 0 and _angle_word(out[j - 1][0]) and len(out) - j < 5:
+            j -= 1
+        said = [w for w, _, _ in out[j:]]
+        if not said or said == ["a"]:
+            out.append(x)
             continue
-        if x[0] == "by" and (nxt.isdigit() or nxt in lx.NUMBERS) and after in ("degrees", "degree", "deg"):
-            continue
-        out.append(x)
+        spoken = " ".join(said).replace("-", " ")
+        half = "180" in said or "eighty" in spoken and ("hundred" in spoken or said[0] == "one")
+        at = out[j][1]
+        del out[j:]
+        if out and out[-1][0] == "by":
+            out.pop()
+        if half:
+            out.append(("around", at, x[2]))
     return out
 
 
