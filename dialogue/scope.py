@@ -172,7 +172,8 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
     verb = _lemma(words[h])
     nxt = words[h + 1] if h + 1 < len(words) else ""
     acts = any(w in lx.VERBS and w not in ("see", "show", "watch", "check") for w in words)
-    away = _away(words, h) or _no_place(words, h) or _onto_person(words, h, kb)
+    away = _away(words, h) or _no_place(words, h) or _onto_person(words, h, kb) or _outside(words, kb) \
+        or _carry_living(words, h, kb) or _move_fixed(words, h, kb) or _device_set(words, h)
     if away is not None:
         return away
     # household chores and idioms worded with verbs the robot knows ("take out the rubbish", "get the door")
@@ -307,13 +308,120 @@ def _chore(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
             and w not in ("out", "up", "please", "me", "us", "now")]
     if rest and rest[-1] in ("on", "off"):
         rest = rest[:-1]  # "put the kettle on"
-    if rest and (rest[0] in lx.PRONOUNS or any(_kind(kb, g) == "person" for g in kb.lookup(rest[0]))):
-        rest = rest[1:]  # "give juan a hug"
+    if rest and (rest[0] in lx.PRONOUNS or rest[0] in PEOPLE_WORDS
+                 or any(_kind(kb, g) == "person" for g in kb.lookup(rest[0]))):
+        rest = rest[1:]  # "give juan a hug", "give my son a ring"
     if not rest or rest[0] not in objects:
         return None
-    if any(w in lx.PREPOSITIONS and w not in ("out", "up") for w in rest[1:]):
-        return None
+    if (kb.lookup(rest[0]) or objects[rest[0]] == SWITCH_REPLY) \
+            and any(w in lx.PREPOSITIONS and w not in ("out", "up") for w in rest[1:]):
+        return None  # a thing taken to a place: a carry ("take the bin to the hall", "put the kettle on the hob")
     return objects[rest[0]]
+
+
+# People and animals the map does not have: nobody carries, fetches or puts them ("bring my
+# husband home", "put the dog in his basket"), and a phone call is not a hand-over ("give my son a ring").
+PEOPLE_WORDS = frozenset("""husband wife son daughter grandson granddaughter grandchild grandchildren grandkids
+kids kid children child baby mum mom mother dad father brother sister friend friends neighbour neighbor
+neighbours neighbors boyfriend girlfriend partner grandma grandpa granny grandad granddad nan nana auntie aunt
+uncle cousin visitor visitors guest guests postman doctor gp vicar family""".split())
+ANIMAL_WORDS = frozenset("dog dogs cat cats puppy kitten pet pets budgie parrot rabbit hamster bird fish".split())
+CARRY_VERBS = frozenset("""bring fetch get take carry put place set pick lift move grab hand pass lug haul drag
+shift pop stick leave drop""".split())
+LIVING_REPLY = "Sorry, I can't carry or fetch people or pets; I can only carry things, and I can come to you."
+
+
+def _np_head(words: list[str], k: int) -> tuple[int, int]:
+    """(start, end) of the noun phrase at ``k`` (determiners and possessives skipped), up to a
+    preposition, a conjunction or the end."""
+    while k < len(words) and (words[k] in lx.DETERMINERS or words[k] in lx.POSSESSIVES or words[k] == "her"):
+        k += 1
+    end = k
+    while end < len(words) and words[end] not in lx.PREPOSITIONS and words[end] not in lx.CONJUNCTIONS \
+            and words[end] not in ("please", "now", "home", "a", "an", "for", "?", ".", "!", "back", "away"):
+        end += 1
+    return k, end
+
+
+def _carry_living(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
+    """"bring my husband home", "put the dog in his basket": a person or pet as the thing carried."""
+    if words[h] not in CARRY_VERBS:
+        return None
+    k = h + 1 + (h + 1 < len(words) and words[h + 1] == "up")
+    if k >= len(words) or not (words[k] in lx.DETERMINERS or words[k] in lx.POSSESSIVES or words[k] == "her"):
+        return None
+    a, b = _np_head(words, k)
+    head = words[b - 1] if b > a else ""
+    if (head in PEOPLE_WORDS or head in ANIMAL_WORDS) and not kb.lookup(" ".join(words[a:b])) \
+            and not kb.lookup(head):
+        return LIVING_REPLY
+    return None
+
+
+# Places outside the home: the robot stays indoors ("go to the shops", "a pint of milk from the shop").
+OUTSIDE_PLACES = frozenset("""shop shops supermarket chemist chemists pharmacy post bank town market pub church
+village station hospital park garden gardens yard street road surgery library""".split())
+OUTSIDE_REPLY = "Sorry, I can only go to places inside the home; " + OFFER
+
+
+def _outside(words: list[str], kb: KnowledgeBase) -> str | None:
+    """A place named after "to"/"from"/"at"/"round"/"into" (and its determiners) that is outside
+    the home and not on the map."""
+    for k, w in enumerate(words):
+        base = w[:-2] if w.endswith("'s") else w
+        if base not in OUTSIDE_PLACES or kb.lookup(base) or (k and kb.lookup(f"{words[k - 1]} {base}")):
+            continue
+        j = k - 1
+        while j >= 0 and (words[j] in lx.DETERMINERS or words[j] in lx.POSSESSIVES or words[j] in ("local", "corner")):
+            j -= 1
+        if j >= 0 and words[j] in ("to", "from", "at", "round", "into", "in", "down", "outside", "out"):
+            return OUTSIDE_REPLY
+    return None
+
+
+# Verbs of moving a thing whose object the robot could never move: a room or furniture.
+SHIFT_VERBS = frozenset("move shift relocate lug haul drag heave slide nudge budge wheel".split())
+
+
+def _move_fixed(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
+    """"move the kitchen to the left", "move the sofa": the object is a room or fixed furniture,
+    so it is neither a movement of the robot nor a carry."""
+    if words[h] not in SHIFT_VERBS or h + 1 >= len(words) or not (
+            words[h + 1] in lx.DETERMINERS or words[h + 1] in lx.POSSESSIVES):
+        return None
+    a, b = _np_head(words, h + 1)
+    if b <= a:
+        return None
+    ids = kb.lookup(" ".join(words[a:b])) or kb.lookup(words[b - 1])
+    kinds = {_kind(kb, g) for g in ids}
+    if not ids or not kinds <= {"room", "static"}:
+        return None
+    from dialogue import phrasing
+
+    what = phrasing.name(kb, ids[0]) if len(ids) == 1 else f"the {' '.join(words[a:b])}"
+    return f"Sorry, I can't move {what}; {'it' + chr(39) + 's a room' if kinds == {'room'} else 'it' + chr(39) + 's fixed in place'}."
+
+
+_SETTINGS = frozenset({"on", "off", "up", "down", "over", "low", "high"})
+
+
+def _device_set(words: list[str], h: int) -> str | None:
+    """"turn the oven down to 180", "put the heating on in the bedroom", "turn the tap off in the
+    kitchen": a device noun phrase, then a setting word that no noun phrase follows (a place or an
+    amount may)."""
+    verb = words[h]
+    if verb not in DEVICE_WITH_PARTICLE or h + 1 >= len(words):
+        return None
+    if not (words[h + 1] in lx.DETERMINERS or words[h + 1] in lx.POSSESSIVES):
+        return None
+    a, b = _np_head(words, h + 1)
+    settings = _SETTINGS if verb == "turn" else {"on", "off"}
+    if b >= len(words) or words[b] not in settings or not any(w in DEVICE_OBJECTS for w in words[a:b]):
+        return None
+    after = words[b + 1] if b + 1 < len(words) else ""
+    if after in lx.DETERMINERS or after in lx.POSSESSIVES or after in lx.PRONOUNS:
+        return None  # "put the kettle on the stove": a place
+    return SWITCH_REPLY
 
 
 DISPOSAL_VERBS = frozenset({"throw", "chuck", "toss", "bin", "dump", "discard", "ditch", "scrap", "junk"})
@@ -510,6 +618,15 @@ def _where(words: list[str], kb: KnowledgeBase) -> str:
 
 
 
+def _errand(tokens: Sequence[Token], kb: KnowledgeBase) -> bool:
+    """Whether a clause after a trip outside fetches something the map does not have."""
+    words = [t.text for t in tokens if t.tags != ("END",)]
+    if not words:
+        return False
+    h = _head(words)
+    return words[h] in CARRY_VERBS | {"buy", "grab", "collect", "pick"} and _on_map(words[h + 1:], kb) is None
+
+
 def _kind(kb: KnowledgeBase, gid: str) -> str | None:
     try:
         return kb.entity(gid).kind
@@ -525,6 +642,8 @@ def screen(tokens: Sequence[Token], kb: KnowledgeBase, known_verb) -> tuple[list
     for n, (a, start, end) in enumerate(clauses):
         asked = end < len(tokens) and tokens[end].text == "?"
         reply = classify(tokens[start:end], kb, known_verb, question=asked)
+        if reply is None and OUTSIDE_REPLY in replies and _errand(tokens[start:end], kb):
+            reply = OUTSIDE_REPLY  # "go to the shops and get some bread": the bread is bought there
         if reply is None:
             kept.extend(tokens[a:end] if kept or n == 0 else tokens[start:end])
             continue
