@@ -184,10 +184,15 @@ class Dialogue:
                 break
         if words[k:k + 1] == ["not"]:  # "not the kitchen, the living room"
             k += 1
-            if k < len(words) and tokens[k].tags[0] in ("DET", "POSS"):
-                k += 1
-            while k < len(words) and tokens[k].tags[0] in ("N", "A", "NUM"):
-                k += 1
+            if k < len(words) and words[k] in ("there", "here", "that", "this", "it"):
+                k += 1  # "no, not there, the dining room": a pointing word stands for the phrase
+                if k < len(words) and words[k] == "one":
+                    k += 1
+            else:
+                if k < len(words) and tokens[k].tags[0] in ("DET", "POSS"):
+                    k += 1
+                while k < len(words) and tokens[k].tags[0] in ("N", "A", "NUM"):
+                    k += 1
             marker = marker or ("not",)
         rest = [t for t in tokens[k:] if t.tags != ("END",)]
         while rest and rest[0].text in ("instead", "then", "rather", "please"):

@@ -71,6 +71,8 @@ CORRECTION_MARKERS: tuple[tuple[str, ...], ...] = tuple(sorted((
     ("i", "am", "sorry"), ("i", "'m", "sorry"), ("i", "am", "so", "sorry"), ("so", "sorry"),
     ("how", "about"), ("what", "about"), ("make", "it"), ("better", "make", "that"), ("let", "'s", "say"),
     ("let", "us", "say"), ("change", "that", "to"), ("change", "it", "to"),
+    ("hold", "on"), ("no", "hold", "on"), ("my", "mistake"), ("my", "bad"), ("silly", "me"), ("my", "error"),
+    ("wait", "a", "minute"), ("wait", "a", "sec"), ("hang", "on", "a", "minute"), ("hold", "on", "a", "minute"),
 ), key=len, reverse=True))
 _END_OF_PHRASE_BAD = ("DET", "POSS", "CC", "OF")
 _PUT_BACK_TAILS: tuple[tuple[str, ...], ...] = tuple(sorted((
@@ -112,12 +114,15 @@ cancel the last one|cancel everything|cancel the request|cancel the last request
 scrap it|scrap that|scrap this|scratch it|scratch that|scratch this|ignore it|ignore that|ignore this
 ignore me|ignore what i said|do n't bother|do n't do it|do n't do that|do n't worry|do n't worry about it
 do n't worry about that|abort|abort that|undo it|undo that|call it off|skip it|skip that|drop that
+belay that|belay it|scrub that|strike that|disregard that|disregard it|do n't go|do n't go there
 i changed my mind|i 've changed my mind|i have changed my mind|changed my mind|i change my mind
 let 's not|let us not|no need|there 's no need|not needed|that 's not needed|no need for that
 """.replace("\n", "|").split("|") if p.strip()}, key=len, reverse=True))
 _CANCEL_ALONE = frozenset({("leave", "it"), ("leave", "it", "for", "now"), ("stop",), ("stop", "it"),
                            ("stop", "that"), ("cancel",), ("do", "n't"), ("no", "thanks"), ("not", "now"),
-                           ("no", "thank", "you"), ("leave", "that"), ("do", "n't", "then")})
+                           ("no", "thank", "you"), ("leave", "that"), ("do", "n't", "then"),
+                           ("stop", "right", "there"), ("stop", "there"), ("stop", "where", "you", "are"),
+                           ("hold", "it"), ("halt",), ("stay", "where", "you", "are"), ("stop", "stop")})
 _CANCEL_TAIL_WORDS = frozenset("please then thanks thank you for now after all anyway love dear actually instead "
                                "sorry ok okay too either".split())
 
@@ -194,7 +199,9 @@ def drop_fillers(tokens: Sequence[Token]) -> list[Token]:
             k += 1
             continue
         p = _match(words, k, FILLER_PHRASES)
-        if p is not None and (k == 0 or words[k - 1] not in _NOT_FILLER_BEFORE or len(p) > 2) and \
+        restated = p == ("you", "know") and k > 0 and tokens[k - 1].tags[0] in ("DET", "POSS") \
+            and k + 2 < len(words) and tokens[k + 2].tags[0] in ("DET", "POSS")  # "the, you know, the cup"
+        if p is not None and (k == 0 or words[k - 1] not in _NOT_FILLER_BEFORE or len(p) > 2 or restated) and \
                 not (p[0] in ("kind", "sort") and (k == 0 or words[k - 1] in lx.DETERMINERS)):
             if not (p == ("you", "know") and k + 2 < len(words) and words[k + 2] in ("where", "what", "how")):
                 k += len(p)
@@ -456,8 +463,11 @@ def synonyms(tokens: Sequence[Token], kb: KnowledgeBase, vocab: frozenset[str]) 
                 n, mapped = hit
                 span = tokens[k:k + n]
                 # a map name is one noun phrase: its words are nouns, never verbs ("water glass")
-                out += [Token(x.text, x.start, x.end, ("N",)) if "N" in x.tags else x
-                        for x in _retag(mapped, span[0].start, span[-1].end, vocab)]
+                said = _retag(mapped, span[0].start, span[-1].end, vocab)
+                if [x.text for x in said] != mapped.split():  # "washing machine" is no verb "wash"
+                    said = [Token(w, span[0].start, span[-1].end, ("OF",) if w == "of" else ("N",))
+                            for w in mapped.split()]
+                out += [Token(x.text, x.start, x.end, ("N",)) if "N" in x.tags else x for x in said]
                 k += n
                 continue
         out.append(t)
@@ -474,6 +484,10 @@ def correction_marker(words: Sequence[str], k: int) -> tuple[str, ...] | None:
     rest = words[k + len(p):]
     if p in (("no",), ("wait",), ("no", "no")) and (not rest or rest[0] in ("more", "closer", "further", "thanks")):
         return None
+    if p[-1] == "on" and rest[:1] in (["to"], ["tight"], ["tightly"]):
+        return None  # "hold on to the cup" is a grasp
+    if p[0] == "my" and k > 0 and words[k - 1] in lx.VERBS:
+        return None  # "bring me my bad …" is no marker
     return p
 
 
@@ -633,9 +647,24 @@ def is_cancel(tokens: Sequence[Token]) -> bool:
     tail = [w for w in words[end:] if w not in (".", "!", ";")]
     if tail[:1] in (["i"], ["we"]) and len(tail) > 1 and tail[1] in ("will", "'ll", "can", "am", "'m", "shall"):
         return True  # "don't bother, I'll get them myself later"
+    if _aside(tail):
+        return True  # "scrap that, I've found it", "leave it, it doesn't matter"
     rest = [w for w in words[end:] if w not in ("and", "just", ".", "!", ";")]
     again = _cancel_core(rest, 0)  # "never mind, leave it"
     return again is not None and _only_tail(rest[again[0]:])
+
+
+_ASIDE_SUBJECTS = frozenset({"i", "we", "it", "that", "there", "this"})
+
+
+def _aside(tail: Sequence[str]) -> bool:
+    """A remark after a cancellation that asks for nothing: a subject first ("I've found it", "it
+    doesn't matter", "that's fine"), no noun phrase (a determiner) and no place in it."""
+    if tail[:2] in (["does", "n't"], ["do", "n't"]) and tail[-1:] == ["matter"]:
+        return True  # "leave it, it doesn't matter" (the repeated "it" said once)
+    return bool(tail) and tail[0] in _ASIDE_SUBJECTS and len(tail) <= 8 and not any(
+        w in lx.DETERMINERS or w in lx.POSSESSIVES or w in ("to", "into", "onto", "on", "in", "at", "by")
+        for w in tail[1:])
 
 
 def split_cancel(tokens: Sequence[Token]) -> tuple[bool, list[Token]]:
