@@ -95,7 +95,7 @@ def _in_time_order(words: list[_Word], text: str) -> list[_Word]:
                 rest = [("go", words[j][1], words[j][2])] + words[j + 1:]
                 return rest + [then(words[k][1])] + words[:k]
     comma = text.find(",")
-    if w and w[0] in ("before", "after", "once") and comma > 0:
+    if w and (w[0] in ("before", "after", "once") or w[:2] in (["when", "you"], ["when", "you've"])) and comma > 0:
         head = [x for x in words if x[2] <= comma]
         rest = words[len(head):]
         clause = [x for x in head[1:] if x[0] not in ("you", "have", "'ve", "you've", "'re", "are")]
@@ -104,6 +104,10 @@ def _in_time_order(words: list[_Word], text: str) -> list[_Word]:
         stem = lx.past_stem(clause[0][0]) or lx.gerund_stem(clause[0][0])
         if stem is not None:  # "picked up", "going": the verb itself
             clause[0] = (stem, clause[0][1], clause[0][2])
+        if clause[0][0] in ("been", "gone", "got") and len(clause) > 1 and _is_p(clause[1][0]):
+            clause[0] = ("go", clause[0][1], clause[0][2])  # "after you've been to the bathroom, …"
+        if w[0] in ("once", "when") and clause[0][0] in ("in", "at", "by", "into", "near", "next"):
+            clause.insert(0, ("go", clause[0][1], clause[0][1]))  # "once you're in the kitchen, …"
         if clause[0][0] not in lx.VERBS:  # "after lunch, …", "after that, …": no step of its own
             return words
         if w[0] == "before":

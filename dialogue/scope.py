@@ -142,7 +142,7 @@ def _thing_phrase(words: list[str], start: int) -> str:
 
 
 INTERJECTIONS = frozenset("sorry oops actually wait hmm hang cheers perfect lovely brilliant fine cool instead rather "
-                          "excellent super wonderful alright whoops".split())
+                          "excellent super wonderful alright whoops silly".split())
 
 
 QUESTION_REPLY = "Sorry, I can't answer questions like that; " + OFFER
@@ -288,7 +288,7 @@ CHORES: dict[str, dict[str, str]] = {  # verb -> object -> reply: a chore or idi
     "change": {**dict.fromkeys("sheets bed bulb".split(), HOUSEWORK_REPLY), "channel": SWITCH_REPLY},
     "get": dict.fromkeys("door phone".split(), "Sorry, I can't answer the door or the phone; " + OFFER),
     "answer": dict.fromkeys("door phone".split(), "Sorry, I can't answer the door or the phone; " + OFFER),
-    "give": dict.fromkeys("hand hug kiss cuddle massage lift call ring bath".split(),
+    "give": dict.fromkeys("hand hug kiss cuddle massage lift call ring bath bell buzz shout tinkle".split(),
                           "Sorry, I can't help with that myself; " + OFFER),
     "keep": {"company": ACCOMPANY_REPLY},
     "hold": {"hand": ACCOMPANY_REPLY},
@@ -390,16 +390,18 @@ def _move_fixed(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
             words[h + 1] in lx.DETERMINERS or words[h + 1] in lx.POSSESSIVES):
         return None
     a, b = _np_head(words, h + 1)
-    if b <= a:
-        return None
-    ids = kb.lookup(" ".join(words[a:b])) or kb.lookup(words[b - 1])
+    ids: tuple[str, ...] = ()
+    while b > a and not ids:  # the longest start of the phrase the map knows ("the wardrobe a bit")
+        ids = kb.lookup(" ".join(words[a:b]))
+        b -= 1 if not ids else 0
     kinds = {_kind(kb, g) for g in ids}
     if not ids or not kinds <= {"room", "static"}:
         return None
     from dialogue import phrasing
 
     what = phrasing.name(kb, ids[0]) if len(ids) == 1 else f"the {' '.join(words[a:b])}"
-    return f"Sorry, I can't move {what}; {'it' + chr(39) + 's a room' if kinds == {'room'} else 'it' + chr(39) + 's fixed in place'}."
+    why = "it's a room" if kinds == {"room"} else "it's fixed in place"
+    return f"Sorry, I can't move {what}; {why}."
 
 
 _SETTINGS = frozenset({"on", "off", "up", "down", "over", "low", "high"})
