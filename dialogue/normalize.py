@@ -189,12 +189,23 @@ def _match(words: Sequence[str], k: int, phrases: Sequence[tuple[str, ...]]) -> 
 
 
 # --------------------------------------------------------------------------- steps
+# Idioms of self-correction said as a clause of their own, read as the marker "I mean".
+_MARKER_IDIOMS: tuple[tuple[str, ...], ...] = (("i", "tell", "a", "lie"), ("i", "'m", "telling", "a", "lie"),
+                                              ("i", "am", "telling", "a", "lie"))
+
+
 def drop_fillers(tokens: Sequence[Token]) -> list[Token]:
     out: list[Token] = []
     words = _words(tokens)
     k = 0
     while k < len(tokens):
         w = words[k]
+        idiom = _match(words, k, _MARKER_IDIOMS)
+        if idiom is not None:  # "sorry, I tell a lie, the magazine"
+            span = tokens[k:k + len(idiom)]
+            out += [Token("i", span[0].start, span[0].end, ("PRO",)), Token("mean", span[-1].start, span[-1].end, ("V",))]
+            k += len(idiom)
+            continue
         if w in FILLER_WORDS:
             k += 1
             continue
@@ -239,6 +250,12 @@ def drop_restarts(tokens: Sequence[Token], text: str) -> list[Token]:
             if t.text == "." and (text[t.start - 1:t.start] == "." or text[t.end:t.end + 1] == "."):
                 continue  # an ellipsis ("go to the... the bathroom") ends no sentence
             out.append(t)
+            frag = len(out)
+            continue
+        if out and k > 0 and _restart_at(text, tokens[k - 1], t) and len(out) > frag \
+                and out[-1].tags[0] == "N" and t.tags[0] == "N" and t.text.startswith(out[-1].text) \
+                and t.text != out[-1].text:
+            out[-1] = t  # "go to the hall- hallway": the word said again, whole
             frag = len(out)
             continue
         if out and k > 0 and _restart_at(text, tokens[k - 1], t) and len(out) > frag:
@@ -654,7 +671,7 @@ def is_cancel(tokens: Sequence[Token]) -> bool:
     return again is not None and _only_tail(rest[again[0]:])
 
 
-_ASIDE_SUBJECTS = frozenset({"i", "we", "it", "that", "there", "this"})
+_ASIDE_SUBJECTS = frozenset({"i", "we", "it", "that", "there", "this", "he", "she", "they"})
 
 
 def _aside(tail: Sequence[str]) -> bool:
@@ -662,7 +679,7 @@ def _aside(tail: Sequence[str]) -> bool:
     doesn't matter", "that's fine"), no noun phrase (a determiner) and no place in it."""
     if tail[:2] in (["does", "n't"], ["do", "n't"]) and tail[-1:] == ["matter"]:
         return True  # "leave it, it doesn't matter" (the repeated "it" said once)
-    return bool(tail) and tail[0] in _ASIDE_SUBJECTS and len(tail) <= 8 and not any(
+    return bool(tail) and tail[0].split("'")[0] in _ASIDE_SUBJECTS and len(tail) <= 8 and not any(
         w in lx.DETERMINERS or w in lx.POSSESSIVES or w in ("to", "into", "onto", "on", "in", "at", "by")
         for w in tail[1:])
 
@@ -677,6 +694,8 @@ def split_cancel(tokens: Sequence[Token]) -> tuple[bool, list[Token]]:
     while rest and (rest[0].tags == ("END",) or rest[0].text in ("and", "just", "instead", "then", "please")):
         rest.pop(0)
     if rest and ("V" in rest[0].tags or rest[0].tags[0] == "FIL"):
+        while len(rest) > 1 and rest[-1].text in ("instead", "rather"):  # "scratch that, go to the bedroom instead"
+            rest.pop()
         return True, rest
     return False, list(tokens)
 

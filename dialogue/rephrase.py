@@ -18,6 +18,7 @@ def rephrase(words: list[_Word], text: str) -> list[_Word]:
     """All rewrites, in the order they depend on each other."""
     out = _in_time_order(_dislocated(_right_hand(_after_that(words)), text), text)
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
+    out = _fetch_to_place(out)
     return _quantifiers(_relatives(_dative_first(_telegraphic(out))))
 
 
@@ -57,6 +58,25 @@ def _telegraphic(words: list[_Word]) -> list[_Word]:
 
 
 _GIVING = frozenset({"bring", "give", "hand", "pass", "fetch", "get", "carry", "take"})
+
+
+_FETCHING = frozenset({"fetch", "get", "bring"})
+_PLACING = frozenset({"put", "pop", "place", "set", "leave", "stick", "take", "carry", "bring", "move", "drop"})
+
+
+def _fetch_to_place(words: list[_Word]) -> list[_Word]:
+    """"fetch the jug from the sideboard and pop it on the table": the fetching is the pick-up of
+    what the next step places ("it"), not a hand-over to the speaker first. Only when no
+    recipient follows the first verb ("fetch me the jug and …" stays a fetch)."""
+    w = [x[0] for x in words]
+    if len(w) < 6 or w[0] not in _FETCHING or not (w[1] in lx.DETERMINERS or w[1] in lx.POSSESSIVES):
+        return words
+    for k in range(2, len(w) - 2):
+        if w[k] in ("and", "then") and w[k + 1] in _PLACING and w[k + 2] in ("it", "them"):
+            return [("pick", words[0][1], words[0][2]), ("up", words[0][2], words[0][2])] + words[1:]
+        if w[k] in lx.VERBS and w[k - 1] not in ("and", "then"):
+            return words
+    return words
 
 
 def _dative_first(words: list[_Word]) -> list[_Word]:

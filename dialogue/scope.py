@@ -173,7 +173,8 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
     nxt = words[h + 1] if h + 1 < len(words) else ""
     acts = any(w in lx.VERBS and w not in ("see", "show", "watch", "check") for w in words)
     away = _away(words, h) or _no_place(words, h) or _onto_person(words, h, kb) or _outside(words, kb) \
-        or _carry_living(words, h, kb) or _move_fixed(words, h, kb) or _device_set(words, h)
+        or _carry_living(words, h, kb) or _titled(words, h, kb) or _move_fixed(words, h, kb) \
+        or _device_set(words, h)
     if away is not None:
         return away
     # household chores and idioms worded with verbs the robot knows ("take out the rubbish", "get the door")
@@ -338,7 +339,8 @@ def _np_head(words: list[str], k: int) -> tuple[int, int]:
         k += 1
     end = k
     while end < len(words) and words[end] not in lx.PREPOSITIONS and words[end] not in lx.CONJUNCTIONS \
-            and words[end] not in ("please", "now", "home", "a", "an", "for", "?", ".", "!", "back", "away"):
+            and words[end] not in ("please", "now", "home", "a", "an", "for", "?", ".", "!", "back", "away", "here",
+                                   "there", "upstairs", "downstairs", "inside", "outside", "over"):
         end += 1
     return k, end
 
@@ -358,6 +360,19 @@ def _carry_living(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
     return None
 
 
+TITLES = frozenset({"mr", "mrs", "ms", "miss", "dr", "doctor", "nurse", "auntie", "aunt", "uncle", "granny", "grandma",
+                    "grandpa", "mister", "missus"})
+
+
+def _titled(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
+    """"fetch Mrs Jones", "bring Dr Patel here": a titled name the map does not have is a person."""
+    if words[h] not in CARRY_VERBS or h + 2 >= len(words) or words[h + 1] not in TITLES:
+        return None
+    if kb.lookup(" ".join(words[h + 1:h + 3])) or kb.lookup(words[h + 1]):
+        return None
+    return LIVING_REPLY
+
+
 # Places outside the home: the robot stays indoors ("go to the shops", "a pint of milk from the shop").
 OUTSIDE_PLACES = frozenset("""shop shops supermarket chemist chemists pharmacy post bank town market pub church
 village station hospital park garden gardens yard street road surgery library""".split())
@@ -366,8 +381,11 @@ OUTSIDE_REPLY = "Sorry, I can only go to places inside the home; " + OFFER
 
 def _outside(words: list[str], kb: KnowledgeBase) -> str | None:
     """A place named after "to"/"from"/"at"/"round"/"into" (and its determiners) that is outside
-    the home and not on the map."""
+    the home and not on the map; "next door" as a place ("go next door", not "next to the door")."""
     for k, w in enumerate(words):
+        if w == "next" and words[k + 1:k + 2] == ["door"] and k > 0 and words[k - 1] not in lx.DETERMINERS \
+                and not kb.lookup("next door"):
+            return OUTSIDE_REPLY
         base = w[:-2] if w.endswith("'s") else w
         if base not in OUTSIDE_PLACES or kb.lookup(base) or (k and kb.lookup(f"{words[k - 1]} {base}")):
             continue
