@@ -149,15 +149,18 @@ _THEN_TAILS = tuple(sorted((tuple(p.split()) for p in (
 def _then_phrase(w: list[str], k: int) -> int:
     """Length of "once you get there" / "when you're done (there)" at ``k`` — a plain "then"
     before the next step's verb — else 0."""
-    if w[k] not in ("when", "once") or k + 1 >= len(w) or w[k + 1] not in ("you", "you've", "you're"):
+    lead = 3 if w[k:k + 3] == ["as", "soon", "as"] else 1  # "as soon as you get there"
+    if (lead == 1 and w[k] not in ("when", "once")) or k + lead >= len(w) \
+            or w[k + lead] not in ("you", "you've", "you're"):
         return 0
+    k += lead - 1
     subj = w[k + 1]
     said = ({"you've": ["'ve"], "you're": ["'re"]}.get(subj, [])) + w[k + 2:k + 6]
     for tail in _THEN_TAILS:
         if tuple(said[:len(tail)]) == tail:
             end = k + 2 + len(tail) - (subj != "you")
             if end < len(w) and (w[end] in lx.VERBS or w[end] == "then"):
-                return end - k
+                return end - k + lead - 1
     return 0
 
 

@@ -328,7 +328,7 @@ neighbours neighbors boyfriend girlfriend partner grandma grandpa granny grandad
 uncle cousin visitor visitors guest guests postman doctor gp vicar family""".split())
 ANIMAL_WORDS = frozenset("dog dogs cat cats puppy kitten pet pets budgie parrot rabbit hamster bird fish".split())
 CARRY_VERBS = frozenset("""bring fetch get take carry put place set pick lift move grab hand pass lug haul drag
-shift pop stick leave drop""".split())
+shift pop stick leave drop collect""".split())
 LIVING_REPLY = "Sorry, I can't carry or fetch people or pets; I can only carry things, and I can come to you."
 
 
@@ -338,7 +338,8 @@ def _np_head(words: list[str], k: int) -> tuple[int, int]:
     while k < len(words) and (words[k] in lx.DETERMINERS or words[k] in lx.POSSESSIVES or words[k] == "her"):
         k += 1
     end = k
-    while end < len(words) and words[end] not in lx.PREPOSITIONS and words[end] not in lx.CONJUNCTIONS \
+    while end < len(words) and (words[end] not in lx.PREPOSITIONS or words[end] == "of") \
+            and words[end] not in lx.CONJUNCTIONS \
             and words[end] not in ("please", "now", "home", "a", "an", "for", "?", ".", "!", "back", "away", "here",
                                    "there", "upstairs", "downstairs", "inside", "outside", "over"):
         end += 1
@@ -366,7 +367,7 @@ TITLES = frozenset({"mr", "mrs", "ms", "miss", "dr", "doctor", "nurse", "auntie"
 
 def _titled(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
     """"fetch Mrs Jones", "bring Dr Patel here": a titled name the map does not have is a person."""
-    if words[h] not in CARRY_VERBS or h + 2 >= len(words) or words[h + 1] not in TITLES:
+    if words[h] not in CARRY_VERBS or h + 1 >= len(words) or words[h + 1].split()[0] not in TITLES:
         return None
     if kb.lookup(" ".join(words[h + 1:h + 3])) or kb.lookup(words[h + 1]):
         return None
@@ -398,7 +399,8 @@ def _outside(words: list[str], kb: KnowledgeBase) -> str | None:
 
 
 # Verbs of moving a thing whose object the robot could never move: a room or furniture.
-SHIFT_VERBS = frozenset("move shift relocate lug haul drag heave slide nudge budge wheel".split())
+SHIFT_VERBS = frozenset("move shift relocate lug haul drag heave slide nudge budge wheel carry lift raise tote cart "
+                        "ferry hump schlep".split())
 
 
 def _move_fixed(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
