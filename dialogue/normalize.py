@@ -73,6 +73,7 @@ CORRECTION_MARKERS: tuple[tuple[str, ...], ...] = tuple(sorted((
     ("let", "us", "say"), ("change", "that", "to"), ("change", "it", "to"),
     ("hold", "on"), ("no", "hold", "on"), ("my", "mistake"), ("my", "bad"), ("silly", "me"), ("my", "error"),
     ("wait", "a", "minute"), ("wait", "a", "sec"), ("hang", "on", "a", "minute"), ("hold", "on", "a", "minute"),
+    ("on", "second", "thoughts"), ("on", "second", "thought"), ("second", "thoughts"),
 ), key=len, reverse=True))
 _END_OF_PHRASE_BAD = ("DET", "POSS", "CC", "OF")
 _PUT_BACK_TAILS: tuple[tuple[str, ...], ...] = tuple(sorted((
@@ -130,6 +131,8 @@ _CANCEL_TAIL_WORDS = frozenset("please then thanks thank you for now after all a
 def _cancel_core(words: Sequence[str], k: int) -> tuple[int, bool] | None:
     """(index after the cancellation, whether something may follow) for a cancellation at ``k``."""
     while k < len(words):
+        if _match(words, k, _CANCEL_CORES) is not None:
+            break  # "no need": the core, not the lead word "no"
         lead = _match(words, k, _CANCEL_LEAD_PHRASES)
         if lead is not None:
             k += len(lead)
@@ -294,7 +297,8 @@ def drop_repeats(tokens: Sequence[Token]) -> list[Token]:
         for n in (6, 5, 4, 3, 2, 1):
             if words[i:i + n] == words[i + n:i + 2 * n] and len(words) >= i + 2 * n \
                     and all(t.tags != ("END",) for t in out[i:i + n]) \
-                    and not (n == 1 and words[i] in ("no", "very", "far", "bye", "ha")):
+                    and not (n == 1 and words[i] in ("no", "very", "far", "bye", "ha")) \
+                    and not _step_again(words, i, n):
                 del out[i:i + n]
                 del words[i:i + n]
                 i = max(0, i - 2)  # a repeat may complete an earlier one ("go, go, go to")
@@ -302,6 +306,12 @@ def drop_repeats(tokens: Sequence[Token]) -> list[Token]:
         else:
             i += 1
     return out
+
+
+def _step_again(words: Sequence[str], i: int, n: int) -> bool:
+    """A whole step said twice on purpose: "…then turn left then turn left", "turn left, turn left
+    again" (a connector starts the run, or "again" follows it), not a stammer ("go, go to the")."""
+    return n >= 2 and (words[i] in ("then", "and") or words[i + 2 * n:i + 2 * n + 1] == ["again"])
 
 
 _INDIRECT_LEADS: tuple[tuple[str, ...], ...] = tuple(sorted((
@@ -713,6 +723,8 @@ def verbs(tokens: Sequence[Token], support, vocab: frozenset[str]) -> list[Token
             continue
         if first and k + 1 < len(out):
             nxt = out[k + 1].tags[0]
+            if out[k + 1].text == "up" and k + 2 < len(out) and out[k + 2].tags[0] in ("DET", "POSS", "PRO"):
+                nxt = "DET"  # "scoop up the remote": a particle, then the object
             frame = "object" if nxt in ("DET", "POSS", "PRO", "N", "A", "NUM") else "path" if _is_prep(nxt) else ""
             mapped = map_verb(t.text, frame, support) if frame else None
             if mapped is not None:

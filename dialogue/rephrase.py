@@ -286,6 +286,8 @@ def _ellipsis(words: list[_Word]) -> list[_Word]:
             nxt = words[k + 1][0] if k + 1 < len(words) else ""
             path = words[k + 1] if nxt in ("to", "into", "onto", "towards", "toward") else None
         nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        if nxt in ("straight", "just") and k + 2 < len(words):  # "then straight back here"
+            nxt = words[k + 2][0]
         if x[0] == "then" and verb is not None and nxt in ("to", "into", "onto", "over", "back"):
             out.append((verb[0], x[2], x[2]))
         elif x[0] == "then" and verb is not None and (nxt in lx.DETERMINERS or nxt in lx.POSSESSIVES):

@@ -314,8 +314,9 @@ def _chore(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
         rest = rest[1:]  # "give juan a hug", "give my son a ring"
     if not rest or rest[0] not in objects:
         return None
-    if (kb.lookup(rest[0]) or objects[rest[0]] == SWITCH_REPLY) \
-            and any(w in lx.PREPOSITIONS and w not in ("out", "up") for w in rest[1:]):
+    named = any(kb.lookup(" ".join(rest[:n])) for n in (1, 2, 3))  # "photo album" is a thing of the map
+    if (named or objects[rest[0]] == SWITCH_REPLY) \
+            and any(w.split()[-1] in lx.PREPOSITIONS and w not in ("out", "up") for w in rest[1:]):
         return None  # a thing taken to a place: a carry ("take the bin to the hall", "put the kettle on the hob")
     return objects[rest[0]]
 
@@ -395,6 +396,8 @@ def _outside(words: list[str], kb: KnowledgeBase) -> str | None:
             j -= 1
         if j >= 0 and words[j] in ("to", "from", "at", "round", "into", "in", "down", "outside", "out"):
             return OUTSIDE_REPLY
+        if j >= 0 and words[j] in ("go", "pop", "nip", "run", "walk", "head", "dash") and j == k - 1:
+            return OUTSIDE_REPLY  # "you go shop, buy bread" (the preposition left out)
     return None
 
 
