@@ -32,8 +32,10 @@ In order (``clean``):
  9. **verbs** training has hardly seen, read as the common verb of their frame ("hang X in Y"
     → put, "nip to the kitchen" → go), when the model's verb counts are given.
 
-Cancellations ("forget it", "oh, never mind, leave it", "forget that, put it back") are found
-by ``is_cancel`` / ``split_cancel`` on the cleaned tokens. Each step is one pass over the
+Cancellations ("forget it", "oh, never mind, leave it", "forget that, put it back", "scrap that,
+I've found it", "stop right there") are found by ``is_cancel`` / ``split_cancel`` on the cleaned
+tokens; a remark after one that asks for nothing ("it doesn't matter", "she's got it") keeps it a
+cancellation. Each step is one pass over the
 tokens: a short utterance is cleaned in about a tenth of a millisecond.
 """
 from __future__ import annotations

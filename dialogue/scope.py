@@ -11,6 +11,14 @@ utterance — split where "and" / "then" start a new verb — is classified by w
   * **accompanying a person**: follow / accompany / lead / guide me, "come with me";
   * **questions** (a wh-word or auxiliary first, and no action verb): "what time is it",
     "where are my glasses" — a "where is X" about a thing on the map is answered from the map;
+  * **requests worded with our own verbs** that are still not ours: moving a room or fixed
+    furniture ("move the kitchen to the left", "shift the wardrobe"), carrying a person or a pet
+    the map does not have ("bring my husband home", "put the dog in his basket", "fetch Mrs
+    Jones"), going outside the home ("go to the shops", "pop next door") and the errand run
+    there ("… and get some bread"), a device setting said mid-sentence ("turn the oven down to
+    180", "put the heating on in the bedroom"), a chore whose noun the map does not have ("take
+    a picture of the garden", "give my son a ring"). In doubt the screen declines: a decline
+    costs a repeat, a wrong action costs trust;
   * **other activities**: a clause headed by a verb of cooking, cleaning, communicating,
     entertaining, caring (call, cook, wash, read, sing, help …), or by a verb neither the lexicon
     nor the training data knows and followed by no spatial preposition ("vacuum the rug").
