@@ -180,7 +180,8 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
     verb = _lemma(words[h])
     nxt = words[h + 1] if h + 1 < len(words) else ""
     acts = any(w in lx.VERBS and w not in ("see", "show", "watch", "check") for w in words)
-    away = _away(words, h) or _no_place(words, h) or _onto_person(words, h, kb) or _outside(words, kb) \
+    away = _idiom(words, h, kb) or _own_need(words) or _partless(words, h, kb) or _turn_thing(words, h, kb) \
+        or _away(words, h) or _no_place(words, h) or _onto_person(words, h, kb) or _outside(words, kb) \
         or _carry_living(words, h, kb) or _titled(words, h, kb) or _move_fixed(words, h, kb) \
         or _device_set(words, h)
     if away is not None:
@@ -355,6 +356,16 @@ def _np_head(words: list[str], k: int) -> tuple[int, int]:
     return k, end
 
 
+def _known_start(words: list[str], a: int, b: int, kb: KnowledgeBase) -> tuple[tuple[str, ...], int]:
+    """The ids of the longest start of ``words[a:b]`` the map knows ("the wardrobe a bit"), and its end."""
+    while b > a:
+        ids = kb.lookup(" ".join(words[a:b]))
+        if ids:
+            return ids, b
+        b -= 1
+    return (), b
+
+
 def _carry_living(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
     """"bring my husband home", "put the dog in his basket": a person or pet as the thing carried."""
     if words[h] not in CARRY_VERBS:
@@ -409,6 +420,90 @@ def _outside(words: list[str], kb: KnowledgeBase) -> str | None:
     return None
 
 
+# Idioms of going that name no place of ours: "go to bed" (sleep), "go home", "go away", "move over".
+BARE_GOALS = frozenset("bed sleep work school church town hospital college university market".split())
+NO_PLACE_REPLY = "Sorry, I need a place for that; tell me where to go, for example \"go to the kitchen\"."
+LOOK_OUT_REPLY = "Sorry, I can't look out and tell you what I see; " + OFFER
+
+
+def _idiom(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
+    """"go to bed" (no determiner: sleep, not the bed), "go home", "go away" or "move over" said
+    alone, "look out of the window": no place of ours is named, so no movement or turn is made."""
+    for k in range(h, min(h + 4, len(words) - 2)):  # "off you go to bed", "time to go to bed"
+        if words[k] in ("go", "get", "head") and words[k + 1] == "to" and words[k + 2] in BARE_GOALS:
+            h = k
+            break
+    verb, rest = words[h], [w for w in words[h + 1:] if w not in ("please", "now", "then", "a bit", "a little")]
+    if verb in ("go", "get", "head") and len(rest) == 2 and rest[0] == "to" and rest[1] in BARE_GOALS \
+            and (rest[1] == "bed" or not kb.lookup(rest[1])):
+        if rest[1] == "bed" and kb.lookup("bed"):
+            return "Sorry, I don't sleep; if you would like me by the bed, say \"go to the bed\"."
+        return NO_PLACE_REPLY
+    if verb in ("go", "move", "get", "clear") and rest in (["home"], ["away"], ["over"], ["along"], ["off"], ["up"],
+                                                           ["out"], ["lost"], ["out", "of", "the", "way"]):
+        return NO_PLACE_REPLY
+    if verb in ("look", "peek", "peep", "glance") and rest[:1] in (["out"], ["outside"], ["out of"]):
+        return LOOK_OUT_REPLY
+    return None
+
+
+PLACING_VERBS = frozenset("put place set pop stick leave lay drop move take bring carry rest stand".split())
+_SIDES = frozenset({"left", "right", "front", "back", "behind"})  # a side of the robot itself is a place
+
+
+def _partless(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
+    """"put the remote on the cushion", "leave it at the end": a part of a landmark with no
+    landmark said and none on the map by that name — the robot would put it nowhere, so it says
+    what it needs instead."""
+    if words[h] not in PLACING_VERBS:
+        return None
+    for k in range(h + 2, len(words) - 1):
+        if words[k] not in PLACE_PREPOSITIONS or words[k + 1] not in ("the", "its"):
+            continue
+        noun = words[k + 2] if k + 2 < len(words) else ""
+        after = words[k + 3] if k + 3 < len(words) else ""
+        if noun in lx.DIRECTION_NOUNS and noun not in _SIDES and not kb.lookup(noun) \
+                and after not in ("of",) and (after == "" or after in ("please", "now", "for", "and", "then")):
+            return (f"Sorry, I don't know which {noun} you mean; tell me what it is the {noun} of, "
+                    f"for example \"the {noun} of the table\".")
+    return None
+
+
+TURN_VERBS = frozenset({"turn", "spin", "rotate", "swing", "twist", "swivel"})
+TURN_THING_REPLY = "Sorry, I can't turn things round; I can turn myself, or carry small things for you."
+
+
+def _turn_thing(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
+    """"turn the sofa to face the telly", "spin the radio round": the thing is turned, not the
+    robot (a device setting, "turn the radio off", is left to the switch rule)."""
+    if words[h] not in TURN_VERBS or h + 1 >= len(words) or words[h + 1] not in ("the", "my", "that", "this", "his",
+                                                                                  "her", "our"):
+        return None
+    a, b = _np_head(words, h + 1)
+    phrase = words[a:b]
+    if not phrase or phrase[0] in ("other", "corner", "way") or any(w in _SETTINGS for w in words[b:b + 1]) \
+            or any(w in ("on", "off", "up", "down") for w in words[b:]):
+        return None
+    if _known_start(words, a, b, kb)[0] or phrase[-1] in DEVICE_OBJECTS or phrase[0] in DEVICE_OBJECTS:
+        return TURN_THING_REPLY
+    return None
+
+
+_OWN_NEEDS = (("i", "need", "to"), ("i", "have", "to"), ("i", "'ve", "got", "to"), ("i", "got", "to"),
+              ("i", "must"), ("i", "want", "to"), ("i", "wanna"), ("i", "gotta"), ("we", "need", "to"))
+OWN_NEED_REPLY = "Sorry, I can't help you get about myself; I can fetch or carry things for you."
+
+
+def _own_need(words: list[str]) -> str | None:
+    """"I need to go to the toilet", "I want to get to the kitchen": the speaker's own going, not
+    an instruction to the robot (which "I need you to …" is)."""
+    for lead in _OWN_NEEDS:
+        n = len(lead)
+        if tuple(words[:n]) == lead and words[n:n + 1] and words[n] in ("go", "get", "walk", "use", "sit", "lie"):
+            return OWN_NEED_REPLY
+    return None
+
+
 # Verbs of moving a thing whose object the robot could never move: a room or furniture.
 SHIFT_VERBS = frozenset("move shift relocate lug haul drag heave slide nudge budge wheel carry lift raise tote cart "
                         "ferry hump schlep".split())
@@ -421,10 +516,7 @@ def _move_fixed(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
             words[h + 1] in lx.DETERMINERS or words[h + 1] in lx.POSSESSIVES):
         return None
     a, b = _np_head(words, h + 1)
-    ids: tuple[str, ...] = ()
-    while b > a and not ids:  # the longest start of the phrase the map knows ("the wardrobe a bit")
-        ids = kb.lookup(" ".join(words[a:b]))
-        b -= 1 if not ids else 0
+    ids, b = _known_start(words, a, b, kb)
     kinds = {_kind(kb, g) for g in ids}
     if not ids or not kinds <= {"room", "static"}:
         return None

@@ -113,3 +113,32 @@ def test_hold_on_to_it_is_a_grasp_not_a_correction(scene_kb, talk):
 def test_regional_synonyms(scene_kb, talk, mp, utterance, reference):
     out = talk(scene_kb(mp), utterance)[0]
     assert [i.reference for i in out.instructions] == [(reference,)], out.reply
+
+
+@pytest.mark.parametrize("mp,utterance", [
+    ("flat", "time to go to bed"),                   # idioms of going that name no place of ours
+    ("home", "go home now"),
+    ("carehome", "move over please"),
+    ("flat", "I have to go to the bathroom"),        # the speaker's own going
+    ("home", "look outside and see if the post has come"),
+    ("flat", "rotate the coffee table a bit"),        # a thing turned, not the robot
+    ("carehome", "put the glasses on the corner"),    # a part with no landmark
+])
+def test_idioms_and_partless_places_are_never_acted_on(scene_kb, talk, mp, utterance):
+    out = talk(scene_kb(mp, holding="G1" if mp == "carehome" else None), utterance)[0]
+    assert list(out.instructions) == [], out.reply
+    assert out.clarification is None, out.reply
+
+
+@pytest.mark.parametrize("mp,utterance,reference", [
+    ("flat", "go to the bed in the spare room", "F-bed2"),   # with a determiner: the furniture
+    ("home", "put the cup on the end of the dining table", "F-dtable"),
+])
+def test_the_same_words_with_a_landmark_still_run(scene_kb, talk, mp, utterance, reference):
+    out = talk(scene_kb(mp, holding="C1" if mp == "home" else None), utterance)[0]
+    assert [i.reference for i in out.instructions] == [(reference,)], out.reply
+
+
+def test_a_step_said_twice_on_purpose_runs_twice(scene_kb, talk):
+    out = talk(scene_kb("flat"), "turn right, then turn right again")[0]
+    assert [(i.command, i.ssr) for i in out.instructions] == [("robot_orientation", "right_of")] * 2, out.reply
