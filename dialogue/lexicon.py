@@ -62,7 +62,7 @@ VERB_PHRASES: dict[tuple[str, ...], str] = {
     ("face", "the", "other", "way"): "turn around", ("turn", "the", "other", "way"): "turn around",
     ("do", "a", "u", "turn"): "turn around", ("make", "a", "u", "turn"): "turn around",
     ("do", "a", "half", "turn"): "turn around", ("turn", "half", "way", "round"): "turn around",
-    ("turn", "halfway", "round"): "turn around", ("about", "face"): "turn around", ("about", "turn"): "turn around",
+    ("turn", "halfway", "round"): "turn around", ("about", "face"): "turn around", ("about", "turn"): "turn around", ("turn", "back"): "turn around",
     ("a", "quarter", "turn"): "", ("a", "quarter", "of", "a", "turn"): "",
     # openers that ask nothing themselves
     ("when", "you", "get", "a", "chance"): "", ("if", "you", "get", "a", "chance"): "",

@@ -318,12 +318,17 @@ def _gerunds(words: list[_Word]) -> list[_Word]:
     return out
 
 
+_PUT_DOWN = frozenset({"put", "set", "pop", "lay", "place", "leave", "stick", "plonk"})
+
+
 def _here_there(words: list[_Word]) -> list[_Word]:
     """"Put it over there on the couch", "leave it here by the door": the PP says where; the
     pointing word before it adds nothing the robot can see."""
     out: list[_Word] = []
     for k, x in enumerate(words):
         nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        if x[0] == "down" and nxt == "here" and any(w[0] in _PUT_DOWN for w in out[-5:]):
+            continue  # "put it down here" is "put it here" (by the speaker), not a path "down"
         if x[0] in ("here", "there") and _is_p(nxt) and out and out[-1][0] not in lx.VERBS:
             if out[-1][0] == "over":
                 out.pop()

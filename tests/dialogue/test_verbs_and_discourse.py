@@ -142,3 +142,14 @@ def test_the_same_words_with_a_landmark_still_run(scene_kb, talk, mp, utterance,
 def test_a_step_said_twice_on_purpose_runs_twice(scene_kb, talk):
     out = talk(scene_kb("flat"), "turn right, then turn right again")[0]
     assert [(i.command, i.ssr) for i in out.instructions] == [("robot_orientation", "right_of")] * 2, out.reply
+
+
+def test_put_it_down_here_is_by_the_speaker_not_a_path_down(scene_kb, talk):
+    out = talk(scene_kb("flat", holding="JUG"), "set the jug down here")[0]
+    assert [(i.command, i.figure, i.reference) for i in out.instructions] == \
+        [("object_retrieval", "JUG", ("user",))], out.reply
+
+
+def test_turn_back_turns_around(scene_kb, talk):
+    out = talk(scene_kb("home"), "please turn back")[0]
+    assert [(i.command, i.dsr) for i in out.instructions] == [("robot_orientation", "around")], out.reply
