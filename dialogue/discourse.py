@@ -173,6 +173,10 @@ class Dialogue:
         place of the phrase it corrects, re-read and issued instead. None when ``tokens`` are no
         correction or there is nothing to correct."""
         words = [t.text for t in tokens]
+        if pending is None:
+            also = _additive(tokens)
+            if also is not None:
+                return self._also(text, also)
         marker, k = None, 0
         while True:  # "oh, no, sorry, I meant …"
             m = normalize.correction_marker(words, k)
@@ -239,6 +243,21 @@ class Dialogue:
                                      self.model.verb_support)
         interp = self._fresh(new_text, new_tokens, "")
         return replace(interp, utterance=text)
+
+    def _also(self, text: str, phrase: list[Token]) -> Interpretation | None:
+        """"Bring me the keys" … "and the remote too": the last request again with the new noun
+        phrase in place of its own, in addition to it (nothing is called off)."""
+        if not (self.last_instructions and self._last_tokens):
+            return None
+        source = self._last_tokens
+        cut = max((i + 1 for i, t in enumerate(source) if t.tags == ("END",)), default=0)
+        fixed = normalize.replace_phrase(list(source[cut:]), phrase, self.kb)
+        if fixed is None:
+            return None
+        new_text = _join(fixed)
+        new_tokens = normalize.clean(tokenize(new_text, self._vocab), new_text, self.kb, self._vocab,
+                                     self.model.verb_support)
+        return replace(self._fresh(new_text, new_tokens, ""), utterance=text)
 
     @property
     def kb(self) -> KnowledgeBase:
@@ -552,6 +571,27 @@ class Dialogue:
                         continue
                     if info.kind == "mobile" and (info.on or info.room):
                         self.origins[gid] = info.on or info.room
+
+
+_ALSO_LEADS = frozenset({"and", "also", "plus"})
+_ALSO_TAILS = (("too",), ("as", "well"), ("also",), ("aswell",))
+
+
+def _additive(tokens: list[Token]) -> list[Token] | None:
+    """The noun phrase of "and the remote too" / "the remote as well" / "also the jug" (no verb),
+    else None."""
+    rest = [t for t in tokens if t.tags != ("END",) and t.text not in ("please", "thanks")]
+    lead = bool(rest) and rest[0].text in _ALSO_LEADS
+    if lead:
+        rest = rest[1:]
+    tail = next((p for p in _ALSO_TAILS if [t.text for t in rest[-len(p):]] == list(p)), None)
+    if tail is not None:
+        rest = rest[:-len(tail)]
+    if not (lead or tail) or not rest or rest[0].tags[0] not in ("DET", "POSS"):
+        return None
+    if any("V" in t.tags and t.text in lx.VERBS for t in rest) or any(t.text in ("one", "ones") for t in rest):
+        return None
+    return rest
 
 
 def _answer_like(tokens: list[Token]) -> bool:

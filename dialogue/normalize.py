@@ -76,6 +76,10 @@ CORRECTION_MARKERS: tuple[tuple[str, ...], ...] = tuple(sorted((
     ("hold", "on"), ("no", "hold", "on"), ("my", "mistake"), ("my", "bad"), ("silly", "me"), ("my", "error"),
     ("wait", "a", "minute"), ("wait", "a", "sec"), ("hang", "on", "a", "minute"), ("hold", "on", "a", "minute"),
     ("on", "second", "thoughts"), ("on", "second", "thought"), ("second", "thoughts"),
+    ("wrong", "room"), ("wrong", "one"), ("wrong", "place"), ("wrong", "table"), ("wrong", "thing"),
+    ("that", "'s", "wrong"), ("that", "'s", "the", "wrong", "one"), ("that", "'s", "the", "wrong", "room"),
+    ("that's", "wrong"), ("that's", "the", "wrong", "one"), ("that's", "the", "wrong", "room"),
+    ("that", "'s", "not", "right"), ("that's", "not", "right"),
 ), key=len, reverse=True))
 _END_OF_PHRASE_BAD = ("DET", "POSS", "CC", "OF")
 _PUT_BACK_TAILS: tuple[tuple[str, ...], ...] = tuple(sorted((
@@ -515,8 +519,8 @@ def correction_marker(words: Sequence[str], k: int) -> tuple[str, ...] | None:
         return None
     if p[-1] == "on" and rest[:1] in (["to"], ["tight"], ["tightly"]):
         return None  # "hold on to the cup" is a grasp
-    if p[0] == "my" and k > 0 and words[k - 1] in lx.VERBS:
-        return None  # "bring me my bad …" is no marker
+    if p[0] in ("my", "wrong") and k > 0 and (words[k - 1] in lx.VERBS or words[k - 1] in lx.DETERMINERS):
+        return None  # "bring me my bad …", "bring me the wrong one" are no markers
     return p
 
 

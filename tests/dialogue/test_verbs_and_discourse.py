@@ -153,3 +153,16 @@ def test_put_it_down_here_is_by_the_speaker_not_a_path_down(scene_kb, talk):
 def test_turn_back_turns_around(scene_kb, talk):
     out = talk(scene_kb("home"), "please turn back")[0]
     assert [(i.command, i.dsr) for i in out.instructions] == [("robot_orientation", "around")], out.reply
+
+
+@pytest.mark.parametrize("addition,figure", [("and the tray too", "TRAY"), ("the magazine as well", "MAG"),
+                                              ("also the newspaper", "PAPER")])
+def test_an_addition_repeats_the_last_request_without_calling_it_off(scene_kb, talk, addition, figure):
+    _, out = talk(scene_kb("flat"), "bring me the keys", addition)
+    assert all(i.alteration != "cancel" for i in out.instructions), out.reply
+    assert [(i.command, i.figure) for i in out.instructions] == [("object_retrieval", figure)], out.reply
+
+
+def test_wrong_room_leads_a_correction(scene_kb, talk):
+    _, out = talk(scene_kb("flat"), "go to the kitchen", "oops, wrong room, the study")
+    assert [i.reference for i in out.instructions if i.alteration != "cancel"] == [("study",)], out.reply
