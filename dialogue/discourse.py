@@ -186,8 +186,9 @@ class Dialogue:
                 k += 1
             else:
                 break
-        if words[k:k + 1] == ["not"]:  # "not the kitchen, the living room"
-            k += 1
+        if words[k:k + 1] == ["not"] or (marker is not None and marker[-1] == "not" and k < len(words)
+                                         and words[k] not in ("not",)):  # "not the kitchen, the living room"
+            k += 1 if words[k:k + 1] == ["not"] else 0
             if k < len(words) and words[k] in ("there", "here", "that", "this", "it"):
                 k += 1  # "no, not there, the dining room": a pointing word stands for the phrase
                 if k < len(words) and words[k] == "one":

@@ -18,7 +18,7 @@ def rephrase(words: list[_Word], text: str) -> list[_Word]:
     """All rewrites, in the order they depend on each other."""
     out = _in_time_order(_dislocated(_right_hand(_after_that(words)), text), text)
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
-    out = _fetch_to_place(out)
+    out = _come_back(_fetch_to_place(out))
     return _quantifiers(_relatives(_dative_first(_telegraphic(out))))
 
 
@@ -60,6 +60,19 @@ def _telegraphic(words: list[_Word]) -> list[_Word]:
 _GIVING = frozenset({"bring", "give", "hand", "pass", "fetch", "get", "carry", "take"})
 
 
+def _come_back(words: list[_Word]) -> list[_Word]:
+    """"…, then come back and turn around": "come" is toward the speaker, so a bare "come back"
+    is "come back here" ("go back" stays a return to where the robot came from)."""
+    out: list[_Word] = []
+    for k, x in enumerate(words):
+        out.append(x)
+        nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        if x[0] == "back" and k > 0 and words[k - 1][0] == "come" \
+                and (nxt == "" or nxt in ("and", "then", ".", "!", ";", "please", "now", "again", "soon")):
+            out.append(("here", x[2], x[2]))
+    return out
+
+
 _FETCHING = frozenset({"fetch", "get", "bring"})
 _PLACING = frozenset({"put", "pop", "place", "set", "leave", "stick", "take", "carry", "bring", "move", "drop"})
 
@@ -87,6 +100,10 @@ def _dative_first(words: list[_Word]) -> list[_Word]:
         if w[k] in _GIVING and w[k + 1] == "to" and w[k + 2] in ("me", "us") \
                 and (w[k + 3] in lx.DETERMINERS or w[k + 3] in lx.POSSESSIVES):
             return words[:k + 1] + words[k + 2:]
+    for k in range(1, len(w) - 2):  # "take the paper and give to me": the object left out is "it"
+        if w[k] in ("give", "bring", "hand", "pass") and w[k - 1] in ("and", "then") and w[k + 1] == "to" \
+                and w[k + 2] in ("me", "us") and (k + 3 == len(w) or w[k + 3] in ("please", ".", "!", "now")):
+            return words[:k + 1] + [("it", words[k][2], words[k][2])] + words[k + 1:]
     return words
 
 
@@ -257,7 +274,8 @@ def _wanted_placed(words: list[_Word]) -> list[_Word]:
 def _dislocated(words: list[_Word], text: str) -> list[_Word]:
     """"The mug that's in the study, bring it to me": a noun phrase said first and taken up by
     "it" later is read in the pronoun's place ("bring the mug that's in the study to me")."""
-    comma = text.find(",")
+    verb_at = next((x[1] for x in words if x[0] in lx.VERBS), len(text))
+    comma = text.rfind(",", 0, verb_at)  # "the, er, the glasses, bring them here": the last comma before the verb
     if comma < 0:
         return words
     head = [x for x in words if x[2] <= comma]
@@ -397,6 +415,10 @@ _ANGLE_WORDS = frozenset("a one two three four five fifteen twenty thirty forty 
                          "hundred and".split())
 
 
+_CLOCK = {"clockwise": "right", "anticlockwise": "left", "counterclockwise": "left", "anti-clockwise": "left",
+          "counter-clockwise": "left"}
+
+
 def _angle_word(word: str) -> bool:
     """A word of a spoken angle: "90", "ninety", "forty-five", "a hundred and eighty"."""
     return word.isdigit() or word in lx.NUMBERS or all(p in _ANGLE_WORDS for p in word.split("-") if p)
@@ -423,7 +445,11 @@ def _angles(words: list[_Word]) -> list[_Word]:
     or left turn is a quarter turn); "180 degrees" is turning around. Other angles are dropped.
     The angle may be said in words ("ninety degrees", "a hundred and eighty degrees")."""
     out: list[_Word] = []
+    turning = any(x[0] in ("turn", "rotate", "spin", "swing", "swivel", "face") for x in words)
     for x in words:
+        if turning and x[0] in _CLOCK:  # "rotate ninety degrees clockwise": a right turn
+            out.append((_CLOCK[x[0]], x[1], x[2]))
+            continue
         if x[0] not in ("degrees", "degree", "deg"):
             out.append(x)
             continue

@@ -177,6 +177,8 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
             return "Hello! " + OFFER[0].upper() + OFFER[1:] if words[0] not in ("bye", "goodbye", "cheerio") \
                 and words[:2] != ["good", "night"] else "Goodbye! Call me whenever you need something."
     h = _head(words)
+    if _repair(words, h):
+        return None  # "better make it the kitchen": a correction of the last request, read later
     verb = _lemma(words[h])
     nxt = words[h + 1] if h + 1 < len(words) else ""
     acts = any(w in lx.VERBS and w not in ("see", "show", "watch", "check") for w in words)
@@ -262,6 +264,20 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
     return None
 
 
+_REPAIRS = (("make", "it"), ("make", "that"), ("better", "make", "it"), ("better", "make", "that"))
+
+
+def _repair(words: list[str], h: int) -> bool:
+    """"(better) make it the kitchen", "make that the study": a correction naming a phrase, not
+    the activity verb "make"."""
+    for p in _REPAIRS:
+        n = len(p)
+        if tuple(words[h:h + n]) == p and h + n < len(words) and (
+                words[h + n] in lx.DETERMINERS or words[h + n] in lx.POSSESSIVES or words[h + n] in lx.PREPOSITIONS):
+            return True
+    return False
+
+
 def _room_after(words: list[str], kb: KnowledgeBase) -> bool:
     """Whether the words name a room ("turn down the hall" moves; "turn down the radio" does not)."""
     ws = [w for w in words if w not in lx.DETERMINERS and w not in lx.POSSESSIVES]
@@ -277,12 +293,13 @@ def _room_after(words: list[str], kb: KnowledgeBase) -> bool:
 
 HOUSEWORK_REPLY = "Sorry, I can't do housework like that; " + OFFER
 CHORES: dict[str, dict[str, str]] = {  # verb -> object -> reply: a chore or idiom, not a carry or a goal
-    "take": {**dict.fromkeys("rubbish trash garbage bin bins recycling".split(), HOUSEWORK_REPLY),
+    "take": {**dict.fromkeys("rubbish trash garbage bin bins recycling sheets sheet bedding".split(), HOUSEWORK_REPLY),
              **dict.fromkeys("break rest nap seat look peek photo photograph picture selfie walk stroll shower "
                              "bath bow blood temperature pulse note notes message".split(),
                              "Sorry, I can't do that; " + OFFER)},
     "put": {**dict.fromkeys("rubbish trash garbage bin bins recycling washing".split(), HOUSEWORK_REPLY),
             "kettle": SWITCH_REPLY},
+    "bring": dict.fromkeys("washing bins".split(), HOUSEWORK_REPLY),
     "set": {"table": HOUSEWORK_REPLY, **dict.fromkeys("alarm timer reminder".split(),
                                                       "Sorry, I can't set alarms or reminders; " + OFFER)},
     "lay": {"table": HOUSEWORK_REPLY},
