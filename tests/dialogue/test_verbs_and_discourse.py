@@ -166,3 +166,27 @@ def test_an_addition_repeats_the_last_request_without_calling_it_off(scene_kb, t
 def test_wrong_room_leads_a_correction(scene_kb, talk):
     _, out = talk(scene_kb("flat"), "go to the kitchen", "oops, wrong room, the study")
     assert [i.reference for i in out.instructions if i.alteration != "cancel"] == [("study",)], out.reply
+
+
+@pytest.mark.parametrize("utterance,ssr", [("turn a quarter turn anticlockwise", "left_of"),
+                                           ("rotate clockwise please", "right_of")])
+def test_clockwise_turns(scene_kb, talk, utterance, ssr):
+    out = talk(scene_kb("home"), utterance)[0]
+    assert [(i.command, i.ssr) for i in out.instructions] == [("robot_orientation", ssr)], out.reply
+
+
+def test_give_to_me_without_an_object_hands_over_the_thing_just_named(scene_kb, talk):
+    out = talk(scene_kb("flat"), "you take the keys and bring to me please")[0]
+    assert [(i.command, i.figure) for i in out.instructions][-1] == ("object_retrieval", "KEYS"), out.reply
+
+
+def test_a_bare_come_back_comes_to_the_speaker(scene_kb, talk):
+    out = talk(scene_kb("flat"), "go to the bathroom and then come back")[0]
+    assert [i.reference for i in out.instructions] == [("bathroom",), ("user",)], out.reply
+
+
+@pytest.mark.parametrize("correction", ["better make it the kitchen", "sorry, not the study, the kitchen"])
+def test_corrections_that_look_like_other_requests(scene_kb, talk, correction):
+    _, out = talk(scene_kb("flat"), "take the jug to the study", correction)
+    assert [(i.figure, i.reference) for i in out.instructions if i.alteration != "cancel"] == \
+        [("JUG", ("kitchen",))], out.reply
