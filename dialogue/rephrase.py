@@ -386,6 +386,11 @@ def _quantifiers(words: list[_Word]) -> list[_Word]:
     return out
 
 
+_PHRASES_BY_FIRST: dict[str, list[tuple[tuple[str, ...], str]]] = {}
+for _phrase, _verb in lx.VERB_PHRASES.items():  # by first word, in the table's order (the first match wins)
+    _PHRASES_BY_FIRST.setdefault(_phrase[0], []).append((_phrase, _verb))
+
+
 def _verb_phrases(words: list[_Word]) -> list[_Word]:
     """Multi-word verbs the grammar has no rule for become their sense: "let go of" is "release"
     (its object follows), "let go" alone "release it", "can I have" "bring me"."""
@@ -398,7 +403,7 @@ def _verb_phrases(words: list[_Word]) -> list[_Word]:
             out.extend(words[k + 1:let_go])
             k = let_go + 1
             continue
-        for phrase, verb in lx.VERB_PHRASES.items():
+        for phrase, verb in _PHRASES_BY_FIRST.get(words[k][0], ()):
             n = len(phrase)
             if tuple(w for w, _, _ in words[k:k + n]) == phrase:
                 a, b = words[k][1], words[k + n - 1][2]
