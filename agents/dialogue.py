@@ -3,9 +3,10 @@ publishes interpreted instruction sequences and spoken replies (seed §7.2, §9.
 
 Each utterance costs one round trip to ``grounding`` (its live world model, sent only when it
 changed); grounding scores then run here over that snapshot. "Stop" cancels what the robot is
-doing. Task failures come back from ``planning`` and are said aloud. When every task of a turn has
-ended — or the planner or the body died, so that no report will come — ``dialogue/turn`` says how the
-turn ended, once.
+doing. Task failures come back from ``planning`` and are said aloud. Every message of a turn carries
+the turn id its utterance's sender minted. ``dialogue/turn`` says once how each turn ended, as its last
+message: at once for a turn that asks for no work, else when every task has ended — or the planner or
+the body died, so that no report will come.
 """
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ from bus_schemas import planning as P
 from bus_schemas.grounding import SCENE, SceneRequest, SceneSnapshot
 from bus_schemas.keys import UTTERANCE_TEXT_MAX_CHARS
 from agents.runtime.agent import Agent, on
+from agents.runtime.turns import mint_turn_id
 from skills.scene import Scene
 from world2d.layout import parse_map
 
@@ -53,14 +55,14 @@ EXECUTOR_LOST = {
 }
 
 
-def _turn_outcome(finals: list[P.TaskStatus]) -> tuple[str, str]:
-    """(status, reason) of a turn from its tasks' final reports: failed if one failed, else
+def _turn_outcome(finals: list[P.TaskStatus]) -> tuple[D.TurnEnd, D.TurnCause, str]:
+    """(status, cause, reason) of a turn from its tasks' final reports: failed if one failed, else
     canceled if one was canceled, else succeeded; the reason is the first such report's."""
-    for status in ("failed", "canceled"):
+    for status, cause in (("failed", "task_failed"), ("canceled", "task_canceled")):
         first = next((f for f in finals if f.status == status), None)
         if first is not None:
-            return status, first.reason or ""
-    return "succeeded", ""
+            return status, cause, first.reason or ""
+    return "succeeded", "done", ""
 
 
 class DialogueConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
@@ -79,9 +81,10 @@ class DialogueAgent(Agent):
         self._dialogue = None
         self._snapshot: SceneSnapshot | None = None
         self._scenes = _SCENES  # map text hash -> Scene, shared by the dialogue agents of a process
-        self._turn_sizes: dict[int, int] = {}
-        self._turn_done: dict[int, int] = {}
-        self._turn_finals: dict[int, list[P.TaskStatus]] = {}  # open turns' final task reports so far
+        self._turn_sizes: dict[str, int] = {}  # turn id -> instructions issued
+        self._turn_done: dict[str, int] = {}
+        self._turn_finals: dict[str, list[P.TaskStatus]] = {}  # open turns' final task reports so far
+        self._turn_reports: dict[str, int] = {}  # open turns' spoken reports so far
 
     async def setup(self) -> None:
         if self._model is None:
@@ -110,17 +113,17 @@ class DialogueAgent(Agent):
         finally:
             watch.close()
 
-    def _open_turns(self) -> list[int]:
+    def _open_turns(self) -> list[str]:
         return [t for t, n in self._turn_sizes.items() if self._turn_done.get(t, 0) < n]
 
     def _abandon(self, agent: str) -> None:
         turns = self._open_turns()
         self.log.warning("dialogue.executor_lost", agent=agent, turns=turns)
-        self.publish(P.CANCEL, P.CancelRequest(turn=-1, reason=f"{agent} stopped"))
+        self.publish(P.CANCEL, P.CancelRequest(reason=f"{agent} stopped"))
         for t in turns:
             self._turn_done[t] = self._turn_sizes[t]
-            self.publish(D.REPLY, D.SpokenReply(turn=t, kind="report", text=EXECUTOR_LOST[agent]))
-            self._close_turn(t, "failed", f"the {agent} agent stopped before the turn ended")
+            self._report(t, EXECUTOR_LOST[agent])
+            self._close_turn(t, "failed", "executor_lost", f"the {agent} agent stopped before the turn ended")
 
     async def _scene(self) -> SceneSnapshot:
         known = self._snapshot.revision if self._snapshot is not None else -1
@@ -147,21 +150,22 @@ class DialogueAgent(Agent):
     @on(D.UTTERANCE)
     async def on_utterance(self, msg: D.UtteranceEvent) -> None:
         text = bounded(msg.text)
+        turn_id = msg.turn_id[:64] or mint_turn_id(self.name)
         if STOP.match(text):
-            self.publish(P.CANCEL, P.CancelRequest(turn=-1, reason=text))
+            self.publish(P.CANCEL, P.CancelRequest(reason=text))
             turn = self._dialogue.turn + 1 if self._dialogue else 1
             if self._dialogue is not None:
                 self._dialogue.turn = turn
                 self._dialogue.pending = None
-            self._emit(D.Interpretation(utterance=text, reply="Okay, I'm stopping.", turn=turn))
+            self._answer(D.Interpretation(utterance=text, reply="Okay, I'm stopping.", turn=turn, turn_id=turn_id))
             return
         try:
             snap = await self._scene()
             kb = self._kb(snap)  # a world model that does not fit the map (KeyError, MapError) is no model
         except (TimeoutError, RuntimeError, KeyError, ValueError) as exc:
             self.log.warning("dialogue.no_world_model", error=str(exc))
-            self._emit(D.Interpretation(utterance=text, reply="I can't see the house right now. Please try again.",
-                                        turn=-1))
+            self._answer(D.Interpretation(utterance=text, reply="I can't see the house right now. Please try again.",
+                                          turn=-1, turn_id=turn_id), cause="no_world_model")
             return
         if self._dialogue is None:
             from dialogue import Dialogue
@@ -173,50 +177,66 @@ class DialogueAgent(Agent):
             interp = self._dialogue.interpret(text)
         except Exception:  # a bug in understanding must not leave the user without an answer
             self.log.exception("dialogue.interpret_failed", utterance=text)
-            self._emit(D.Interpretation(utterance=text, turn=self._dialogue.turn,
-                                        reply="Sorry, I got confused by that. Could you say it another way?"))
+            self._answer(D.Interpretation(utterance=text, turn=self._dialogue.turn, turn_id=turn_id,
+                                          reply="Sorry, I got confused by that. Could you say it another way?"),
+                         cause="not_understood")
             return
-        interp = msgspec.structs.replace(interp, turn=self._dialogue.turn)
+        interp = msgspec.structs.replace(interp, turn=self._dialogue.turn, turn_id=turn_id)
         self._emit(interp)
         runnable = D.runnable(interp.instructions)
         if len(runnable) < len(interp.instructions):  # "forget it", "no wait, the living room"
             for t in self._open_turns():
-                self.publish(P.CANCEL, P.CancelRequest(turn=t, reason=text))
-        if runnable and interp.clarification is None:
-            self._turn_sizes[interp.turn] = len(runnable)
-            self._turn_finals[interp.turn] = []
-            self.publish(P.INSTRUCTIONS, P.InstructionSequence(turn=interp.turn, utterance=text,
-                                                               instructions=runnable))
+                self.publish(P.CANCEL, P.CancelRequest(turn_id=t, reason=text))
+        if not runnable or interp.clarification is not None:
+            self._close_answered(turn_id)
+            return
+        self._turn_sizes[turn_id] = len(runnable)
+        self._turn_finals[turn_id] = []
+        self._turn_reports[turn_id] = 0
+        self.publish(P.INSTRUCTIONS, P.InstructionSequence(turn_id=turn_id, utterance=text, instructions=runnable))
 
     def _emit(self, interp: D.Interpretation) -> None:
         self.publish(D.INTERPRETATION, interp)
         if interp.reply:
             kind = "question" if interp.clarification is not None else "reply"
-            self.publish(D.REPLY, D.SpokenReply(turn=interp.turn, text=interp.reply, kind=kind))
+            self.publish(D.REPLY, D.SpokenReply(turn_id=interp.turn_id, text=interp.reply, kind=kind))
+
+    def _answer(self, interp: D.Interpretation, cause: D.TurnCause = "answered") -> None:
+        self._emit(interp)
+        self._close_answered(interp.turn_id, cause)
+
+    def _close_answered(self, turn_id: str, cause: D.TurnCause = "answered") -> None:
+        """A turn that asks for no work (a reply, a question, a stop) ends with its answer."""
+        self.publish(D.TURN_STATUS, D.TurnStatus(turn_id=turn_id, status="answered", cause=cause))
+
+    def _report(self, turn_id: str, text: str) -> None:
+        self._turn_reports[turn_id] = self._turn_reports.get(turn_id, 0) + 1
+        self.publish(D.REPLY, D.SpokenReply(turn_id=turn_id, text=text, kind="report"))
 
     @on(P.TASK_STATUS)
     async def on_task_status(self, msg: P.TaskStatus) -> None:
         if not msg.final:
             return
-        finals = self._turn_finals.get(msg.turn)
-        if finals is not None:
-            finals.append(msg)
-        given_up = finals is None and msg.turn in self._turn_sizes  # closed already: the user was told
-        if self.config.speak_reports and not given_up:
-            if msg.status == "failed" and msg.reason and not msg.reason.startswith("I did not do this"):
-                self.publish(D.REPLY, D.SpokenReply(turn=msg.turn, text=msg.reason, kind="report"))
-            elif msg.status == "succeeded" and msg.reason:  # e.g. where a put-down left the object
-                self.publish(D.REPLY, D.SpokenReply(turn=msg.turn, text=msg.reason, kind="report"))
-        done = self._turn_done[msg.turn] = self._turn_done.get(msg.turn, 0) + 1
-        if done == self._turn_sizes.get(msg.turn):
-            if self.config.speak_reports and msg.status == "succeeded":
-                self.publish(D.REPLY, D.SpokenReply(turn=msg.turn, text="Done.", kind="report"))
-            if finals is not None:
-                self._close_turn(msg.turn, *_turn_outcome(finals))
-
-    def _close_turn(self, turn: int, status: str, reason: str) -> None:
-        """Say once how a turn ended (a report arriving after the turn was given up changes nothing)."""
-        if self._turn_finals.pop(turn, None) is None:
+        turn = msg.turn_id
+        finals = self._turn_finals.get(turn)
+        if finals is None:  # not a turn of ours, or closed already: the user was told
             return
-        self.publish(D.TURN_STATUS, D.TurnStatus(turn=turn, status=status, reason=reason,
-                                                 tasks=self._turn_sizes.get(turn, 0)))
+        finals.append(msg)
+        if self.config.speak_reports:
+            if msg.status == "failed" and msg.reason and msg.cause != "earlier_failed":
+                self._report(turn, msg.reason)
+            elif msg.status == "succeeded" and msg.reason:  # e.g. where a put-down left the object
+                self._report(turn, msg.reason)
+        done = self._turn_done[turn] = self._turn_done.get(turn, 0) + 1
+        if done == self._turn_sizes.get(turn):
+            if self.config.speak_reports and msg.status == "succeeded":
+                self._report(turn, "Done.")
+            self._close_turn(turn, *_turn_outcome(finals))
+
+    def _close_turn(self, turn_id: str, status: D.TurnEnd, cause: D.TurnCause, reason: str) -> None:
+        """Say once how a turn ended (a report arriving after the turn was given up changes nothing)."""
+        if self._turn_finals.pop(turn_id, None) is None:
+            return
+        self.publish(D.TURN_STATUS, D.TurnStatus(turn_id=turn_id, status=status, cause=cause, reason=reason,
+                                                 tasks=self._turn_sizes.get(turn_id, 0),
+                                                 reports=self._turn_reports.pop(turn_id, 0)))

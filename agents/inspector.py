@@ -136,7 +136,7 @@ class InspectorAgent(Agent):
         paths = [_flip(s.path) for s in msg.steps if s.path]
         if paths:
             self._log("planning/path", rr.LineStrips2D(paths, colors=[30, 200, 120], radii=0.03))
-        self._log("planning/summary", rr.TextLog(f"turn {msg.turn}.{msg.index} attempt {msg.attempt}: {msg.summary}"))
+        self._log("planning/summary", rr.TextLog(f"turn {msg.turn_id}.{msg.index} attempt {msg.attempt}: {msg.summary}"))
         if msg.field_png:
             img = cv2.imdecode(np.frombuffer(msg.field_png, np.uint8), cv2.IMREAD_GRAYSCALE)
             if img is not None:
@@ -144,7 +144,7 @@ class InspectorAgent(Agent):
                 self._log(f"fields/{rel}", rr.Image(img))
 
     def _on_TaskStatus(self, msg) -> None:
-        text = f"task {msg.turn}.{msg.index}: {msg.status}" + (f" ({msg.reason})" if msg.reason else "")
+        text = f"task {msg.turn_id}.{msg.index}: {msg.status}" + (f" ({msg.reason})" if msg.reason else "")
         self._log("planning/status", self.rr.TextLog(text))
         if msg.path:
             self._log("planning/executed", self.rr.LineStrips2D([_flip(msg.path)], colors=[240, 200, 40], radii=0.02))

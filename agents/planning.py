@@ -38,6 +38,7 @@ FLOOR_OBJECT_RADIUS_M = 0.15
 # The failure reason of a step whose body died: said to the user as it is (the dialogue, which also
 # watches the body, says the same kind of sentence when it notices first).
 BODY_LOST = "I can't move right now, so I stopped."
+STOPPED = "You asked me to stop."
 
 
 _GRIDS: dict[tuple, Grid] = {}  # Scene.static_key() -> prepared grid, shared by the planners of a process
@@ -101,8 +102,8 @@ class PlanningAgent(Agent):
         self._queue: asyncio.Queue[P.InstructionSequence] = asyncio.Queue()
         self._results: dict[str, asyncio.Future] = {}
         self._running: asyncio.Task | None = None
-        self._canceled_turns: set[int] = set()
-        self._cancel_all_before = -1
+        self._canceled_turns: set[str] = set()
+        self._queued_turns: set[str] = set()  # turns received and not finished: what "stop" stops
         self._origins: dict[str, tuple[tuple[float, float], str | None]] = {}  # object -> (where, support) at pick-up
 
     async def setup(self) -> None:
@@ -125,15 +126,13 @@ class PlanningAgent(Agent):
     @on(P.INSTRUCTIONS)
     async def on_instructions(self, msg: P.InstructionSequence) -> None:
         for i, ins in enumerate(msg.instructions):
-            self.publish(P.TASK_STATUS, P.TaskStatus(turn=msg.turn, index=i, status="planned"))
+            self.publish(P.TASK_STATUS, P.TaskStatus(turn_id=msg.turn_id, index=i, status="planned"))
+        self._queued_turns.add(msg.turn_id)
         self._queue.put_nowait(msg)
 
     @on(P.CANCEL)
     async def on_cancel(self, msg: P.CancelRequest) -> None:
-        if msg.turn < 0:
-            self._cancel_all_before = 1 << 60
-        else:
-            self._canceled_turns.add(msg.turn)
+        self._canceled_turns |= self._queued_turns if not msg.turn_id else {msg.turn_id}
         if self._running is not None and not self._running.done():
             self._running.cancel()
 
@@ -153,20 +152,22 @@ class PlanningAgent(Agent):
                 if not ev.alive:
                     for rid, fut in list(self._results.items()):
                         if not fut.done():
-                            fut.set_result(P.ActionResult(request_id=rid, ok=False,
+                            fut.set_result(P.ActionResult(request_id=rid, ok=False, code="failed",
                                                           reason=BODY_LOST))
                     self._results.clear()
 
     async def _execute_queue(self) -> None:
         while True:
             seq = await self._queue.get()
-            self._cancel_all_before = -1 if self._queue.empty() else self._cancel_all_before
             self._running = asyncio.get_running_loop().create_task(self._run_sequence(seq))
             try:
                 await self._running
             except asyncio.CancelledError:
                 if asyncio.current_task().cancelling():
                     raise
+            finally:
+                self._queued_turns.discard(seq.turn_id)
+                self._canceled_turns.discard(seq.turn_id)
 
     # -- planning ----------------------------------------------------------------------------
     def _scene_now(self) -> tuple[Scene, Grid, dict]:
@@ -227,27 +228,27 @@ class PlanningAgent(Agent):
         n = len(instructions)
         failed_reason: str | None = None
         done: list[str] = []
+        turn = seq.turn_id
         for i, ins in enumerate(instructions):
-            if seq.turn in self._canceled_turns or seq.turn < self._cancel_all_before:
-                self._status(seq.turn, i, "canceled", "You asked me to stop.")
+            if turn in self._canceled_turns:
+                self._status(turn, i, "canceled", "stopped", STOPPED)
                 continue
             if failed_reason is not None:
-                self._status(seq.turn, i, "failed", f"I did not do this because {failed_reason}")
+                self._status(turn, i, "failed", "earlier_failed", f"I did not do this because {failed_reason}")
                 continue
             try:
-                ok, reason, path = await self._run_instruction(seq.turn, i, ins, in_sequence=i < n - 1)
+                cause, reason, path = await self._run_instruction(turn, i, ins, in_sequence=i < n - 1)
             except asyncio.CancelledError:
-                self._status(seq.turn, i, "canceled", "You asked me to stop.")
-                for j in range(i + 1, n):
-                    self._status(seq.turn, j, "canceled", "You asked me to stop.")
+                for j in range(i, n):
+                    self._status(turn, j, "canceled", "stopped", STOPPED)
                 raise
-            if ok:
-                self._status(seq.turn, i, "succeeded", reason, path)
+            if cause == "done":
+                self._status(turn, i, "succeeded", cause, reason, path)
                 done.append(_quoted(ins, i))
             else:
                 if n > 1:
                     reason = self._sequence_failure(ins, i, n, reason, done)
-                self._status(seq.turn, i, "failed", reason, path)
+                self._status(turn, i, "failed", cause, reason, path)
                 failed_reason = f"I stopped at step {i + 1}." if n > 1 else _lower_first(reason)
 
     def _sequence_failure(self, ins: Instruction, i: int, n: int, reason: str, done: list[str]) -> str:
@@ -265,23 +266,26 @@ class PlanningAgent(Agent):
             return ""
         return self.base_scene.get(entity_id).name if self.base_scene.has(entity_id) else entity_id
 
-    def _status(self, turn: int, index: int, status: str, reason: str | None = None, path=()) -> None:
-        final = status in ("succeeded", "failed", "canceled")
-        self.publish(P.TASK_STATUS, P.TaskStatus(turn=turn, index=index, status=status, reason=reason,
-                                                 path=tuple(path), final=final))
+    def _status(self, turn_id: str, index: int, status: P.Status, cause: P.TaskCause, reason: str | None = None,
+                path=()) -> None:
+        """A task's final report."""
+        self.publish(P.TASK_STATUS, P.TaskStatus(turn_id=turn_id, index=index, status=status, cause=cause,
+                                                 reason=reason, path=tuple(path), final=True))
 
-    async def _run_instruction(self, turn: int, index: int, ins: Instruction, *, in_sequence: bool):
+    async def _run_instruction(self, turn: str, index: int, ins: Instruction, *,
+                               in_sequence: bool) -> tuple[P.TaskCause, str | None, list]:
+        """Plan and carry out one instruction, replanning around what blocks it: (cause, reason, path)."""
         obstacles: list[tuple[float, float, float]] = []
         executed: list[tuple[float, float]] = []
         for attempt in range(self.config.max_replans + 1):
             try:
                 plan = self._plan(ins, in_sequence, obstacles)
             except PlanningError as exc:
-                return False, exc.reason, executed
+                return "cannot_plan", exc.reason, executed
             steps = tuple(to_bus_step(s) for s in plan.steps)
-            self.publish(P.PLAN, P.TaskPlan(turn=turn, index=index, instruction=ins, steps=steps, attempt=attempt,
+            self.publish(P.PLAN, P.TaskPlan(turn_id=turn, index=index, instruction=ins, steps=steps, attempt=attempt,
                                             summary=plan.summary, field_png=field_png(plan.field)))
-            self.publish(P.TASK_STATUS, P.TaskStatus(turn=turn, index=index, status="running"))
+            self.publish(P.TASK_STATUS, P.TaskStatus(turn_id=turn, index=index, status="running"))
             blocked = False
             for k, step in enumerate(steps):
                 if step.kind == "pick":
@@ -293,22 +297,22 @@ class PlanningAgent(Agent):
                         held = step.object_id if step.kind == "pick" else None
                         await self._await_state(lambda st, held=held: st.robot.holding == held)
                     continue
-                if res.reason == "blocked" and self._arrived_touching(step, steps[k + 1:k + 2]):
+                if res.code == "blocked" and self._arrived_touching(step, steps[k + 1:k + 2]):
                     # the bumper touched the furniture on the last centimetres to a manipulation
                     # spot: close enough for the arm; face the way the plan meant and go on
                     self.log.info("planning.touched_at_goal", turn=turn, index=index, goal=step.goal)
                     turn_res = await self._do(P.PlanStep(kind="turn", goal=step.goal))
                     if turn_res.ok:
                         continue
-                if res.reason == "blocked":
+                if res.code == "blocked":
                     obstacles.extend(res.blocked_by or ())
                     blocked = True
                     break
-                return False, res.reason or "something went wrong", executed
+                return "body_failed", res.reason or "something went wrong", executed
             if not blocked:
-                return True, self._success_report(ins, plan), executed
+                return "done", self._success_report(ins, plan), executed
             self.log.info("planning.replan", turn=turn, index=index, attempt=attempt + 1, obstacles=obstacles)
-        return False, "My way is blocked and I could not find another way around.", executed
+        return "blocked", "My way is blocked and I could not find another way around.", executed
 
     def _arrived_touching(self, step: P.PlanStep, following, tolerance_m: float = 0.15) -> bool:
         """A drive stopped "blocked" this close to its goal, right before a gripper step."""
@@ -365,7 +369,7 @@ class PlanningAgent(Agent):
             return await asyncio.wait_for(fut, self.config.step_timeout_s)
         except TimeoutError:
             self._results.pop(rid, None)
-            return P.ActionResult(request_id=rid, ok=False, reason="my body did not answer in time")
+            return P.ActionResult(request_id=rid, ok=False, code="failed", reason="my body did not answer in time")
         except asyncio.CancelledError:  # the action agent hears the same CancelRequest and stops
             self._results.pop(rid, None)
             raise

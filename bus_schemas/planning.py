@@ -9,18 +9,27 @@ from bus_schemas._base import Message, QoS, Topic
 from bus_schemas.dialogue import Instruction
 
 Status = Literal["planned", "running", "succeeded", "failed", "canceled"]
+# Why a task ended as it did, for code that branches on it (``TaskStatus.reason`` is the sentence for
+# people): ``done`` it succeeded; ``stopped`` the user called it off; ``earlier_failed`` an earlier
+# step of its sequence failed so it never ran; ``cannot_plan`` the instruction has no plan here (not
+# reachable, not held, nowhere to put it); ``blocked`` no way around what blocks the path;
+# ``body_failed`` the body failed a step, did not answer or died. "" on reports that are not final.
+TaskCause = Literal["", "done", "stopped", "earlier_failed", "cannot_plan", "blocked", "body_failed"]
+# How one body step ended: ``ok``; ``blocked`` by something not in the map (replan around
+# ``blocked_by``); ``canceled``/``superseded`` by a cancel or a newer request; ``failed`` otherwise.
+ActionCode = Literal["ok", "blocked", "canceled", "superseded", "failed"]
 
 
 class InstructionSequence(Message, frozen=True):
     """What the dialogue wants done for one utterance, in order (seed §9.1.1)."""
 
-    turn: int
     utterance: str
     instructions: tuple[Instruction, ...]
+    turn_id: str = ""
 
 
 class CancelRequest(Message, frozen=True):
-    turn: int = -1  # -1: everything running or queued
+    turn_id: str = ""  # the turn to stop; "": everything running or queued
     reason: str = ""
 
 
@@ -35,20 +44,21 @@ class PlanStep(msgspec.Struct, frozen=True, kw_only=True):
 
 
 class TaskPlan(Message, frozen=True):
-    turn: int
     index: int  # instruction index within the turn
     instruction: Instruction
     steps: tuple[PlanStep, ...]
+    turn_id: str = ""
     attempt: int = 0  # 0 first plan, 1.. replans
     summary: str = ""
     field_png: bytes = b""  # the field used, as a grayscale PNG, for inspection
 
 
 class TaskStatus(Message, frozen=True):
-    turn: int
     index: int
     status: Status
-    reason: str | None = None
+    turn_id: str = ""
+    cause: TaskCause = ""  # set on final reports
+    reason: str | None = None  # the sentence the robot can say about it
     path: tuple[tuple[float, float], ...] = ()  # the executed path so far
     final: bool = False  # no more updates for this task
 
@@ -63,7 +73,8 @@ class ActionRequest(Message, frozen=True):
 class ActionResult(Message, frozen=True):
     request_id: str
     ok: bool
-    reason: str = ""
+    code: ActionCode = "ok"
+    reason: str = ""  # for people and logs; code says what happened
     blocked_by: tuple[tuple[float, float, float], ...] = ()  # (x, y, radius) of unmapped obstacles
     path: tuple[tuple[float, float], ...] = ()  # what the body actually drove
 

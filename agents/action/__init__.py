@@ -3,7 +3,7 @@
 Drive steps run a pure-pursuit follower (``skills.control.path_follow``) against the world
 state, speed-limited, and stop within the goal tolerance; the laser is watched for unmapped
 obstacles on the path ahead (``skills.control.obstacles``), which stop the base and report
-"blocked" so the planner can replan (seed Fig. 9.3). Pick, place and hand-over go to the gripper.
+``code="blocked"`` so the planner can replan (seed Fig. 9.3). Pick, place and hand-over go to the gripper.
 The coach's gestures, faces and lip timing drive the physical or the virtual Bandit
 (``agents.action.coach_body.CoachBody``, ``embodiment``).
 """
@@ -91,7 +91,7 @@ class ActionAgent(CoachBody, Agent):
             await asyncio.gather(old, return_exceptions=True)
             if old_req is not None and old_req.request_id not in self._answered:
                 # cancelled before it ever ran: it still gets its one result
-                self._result(old_req, False, "superseded")
+                self._result(old_req, False, "A newer step replaced this one.", code="superseded")
         self._current_req = msg
         self._current = asyncio.get_running_loop().create_task(self._execute(msg))
 
@@ -104,13 +104,16 @@ class ActionAgent(CoachBody, Agent):
     def _stop(self) -> None:
         self.publish(W.DRIVE, W.VelocityCmd(v=0.0, omega=0.0))
 
-    def _result(self, req: P.ActionRequest, ok: bool, reason: str = "", **kw) -> None:
+    def _result(self, req: P.ActionRequest, ok: bool, reason: str = "", *, code: P.ActionCode | None = None,
+                **kw) -> None:
         if req.request_id in self._answered:
             return
         if len(self._answered) > 10_000:
             self._answered.clear()
         self._answered.add(req.request_id)
-        self.publish(P.ACTION_RESULT, P.ActionResult(request_id=req.request_id, ok=ok, reason=reason, **kw))
+        code = code or ("ok" if ok else "failed")
+        self.publish(P.ACTION_RESULT, P.ActionResult(request_id=req.request_id, ok=ok, code=code, reason=reason,
+                                                     **kw))
 
     async def _execute(self, req: P.ActionRequest) -> None:
         step = req.step
@@ -125,7 +128,7 @@ class ActionAgent(CoachBody, Agent):
                 self._result(req, False, f"I don't know how to {step.kind}.")
         except asyncio.CancelledError:
             self._stop()
-            self._result(req, False, "canceled")
+            self._result(req, False, "I was asked to stop.", code="canceled")
             raise
         except Exception as exc:
             self._stop()
@@ -167,7 +170,8 @@ class ActionAgent(CoachBody, Agent):
                     blocked = [(x + 0.35 * math.cos(th), y + 0.35 * math.sin(th), 0.15)]
                 if blocked:
                     self._stop()
-                    self._result(req, False, "blocked", blocked_by=tuple(blocked), path=tuple(driven))
+                    self._result(req, False, "Something is in my way.", code="blocked", blocked_by=tuple(blocked),
+                                 path=tuple(driven))
                     return
             v, w = follower.command(pose, dt)
             if follower.done:

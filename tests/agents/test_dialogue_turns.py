@@ -24,15 +24,15 @@ def _turn(reports=(), *, lose=None, utterance="Go to the kitchen and then go to 
             h.publish(D.UTTERANCE, D.UtteranceEvent(text=utterance))
             seq = await h.wait_for(P.INSTRUCTIONS, timeout_s=30.0)
             for i, (status, reason) in enumerate(reports):
-                h.publish(P.TASK_STATUS, P.TaskStatus(turn=seq.turn, index=i, status=status, reason=reason, final=True))
+                h.publish(P.TASK_STATUS, P.TaskStatus(turn_id=seq.turn_id, index=i, status=status, reason=reason, final=True))
             if lose is not None:
                 tokens[lose].undeclare()
-            turn = await h.wait_for(D.TURN_STATUS, lambda m: m.turn == seq.turn, timeout_s=30.0)
+            turn = await h.wait_for(D.TURN_STATUS, lambda m: m.turn_id == seq.turn_id, timeout_s=30.0)
             # A late report for a closed turn closes nothing again.
-            h.publish(P.TASK_STATUS, P.TaskStatus(turn=seq.turn, index=0, status="failed", reason="late", final=True))
+            h.publish(P.TASK_STATUS, P.TaskStatus(turn_id=seq.turn_id, index=0, status="failed", reason="late", final=True))
             await h.wait_for(P.TASK_STATUS, lambda m: m.reason == "late", timeout_s=5.0)
-            replies = [r.text for r in h.outputs[D.REPLY.key] if r.turn == seq.turn]
-            return seq, [t for t in h.outputs[D.TURN_STATUS.key] if t.turn == seq.turn], replies
+            replies = [r.text for r in h.outputs[D.REPLY.key] if r.turn_id == seq.turn_id]
+            return seq, [t for t in h.outputs[D.TURN_STATUS.key] if t.turn_id == seq.turn_id], replies
 
     return run_virtual(main)
 
@@ -80,12 +80,12 @@ def test_a_correction_cancels_the_running_turn_and_sends_only_the_new_instructio
             h.publish(D.UTTERANCE, D.UtteranceEvent(text="go to the kitchen"))
             first = await h.wait_for(P.INSTRUCTIONS, timeout_s=30.0)
             h.publish(D.UTTERANCE, D.UtteranceEvent(text=fix))
-            second = await h.wait_for(P.INSTRUCTIONS, lambda m: m.turn != first.turn, timeout_s=30.0)
+            second = await h.wait_for(P.INSTRUCTIONS, lambda m: m.turn_id != first.turn_id, timeout_s=30.0)
             cancels = [c for c in h.outputs[P.CANCEL.key]]
             del tokens
             return first, second, cancels
 
     first, second, cancels = run_virtual(main)
-    assert [c.turn for c in cancels] == [first.turn]  # only the corrected turn stops
+    assert [c.turn_id for c in cancels] == [first.turn_id]  # only the corrected turn stops
     assert [(i.command, i.reference, i.alteration) for i in second.instructions] == [
         ("robot_movement", ("bedroom",), None)]  # the cancel marker never reaches the planner

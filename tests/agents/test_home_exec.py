@@ -27,9 +27,9 @@ def execute(*sequences, start=None, holding=None, timeout_s=600.0):
                           PlanningAgent(h.bus, clock, PlanningConfig(map=FLAT, field_images=False)))
             out = []
             for turn, instructions in enumerate(sequences):
-                h.publish(P.INSTRUCTIONS, P.InstructionSequence(turn=turn, utterance="test",
+                h.publish(P.INSTRUCTIONS, P.InstructionSequence(turn_id=f"t{turn}", utterance="test",
                                                                 instructions=tuple(instructions)))
-                out.append([await h.wait_for(P.TASK_STATUS, lambda m, i=i, t=turn: m.turn == t and m.index == i
+                out.append([await h.wait_for(P.TASK_STATUS, lambda m, i=i, t=f"t{turn}": m.turn_id == t and m.index == i
                                              and m.final, timeout_s=timeout_s) for i in range(len(instructions))])
             return out, world.world.snapshot()
 

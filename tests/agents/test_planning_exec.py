@@ -18,7 +18,7 @@ def execute(instructions, *, start=None, timeout_s=600.0):
         async with Harness(MemoryBus("plan"), clock) as h:
             world = WorldAgent(h.bus, clock, WorldAgentConfig(map="home", start=start))
             await h.start(world, ActionAgent(h.bus, clock), PlanningAgent(h.bus, clock))
-            h.publish(P.INSTRUCTIONS, P.InstructionSequence(turn=0, utterance="test", instructions=tuple(instructions)))
+            h.publish(P.INSTRUCTIONS, P.InstructionSequence(turn_id="t0", utterance="test", instructions=tuple(instructions)))
             finals = []
             for i in range(len(instructions)):
                 finals.append(await h.wait_for(P.TASK_STATUS, lambda m, i=i: m.index == i and m.final,

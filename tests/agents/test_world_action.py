@@ -41,7 +41,7 @@ def test_drive_through_door_ends_within_tolerance():
 def test_person_on_the_path_blocks_and_reports_the_obstacle():
     path = ((5.75, 5.75), (5.75, 3.5), (5.2, 1.0))
     (res,), snap, _ = run_steps([P.PlanStep(kind="drive", path=path)])
-    assert not res.ok and res.reason == "blocked"
+    assert not res.ok and res.code == "blocked"
     (x, y, r), *_ = res.blocked_by
     assert math.dist((x, y), (5.2, 2.3)) < 0.4  # the user standing at (5.2, 2.3)
     assert math.dist(snap.robot.pose[:2], (5.2, 2.3)) > 0.4  # stopped short of them

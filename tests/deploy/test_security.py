@@ -136,7 +136,7 @@ async def test_operator_cannot_drive_or_move_arms_but_can_say_press_and_read(sec
 
         # the operator reads events and sees who is alive
         assert await robot.wait_for_matching(dialogue.REPLY, timeout=5)
-        robot.publish(dialogue.REPLY, dialogue.SpokenReply(turn=0, text="Okay."))
+        robot.publish(dialogue.REPLY, dialogue.SpokenReply(turn_id="t0", text="Okay."))
         assert (await asyncio.wait_for(seen_by_operator.receive(), 5)).msg.text == "Okay."
         assert "world" in await operator.alive_agents(timeout=1.0)
     finally:

@@ -60,17 +60,20 @@ async def test_say_returns_interpretation_and_reply_even_when_the_reply_comes_fi
     async def dialogue(msg: D.UtteranceEvent):
         heard.append(msg)
         await asyncio.sleep(0)
-        bus.publish(D.REPLY, D.SpokenReply(header=from_("dialogue"), turn=6, text="Something else.", kind="report"))
-        bus.publish(D.REPLY, D.SpokenReply(header=from_("dialogue"), turn=7, text="Okay, I'll go to the kitchen."))
+        bus.publish(D.REPLY, D.SpokenReply(header=from_("dialogue"), turn_id="other-turn", text="Something else.",
+                                           kind="report"))
+        bus.publish(D.REPLY, D.SpokenReply(header=from_("dialogue"), turn_id=msg.turn_id,
+                                           text="Okay, I'll go to the kitchen."))
         bus.publish(D.INTERPRETATION, D.Interpretation(header=from_("dialogue"), utterance=msg.text,
-                                                       instructions=(KITCHEN,),
+                                                       instructions=(KITCHEN,), turn_id=msg.turn_id,
                                                        reply="Okay, I'll go to the kitchen.", turn=7))
 
     async with serving(bus, D.UTTERANCE, dialogue):
         out = await say(bus, "  go to   the kitchen ", timeout=2)
     assert heard[0].text == "go to the kitchen" and heard[0].header.source == "operator"
+    assert heard[0].turn_id.startswith("operator-") and out.turn_id == heard[0].turn_id
     assert out.interpretation.turn == 7 and out.interpretation.instructions == (KITCHEN,)
-    assert [r.text for r in out.replies] == ["Okay, I'll go to the kitchen."]  # turn 6's report is not ours
+    assert [r.text for r in out.replies] == ["Okay, I'll go to the kitchen."]  # the other turn's report is not ours
     assert say_text(out) == ("you: go to the kitchen\n  understood: robot_movement robot to/at kitchen p=0.9\n"
                              "robot: Okay, I'll go to the kitchen.\n")
 
@@ -78,43 +81,55 @@ async def test_say_returns_interpretation_and_reply_even_when_the_reply_comes_fi
 async def test_say_shows_a_clarification_question_with_its_candidates(bus):
     async def dialogue(msg):
         q = D.Clarification(kind="which", text="Which cup?", candidates=("C1", "C2"))
-        bus.publish(D.INTERPRETATION, D.Interpretation(utterance=msg.text, clarification=q, reply="Which cup?", turn=2))
-        bus.publish(D.REPLY, D.SpokenReply(turn=2, text="Which cup?", kind="question"))
+        bus.publish(D.INTERPRETATION, D.Interpretation(utterance=msg.text, clarification=q, reply="Which cup?",
+                                                       turn_id=msg.turn_id))
+        bus.publish(D.REPLY, D.SpokenReply(turn_id=msg.turn_id, text="Which cup?", kind="question"))
+        bus.publish(D.TURN_STATUS, D.TurnStatus(turn_id=msg.turn_id, status="answered", cause="answered"))
 
+    loop = asyncio.get_running_loop()
     async with serving(bus, D.UTTERANCE, dialogue):
-        out = await say(bus, "pick up the cup", timeout=2, follow_s=5)  # nothing to follow: returns at once
-    assert out.complete and out.tasks == ()
+        t0 = loop.time()
+        out = await say(bus, "pick up the cup", timeout=2, follow_s=30)  # nothing to follow: returns at once
+    assert loop.time() - t0 < 5.0, "ended by the turn status, not by the follow timeout"
+    assert out.complete and out.tasks == () and out.turn.status == "answered"
     assert say_text(out).splitlines()[1:] == ["robot (question): Which cup?", "  candidates: C1, C2"]
 
 
 async def test_say_follow_waits_for_the_tasks_and_the_spoken_report(bus):
     async def dialogue(msg):
+        t = msg.turn_id
         bus.publish(D.INTERPRETATION, D.Interpretation(utterance=msg.text, instructions=(KITCHEN, KITCHEN),
-                                                       reply="Okay.", turn=3))
-        bus.publish(D.REPLY, D.SpokenReply(turn=3, text="Okay."))
+                                                       reply="Okay.", turn_id=t))
+        bus.publish(D.REPLY, D.SpokenReply(turn_id=t, text="Okay."))
         for i in (1, 0):
             await asyncio.sleep(0)  # the statuses come on later loop turns, after the reply
-            bus.publish(P.TASK_STATUS, P.TaskStatus(turn=3, index=i, status="running"))
-            bus.publish(P.TASK_STATUS, P.TaskStatus(turn=3, index=i, status="succeeded", final=True))
-        bus.publish(D.REPLY, D.SpokenReply(turn=3, text="Done.", kind="report"))
+            bus.publish(P.TASK_STATUS, P.TaskStatus(turn_id=t, index=i, status="running"))
+            bus.publish(P.TASK_STATUS, P.TaskStatus(turn_id=t, index=i, status="succeeded", cause="done", final=True))
+        # the turn status overtakes the report it counts: following waits for the report too
+        bus.publish(D.TURN_STATUS, D.TurnStatus(turn_id=t, status="succeeded", tasks=2, reports=1))
+        await asyncio.sleep(0)
+        bus.publish(D.REPLY, D.SpokenReply(turn_id=t, text="Done.", kind="report"))
 
     async with serving(bus, D.UTTERANCE, dialogue):
         out = await say(bus, "go to the kitchen and then the kitchen", timeout=2, follow_s=5)
     assert out.complete and [(t.index, t.status) for t in out.tasks] == [(0, "succeeded"), (1, "succeeded")]
     assert [r.text for r in out.replies] == ["Okay.", "Done."]
-    assert say_text(out).splitlines()[-3:] == ["  task 0: succeeded", "  task 1: succeeded", "robot: Done."]
+    assert say_text(out).splitlines()[-4:] == ["  task 0: succeeded", "  task 1: succeeded", "robot: Done.",
+                                               "  turn: succeeded"]
 
 
 async def test_say_follow_ends_with_the_turn_when_no_task_report_will_come(bus):
     # The planner died after the first task: the dialogue reports and closes the turn itself.
     async def dialogue(msg):
+        t = msg.turn_id
         bus.publish(D.INTERPRETATION, D.Interpretation(utterance=msg.text, instructions=(KITCHEN, KITCHEN),
-                                                       reply="Okay.", turn=4))
-        bus.publish(D.REPLY, D.SpokenReply(turn=4, text="Okay."))
+                                                       reply="Okay.", turn_id=t))
+        bus.publish(D.REPLY, D.SpokenReply(turn_id=t, text="Okay."))
         await asyncio.sleep(0)
-        bus.publish(P.TASK_STATUS, P.TaskStatus(turn=4, index=0, status="succeeded", final=True))
-        bus.publish(D.REPLY, D.SpokenReply(turn=4, text="I lost my plan, so I stopped.", kind="report"))
-        bus.publish(D.TURN_STATUS, D.TurnStatus(turn=4, status="failed", reason="the planning agent stopped", tasks=2))
+        bus.publish(P.TASK_STATUS, P.TaskStatus(turn_id=t, index=0, status="succeeded", final=True))
+        bus.publish(D.REPLY, D.SpokenReply(turn_id=t, text="I lost my plan, so I stopped.", kind="report"))
+        bus.publish(D.TURN_STATUS, D.TurnStatus(turn_id=t, status="failed", cause="executor_lost",
+                                                reason="the planning agent stopped", tasks=2, reports=1))
 
     loop = asyncio.get_running_loop()
     async with serving(bus, D.UTTERANCE, dialogue):
@@ -125,6 +140,43 @@ async def test_say_follow_ends_with_the_turn_when_no_task_report_will_come(bus):
     assert [(t.index, t.status) for t in out.tasks] == [(0, "succeeded")]
     assert say_text(out).splitlines()[-2:] == ["robot: I lost my plan, so I stopped.",
                                                "  turn: failed (the planning agent stopped)"]
+
+
+async def test_two_operators_saying_the_same_words_at_once_each_follow_their_own_turn(bus):
+    # A dialogue that answers the second utterance first and finishes the first one last: matching
+    # by words would give both operators the same turn.
+    heard: list[D.UtteranceEvent] = []
+    both = asyncio.Event()
+
+    async def dialogue(msg):
+        heard.append(msg)
+        if len(heard) < 2:
+            return
+        both.set()
+        for k, m in enumerate(reversed(heard)):
+            t = m.turn_id
+            bus.publish(D.INTERPRETATION, D.Interpretation(utterance=m.text, instructions=(KITCHEN,),
+                                                           reply=f"Okay ({k}).", turn_id=t))
+            bus.publish(D.REPLY, D.SpokenReply(turn_id=t, text=f"Okay ({k})."))
+        for k, m in enumerate(heard):
+            await asyncio.sleep(0)
+            t = m.turn_id
+            bus.publish(P.TASK_STATUS, P.TaskStatus(turn_id=t, index=0, status="succeeded", reason=f"report {k}",
+                                                    final=True))
+            bus.publish(D.REPLY, D.SpokenReply(turn_id=t, text=f"report {k}", kind="report"))
+            bus.publish(D.TURN_STATUS, D.TurnStatus(turn_id=t, status="succeeded", tasks=1, reports=1))
+
+    async with serving(bus, D.UTTERANCE, dialogue):
+        a, b = await asyncio.gather(say(bus, "go to the kitchen", timeout=5, follow_s=10),
+                                    say(bus, "go to the kitchen", timeout=5, follow_s=10))
+    assert both.is_set() and a.turn_id != b.turn_id
+    assert {a.turn_id, b.turn_id} == {m.turn_id for m in heard}
+    for out in (a, b):
+        assert out.complete and out.turn.turn_id == out.turn_id
+        assert {r.turn_id for r in out.replies} == {out.turn_id} and len(out.replies) == 2
+        assert [t.turn_id for t in out.tasks] == [out.turn_id]
+    k_a = [m.turn_id for m in heard].index(a.turn_id)
+    assert [r.text for r in a.replies] == [f"Okay ({1 - k_a}).", f"report {k_a}"]
 
 
 async def test_say_with_no_dialogue_agent_fails_at_once_with_the_key(bus):
@@ -248,18 +300,18 @@ async def test_start_session_through_the_real_coach_and_a_second_start_is_ignore
 
 
 async def test_inbox_returns_queued_samples_at_once_and_nothing_after_its_deadline(bus):
-    from agents.tools.operator.client import Inbox
+    from agents.runtime.inbox import Inbox
 
     loop = asyncio.get_running_loop()
     async with Inbox(bus, [D.REPLY, D.UTTERANCE]) as inbox:
         bus.publish(D.UTTERANCE, D.UtteranceEvent(text="first"))
-        bus.publish(D.REPLY, D.SpokenReply(turn=1, text="second"))
+        bus.publish(D.REPLY, D.SpokenReply(turn_id="t1", text="second"))
         await asyncio.sleep(0)  # let the pumps move both into the inbox
         t0 = loop.time()
         got = [await inbox.get(t0 + 5), await inbox.get(t0 + 5)]
         assert [s.msg.text for s in got] == ["first", "second"]  # arrival order across keys
         assert loop.time() - t0 < 1  # queued: no waiting
-        bus.publish(D.REPLY, D.SpokenReply(turn=1, text="late"))
+        bus.publish(D.REPLY, D.SpokenReply(turn_id="t1", text="late"))
         await asyncio.sleep(0)
         assert await inbox.get(loop.time() - 1) is None  # past its deadline, even with one queued
         assert (await inbox.get(float("inf"))).msg.text == "late"

@@ -67,8 +67,9 @@ async def test_a_scripted_console_session_on_one_bus(home):
     bus.declare_token("dialogue")
 
     def dialogue(msg):
-        bus.publish(D.INTERPRETATION, D.Interpretation(utterance=msg.text, reply="Okay, I'm stopping.", turn=1))
-        bus.publish(D.REPLY, D.SpokenReply(turn=1, text="Okay, I'm stopping."))
+        bus.publish(D.INTERPRETATION, D.Interpretation(utterance=msg.text, reply="Okay, I'm stopping.", turn=1,
+                                                       turn_id=msg.turn_id))
+        bus.publish(D.REPLY, D.SpokenReply(turn_id=msg.turn_id, text="Okay, I'm stopping."))
 
     def coach(msg):
         bus.publish(S.SAY, S.SayRequest(utterance_id=1, text=f"You pressed {msg.button}."))

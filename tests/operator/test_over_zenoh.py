@@ -146,7 +146,7 @@ async def test_watch_goes_on_after_a_payload_that_cannot_be_decoded(system):
             assert await bus.wait_for_matching("dialogue/reply", timeout=10)
             nested = b"\x83\xa4type\xabSpokenReply\xa4turn\x01\xa1x" + b"\x91" * 5000 + b"\xc0"
             bus.publish_raw("dialogue/reply", nested)  # RecursionError in msgspec: it once ended the watch
-            bus.publish(dialogue.REPLY, dialogue.SpokenReply(turn=1, text="still here"))
+            bus.publish(dialogue.REPLY, dialogue.SpokenReply(turn_id="t1", text="still here"))
         assert await asyncio.wait_for(watcher.wait(), 15) == 0
         out, err = (await watcher.stdout.read()).decode(), (await watcher.stderr.read()).decode()
         assert "still here" in out

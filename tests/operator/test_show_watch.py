@@ -33,9 +33,10 @@ def body(line: str) -> str:
 
 
 def test_a_reply_line_has_key_type_sender_stamp_and_fields():
-    msg = D.SpokenReply(header=Header(stamp=2.5, source="dialogue", seq=3), turn=1, text="Okay, I'll go.")
+    msg = D.SpokenReply(header=Header(stamp=2.5, source="dialogue", seq=3), turn_id="t1",
+                        text="Okay, I'll go.")
     line = sample_line(sample(D.REPLY, msg), HOME, WALL)
-    assert body(line) == """dialogue/reply SpokenReply [dialogue t=2.5] turn=1 text="Okay, I'll go." kind='reply'"""
+    assert body(line) == """dialogue/reply SpokenReply [dialogue t=2.5] text="Okay, I'll go." kind='reply' turn_id='t1'"""
     assert len(line.split(" ", 1)[0]) == len("HH:MM:SS.mmm")
 
 
@@ -120,8 +121,8 @@ async def test_watch_follows_default_keys_until_the_count(home):
         await ready.wait()
         bus.publish(W.CLOCK, W.Clock(sim_time=1.0))  # high rate: not watched by default
         bus.publish(D.UTTERANCE, D.UtteranceEvent(text="hello"))
-        bus.publish(D.REPLY, D.SpokenReply(turn=1, text="Hi."))
-        bus.publish(D.REPLY, D.SpokenReply(turn=2, text="Not counted."))
+        bus.publish(D.REPLY, D.SpokenReply(turn_id="t1", text="Hi."))
+        bus.publish(D.REPLY, D.SpokenReply(turn_id="t2", text="Not counted."))
         summary = await asyncio.wait_for(task, 2)
     finally:
         await bus.close()

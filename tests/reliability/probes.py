@@ -19,6 +19,7 @@ from bus_schemas._base import Header
 from bus_schemas.dialogue import Instruction
 from bus_schemas.grounding import SCENE, SceneRequest
 from bus_schemas.perception import ARM_POSE, ArmAngles
+from agents.runtime.turns import mint_turn_id
 
 from .conftest import next_matching
 
@@ -58,15 +59,16 @@ async def probe_all(system_) -> dict[str, object]:
         pub(system.PING, system.Ping(n=n))
         out["echo"] = await next_matching(subs[system.PONG], lambda m: m.n == n, 5)
         text = "go to the kitchen"
-        pub(D.UTTERANCE, D.UtteranceEvent(text=text))
-        out["dialogue"] = await next_matching(subs[D.INTERPRETATION], lambda m: m.utterance == text, 30)
-        turn = 10**6 + n
-        pub(P.INSTRUCTIONS, P.InstructionSequence(turn=turn, utterance=text, instructions=(
+        said = mint_turn_id("probe")
+        pub(D.UTTERANCE, D.UtteranceEvent(text=text, turn_id=said))
+        out["dialogue"] = await next_matching(subs[D.INTERPRETATION], lambda m: m.turn_id == said, 30)
+        turn = mint_turn_id("probe")
+        pub(P.INSTRUCTIONS, P.InstructionSequence(turn_id=turn, utterance=text, instructions=(
             Instruction(command="robot_movement", dsr="to", reference=("kitchen",)),)))
-        out["planning"] = await next_matching(subs[P.TASK_STATUS], lambda m: m.turn == turn, 10)
-        pub(P.CANCEL, P.CancelRequest(turn=turn, reason="probe"))
+        out["planning"] = await next_matching(subs[P.TASK_STATUS], lambda m: m.turn_id == turn, 10)
+        pub(P.CANCEL, P.CancelRequest(turn_id=turn, reason="probe"))
         # wait for the task's end, so its own action request cannot supersede the action probe below
-        await next_matching(subs[P.TASK_STATUS], lambda m: m.turn == turn and m.final, 30)
+        await next_matching(subs[P.TASK_STATUS], lambda m: m.turn_id == turn and m.final, 30)
         rid = f"probe-{n}"
         pub(P.ACTION_REQUEST, P.ActionRequest(request_id=rid, step=P.PlanStep(kind="drive")))
         out["action"] = await next_matching(subs[P.ACTION_RESULT], lambda m: m.request_id == rid, 10)

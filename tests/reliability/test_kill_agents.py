@@ -27,6 +27,7 @@ from bus_schemas import dialogue as D
 from bus_schemas import planning as P
 from agents.tools.deploy.layout import load_layout
 from agents.tools.deploy.supervisor import Supervisor
+from agents.runtime.turns import mint_turn_id
 from agents.runtime.zenoh_bus import ZenohBus, zenoh_config
 
 from .conftest import DEPLOY, free_port, unique_home
@@ -78,10 +79,10 @@ class Driver:
         self.statuses = bus.subscribe(P.TASK_STATUS)
         self.replies = bus.subscribe(D.REPLY)
         self.watch = bus.watch_liveliness("*")
-        self.finals: dict[int, P.TaskStatus] = {}
-        self.final_at: dict[int, float] = {}  # loop time each final status arrived
+        self.finals: dict[str, P.TaskStatus] = {}
+        self.final_at: dict[str, float] = {}  # loop time each final status arrived
         self.said: list[str] = []
-        self.running: set[int] = set()
+        self.running: set[str] = set()
         self._changed = asyncio.Event()
         self._pumps = [asyncio.ensure_future(self._pump_status()), asyncio.ensure_future(self._pump_replies())]
 
@@ -89,10 +90,10 @@ class Driver:
         async for s in self.statuses:
             m = s.msg
             if m.status == "running":
-                self.running.add(m.turn)
-            if m.final and m.turn not in self.finals:
-                self.finals[m.turn] = m
-                self.final_at[m.turn] = asyncio.get_running_loop().time()
+                self.running.add(m.turn_id)
+            if m.final and m.turn_id not in self.finals:
+                self.finals[m.turn_id] = m
+                self.final_at[m.turn_id] = asyncio.get_running_loop().time()
             self._changed.set()
 
     async def _pump_replies(self) -> None:
@@ -106,14 +107,15 @@ class Driver:
                 await self._changed.wait()
         await asyncio.wait_for(loop(), timeout)
 
-    async def say(self, text: str) -> int:
-        """Publish an utterance; return its turn (the dialogue's interpretation says which)."""
-        self.bus.publish(D.UTTERANCE, D.UtteranceEvent(text=text))
+    async def say(self, text: str) -> str:
+        """Publish an utterance; return its turn id once the dialogue has interpreted it."""
+        turn_id = mint_turn_id("test")
+        self.bus.publish(D.UTTERANCE, D.UtteranceEvent(text=text, turn_id=turn_id))
         while True:
             m = (await asyncio.wait_for(self.interps.receive(), 30)).msg
-            if m.utterance == text:
+            if m.turn_id == turn_id:
                 assert m.instructions, m
-                return m.turn
+                return m.turn_id
 
     async def liveliness(self, agent: str, alive: bool, timeout: float) -> None:
         async def loop():

@@ -149,9 +149,9 @@ async def timed_script(bus, clock, lines, *, sim_now, task_timeout_s: float = 30
     from bus_schemas import planning as P
     from agents.systems.scenario import run_script
 
-    said: dict[str, float] = {}
-    interp_at: dict[int, tuple[str, float]] = {}
-    plan_at: dict[int, float] = {}
+    said: dict[str, float] = {}  # turn id -> when it was said
+    interp_at: dict[str, float] = {}
+    plan_at: dict[str, float] = {}
     subs = [bus.subscribe(D.UTTERANCE), bus.subscribe(D.INTERPRETATION), bus.subscribe(P.PLAN)]
 
     async def pump(sub):
@@ -159,11 +159,11 @@ async def timed_script(bus, clock, lines, *, sim_now, task_timeout_s: float = 30
             now = time.perf_counter()
             m = sample.msg
             if isinstance(m, D.UtteranceEvent):
-                said[m.text] = now
+                said.setdefault(m.turn_id, now)
             elif isinstance(m, D.Interpretation):
-                interp_at.setdefault(m.turn, (m.utterance, now))
+                interp_at.setdefault(m.turn_id, now)
             elif isinstance(m, P.TaskPlan) and m.index == 0 and m.attempt == 0:
-                plan_at.setdefault(m.turn, now)
+                plan_at.setdefault(m.turn_id, now)
 
     pumps = [asyncio.ensure_future(pump(s)) for s in subs]
     try:
@@ -177,8 +177,8 @@ async def timed_script(bus, clock, lines, *, sim_now, task_timeout_s: float = 30
         for s_ in subs:
             s_.close()
     to_plan, to_interp = [], []
-    for turn, (text, t_int) in sorted(interp_at.items()):
-        t_utt = said.get(text)
+    for turn, t_int in sorted(interp_at.items(), key=lambda kv: kv[1]):
+        t_utt = said.get(turn)
         if t_utt is None:
             continue
         to_interp.append(t_int - t_utt)

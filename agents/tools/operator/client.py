@@ -12,7 +12,6 @@ import dataclasses
 import itertools
 import random
 import uuid
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import get_args
 
@@ -26,13 +25,14 @@ from bus_schemas import speech as S
 from bus_schemas._base import Header, Service, Topic
 from bus_schemas.keys import REGISTRY, SERVICES
 from agents.runtime.bus import Bus, Sample
+from agents.runtime.inbox import Inbox
+from agents.runtime.turns import follow_turn, mint_turn_id
 from bus_schemas.system import AGENT_STATUS, AgentStatus
 
 log = structlog.get_logger("hearth.operator")
 
 OPERATOR = "operator"
 BUTTONS: tuple[str, ...] = get_args(C.Button)
-REPORT_GRACE_S = 1.0  # s: after a turn's last task ends, how long to wait for the robot's spoken report
 REACTION_QUIET_S = 0.3  # s: a reaction burst (speech, event, record) ends after this long without more
 SETTLE_S = 0.3  # s: liveliness tokens from several processes arrive in bursts; quiet this long = all seen
 STATUS_WAIT_S = 2.5  # s: agents report system/status about once a second
@@ -63,59 +63,6 @@ def _check_user(user: str) -> str:
     return user
 
 
-class Inbox:
-    """Several subscriptions merged into one queue in arrival order (``async with``)."""
-
-    def __init__(self, bus: Bus, exprs: Sequence[Topic | str]):
-        self.bus, self.exprs = bus, tuple(exprs)
-        self._queue: asyncio.Queue[Sample] = asyncio.Queue()
-        self._subs: list = []
-        self._tasks: list[asyncio.Task] = []
-
-    async def _pump(self, sub) -> None:
-        while True:  # one bad delivery must not end the stream (the bus drops undecodable ones itself)
-            try:
-                sample = await sub.receive()
-            except StopAsyncIteration:
-                return
-            except Exception:
-                log.exception("operator.receive_failed", expr=sub.expr)
-                continue
-            self._queue.put_nowait(sample)
-
-    async def __aenter__(self) -> Inbox:
-        for expr in self.exprs:
-            sub = self.bus.subscribe(expr, maxsize=0)
-            self._subs.append(sub)
-            self._tasks.append(asyncio.ensure_future(self._pump(sub)))
-        await asyncio.sleep(0)  # park every pump on its subscription, so they wake in arrival order
-        return self
-
-    async def get(self, deadline: float) -> Sample | None:
-        """The next sample, or None once the loop time passes ``deadline``."""
-        remaining = deadline - asyncio.get_running_loop().time()
-        if remaining <= 0:
-            return None
-        if not self._queue.empty():
-            return self._queue.get_nowait()
-        if deadline == float("inf"):
-            return await self._queue.get()
-        try:
-            return await asyncio.wait_for(self._queue.get(), remaining)
-        except TimeoutError:
-            return None
-
-    def statistics(self) -> list[dict]:
-        return [s.statistics() for s in self._subs]
-
-    async def __aexit__(self, *exc) -> None:
-        for sub in self._subs:
-            sub.close()
-        for t in self._tasks:
-            t.cancel()
-        await asyncio.gather(*self._tasks, return_exceptions=True)
-
-
 def _now() -> float:
     return asyncio.get_running_loop().time()
 
@@ -137,69 +84,29 @@ class SayOutcome:
     tasks: tuple[P.TaskStatus, ...] = ()  # final status of each instruction, when followed
     complete: bool = True  # False when following stopped before the turn ended
     turn: D.TurnStatus | None = None  # how the turn ended (the dialogue's account), when followed
+    turn_id: str = ""  # the id this operator minted for the turn
 
 
 async def say(bus: Bus, text: str, *, timeout: float = 5.0, follow_s: float = 0.0,
               speaker: str = "user") -> SayOutcome:
     """Send ``text`` as the user's words and return the robot's interpretation and reply.
 
-    With ``follow_s > 0`` also wait (up to that long) for the turn to end — every instruction's
-    final status, or the dialogue's turn status, which also comes when the planner died and no
-    task report will — and for the robot's spoken report ("Done.", or why it failed).
+    With ``follow_s > 0`` also wait (up to that long) for the turn to end — the dialogue's turn
+    status, which comes also when the planner died and no task report will, and the spoken reports
+    it counts ("Done.", or why a task failed). Only this utterance's turn is followed: another
+    operator saying the same words at the same time gets its own turn.
     """
     text = " ".join(text.split())
     if not text:
         raise OperatorError("nothing to say: the utterance is empty")
-    exprs = [D.INTERPRETATION, D.REPLY] + ([P.TASK_STATUS, D.TURN_STATUS] if follow_s > 0 else [])
-    async with Inbox(bus, exprs) as inbox:
-        await _wait_heard(bus, D.UTTERANCE, "dialogue agent", timeout)
-        bus.publish(D.UTTERANCE, D.UtteranceEvent(header=operator_header(), text=text, speaker=speaker))
-        deadline = _now() + timeout
-        interp: D.Interpretation | None = None
-        replies: list[D.SpokenReply] = []
-        statuses: list[P.TaskStatus] = []
-        turns: list[D.TurnStatus] = []
-        answered = False
-        reports_before_end: int | None = None  # the turn's spoken reports when its last task ended
-        while True:
-            sample = await inbox.get(deadline)
-            if sample is None:
-                break
-            msg = sample.msg
-            if isinstance(msg, D.Interpretation) and interp is None and msg.utterance == text:
-                interp = msg
-            elif isinstance(msg, D.SpokenReply):
-                replies.append(msg)
-            elif isinstance(msg, P.TaskStatus) and msg.final:
-                statuses.append(msg)
-            elif isinstance(msg, D.TurnStatus):
-                turns.append(msg)
-            if interp is None:
-                continue
-            mine = [r for r in replies if r.turn == interp.turn]
-            if not answered and (not interp.reply or any(r.kind != "report" for r in mine)):
-                answered = True
-                if follow_s <= 0 or not D.runnable(interp.instructions) or interp.clarification is not None:
-                    break
-                deadline = _now() + follow_s
-            reports = sum(1 for r in mine if r.kind == "report")
-            if reports_before_end is None:
-                ended = any(t.turn == interp.turn for t in turns) or len(
-                    {s.index for s in statuses if s.turn == interp.turn}) >= len(D.runnable(interp.instructions))
-                if answered and ended:
-                    reports_before_end = reports
-                    deadline = min(deadline, _now() + REPORT_GRACE_S)
-            elif reports > reports_before_end:
-                break  # the robot's report on the ended turn ("Done.", or why the last task failed)
-    if interp is None:
+    await _wait_heard(bus, D.UTTERANCE, "dialogue agent", timeout)
+    event = D.UtteranceEvent(header=operator_header(), text=text, speaker=speaker, turn_id=mint_turn_id(OPERATOR))
+    turn = await follow_turn(bus, event, answer_timeout_s=timeout, follow_s=follow_s)
+    if turn.interpretation is None:
         raise NoAnswer(f"the dialogue agent heard {text!r} but did not answer within {timeout:g} s")
-    turn = interp.turn
-    mine = tuple(r for r in replies if r.turn == turn)
-    tasks = tuple(sorted((s for s in statuses if s.turn == turn), key=lambda s: s.index))
-    ended = next((t for t in turns if t.turn == turn), None)
-    complete = follow_s <= 0 or interp.clarification is not None or ended is not None or len(
-        {s.index for s in tasks}) >= len(D.runnable(interp.instructions))
-    return SayOutcome(text, interp, mine, tasks, complete, ended)
+    complete = follow_s <= 0 or turn.ended
+    return SayOutcome(text, turn.interpretation, tuple(turn.replies), tuple(sorted(turn.tasks.values(),
+                      key=lambda s: s.index)), complete, turn.status, turn.turn_id)
 
 
 # -- press -----------------------------------------------------------------------------------------

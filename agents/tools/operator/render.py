@@ -24,7 +24,7 @@ def say_text(out: SayOutcome) -> str:
     for t in out.tasks:
         lines.append(f"  task {t.index}: {t.status}" + (f" ({t.reason})" if t.reason else ""))
     lines += [f"robot: {r.text}" for r in out.replies if r.kind == "report"]
-    if out.turn is not None:
+    if out.turn is not None and out.turn.status != "answered":  # an answer alone is shown above
         lines.append(f"  turn: {out.turn.status}" + (f" ({out.turn.reason})" if out.turn.reason else ""))
     if not out.complete:
         lines.append("  (stopped following before the turn ended)")

@@ -123,7 +123,7 @@ def instruction_text(ins) -> str:
 
 
 def _interpretation(m) -> str:
-    parts = [f"turn={m.turn} {value_text(m.utterance)}"]
+    parts = [f"turn={m.turn_id or m.turn} {value_text(m.utterance)}"]
     parts += [f"[{instruction_text(i)}]" for i in m.instructions]
     if m.clarification is not None:
         c = m.clarification
@@ -138,14 +138,14 @@ def _plan(m) -> str:
     for s in m.steps:
         what = s.object_id or s.person_id or s.target or ""
         steps.append(f"{s.kind}" + (f"({len(s.path)} pts)" if s.path else "") + (f" {what}" if what else ""))
-    text = f"turn={m.turn} #{m.index} attempt={m.attempt} [{instruction_text(m.instruction)}] steps: {', '.join(steps)}"
+    text = f"turn={m.turn_id} #{m.index} attempt={m.attempt} [{instruction_text(m.instruction)}] steps: {', '.join(steps)}"
     if m.summary:
         text += f" {value_text(m.summary)}"
     return text + (f" field <{len(m.field_png)} B png>" if m.field_png else "")
 
 
 def _instructions(m) -> str:
-    return f"turn={m.turn} {value_text(m.utterance)} " + " ".join(f"[{instruction_text(i)}]" for i in m.instructions)
+    return f"turn={m.turn_id} {value_text(m.utterance)} " + " ".join(f"[{instruction_text(i)}]" for i in m.instructions)
 
 
 def _action_request(m) -> str:

@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 from bus_schemas._base import QoS, Topic
 from bus_schemas.keys import REGISTRY
-from agents.tools.operator.client import Inbox, OperatorError
+from agents.runtime.inbox import Inbox
+from agents.tools.operator.client import OperatorError
 from agents.runtime.bus import Bus, Sample
 from agents.runtime.keyexpr import KeyExprError, validate
 
