@@ -174,7 +174,7 @@ class CoachAgent(Agent):
     def _execute(self, a: Action, key: str, t0: float, base: int, user: str) -> None:
         if isinstance(a, Say):
             self.publish(SP.SAY, SP.SayRequest(utterance_id=base + a.utterance_id, text=a.text,
-                                               category=a.category, game=a.game))
+                                               category=a.category, game=a.game, count=a.count, asks=a.asks))
         elif isinstance(a, MirrorUser):
             self.publish(C.MIRROR, gesture_cmd(a))
         elif isinstance(a, (Demonstrate, RestArms)):

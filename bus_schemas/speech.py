@@ -7,16 +7,27 @@ boundaries of the audio.
 """
 from __future__ import annotations
 
+from typing import Literal
+
 from bus_schemas._base import Message, QoS, Topic
+
+# The buttons the words ask the listener to press: none; Yes when ready; Yes or No; Yes if fine or Break.
+Asks = Literal["", "yes", "yes_or_no", "yes_or_break"]
 
 
 class SayRequest(Message, frozen=True):
-    """Speak ``text``. Requests are spoken one after another in arrival order."""
+    """Speak ``text``. Requests are spoken one after another in arrival order.
+
+    Beside the words, what they are, for a listener that reacts to them (the simulated user): the
+    ``category``, the number a counting cue counts, and the press they ask for.
+    """
 
     utterance_id: int  # the sender's id, increasing (coach ``Say.utterance_id``)
     text: str
     category: str = ""  # praise, correction, empathy, relational, instruction, ...
     game: str | None = None  # game the utterance belongs to, None outside games
+    count: int = 0  # a counting cue ("Three!"): the number counted; 0 otherwise
+    asks: Asks = ""  # the press the words ask for ("Press Yes when you're ready": "yes")
 
 
 class SpeechState(Message, frozen=True):

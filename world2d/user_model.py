@@ -37,6 +37,7 @@ from dataclasses import dataclass, replace
 from bus_schemas.perception import ArmAngles
 from skills.coach.gestures import DOWN, LIBRARY, MEMORY_POOL, Gesture, clamp, matches
 from skills.coach.gestures import gesture as lookup
+from skills.coach.games.sequence import REPETITIONS as SEQUENCE_REPETITIONS
 from skills.coach.types import Action, Button, CoachError, Demonstrate, Say
 
 
@@ -281,7 +282,7 @@ class SimulatedUser:
             else:
                 self._k += 1
                 self._next_recall()
-        elif c == "count" and self.mode == "sequence" and s.text.startswith("Three"):
+        elif c == "count" and self.mode == "sequence" and s.count == SEQUENCE_REPETITIONS:
             self._phase = "wait"
         elif c == "prompt" and self.mode == "imitation":
             self._phase, self._phase_t = "holding", self.now + self._reaction()
@@ -298,11 +299,11 @@ class SimulatedUser:
                 self._aim(None, self.now + self._reaction())
                 self._fatigue_rest_min += 2.0
             self.mode, self._phase = "break", "wait"
-            if "Press Yes" in s.text or "press Yes" in s.text:  # a rest until she is ready
+            if s.asks == "yes":  # a rest until she is ready
                 if not any(b is Button.YES for _, b in self._presses):
                     self._press(Button.YES, self.rng.uniform(*p.rest_s) * self._factor())
         elif c == "check_in":  # "Are you all right?" / "press Yes to go on": a user who is fine says so
-            if "Are you all right" in s.text or "Press Yes" in s.text:
+            if s.asks in ("yes", "yes_or_break"):
                 self._press(Button.YES, self._reaction(1.5))
         elif c == "farewell":
             self.mode = "idle"

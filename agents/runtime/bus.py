@@ -43,11 +43,11 @@ def decoder_for(tp: type) -> msgspec.msgpack.Decoder:
 
 
 class Rejected(Exception):
-    """A payload that never reaches a handler: ``reason`` is "oversize" or "decode_error"."""
+    """A payload that never reaches a handler: ``code`` is "oversize" or "decode_error"."""
 
-    def __init__(self, reason: str, detail: str):
+    def __init__(self, code: str, detail: str):
         super().__init__(detail)
-        self.reason = reason
+        self.code = code
 
 
 def decode_checked(dec: msgspec.msgpack.Decoder, payload: bytes, limit: int) -> Any:
@@ -131,9 +131,9 @@ class BusStats:
 
     def reject(self, key: str, exc: Rejected, size: int, kind: str = "sample") -> None:
         """Count one rejected payload under its key and log it (at most once per key per interval)."""
-        counter = self.oversize if exc.reason == "oversize" else self.decode_errors
+        counter = self.oversize if exc.code == "oversize" else self.decode_errors
         counter[key] += 1
-        LIMITED_LOG.warning(f"bus.{exc.reason}", key, error=str(exc), size=size, kind=kind, count=counter[key])
+        LIMITED_LOG.warning(f"bus.{exc.code}", key, error=str(exc), size=size, kind=kind, count=counter[key])
 
 
 class Declaration:
@@ -263,7 +263,7 @@ class Subscription(Generic[T]):
                     return Sample(key, payload)
                 msg = decode_checked(decoder_for(topic.type), payload, max_bytes(topic.key))
         except Rejected as exc:
-            if exc.reason == "oversize":
+            if exc.code == "oversize":
                 self.oversize += 1
             else:
                 self.decode_errors += 1

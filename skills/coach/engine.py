@@ -139,8 +139,8 @@ class Context:
     def record(self, kind: str, **data: Any) -> None:
         self._out.append(Record(kind, self.now, data))
 
-    def say(self, text: str, category: str) -> None:
-        self.emit(self.voice.say(text, category))
+    def say(self, text: str, category: str, *, count: int = 0, asks: str = "") -> None:
+        self.emit(self.voice.say(text, category, count=count, asks=asks))
 
     def take(self, *wanted: Button) -> Button | None:
         """Consume the oldest pending press among ``wanted`` (others stay queued)."""

@@ -227,14 +227,15 @@ class Voice:
     def busy(self) -> bool:
         return self.speaker.busy(self.now)
 
-    def say(self, text: str, category: str, record: bool | None = None) -> list[Action]:
+    def say(self, text: str, category: str, record: bool | None = None, *, count: int = 0,
+            asks: str = "") -> list[Action]:
         if text == self.last_text:  # never the same words back-to-back
             text = self._vary(text)
         self.last_text = text
         self.said[text] += 1
         self.log.append(text)
         uid = self.speaker.said(self.now, text)
-        out: list[Action] = [Say(text, category, uid, self.game)]
+        out: list[Action] = [Say(text, category, uid, self.game, count, asks)]
         if record if record is not None else category in P.FEEDBACK_CATEGORIES:
             out.append(Record("feedback", self.now, {"game": self.game, "category": category, "text": text}))
         return out

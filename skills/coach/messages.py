@@ -40,7 +40,7 @@ def to_action(msg: C.GestureCmd) -> Action | None:
 
 def heard_say(msg: SP.SayRequest) -> Say:
     """What a user hears once the utterance has been spoken."""
-    return Say(msg.text, msg.category, msg.utterance_id, msg.game)
+    return Say(msg.text, msg.category, msg.utterance_id, msg.game, msg.count, msg.asks)
 
 
 def history_from_reply(reply: HistoryResult) -> History:

@@ -371,7 +371,7 @@ class Session:
         ctx.emit(RestArms())
         long = requested_by in ("button", "check_in")
         bank = {"offer": P.BREAK_START, "unanswered": P.BREAK_UNANSWERED}.get(requested_by, P.BREAK_BUTTON)
-        ctx.say(ctx.voice.picker.pick(bank), "break_start")
+        ctx.say(ctx.voice.picker.pick(bank), "break_start", asks="yes" if bank is P.BREAK_BUTTON else "")
         yield SPEECH
         start = ctx.now
         ctx.clear_buttons(Button.YES)
@@ -379,7 +379,7 @@ class Session:
         while not long and ctx.now < start + t.break_s - 1e-6:
             if ctx.break_pressed:  # asked for more rest: until she is ready
                 ctx.break_pressed, long = False, True
-                ctx.say(ctx.voice.picker.pick(P.BREAK_BUTTON), "break_start")
+                ctx.say(ctx.voice.picker.pick(P.BREAK_BUTTON), "break_start", asks="yes")
                 yield SPEECH
                 ctx.clear_buttons(Button.YES)
                 break
@@ -391,7 +391,7 @@ class Session:
                     break
                 if ctx.now - reminded >= BREAK_REMIND_S and not ctx.voice.busy():
                     reminded = ctx.now
-                    ctx.say(ctx.voice.picker.pick(P.BREAK_WAITING), "break_start")
+                    ctx.say(ctx.voice.picker.pick(P.BREAK_WAITING), "break_start", asks="yes")
                 yield FRAME
         ctx.record("break", requested_by=requested_by, duration_s=ctx.now - start)
         ctx.say(ctx.voice.picker.pick(P.BREAK_END), "break_end")
@@ -423,7 +423,7 @@ class Session:
         ctx.record("check_in", still_s=still, game=game)
         ctx.clear_buttons(Button.YES, Button.NO)
         ctx.break_pressed = False
-        ctx.say(P.CHECK_IN, "check_in")
+        ctx.say(P.CHECK_IN, "check_in", asks="yes_or_break")
         yield SPEECH
         asked = ctx.now
         answer = None
@@ -459,7 +459,7 @@ class Session:
         raised = ctx.now
         ctx.emit(Alert(reason, ctx.now, round(still, 2)))
         ctx.record("alert", reason=reason, still_s=still)
-        ctx.say(ctx.voice.picker.pick(P.ALERT_PAUSE), "check_in")
+        ctx.say(ctx.voice.picker.pick(P.ALERT_PAUSE), "check_in", asks="yes")
         yield SPEECH
         ctx.clear_buttons(Button.YES, Button.NO)
         ctx.break_pressed = False
@@ -474,7 +474,7 @@ class Session:
                 break
             if ctx.now - reminded >= ALERT_REMIND_S and not ctx.voice.busy():
                 reminded = ctx.now
-                ctx.say(ctx.voice.picker.pick(P.ALERT_WAITING), "check_in")
+                ctx.say(ctx.voice.picker.pick(P.ALERT_WAITING), "check_in", asks="yes")
             yield Until(ctx.now + 0.25)
 
     def _button_break(self) -> None:

@@ -79,12 +79,16 @@ class Action:
 @dataclass(frozen=True, slots=True)
 class Say(Action):
     """Speak ``text``. ``category`` is one of ``phrases.CATEGORIES``; ``game`` is the game the
-    utterance belongs to (``None`` outside games). Ids increase by one per utterance."""
+    utterance belongs to (``None`` outside games). Ids increase by one per utterance. ``count`` is
+    the number a counting cue counts (0 otherwise) and ``asks`` the press the words ask for
+    (``bus_schemas.speech.Asks``), so a listener need not read the words to react."""
 
     text: str
     category: str
     utterance_id: int
     game: str | None = None
+    count: int = 0
+    asks: str = ""
 
 
 @dataclass(frozen=True, slots=True)

@@ -37,11 +37,11 @@ def test_deep_nesting_raises_recursion_error_in_msgspec_and_the_bus_turns_it_int
         msgspec.msgpack.Decoder(D.UtteranceEvent).decode(payload)
     with pytest.raises(Rejected) as rejected:
         decode_checked(decoder_for(D.UtteranceEvent), payload, max_bytes("dialogue/utterance"))
-    assert rejected.value.reason == "decode_error" and "RecursionError" in str(rejected.value)
+    assert rejected.value.code == "decode_error" and "RecursionError" in str(rejected.value)
     with pytest.raises(Rejected) as big:
         decode_checked(decoder_for(D.UtteranceEvent), b"\x00" * (max_bytes("dialogue/utterance") + 1),
                        max_bytes("dialogue/utterance"))
-    assert big.value.reason == "oversize"
+    assert big.value.code == "oversize"
 
 
 class Listener(Agent):

@@ -147,7 +147,7 @@ class Memory(Game):
             self.intervals.append(ctx.now - t_prev)
             t_prev, reminders = ctx.now, 0
             if correct:
-                ctx.say(P.count_word(k) + "!", "count")
+                ctx.say(P.count_word(k) + "!", "count", count=k)
                 k += 1
                 if k <= shown:
                     self.current = {"game": MEMORY, "gesture": seq[k - 1].name, "position": k, "t_start": t_prev}

@@ -73,7 +73,7 @@ class Sequence(Game):
                     break
                 self.reps_done = rep
                 ctx.record("sequence_pair", rep=rep)
-                ctx.say(P.count_word(rep) + "!", "count")
+                ctx.say(P.count_word(rep) + "!", "count", count=rep)
                 left = 2 * (REPETITIONS - rep)
                 if rep < REPETITIONS and self.time_up and left * GESTURE_ESTIMATE_S * ctx.pace() > FINISH_WITHIN_S:
                     outcome = "out_of_time"  # stop after a count rather than overrun the segment
