@@ -23,6 +23,7 @@ import cv2
 import msgspec
 import numpy as np
 
+from bus_schemas import action as A
 from bus_schemas import planning as P
 from bus_schemas import world as W
 from bus_schemas.dialogue import Instruction
@@ -117,8 +118,8 @@ class PlanningAgent(Agent):
         self._state = msg
         self._state_changed.set()
 
-    @on(P.ACTION_RESULT)
-    async def on_action_result(self, msg: P.ActionResult) -> None:
+    @on(A.RESULT)
+    async def on_action_result(self, msg: A.ActionResult) -> None:
         fut = self._results.pop(msg.request_id, None)
         if fut is not None and not fut.done():
             fut.set_result(msg)
@@ -152,7 +153,7 @@ class PlanningAgent(Agent):
                 if not ev.alive:
                     for rid, fut in list(self._results.items()):
                         if not fut.done():
-                            fut.set_result(P.ActionResult(request_id=rid, ok=False, code="failed",
+                            fut.set_result(A.ActionResult(request_id=rid, ok=False, code="failed",
                                                           reason=BODY_LOST))
                     self._results.clear()
 
@@ -360,7 +361,7 @@ class PlanningAgent(Agent):
             except TimeoutError:
                 return
 
-    async def _do(self, step: P.PlanStep) -> P.ActionResult:
+    async def _do(self, step: P.PlanStep) -> A.ActionResult:
         rid = uuid.uuid4().hex
         fut = asyncio.get_running_loop().create_future()
         self._results[rid] = fut
@@ -369,7 +370,7 @@ class PlanningAgent(Agent):
             return await asyncio.wait_for(fut, self.config.step_timeout_s)
         except TimeoutError:
             self._results.pop(rid, None)
-            return P.ActionResult(request_id=rid, ok=False, code="failed", reason="my body did not answer in time")
+            return A.ActionResult(request_id=rid, ok=False, code="failed", reason="my body did not answer in time")
         except asyncio.CancelledError:  # the action agent hears the same CancelRequest and stops
             self._results.pop(rid, None)
             raise

@@ -11,6 +11,7 @@ import math
 import msgspec
 import numpy as np
 
+from bus_schemas import action as A
 from bus_schemas import world as W
 from bus_schemas.perception import ArmAngles
 from agents.runtime.agent import Agent, on
@@ -72,15 +73,15 @@ class WorldAgent(Agent):
         self._camera = None
         self._frame_seq = 0
 
-    @on(W.DRIVE)
-    async def on_drive(self, msg: W.VelocityCmd) -> None:
+    @on(A.DRIVE)
+    async def on_drive(self, msg: A.VelocityCmd) -> None:
         if not (math.isfinite(msg.v) and math.isfinite(msg.omega)):
             raise ValueError(f"non-finite drive command {msg}")
         self._cmd = (msg.v, msg.omega)
         self._cmd_until = self.clock.now() + self.config.drive_timeout_s
 
-    @on(W.GRIPPER)
-    async def on_gripper(self, msg: W.GripperCmd) -> None:
+    @on(A.GRIPPER)
+    async def on_gripper(self, msg: A.GripperCmd) -> None:
         w = self.world
         if msg.action == "pick":
             res = w.pick_up(msg.object_id)
@@ -96,8 +97,8 @@ class WorldAgent(Agent):
         self.publish(W.GRIPPER_RESULT, W.GripperResult(request_id=msg.request_id, ok=res.ok, reason=reason,
                                                        object_id=res.object_id, on=res.on, in_=res.in_))
 
-    @on(W.ARMS)
-    async def on_arms(self, msg: W.ArmCmd) -> None:
+    @on(A.ARMS)
+    async def on_arms(self, msg: A.ArmCmd) -> None:
         targets = {}
         for side, arm in (("left", msg.left), ("right", msg.right)):
             if arm is not None:
@@ -105,8 +106,8 @@ class WorldAgent(Agent):
                 targets[f"{side}_elbow"] = arm.elbow_deg
         self.world.set_joint_targets(targets)
 
-    @on(W.FACE)
-    async def on_face(self, msg: W.FaceCmd) -> None:
+    @on(A.FACE)
+    async def on_face(self, msg: A.FaceCmd) -> None:
         targets = {}
         if msg.mouth_open is not None:
             targets["mouth"] = 1.0 if msg.mouth_open else 0.0

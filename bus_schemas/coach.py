@@ -93,9 +93,3 @@ EXPRESSION = Topic("coach", "expression", ExpressionCmd, QoS.COMMAND, "praise / 
 SESSION = Topic("coach", "session", SessionEvent, QoS.EVENT, "session and game events; summary at the end")
 START_SESSION = Topic("coach", "start_session", StartSessionCmd, QoS.COMMAND, "start a session (operator, demo)")
 ALERT = Topic("coach", "alert", AlertEvent, QoS.EVENT, "the user needs a person: an unanswered safety check-in")
-
-# -- the virtual embodiment (ch. 6): the action agent draws the on-screen Bandit -----------------
-from bus_schemas.world import CameraFrame as _Frame  # noqa: E402  (one frame type for every camera/screen)
-
-ROBOT_VIEW = Topic("action", "robot_view", _Frame, QoS.STATE,
-                   "the virtual Bandit on screen (ch. 6): mono8 frames, redrawn when its pose or face changes")

@@ -15,9 +15,6 @@ Status = Literal["planned", "running", "succeeded", "failed", "canceled"]
 # reachable, not held, nowhere to put it); ``blocked`` no way around what blocks the path;
 # ``body_failed`` the body failed a step, did not answer or died. "" on reports that are not final.
 TaskCause = Literal["", "done", "stopped", "earlier_failed", "cannot_plan", "blocked", "body_failed"]
-# How one body step ended: ``ok``; ``blocked`` by something not in the map (replan around
-# ``blocked_by``); ``canceled``/``superseded`` by a cancel or a newer request; ``failed`` otherwise.
-ActionCode = Literal["ok", "blocked", "canceled", "superseded", "failed"]
 
 
 class InstructionSequence(Message, frozen=True):
@@ -70,18 +67,8 @@ class ActionRequest(Message, frozen=True):
     step: PlanStep
 
 
-class ActionResult(Message, frozen=True):
-    request_id: str
-    ok: bool
-    code: ActionCode = "ok"
-    reason: str = ""  # for people and logs; code says what happened
-    blocked_by: tuple[tuple[float, float, float], ...] = ()  # (x, y, radius) of unmapped obstacles
-    path: tuple[tuple[float, float], ...] = ()  # what the body actually drove
-
-
 INSTRUCTIONS = Topic("dialogue", "instructions", InstructionSequence, QoS.COMMAND)
 CANCEL = Topic("dialogue", "cancel", CancelRequest, QoS.COMMAND)
 PLAN = Topic("planning", "plan", TaskPlan, QoS.EVENT)
 TASK_STATUS = Topic("planning", "status", TaskStatus, QoS.EVENT)
 ACTION_REQUEST = Topic("planning", "action_request", ActionRequest, QoS.COMMAND)
-ACTION_RESULT = Topic("action", "result", ActionResult, QoS.EVENT)

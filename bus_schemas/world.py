@@ -1,4 +1,5 @@
-"""World messages: the simulated home's state, sensors and clock (published by ``world``).
+"""World messages: the simulated home's state, sensors and clock (published by ``world``; the body
+commands it obeys are ``bus_schemas.action``).
 
 World frame: metres, x east, y north, counter-clockwise radians (DESIGN.md "Map format").
 """
@@ -67,23 +68,6 @@ class CameraFrame(Message, frozen=True):
     frame_seq: int = 0
 
 
-class VelocityCmd(Message, frozen=True):
-    """Differential-drive command for the Pioneer base (robot frame)."""
-
-    v: float  # m/s forward
-    omega: float  # rad/s counter-clockwise
-
-
-class GripperCmd(Message, frozen=True):
-    """Pick an object, place what is held at a point, or hand it to a person."""
-
-    request_id: str
-    action: str  # "pick" | "place" | "handover"
-    object_id: str | None = None
-    point: tuple[float, float] | None = None  # m, world frame, for "place"
-    person_id: str | None = None  # for "handover"
-
-
 class GripperResult(Message, frozen=True):
     request_id: str
     ok: bool
@@ -91,21 +75,6 @@ class GripperResult(Message, frozen=True):
     object_id: str | None = None
     on: str | None = None  # where a placed object ended up
     in_: str | None = msgspec.field(default=None, name="in")
-
-
-class ArmCmd(Message, frozen=True):
-    """Bandit arm targets (the coach's demonstrations, imitation); reached with limited speed."""
-
-    left: ArmAngles | None = None
-    right: ArmAngles | None = None
-    duration_s: float = 1.0  # s, time to reach the target
-
-
-class FaceCmd(Message, frozen=True):
-    mouth_open: bool | None = None
-    eyebrows: float | None = None  # -1 (frown) .. +1 (raised)
-    neck_pan: float | None = None  # rad
-    neck_tilt: float | None = None  # rad
 
 
 class UserArmsCmd(Message, frozen=True):
@@ -125,8 +94,4 @@ LASER = Topic("world", "laser", LaserScan, QoS.STATE, "laser scan, 10 Hz")
 CAMERA = Topic("world", "camera", CameraFrame, QoS.STATE, "coach camera frames")
 CLOCK = Topic("world", "clock", Clock, QoS.STATE, "simulation time")
 GRIPPER_RESULT = Topic("world", "gripper_result", GripperResult, QoS.EVENT)
-DRIVE = Topic("action", "drive", VelocityCmd, QoS.COMMAND, "base velocity command")
-GRIPPER = Topic("action", "gripper", GripperCmd, QoS.COMMAND)
-ARMS = Topic("action", "arms", ArmCmd, QoS.COMMAND, "Bandit arm targets")
-FACE = Topic("action", "face", FaceCmd, QoS.COMMAND, "Bandit face: mouth, eyebrows, neck")
 USER_ARMS = Topic("user_sim", "arms", UserArmsCmd, QoS.STATE, "simulated user's arm angles")

@@ -15,7 +15,7 @@ import math
 import msgspec
 import numpy as np
 
-from bus_schemas import coach as C
+from bus_schemas import action as A
 from bus_schemas import planning as P
 from bus_schemas import world as W
 from agents.action.coach_body import CoachBody
@@ -40,7 +40,7 @@ class ActionConfig(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
 
 class ActionAgent(CoachBody, Agent):
     name = "action"
-    publishes = (W.DRIVE, W.GRIPPER, P.ACTION_RESULT, W.ARMS, W.FACE, C.ROBOT_VIEW)
+    publishes = (A.DRIVE, A.GRIPPER, A.RESULT, A.ARMS, A.FACE, A.ROBOT_VIEW)
     Config = ActionConfig
 
     def __init__(self, bus, clock=None, config: ActionConfig | None = None):
@@ -102,9 +102,9 @@ class ActionAgent(CoachBody, Agent):
 
     # -- execution ---------------------------------------------------------------------------
     def _stop(self) -> None:
-        self.publish(W.DRIVE, W.VelocityCmd(v=0.0, omega=0.0))
+        self.publish(A.DRIVE, A.VelocityCmd(v=0.0, omega=0.0))
 
-    def _result(self, req: P.ActionRequest, ok: bool, reason: str = "", *, code: P.ActionCode | None = None,
+    def _result(self, req: P.ActionRequest, ok: bool, reason: str = "", *, code: A.ActionCode | None = None,
                 **kw) -> None:
         if req.request_id in self._answered:
             return
@@ -112,7 +112,7 @@ class ActionAgent(CoachBody, Agent):
             self._answered.clear()
         self._answered.add(req.request_id)
         code = code or ("ok" if ok else "failed")
-        self.publish(P.ACTION_RESULT, P.ActionResult(request_id=req.request_id, ok=ok, code=code, reason=reason,
+        self.publish(A.RESULT, A.ActionResult(request_id=req.request_id, ok=ok, code=code, reason=reason,
                                                      **kw))
 
     async def _execute(self, req: P.ActionRequest) -> None:
@@ -183,7 +183,7 @@ class ActionAgent(CoachBody, Agent):
                 self._stop()
                 self._result(req, False, "I could not get there in time.", path=tuple(driven))
                 return
-            self.publish(W.DRIVE, W.VelocityCmd(v=v, omega=w))
+            self.publish(A.DRIVE, A.VelocityCmd(v=v, omega=w))
             await self.clock.sleep(dt)
 
     async def _turn(self, req: P.ActionRequest) -> None:
@@ -207,14 +207,14 @@ class ActionAgent(CoachBody, Agent):
             w = max(-1.5, min(1.5, 2.0 * err))
             if abs(w) < 0.2:
                 w = math.copysign(0.2, w)
-            self.publish(W.DRIVE, W.VelocityCmd(v=0.0, omega=w))
+            self.publish(A.DRIVE, A.VelocityCmd(v=0.0, omega=w))
             await self.clock.sleep(dt)
 
     async def _gripper(self, req: P.ActionRequest) -> None:
         step = req.step
         fut = asyncio.get_running_loop().create_future()
         self._grip[req.request_id] = fut
-        self.publish(W.GRIPPER, W.GripperCmd(request_id=req.request_id, action=step.kind,
+        self.publish(A.GRIPPER, A.GripperCmd(request_id=req.request_id, action=step.kind,
                                              object_id=step.object_id, point=step.point,
                                              person_id=step.person_id))
         try:

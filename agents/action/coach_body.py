@@ -15,6 +15,7 @@ timing (``speech/mouth``). With ``embodiment``:
 """
 from __future__ import annotations
 
+from bus_schemas import action as A
 from bus_schemas import coach as C
 from bus_schemas import speech as SP
 from bus_schemas import world as W
@@ -25,12 +26,12 @@ EYEBROWS = {"happy": 1.0, "concerned": -0.5, "neutral": 0.0}  # IMPL: seed-coach
 
 def arm_cmd(msg: C.GestureCmd):
     """The physical body's arm command for a coach gesture (for the ``action`` agent)."""
-    return W.ArmCmd(left=msg.robot_left, right=msg.robot_right, duration_s=msg.duration_s)
+    return A.ArmCmd(left=msg.robot_left, right=msg.robot_right, duration_s=msg.duration_s)
 
 
 def face_cmd(msg: C.ExpressionCmd):
     """The physical body's face command for a coach expression (eyebrows up with praise)."""
-    return W.FaceCmd(eyebrows=EYEBROWS.get(msg.expression, 0.0))
+    return A.FaceCmd(eyebrows=EYEBROWS.get(msg.expression, 0.0))
 
 
 EMBODIMENTS = ("physical", "virtual")
@@ -73,7 +74,7 @@ class CoachBody:
             self._torso.set_targets({"eyebrows": EYEBROWS.get(msg.expression, 0.0)})
         else:
             self.body_commands += 1
-            self.publish(W.FACE, face_cmd(msg))
+            self.publish(A.FACE, face_cmd(msg))
 
     @on(SP.MOUTH)
     async def on_mouth(self, msg: SP.MouthCmd) -> None:
@@ -81,13 +82,13 @@ class CoachBody:
             self._torso.set_targets({"mouth": 1.0 if msg.open else 0.0})
         else:
             self.body_commands += 1
-            self.publish(W.FACE, W.FaceCmd(mouth_open=msg.open))
+            self.publish(A.FACE, A.FaceCmd(mouth_open=msg.open))
 
     def _arms(self, msg: C.GestureCmd) -> None:
         cmd = arm_cmd(msg)
         if self._torso is None:
             self.body_commands += 1
-            self.publish(W.ARMS, cmd)
+            self.publish(A.ARMS, cmd)
             return
         targets = {}
         for side, arm in (("left", cmd.left), ("right", cmd.right)):
@@ -114,5 +115,5 @@ class CoachBody:
             return
         self.view_frames += 1
         h, w = image.shape
-        self.publish(C.ROBOT_VIEW, W.CameraFrame(width=w, height=h, encoding="mono8", data=image.tobytes(),
+        self.publish(A.ROBOT_VIEW, W.CameraFrame(width=w, height=h, encoding="mono8", data=image.tobytes(),
                                                  frame_seq=self.view_frames))

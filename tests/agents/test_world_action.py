@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import math
 
+from bus_schemas import action as A
 from bus_schemas import planning as P
-from bus_schemas import world as W
 from agents.action import ActionAgent
 from agents.runtime.clock import run_virtual
 from agents.runtime.harness import Harness
@@ -21,7 +21,7 @@ def run_steps(steps, *, start=None, timeout_s=120.0):
             for i, step in enumerate(steps):
                 req = P.ActionRequest(request_id=f"r{i}", step=step)
                 h.publish(P.ACTION_REQUEST, req)
-                res = await h.wait_for(P.ACTION_RESULT, lambda m, r=req: m.request_id == r.request_id,
+                res = await h.wait_for(A.RESULT, lambda m, r=req: m.request_id == r.request_id,
                                        timeout_s=timeout_s)
                 results.append(res)
             return results, world.world.snapshot(), clock.now()

@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from bus_schemas import action as A
 from bus_schemas import coach as C
 from bus_schemas import speech as SP
 from bus_schemas import world as W
@@ -38,20 +39,20 @@ def run(embodiment: str, home: str):
 
 def test_physical_demonstrations_drive_the_bandit_joints_in_the_world(home):
     out, joints, action = run("physical", home)
-    assert out[W.ARMS.key][0].right == ArmAngles(180, 0) and out[W.ARMS.key][0].left == ArmAngles(0, 0)
+    assert out[A.ARMS.key][0].right == ArmAngles(180, 0) and out[A.ARMS.key][0].left == ArmAngles(0, 0)
     assert joints["right_shoulder"] == pytest.approx(180.0) and joints["left_shoulder"] == pytest.approx(0.0)
     assert joints["eyebrows"] == pytest.approx(1.0) and joints["mouth"] == pytest.approx(1.0)
     states = out[W.WORLD_STATE.key]
     moving = [s.robot.right_arm.shoulder_deg for s in states if 0 < s.robot.right_arm.shoulder_deg < 180]
     assert moving, "the arm travels at its joint speed limit, not in one jump"
-    assert C.ROBOT_VIEW.key not in out and action.view_frames == 0
+    assert A.ROBOT_VIEW.key not in out and action.view_frames == 0
 
 
 def test_the_virtual_embodiment_draws_frames_and_leaves_the_physical_body_still(home):
     out, joints, action = run("virtual", home)
-    assert W.ARMS.key not in out and W.FACE.key not in out
+    assert A.ARMS.key not in out and A.FACE.key not in out
     assert all(v == pytest.approx(0.0) for k, v in joints.items() if not k.endswith("gripper"))
-    frames = out[C.ROBOT_VIEW.key]
+    frames = out[A.ROBOT_VIEW.key]
     assert len(frames) == action.view_frames >= 10, "redrawn while the arm moves"
     assert len(frames) < 3.0 * 10, "and not when nothing changes"
     last = np.frombuffer(frames[-1].data, np.uint8).reshape(frames[-1].height, frames[-1].width)

@@ -10,10 +10,11 @@ import signal
 
 import pytest
 
-from bus_schemas import system, world
+from bus_schemas import action as A
+from bus_schemas import system
 from bus_schemas._base import Header
 from bus_schemas.system import Ping
-from bus_schemas.world import VelocityCmd
+from bus_schemas.action import VelocityCmd
 from agents.runtime.agent import Agent, on
 from agents.runtime.runner import Runner
 from agents.runtime.zenoh_bus import ZenohBus, zenoh_config
@@ -36,7 +37,7 @@ class DriveReceiver(Agent):
         self.done = asyncio.Event()
         self.last_seq = 0
 
-    @on(world.DRIVE)
+    @on(A.DRIVE)
     async def on_drive(self, cmd: VelocityCmd) -> None:
         self.executed.append((cmd.header.source, cmd.header.seq))
         if cmd.header.seq >= self.last_seq:
@@ -70,7 +71,7 @@ async def test_router_restart_resumes_traffic_within_2s_and_commands_run_once(ch
     try:
         async with Runner(robot) as runner:
             await runner.start(receiver)
-            arrivals = robot.subscribe(world.DRIVE)
+            arrivals = robot.subscribe(A.DRIVE)
             watch = probe.watch_liveliness("*")
             pongs = probe.subscribe(system.PONG)
             await wait_alive(watch, "echo", True, timeout=15)
@@ -78,9 +79,9 @@ async def test_router_restart_resumes_traffic_within_2s_and_commands_run_once(ch
             probe.publish(system.PING, Ping(n=0))
             await asyncio.wait_for(pongs.receive(), 5)
 
-            assert await sender.wait_for_matching(world.DRIVE, timeout=5)
+            assert await sender.wait_for_matching(A.DRIVE, timeout=5)
             for seq in range(1, 6):
-                sender.publish(world.DRIVE, drive(seq))
+                sender.publish(A.DRIVE, drive(seq))
             await until_executed(receiver, 5)
 
             loop = asyncio.get_running_loop()
@@ -89,7 +90,7 @@ async def test_router_restart_resumes_traffic_within_2s_and_commands_run_once(ch
             await wait_alive(watch, "echo", False, timeout=5)  # the session noticed the router's death
             t_lost = loop.time()
             for seq in range(6, 11):  # published during the outage
-                sender.publish(world.DRIVE, drive(seq))
+                sender.publish(A.DRIVE, drive(seq))
             # reap the old router first: a dying process may still hold its listening socket for a
             # moment after its connections closed, and a probe would mistake it for the new one
             await asyncio.to_thread(router.wait, 5)
@@ -115,9 +116,9 @@ async def test_router_restart_resumes_traffic_within_2s_and_commands_run_once(ch
             assert resumed_s < 2.0
 
             # the sender re-sends everything since the last command it knows was executed (here: all)
-            assert await sender.wait_for_matching(world.DRIVE, timeout=5)
+            assert await sender.wait_for_matching(A.DRIVE, timeout=5)
             for seq in range(1, 12):
-                sender.publish(world.DRIVE, drive(seq))
+                sender.publish(A.DRIVE, drive(seq))
             await until_executed(receiver, 11)
             while True:  # every arrival, in order, up to the last command sent (seq 11)
                 seq = (await asyncio.wait_for(arrivals.receive(), 5)).msg.header.seq

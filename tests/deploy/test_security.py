@@ -12,11 +12,12 @@ import re
 import pytest
 import zenoh
 
-from bus_schemas import coach, dialogue, world
+from bus_schemas import action as A
+from bus_schemas import coach, dialogue
 from bus_schemas.coach import ButtonEvent
 from bus_schemas.perception import ArmAngles
 from bus_schemas.dialogue import UtteranceEvent
-from bus_schemas.world import ArmCmd, VelocityCmd
+from bus_schemas.action import ArmCmd, VelocityCmd
 from agents.tools.deploy.secrets import make_secrets
 from agents.runtime.zenoh_bus import ConnectRefused, ZenohBus, zenoh_config
 
@@ -79,16 +80,16 @@ async def test_connections_without_valid_credentials_are_refused_and_told_why(se
 async def test_peer_without_credentials_delivers_nothing(secured, tmp_path):
     dep, endpoint, bus = secured
     robot = bus("agent")
-    drives = robot.subscribe(world.DRIVE)
+    drives = robot.subscribe(A.DRIVE)
     utterances = robot.subscribe(dialogue.UTTERANCE)
     # a peer does not fail at open (it keeps retrying in the background), but the router never
     # admits it: TLS with the right CA, no user/password
     stranger_cfg = tmp_path / "stranger.json5"
     stranger_cfg.write_text('{ transport: { link: { tls: { root_ca_certificate: "%s" } } } }' % dep.tls.ca_certificate)
     stranger = bus(None, mode="peer", config=str(stranger_cfg))
-    assert not await stranger.wait_for_matching(world.DRIVE, timeout=1.0)  # no remote subscriber is visible
+    assert not await stranger.wait_for_matching(A.DRIVE, timeout=1.0)  # no remote subscriber is visible
     for i in range(10):
-        stranger.publish(world.DRIVE, VelocityCmd(v=1.0, omega=0.0))
+        stranger.publish(A.DRIVE, VelocityCmd(v=1.0, omega=0.0))
     # positive control on the same robot session: a legitimate agent's command does arrive
     controller = bus("agent")
     assert await controller.wait_for_matching(dialogue.UTTERANCE, timeout=5)
@@ -101,8 +102,8 @@ async def test_peer_without_credentials_delivers_nothing(secured, tmp_path):
 async def test_operator_cannot_drive_or_move_arms_but_can_say_press_and_read(secured):
     dep, endpoint, bus = secured
     robot = bus("agent")
-    drives = robot.subscribe(world.DRIVE)
-    arms = robot.subscribe(world.ARMS)
+    drives = robot.subscribe(A.DRIVE)
+    arms = robot.subscribe(A.ARMS)
     utterances = robot.subscribe(dialogue.UTTERANCE)
     buttons = robot.subscribe(coach.BUTTON)
     starts = robot.subscribe(coach.START_SESSION)
@@ -112,10 +113,10 @@ async def test_operator_cannot_drive_or_move_arms_but_can_say_press_and_read(sec
     try:
         assert await operator.wait_for_matching(dialogue.UTTERANCE, timeout=5)
         # the drive topic has a subscriber on the robot, and the operator is allowed to know it
-        assert await operator.wait_for_matching(world.DRIVE, timeout=5)
+        assert await operator.wait_for_matching(A.DRIVE, timeout=5)
         for _ in range(5):
-            operator.publish(world.DRIVE, VelocityCmd(v=0.5, omega=0.3))
-            operator.publish(world.ARMS, ArmCmd(left=ArmAngles(shoulder_deg=90.0, elbow_deg=0.0)))
+            operator.publish(A.DRIVE, VelocityCmd(v=0.5, omega=0.3))
+            operator.publish(A.ARMS, ArmCmd(left=ArmAngles(shoulder_deg=90.0, elbow_deg=0.0)))
         # zenoh keeps one publisher session's samples in order on the link: once the utterance sent
         # after the commands has arrived, the commands would have arrived before it had they passed
         operator.publish(dialogue.UTTERANCE, UtteranceEvent(text="bring me the cup", speaker="operator"))
@@ -130,8 +131,8 @@ async def test_operator_cannot_drive_or_move_arms_but_can_say_press_and_read(sec
 
         # the agents' identity may drive: same subscriber, same router
         brain = bus("agent")
-        assert await brain.wait_for_matching(world.DRIVE, timeout=5)
-        brain.publish(world.DRIVE, VelocityCmd(v=0.2, omega=0.0))
+        assert await brain.wait_for_matching(A.DRIVE, timeout=5)
+        brain.publish(A.DRIVE, VelocityCmd(v=0.2, omega=0.0))
         assert (await asyncio.wait_for(drives.receive(), 5)).msg.v == 0.2
 
         # the operator reads events and sees who is alive

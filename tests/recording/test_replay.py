@@ -6,6 +6,7 @@ import asyncio
 import pytest
 
 import agents.systems.registry
+from bus_schemas import action as A
 from bus_schemas import system
 from bus_schemas.system import Ping
 from agents.tools.recording import Recording, compare_messages, compare_replay, diff, replay
@@ -225,9 +226,8 @@ def test_compare_runs_the_services_an_agent_needs_beside_it(tmp_path, home, monk
 
 def test_new_epochs_let_a_running_agent_take_the_same_commands_again(tmp_path, home):
     """Commands are run once per (sender, epoch, seq): a second replay needs fresh epochs."""
-    from bus_schemas import world
     from bus_schemas._base import Header
-    from bus_schemas.world import VelocityCmd
+    from bus_schemas.action import VelocityCmd
     from agents.tools.recording import record_bus
     from agents.runtime.runner import Runner
 
@@ -237,7 +237,7 @@ def test_new_epochs_let_a_running_agent_take_the_same_commands_again(tmp_path, h
         bus = MemoryBus(home)
         async with record_bus(bus, path, clock):
             for seq in (1, 2, 3):
-                bus.publish(world.DRIVE, VelocityCmd(v=0.1 * seq, omega=0.0,
+                bus.publish(A.DRIVE, VelocityCmd(v=0.1 * seq, omega=0.0,
                                                      header=Header(stamp=clock.now(), source="planner", seq=seq, epoch=7)))
                 await clock.sleep(0.1)
         await bus.close()
@@ -250,7 +250,7 @@ def test_new_epochs_let_a_running_agent_take_the_same_commands_again(tmp_path, h
         async def setup(self) -> None:
             self.got = []
 
-        @on(world.DRIVE)
+        @on(A.DRIVE)
         async def drive(self, msg: VelocityCmd) -> None:
             self.got.append(msg.v)
 

@@ -8,6 +8,7 @@ import random
 
 import cv2
 
+from bus_schemas import action as A
 from bus_schemas import coach as C
 from bus_schemas import database as DB
 from bus_schemas import dialogue as D
@@ -49,7 +50,7 @@ async def probe_all(system_) -> dict[str, object]:
     """Ask every agent something it must answer; return what answered (raises TimeoutError if one is mute)."""
     bus, clock, n = system_.bus, system_.clock, next(_seq)
     subs = {t: bus.subscribe(t, maxsize=0) for t in (
-        system.PONG, D.INTERPRETATION, P.TASK_STATUS, P.ACTION_RESULT, W.GRIPPER_RESULT, W.WORLD_STATE,
+        system.PONG, D.INTERPRETATION, P.TASK_STATUS, A.RESULT, W.GRIPPER_RESULT, W.WORLD_STATE,
         DB.RECORD_RESULT, SP.SPEECH_STATE, C.SESSION, SP.SAY, ARM_POSE, W.USER_ARMS)}
     out: dict[str, object] = {}
     try:
@@ -71,8 +72,8 @@ async def probe_all(system_) -> dict[str, object]:
         await next_matching(subs[P.TASK_STATUS], lambda m: m.turn_id == turn and m.final, 30)
         rid = f"probe-{n}"
         pub(P.ACTION_REQUEST, P.ActionRequest(request_id=rid, step=P.PlanStep(kind="drive")))
-        out["action"] = await next_matching(subs[P.ACTION_RESULT], lambda m: m.request_id == rid, 10)
-        pub(W.GRIPPER, W.GripperCmd(request_id=rid, action="probe"))
+        out["action"] = await next_matching(subs[A.RESULT], lambda m: m.request_id == rid, 10)
+        pub(A.GRIPPER, A.GripperCmd(request_id=rid, action="probe"))
         out["world"] = await next_matching(subs[W.GRIPPER_RESULT], lambda m: m.request_id == rid, 10)
         state = await next_matching(subs[W.WORLD_STATE], lambda m: m.header.source == "world", 5)
         out["world_state"] = state

@@ -24,6 +24,7 @@ import structlog
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from bus_schemas import action as A
 from bus_schemas import world as W
 from bus_schemas.keys import REGISTRY, SERVICES
 from agents.runtime.agent import Agent
@@ -159,8 +160,8 @@ async def _nan_drive(system_) -> tuple[int, int, list, W.WorldState]:
     n0 = world.stats.handler_errors
     with structlog.testing.capture_logs() as logs:
         for v, w in ((math.nan, 0.0), (0.0, math.inf), (-math.inf, math.nan)):
-            system_.bus.publish(W.DRIVE, stamped(W.VelocityCmd(v=v, omega=w), system_.clock))
-        await _settle(system_, system_.bus.key(W.DRIVE))
+            system_.bus.publish(A.DRIVE, stamped(A.VelocityCmd(v=v, omega=w), system_.clock))
+        await _settle(system_, system_.bus.key(A.DRIVE))
         await system_.clock.sleep(0.5)
     states = system_.bus.subscribe(W.WORLD_STATE, maxsize=0)
     try:
@@ -173,7 +174,7 @@ async def _nan_drive(system_) -> tuple[int, int, list, W.WorldState]:
 def test_nan_velocities_are_handler_errors_counted_and_logged_and_the_robot_stays_put(live):
     n0, n1, logs, state = live.call(_nan_drive)
     assert n1 - n0 == 3
-    assert len(logs) == 3 and {e["key"] for e in logs} == {live.bus.key(W.DRIVE)}
+    assert len(logs) == 3 and {e["key"] for e in logs} == {live.bus.key(A.DRIVE)}
     assert finite_pose(state)
 
 
@@ -250,7 +251,7 @@ async def _superseded_before_it_started(system_) -> list:
     from bus_schemas import planning as P
 
     bus, clock = system_.bus, system_.clock
-    results = bus.subscribe(P.ACTION_RESULT, maxsize=0)
+    results = bus.subscribe(A.RESULT, maxsize=0)
     try:
         bus.publish(P.ACTION_REQUEST, stamped(P.ActionRequest(request_id="first", step=P.PlanStep(
             kind="turn", goal=(0.0, 0.0, 3.0))), clock))

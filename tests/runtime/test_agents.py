@@ -10,8 +10,8 @@ import msgspec
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from bus_schemas import action as A
 from bus_schemas import system
-from bus_schemas import world as W
 from bus_schemas._base import Header
 from bus_schemas.system import AgentStatus, Ping
 from agents.runtime.agent import Agent, every, on
@@ -194,7 +194,7 @@ class Driver(Agent):
         super().__init__(bus, clock)
         self.executed: list[float] = []
 
-    @on(W.DRIVE)
+    @on(A.DRIVE)
     async def on_drive(self, msg) -> None:
         self.executed.append(msg.v)
 
@@ -206,9 +206,9 @@ async def test_resent_commands_run_once_and_a_restarted_sender_is_heard(home):
         await runner.start(driver)
         for epoch, seqs in ((7, (1, 2, 3, 1, 2, 3, 4)), (8, (1, 2))):  # a re-send, then a restart
             for seq in seqs:
-                bus.publish(W.DRIVE, W.VelocityCmd(v=float(seq), omega=0.0,
+                bus.publish(A.DRIVE, A.VelocityCmd(v=float(seq), omega=0.0,
                                                    header=Header(source="action", seq=seq, epoch=epoch)))
-        bus.publish(W.DRIVE, W.VelocityCmd(v=-1.0, omega=0.0, header=Header(source="action", seq=3, epoch=8)))
+        bus.publish(A.DRIVE, A.VelocityCmd(v=-1.0, omega=0.0, header=Header(source="action", seq=3, epoch=8)))
         async def until_last():
             while not driver.executed or driver.executed[-1] != -1.0:
                 await asyncio.sleep(0)

@@ -12,9 +12,9 @@ import msgspec
 import pytest
 import structlog
 
+from bus_schemas import action as A
 from bus_schemas import dialogue as D
 from bus_schemas import system
-from bus_schemas import world as W
 from bus_schemas._base import Header
 from bus_schemas.keys import max_bytes
 from bus_schemas.system import Ping
@@ -120,24 +120,24 @@ class Driver(Agent):
         super().__init__(bus, clock)
         self.commands: list[float] = []
 
-    @on(W.DRIVE)
-    async def on_drive(self, msg: W.VelocityCmd) -> None:
+    @on(A.DRIVE)
+    async def on_drive(self, msg: A.VelocityCmd) -> None:
         self.commands.append(msg.v)
 
 
 async def test_guarded_inputs_need_a_header_and_run_once(home):
     bus = MemoryBus(home)
-    key = bus.key(W.DRIVE)
+    key = bus.key(A.DRIVE)
     async with Runner(bus) as runner:
         agent = Driver(bus)
         await runner.start(agent)
         bare = msgspec.msgpack.encode({"type": "VelocityCmd", "v": 9.0, "omega": 0.0})  # a stranger's, no header
-        bus.publish_raw(W.DRIVE.key, bare)
-        stamped = W.VelocityCmd(v=1.0, omega=0.0, header=Header(stamp=5.0, source="op", seq=1, epoch=3))
+        bus.publish_raw(A.DRIVE.key, bare)
+        stamped = A.VelocityCmd(v=1.0, omega=0.0, header=Header(stamp=5.0, source="op", seq=1, epoch=3))
         for _ in range(3):
-            bus.publish(W.DRIVE, stamped)
-        bus.publish(W.DRIVE, W.VelocityCmd(v=2.0, omega=0.0))  # our own bus stamps what a script leaves bare
-        bus.publish(W.DRIVE, W.VelocityCmd(v=3.0, omega=0.0))
+            bus.publish(A.DRIVE, stamped)
+        bus.publish(A.DRIVE, A.VelocityCmd(v=2.0, omega=0.0))  # our own bus stamps what a script leaves bare
+        bus.publish(A.DRIVE, A.VelocityCmd(v=3.0, omega=0.0))
         await _settle(runner)
         status = runner.status(agent)
     assert agent.commands == [1.0, 2.0, 3.0]
@@ -231,12 +231,12 @@ class TwoHandlers(Agent):
         super().__init__(bus, clock)
         self.seen: list[str] = []
 
-    @on(W.DRIVE)
-    async def first(self, msg: W.VelocityCmd) -> None:
+    @on(A.DRIVE)
+    async def first(self, msg: A.VelocityCmd) -> None:
         self.seen.append("first")
 
-    @on(W.DRIVE)
-    async def second(self, msg: W.VelocityCmd) -> None:
+    @on(A.DRIVE)
+    async def second(self, msg: A.VelocityCmd) -> None:
         self.seen.append("second")
 
 
@@ -245,8 +245,8 @@ async def test_each_handler_of_a_guarded_key_takes_each_command_once(home):
     async with Runner(bus) as runner:
         agent = TwoHandlers(bus)
         await runner.start(agent)
-        cmd = W.VelocityCmd(v=1.0, omega=0.0, header=Header(stamp=1.0, source="op", seq=1, epoch=1))
-        bus.publish(W.DRIVE, cmd)
-        bus.publish(W.DRIVE, cmd)
+        cmd = A.VelocityCmd(v=1.0, omega=0.0, header=Header(stamp=1.0, source="op", seq=1, epoch=1))
+        bus.publish(A.DRIVE, cmd)
+        bus.publish(A.DRIVE, cmd)
         await _settle(runner)
     assert sorted(agent.seen) == ["first", "second"] and agent.stats.duplicates == 2

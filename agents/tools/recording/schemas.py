@@ -53,6 +53,12 @@ def type_name(tp: type) -> str:
     return f"{tp.__module__}.{tp.__qualname__}"
 
 
+# Types that moved to another bus_schemas module: older recordings name them by their old path.
+MOVED_TYPES = {f"bus_schemas.{old}.{name}": f"bus_schemas.action.{name}" for old, name in (
+    ("world", "VelocityCmd"), ("world", "GripperCmd"), ("world", "ArmCmd"), ("world", "FaceCmd"),
+    ("planning", "ActionResult"))}
+
+
 class UnknownTypeError(LookupError):
     """A recording names a message type this build does not have (or may not import)."""
 
@@ -60,7 +66,7 @@ class UnknownTypeError(LookupError):
 def resolve_type(name: str) -> type:
     """The Struct a schema name refers to. Only ``bus_schemas`` (and this package) are imported:
     a recording is data and must never make us import arbitrary modules."""
-    module, _, cls = name.rpartition(".")
+    module, _, cls = MOVED_TYPES.get(name, name).rpartition(".")
     if not module or not (module + ".").startswith(TRUSTED_MODULE_PREFIXES):
         raise UnknownTypeError(f"type {name!r} is outside bus_schemas")
     try:
