@@ -114,7 +114,20 @@ async def test_watch_shows_the_dialogue_of_a_say_one_readable_line_each_until_ct
     assert len(lines) == 2
     assert lines[0].startswith("dialogue/interpretation Interpretation [dialogue t=")
     assert "'go to the bedroom' [robot_movement robot to/at bedroom p=" in lines[0]
-    assert lines[1] == "dialogue/utterance UtteranceEvent [operator t=0] text='go to the bedroom' speaker='user'"
+    assert lines[1] == ("dialogue/utterance UtteranceEvent [operator t=0] text='go to the bedroom' speaker='user' "
+                        f"turn_id={said.turn_id!r}")
+
+
+async def test_two_operators_saying_the_same_words_at_once_each_get_their_own_turn(system):
+    home, port = system
+    config = zenoh_config(mode="client", connect=[f"tcp/127.0.0.1:{port}"])
+    async with ZenohBus(home, config) as one, ZenohBus(home, config) as two:
+        a, b = await asyncio.gather(say(one, "go to the kitchen", timeout=15), say(two, "go to the kitchen", timeout=15))
+    assert a.turn_id != b.turn_id
+    for out in (a, b):
+        assert out.interpretation.turn_id == out.turn_id and out.interpretation.utterance == "go to the kitchen"
+        assert out.replies and {r.turn_id for r in out.replies} == {out.turn_id}
+    assert a.interpretation.turn != b.interpretation.turn  # two turns of the dialogue, not one seen twice
 
 
 async def test_agents_lists_every_live_agent_with_its_keys(system):

@@ -12,6 +12,7 @@ import dataclasses
 import itertools
 import random
 import uuid
+import weakref
 from dataclasses import dataclass, field
 from typing import get_args
 
@@ -36,7 +37,6 @@ BUTTONS: tuple[str, ...] = get_args(C.Button)
 REACTION_QUIET_S = 0.3  # s: a reaction burst (speech, event, record) ends after this long without more
 SETTLE_S = 0.3  # s: liveliness tokens from several processes arrive in bursts; quiet this long = all seen
 STATUS_WAIT_S = 2.5  # s: agents report system/status about once a second
-_seq = itertools.count(1)
 
 
 class OperatorError(Exception):
@@ -47,13 +47,18 @@ class NoAnswer(OperatorError):
     """Nobody on the bus heard or answered within the timeout."""
 
 
-# A sender instance's identity beside its name, where the header has one (a restarted sender, or a
-# second operator, starts a new sequence rather than repeating the first one's numbers).
-_EPOCH = {"epoch": random.SystemRandom().getrandbits(31)} if "epoch" in Header.__struct_fields__ else {}
+def operator_header(bus: Bus) -> Header:
+    """The header of what this operator connection sends. Each connection is its own sender instance
+    (a random epoch, its own sequence): two operators, even in one process, never look like one stream
+    whose messages arrived out of order (which the agents' replay guard would drop)."""
+    sender = _SENDERS.get(bus)
+    if sender is None:
+        sender = _SENDERS[bus] = (random.SystemRandom().getrandbits(31), itertools.count(1))
+    epoch, seq = sender
+    return Header(stamp=0.0, source=OPERATOR, seq=next(seq), epoch=epoch)
 
 
-def operator_header() -> Header:
-    return Header(stamp=0.0, source=OPERATOR, seq=next(_seq), **_EPOCH)
+_SENDERS: weakref.WeakKeyDictionary[Bus, tuple[int, itertools.count]] = weakref.WeakKeyDictionary()
 
 
 def _check_user(user: str) -> str:
@@ -100,7 +105,7 @@ async def say(bus: Bus, text: str, *, timeout: float = 5.0, follow_s: float = 0.
     if not text:
         raise OperatorError("nothing to say: the utterance is empty")
     await _wait_heard(bus, D.UTTERANCE, "dialogue agent", timeout)
-    event = D.UtteranceEvent(header=operator_header(), text=text, speaker=speaker, turn_id=mint_turn_id(OPERATOR))
+    event = D.UtteranceEvent(header=operator_header(bus), text=text, speaker=speaker, turn_id=mint_turn_id(OPERATOR))
     turn = await follow_turn(bus, event, answer_timeout_s=timeout, follow_s=follow_s)
     if turn.interpretation is None:
         raise NoAnswer(f"the dialogue agent heard {text!r} but did not answer within {timeout:g} s")
@@ -131,7 +136,7 @@ async def press(bus: Bus, button: str, *, timeout: float = 5.0, wait_s: float = 
         raise OperatorError(f"unknown button {button!r}; the Wiimote has {', '.join(BUTTONS)}")
     await _wait_heard(bus, C.BUTTON, "coach", timeout)  # before subscribing coach/**, which matches it too
     async with Inbox(bus, REACTION_KEYS) as inbox:
-        bus.publish(C.BUTTON, C.ButtonEvent(header=operator_header(), button=button, user=user))
+        bus.publish(C.BUTTON, C.ButtonEvent(header=operator_header(bus), button=button, user=user))
         start = _now()
         deadline = start + wait_s
         reactions: list[Sample] = []
@@ -161,7 +166,7 @@ async def start_session(bus: Bus, user: str, *, minutes: float = 20.0, relationa
         raise OperatorError(f"game selection must be one of {', '.join(GAME_SELECTIONS)}, got {game_selection!r}")
     async with Inbox(bus, [C.SESSION]) as inbox:
         await _wait_heard(bus, C.START_SESSION, "coach", timeout)
-        bus.publish(C.START_SESSION, C.StartSessionCmd(header=operator_header(), user=user, minutes=minutes,
+        bus.publish(C.START_SESSION, C.StartSessionCmd(header=operator_header(bus), user=user, minutes=minutes,
                                                        relational=relational, game_selection=game_selection,
                                                        seed=seed))
         deadline = _now() + timeout
@@ -272,7 +277,7 @@ async def _ask(bus: Bus, service: Service, request, timeout: float):
 
 async def history(bus: Bus, user: str, *, timeout: float = 5.0) -> DB.HistoryResult:
     """The continuity facts the coach would get for ``user`` (the database agent's HISTORY query)."""
-    req = DB.HistoryRequest(header=operator_header(), request_id=uuid.uuid4().hex, user=_check_user(user))
+    req = DB.HistoryRequest(header=operator_header(bus), request_id=uuid.uuid4().hex, user=_check_user(user))
     reply = await _ask(bus, DB.HISTORY, req, timeout)
     if reply.error:
         raise OperatorError(f"the database refused the query: {reply.error}")
@@ -281,7 +286,7 @@ async def history(bus: Bus, user: str, *, timeout: float = 5.0) -> DB.HistoryRes
 
 async def progress(bus: Bus, user: str, *, timeout: float = 5.0) -> DB.ProgressResult:
     """Every recorded session of ``user`` with its measures (the database agent's PROGRESS query)."""
-    req = DB.ProgressRequest(header=operator_header(), request_id=uuid.uuid4().hex, user=_check_user(user))
+    req = DB.ProgressRequest(header=operator_header(bus), request_id=uuid.uuid4().hex, user=_check_user(user))
     reply = await _ask(bus, DB.PROGRESS, req, timeout)
     if not reply.known:
         return reply  # an unknown user comes back with an error text too; the caller says so
