@@ -50,11 +50,14 @@ class ExpressionCmd(Message, frozen=True):
     expression: str
 
 
+SessionKind = Literal["started", "game_start", "game_end", "break", "ended"]
+
+
 class SessionEvent(Message, frozen=True):
     """Session and game progress: ``started``, ``game_start``, ``game_end``, ``break``, ``ended``."""
 
     session: str  # the coach's session key (also on every database record)
-    kind: str
+    kind: SessionKind
     user: str
     t_s: float = 0.0  # s since the session started
     game: str | None = None

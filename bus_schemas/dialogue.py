@@ -15,6 +15,7 @@ Command = Literal["robot_movement", "robot_orientation", "object_movement", "obj
 Polarity = Literal["prefer", "avoid"]
 # An instruction's field alteration: the relation its goal is shifted by ("a little more to the left" is
 # ``left_of``), or ``cancel`` on the first instruction of a turn that calls off the last one.
+ObjectAction = Literal["pick_up", "put_down", "grasp", "release"]  # an object_action's verb
 Alteration = Literal["left_of", "right_of", "near", "in_front_of", "behind", "away_from", "cancel"]
 
 
@@ -39,7 +40,7 @@ class Instruction(msgspec.Struct, frozen=True, kw_only=True):
     reference: tuple[str, ...] = ()
     constraints: tuple[Constraint, ...] = ()
     probability: float = 1.0
-    action: str | None = None  # object_action verb: "pick_up", "put_down", "grasp", "release"
+    action: ObjectAction | None = None  # the verb of an object_action
     recipient: str | None = None  # object_retrieval: person id the object goes to
     alteration: Alteration | None = None  # feedback such as "a little more to the left" (field alteration)
     text: str = ""  # the words this instruction came from

@@ -24,10 +24,12 @@ def read_script(text: str) -> list[str]:
 
 
 def interpretation_json(interp) -> dict:
-    """The DESIGN.md object for one utterance (no bus header)."""
+    """The DESIGN.md object for one utterance (no bus header; the turn id only when it was said on a bus)."""
     doc = msgspec.to_builtins(interp)
     doc.pop("header", None)
     doc.pop("type", None)
+    if not doc.get("turn_id"):
+        doc.pop("turn_id", None)
     return doc
 
 

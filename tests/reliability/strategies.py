@@ -161,7 +161,7 @@ def verdict(tp: type, key: str, payload: bytes) -> str:
     try:
         decode_checked(msgspec.msgpack.Decoder(tp), payload, max_bytes(key))
     except Rejected as exc:
-        return exc.reason
+        return exc.code
     return "ok"
 
 
