@@ -47,7 +47,7 @@ class GestureCmd(Message, frozen=True):
 class ExpressionCmd(Message, frozen=True):
     """Facial expression: ``happy`` (praise: eyebrows up), ``concerned`` (empathy), ``neutral``."""
 
-    expression: str
+    expression: Literal["happy", "concerned", "neutral"]
 
 
 SessionKind = Literal["started", "game_start", "game_end", "break", "ended"]
