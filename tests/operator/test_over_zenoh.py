@@ -88,6 +88,8 @@ async def test_say_prints_the_interpretation_and_reply(system):
         ("robot_movement", "to", "at", ["kitchen"])]
     assert doc["replies"][0]["kind"] == "reply" and "kitchen" in doc["replies"][0]["text"]
     assert doc["replies"][0]["header"]["source"] == "dialogue"
+    assert doc["turn_id"].startswith("operator-") and doc["interpretation"]["turn_id"] == doc["turn_id"]
+    assert {r["turn_id"] for r in doc["replies"]} == {doc["turn_id"]}
 
 
 async def test_watch_shows_the_dialogue_of_a_say_one_readable_line_each_until_ctrl_c(system):

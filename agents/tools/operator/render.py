@@ -32,7 +32,7 @@ def say_text(out: SayOutcome) -> str:
 
 
 def say_json(out: SayOutcome) -> dict:
-    return {"utterance": out.utterance, "interpretation": to_json(out.interpretation),
+    return {"utterance": out.utterance, "turn_id": out.turn_id, "interpretation": to_json(out.interpretation),
             "replies": [to_json(r) for r in out.replies], "tasks": [to_json(t) for t in out.tasks],
             "complete": out.complete, "turn": None if out.turn is None else to_json(out.turn)}
 
