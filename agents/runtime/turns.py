@@ -74,8 +74,9 @@ class Turn:
 
     @property
     def ended(self) -> bool:
-        """The turn status came, and every report it counts was heard."""
-        return self.status is not None and len(self.reports) >= self.status.reports
+        """The turn status came, and the answer and every report it counts were heard (over Zenoh
+        messages on different keys may arrive in any order)."""
+        return self.status is not None and self.answered and len(self.reports) >= self.status.reports
 
     @property
     def runnable(self) -> tuple[D.Instruction, ...]:

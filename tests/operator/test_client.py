@@ -95,6 +95,19 @@ async def test_say_shows_a_clarification_question_with_its_candidates(bus):
     assert say_text(out).splitlines()[1:] == ["robot (question): Which cup?", "  candidates: C1, C2"]
 
 
+async def test_say_follow_waits_for_the_answer_when_the_turn_status_overtakes_it(bus):
+    async def dialogue(msg):  # over Zenoh, messages on different keys may arrive in any order
+        bus.publish(D.TURN_STATUS, D.TurnStatus(turn_id=msg.turn_id, status="answered", cause="answered"))
+        await asyncio.sleep(0)
+        bus.publish(D.INTERPRETATION, D.Interpretation(utterance=msg.text, reply="Hello.", turn_id=msg.turn_id))
+        await asyncio.sleep(0)
+        bus.publish(D.REPLY, D.SpokenReply(turn_id=msg.turn_id, text="Hello."))
+
+    async with serving(bus, D.UTTERANCE, dialogue):
+        out = await say(bus, "hello", timeout=2, follow_s=5)
+    assert out.complete and out.turn.status == "answered" and [r.text for r in out.replies] == ["Hello."]
+
+
 async def test_say_follow_waits_for_the_tasks_and_the_spoken_report(bus):
     async def dialogue(msg):
         t = msg.turn_id
