@@ -134,3 +134,63 @@ def test_tools_do_not_import_the_cli():
     bad = {str(p.relative_to(ROOT)): sorted(m for m in agents_imports(p) if within(m, "agents.cli"))
            for p in sources("agents/tools")}
     assert {k: v for k, v in bad.items() if v} == {}
+
+
+# --- structured concurrency: agents start background work with Agent.spawn (their task group), tools and
+# assemblies with a TaskSet or a TaskGroup; only the runtime's implementation creates tasks itself
+
+TASK_STARTERS = {"create_task", "ensure_future"}
+THREAD_STARTERS = {"to_thread", "run_in_executor"}  # agents use Agent.run_in_thread
+
+
+def bare_task_starts(path: Path, starters: set[str] = TASK_STARTERS) -> list[int]:
+    """Lines calling ``create_task``/``ensure_future`` (``starters``) other than on a TaskGroup opened
+    by ``async with asyncio.TaskGroup() as name``."""
+    tree = ast.parse(path.read_text(), filename=str(path))
+    groups: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.AsyncWith):
+            for item in node.items:
+                call = item.context_expr
+                called = getattr(call.func, "attr", getattr(call.func, "id", "")) if isinstance(call, ast.Call) else ""
+                if called == "TaskGroup" and isinstance(item.optional_vars, ast.Name):
+                    groups.add(item.optional_vars.id)
+    lines = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call):
+            f = node.func
+            name = f.attr if isinstance(f, ast.Attribute) else f.id if isinstance(f, ast.Name) else ""
+            on_group = isinstance(f, ast.Attribute) and isinstance(f.value, ast.Name) and f.value.id in groups
+            if name in starters and not on_group:
+                lines.append(node.lineno)
+    return lines
+
+
+# Following a turn still pumps its subscriptions with loose tasks that it cancels and awaits itself; the
+# other tools and assemblies own theirs in a TaskSet (agents.runtime.tasks), agents in their task group.
+LOOSE_TASKS_LEFT = {"agents/systems/scenario.py", "agents/tools/operator/client.py"}
+
+
+def test_only_the_runtime_creates_tasks_outside_a_task_group():
+    bad = {str(p.relative_to(ROOT)): lines for p in sources("agents")
+           if not within(".".join(p.relative_to(ROOT).with_suffix("").parts), "agents.runtime")
+           and (lines := bare_task_starts(p))}
+    agent_files = {f for f in bad if any(within(".".join(Path(f).with_suffix("").parts), m)
+                                         for m in agent_modules().values())}
+    assert agent_files == set()  # agents start background work with Agent.spawn
+    threads = {str(p.relative_to(ROOT)): lines for p in sources("agents")
+               if any(within(".".join(p.relative_to(ROOT).with_suffix("").parts), m) for m in agent_modules().values())
+               and (lines := bare_task_starts(p, THREAD_STARTERS))}
+    assert threads == {}  # ... and hand work to threads with Agent.run_in_thread
+    assert set(bad) <= LOOSE_TASKS_LEFT, sorted(set(bad) - LOOSE_TASKS_LEFT)  # the list only shrinks
+
+
+def test_the_task_check_sees_bare_tasks_and_lets_task_groups_pass(tmp_path):
+    src = tmp_path / "m.py"
+    src.write_text("import asyncio\n"
+                   "async def f(loop, c):\n"
+                   "    async with asyncio.TaskGroup() as tg:\n"
+                   "        tg.create_task(c())\n"
+                   "    loop.create_task(c())\n"
+                   "    asyncio.ensure_future(c())\n")
+    assert bare_task_starts(src) == [5, 6]
