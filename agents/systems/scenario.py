@@ -24,12 +24,11 @@ def read_script(text: str) -> list[str]:
 
 
 def interpretation_json(interp) -> dict:
-    """The DESIGN.md object for one utterance (no bus header; the turn id only when it was said on a bus)."""
+    """The DESIGN.md object for one utterance, without what only the bus needs (the header, the random
+    turn id), so that a run's JSON is the same every time."""
     doc = msgspec.to_builtins(interp)
-    doc.pop("header", None)
-    doc.pop("type", None)
-    if not doc.get("turn_id"):
-        doc.pop("turn_id", None)
+    for key in ("header", "type", "turn_id"):
+        doc.pop(key, None)
     return doc
 
 
