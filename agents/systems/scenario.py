@@ -39,6 +39,9 @@ async def run_script(bus: Bus, clock: Clock, lines: Sequence[str], *, say: Calla
     Each line is its own turn (``agents.runtime.turns``), followed until the dialogue says it ended:
     ``task_timeout_s`` per instruction bounds the wait.
     """
+    def follow_s(turn: Turn) -> float:  # the wait for the work, once the turn is answered
+        return task_timeout_s * max(len(turn.runnable), 1)
+
     await bus.wait_for_matching(D.UTTERANCE, timeout=30.0)
     turns: list[dict] = []
     async with turn_topics(bus, plans=True) as follower:
@@ -46,7 +49,6 @@ async def run_script(bus: Bus, clock: Clock, lines: Sequence[str], *, say: Calla
             say(f"User:  {line}")
             turn = Turn(mint_turn_id("script"))
             bus.publish(D.UTTERANCE, D.UtteranceEvent(text=line, speaker="user", turn_id=turn.turn_id))
-            follow_s = lambda t: task_timeout_s * max(len(t.runnable), 1)  # noqa: E731
             async for m in follower.follow(turn, answer_timeout_s=reply_timeout_s, follow_s=follow_s):
                 _narrate(m, turn, say)
             if turn.interpretation is None:
