@@ -23,8 +23,9 @@ def _turn(reports=(), *, lose=None, utterance="Go to the kitchen and then go to 
             await h.start(GroundingAgent(h.bus, clock, GroundingConfig(map="home")), DialogueAgent(h.bus, clock))
             h.publish(D.UTTERANCE, D.UtteranceEvent(text=utterance))
             seq = await h.wait_for(P.INSTRUCTIONS, timeout_s=30.0)
-            for i, (status, reason) in enumerate(reports):
-                h.publish(P.TASK_STATUS, P.TaskStatus(turn_id=seq.turn_id, index=i, status=status, reason=reason, final=True))
+            for i, (status, reason, *cause) in enumerate(reports):
+                h.publish(P.TASK_STATUS, P.TaskStatus(turn_id=seq.turn_id, index=i, status=status, reason=reason,
+                                                      cause=cause[0] if cause else "", final=True))
             if lose is not None:
                 tokens[lose].undeclare()
             turn = await h.wait_for(D.TURN_STATUS, lambda m: m.turn_id == seq.turn_id, timeout_s=30.0)
@@ -48,6 +49,29 @@ def test_a_failed_task_fails_the_turn_with_its_reason():
     seq, turns, replies = _turn([("failed", "I can't get into the kitchen from here."), ("failed", "I did not do this")])
     assert [(t.status, t.reason) for t in turns] == [("failed", "I can't get into the kitchen from here.")]
     assert "I can't get into the kitchen from here." in replies
+
+
+def test_a_step_skipped_after_a_failure_is_not_said_and_the_turn_counts_its_reports():
+    first = "I stopped at step 1 of 2: I can't get into the kitchen from here."
+    seq, turns, replies = _turn([("failed", first, "cannot_plan"),
+                                 ("failed", "I did not do this because I stopped at step 1.", "earlier_failed")])
+    assert replies[1:] == [first]  # after the answer: the failure, not the skipped step
+    (turn,) = turns
+    assert (turn.status, turn.cause, turn.reason, turn.reports) == ("failed", "task_failed", first, 1)
+
+
+def test_a_turn_that_asks_for_no_work_ends_answered_with_the_senders_turn_id():
+    async def main(clock):
+        async with Harness(MemoryBus("turns"), clock) as h:
+            await h.start(GroundingAgent(h.bus, clock, GroundingConfig(map="home")), DialogueAgent(h.bus, clock))
+            h.publish(D.UTTERANCE, D.UtteranceEvent(text="what time is it", turn_id="sender-1"))
+            status = await h.wait_for(D.TURN_STATUS, lambda m: m.turn_id == "sender-1", timeout_s=30.0)
+            return status, h.outputs[D.INTERPRETATION.key], h.outputs[D.REPLY.key]
+
+    status, interps, replies = run_virtual(main)
+    assert (status.status, status.cause, status.tasks) == ("answered", "answered", 0)
+    assert [(i.turn_id, i.instructions) for i in interps] == [("sender-1", ())]
+    assert [r.turn_id for r in replies] == ["sender-1"] and replies[0].kind == "reply"
 
 
 def test_a_canceled_turn_ends_canceled():
