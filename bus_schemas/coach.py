@@ -47,14 +47,17 @@ class GestureCmd(Message, frozen=True):
 class ExpressionCmd(Message, frozen=True):
     """Facial expression: ``happy`` (praise: eyebrows up), ``concerned`` (empathy), ``neutral``."""
 
-    expression: str
+    expression: Literal["happy", "concerned", "neutral"]
+
+
+SessionKind = Literal["started", "game_start", "game_end", "break", "ended"]
 
 
 class SessionEvent(Message, frozen=True):
     """Session and game progress: ``started``, ``game_start``, ``game_end``, ``break``, ``ended``."""
 
     session: str  # the coach's session key (also on every database record)
-    kind: str
+    kind: SessionKind
     user: str
     t_s: float = 0.0  # s since the session started
     game: str | None = None
@@ -93,9 +96,3 @@ EXPRESSION = Topic("coach", "expression", ExpressionCmd, QoS.COMMAND, "praise / 
 SESSION = Topic("coach", "session", SessionEvent, QoS.EVENT, "session and game events; summary at the end")
 START_SESSION = Topic("coach", "start_session", StartSessionCmd, QoS.COMMAND, "start a session (operator, demo)")
 ALERT = Topic("coach", "alert", AlertEvent, QoS.EVENT, "the user needs a person: an unanswered safety check-in")
-
-# -- the virtual embodiment (ch. 6): the action agent draws the on-screen Bandit -----------------
-from bus_schemas.world import CameraFrame as _Frame  # noqa: E402  (one frame type for every camera/screen)
-
-ROBOT_VIEW = Topic("action", "robot_view", _Frame, QoS.STATE,
-                   "the virtual Bandit on screen (ch. 6): mono8 frames, redrawn when its pose or face changes")

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import math
 
+from bus_schemas import action as A
 from bus_schemas import planning as P
-from bus_schemas import world as W
 from agents.action import ActionAgent
 from agents.runtime.clock import run_virtual
 from agents.runtime.harness import Harness
@@ -21,7 +21,7 @@ def run_steps(steps, *, start=None, timeout_s=120.0):
             for i, step in enumerate(steps):
                 req = P.ActionRequest(request_id=f"r{i}", step=step)
                 h.publish(P.ACTION_REQUEST, req)
-                res = await h.wait_for(P.ACTION_RESULT, lambda m, r=req: m.request_id == r.request_id,
+                res = await h.wait_for(A.RESULT, lambda m, r=req: m.request_id == r.request_id,
                                        timeout_s=timeout_s)
                 results.append(res)
             return results, world.world.snapshot(), clock.now()
@@ -41,7 +41,7 @@ def test_drive_through_door_ends_within_tolerance():
 def test_person_on_the_path_blocks_and_reports_the_obstacle():
     path = ((5.75, 5.75), (5.75, 3.5), (5.2, 1.0))
     (res,), snap, _ = run_steps([P.PlanStep(kind="drive", path=path)])
-    assert not res.ok and res.reason == "blocked"
+    assert not res.ok and res.code == "blocked"
     (x, y, r), *_ = res.blocked_by
     assert math.dist((x, y), (5.2, 2.3)) < 0.4  # the user standing at (5.2, 2.3)
     assert math.dist(snap.robot.pose[:2], (5.2, 2.3)) > 0.4  # stopped short of them
