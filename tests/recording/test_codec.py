@@ -94,7 +94,7 @@ def test_int_in_a_float_field_comes_back_as_the_message_the_receiver_saw(tmp_pat
 
 @settings(max_examples=60, deadline=None)
 @given(stamps=st.lists(st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.floats(1.7e10, 1.9e10),
-                                 st.sampled_from([0.0, -0.0, 5e-10, 1.5e-9, 1.8e10, 2**64 / 1e9])), min_size=1, max_size=8),
+                                 st.sampled_from([0.0, -0.0, 5e-10, 1.5e-9, 1.8e10, 2**64 / 1e9, 1.8e299, 1.7976931348623157e308])), min_size=1, max_size=8),
        recv=st.floats(0, 1e6, allow_nan=False))
 def test_log_and_publish_times_are_the_stamp_in_ns_or_the_delivery_time(tmp_path_factory, stamps, recv):
     import io

@@ -45,10 +45,17 @@ DEFAULT_CHUNK_BYTES = 256 * 1024  # what a killed recorder can lose at most (the
 _PLAIN_SECONDS = 1.8e10  # below this (and above 0), round(t * 1e9) fits a uint64 as it is
 
 
+_MAX_NS = 2**64 - 1
+
+
 def seconds_to_ns(t: float) -> int:
+    """A stamp in MCAP's uint64 nanoseconds: 0 for no usable stamp, saturating far in the future
+    (a huge finite stamp times 1e9 overflows to infinity, which no int can hold)."""
     if not math.isfinite(t) or t <= 0:
         return 0
-    return min(round(t * 1e9), 2**64 - 1)
+    if t >= _MAX_NS / 1e9:
+        return _MAX_NS
+    return min(round(t * 1e9), _MAX_NS)
 
 
 class _Channel:
