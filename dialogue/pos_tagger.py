@@ -32,7 +32,7 @@ _CONTRACTIONS = {
     "shouldn't": ("should", "n't"), "isn't": ("is", "n't"), "i'm": ("i", "am"), "i'd": ("i", "'d"),
     "i'll": ("i", "'ll"), "you'll": ("you", "'ll"), "let's": ("let", "us"), "it's": ("it", "'s"),
     "that's": ("that", "'s"), "there's": ("there", "'s"), "here's": ("here", "'s"), "what's": ("what", "'s"),
-    "we'll": ("we", "'ll"), "you're": ("you", "'re"), "i've": ("i", "'ve"), "we'd": ("we", "'d"),
+    "we'll": ("we", "'ll"), "you're": ("you", "'re"), "i've": ("i", "'ve"), "you've": ("you", "'ve"), "we've": ("we", "'ve"), "we'd": ("we", "'d"),
     "whatever's": ("whatever", "'s"), "which's": ("which", "'s"), "who's": ("who", "'s"),
 }
 

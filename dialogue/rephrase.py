@@ -18,7 +18,7 @@ def rephrase(words: list[_Word], text: str) -> list[_Word]:
     """All rewrites, in the order they depend on each other."""
     out = _in_time_order(_dislocated(_right_hand(_after_that(words)), text), text)
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
-    return _quantifiers(_relatives(_dative_first(_telegraphic(out))))
+    return _quantifiers(_relatives(_held_relative(_dative_first(_telegraphic(out)))))
 
 
 _PART_NOUNS = frozenset({"edge", "end", "side", "corner", "half", "top", "middle", "front", "back", "left", "right"})
@@ -333,6 +333,43 @@ def _is_p(word: str) -> bool:
     return word != "of" and (word in lx.PREPOSITIONS or any(k[0] == word for k in lx.MULTIWORD_PREPOSITIONS))
 
 
+_HELD_AUX = frozenset({"'re", "are", "'ve", "have"})
+_HELD_VERBS = frozenset({"holding", "carrying", "got", "have", "hold", "carry"})
+_HELD_TAILS = ((("in", "your", "hand"), ("in", "your", "hands"), ("in", "your", "gripper"), ("there",), ("now",),
+                ("right", "now"), ("at", "the", "moment")))
+
+
+def _held_relative(words: list[_Word]) -> list[_Word]:
+    """"the mug you're holding", "the one (that) you've got (in your hand)": a relative clause whose
+    subject is the robot and whose verb is holding names the object in its gripper. The clause is
+    dropped, so the noun is grounded with the held object first (``grounding._local_context``);
+    "the one …" / "the thing …" become "it", which is the held object when nothing else was said."""
+    w = [x[0] for x in words]
+    k = 1
+    while k < len(w):
+        start = k + 1 if w[k] in _RELATIVE else k
+        if not (start < len(w) and w[start] == "you" and w[k - 1] not in lx.VERBS and w[k - 1] not in lx.PREPOSITIONS
+                and w[k - 1] not in lx.DETERMINERS):
+            k += 1
+            continue
+        j = start + 1
+        if j < len(w) and w[j] in _HELD_AUX:
+            j += 1
+        if not (j < len(w) and w[j] in _HELD_VERBS) or (j == start + 1 and w[j] in ("got",)):
+            k += 1
+            continue
+        j += 1
+        for tail in _HELD_TAILS:
+            if tuple(w[j:j + len(tail)]) == tail:
+                j += len(tail)
+                break
+        if w[k - 1] in ("one", "thing") and k >= 2 and w[k - 2] in lx.DETERMINERS:
+            at = words[k - 2]
+            return words[:k - 2] + [("it", at[1], words[k - 1][2])] + _held_relative(words[j:])
+        return words[:k] + _held_relative(words[j:])
+    return words
+
+
 def _relatives(words: list[_Word]) -> list[_Word]:
     """Relative clauses and reduced relatives that restrict a noun, as the PP the grammar reads:
     "the magazine sitting on the sofa" / "the one that's by the window" → "the magazine on the
@@ -389,10 +426,11 @@ def _relatives(words: list[_Word]) -> list[_Word]:
             out.append(("with", x[1], x[2]))
             k += 1
             continue
-        # "the jar that has the red lid", "the side table that has the cup on it": "with"
-        if x[0] in _RELATIVE and noun_before and nxt in ("has", "have", "holds", "carries") and k + 2 < len(w):
-            out.append(("with", x[1], words[k + 1][2]))
-            j = k + 2
+        # "the jar that has (got) the red lid", "the side table that's got the cup on it": "with"
+        got = nxt in ("'s", "has", "have", "'ve") and k + 2 < len(w) and w[k + 2] == "got"  # "that's got"
+        if x[0] in _RELATIVE and noun_before and (nxt in ("has", "have", "holds", "carries") or got) and k + 2 < len(w):
+            out.append(("with", x[1], words[k + 2 if got else k + 1][2]))
+            j = k + 3 if got else k + 2
             while j < len(w) and not (_is_p(w[j]) and j + 1 < len(w) and w[j + 1] in ("it", "them")):
                 if w[j] in lx.VERBS or w[j] in (".", "!", "?", ";") or w[j] in lx.CONJUNCTIONS:
                     break

@@ -1,6 +1,8 @@
 """``KnowledgeBase`` over ``skills.scene.Scene`` and ``skills.grounding`` (the real world model).
 
-Label lookup is exact (a name or the type, plural-insensitive): compound labels such as "coffee
+Label lookup is exact (a name or the type, plural-insensitive — except that a singular which is
+itself another thing's name keeps to that thing: with a "glass" and "glasses" in the room, "the
+glass" is the glass, never the spectacles): compound labels such as "coffee
 table" and head-noun fallbacks are the dialogue grounder's job, so it can tell "the coffee table"
 from "the table". Field values come from ``skills.grounding.relation_scores``; relations to the
 robot itself ("the one in front of you") use the robot's own frame.
@@ -26,9 +28,15 @@ class SceneKnowledgeBase:
         if holding is not None and not scene.has(holding):
             raise KeyError(f"--holding names {holding!r}, which is not in the map")
         self._labels: dict[str, list[str]] = {}
+        exact: dict[str, set[str]] = {}
+        for e in scene.entities:
+            for label in {*(n.lower() for n in e.names), e.type.lower()} - {""}:
+                exact.setdefault(label, set()).add(e.id)
         for e in scene.entities:
             for label in {*(n.lower() for n in e.names), e.type.lower()} - {""}:
                 for key in {label, " ".join(singular(w) for w in label.split())}:
+                    if key != label and key in exact and e.id not in exact[key]:
+                        continue  # "glass" names the water glass, not the (reading) "glasses" as well
                     self._labels.setdefault(key, []).append(e.id)
         self._vocab = frozenset(w for key in self._labels for w in key.split())
         # "me" is the person named so (or id "user"); never a bystander such as Juan.

@@ -373,6 +373,9 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
     if ref_ground is not None and ref_ground.kind == "direction":
         ssr_override = ref_ground.region
         reference = ()
+    elif (ref_ground is not None and ref_ground.region == "at" and ref_ground.kind == "static"
+          and cmd == "object_movement"):
+        ssr_override = "on"  # "in the middle of the table": a thing set in a piece's middle rests on it
     elif (ref_ground is not None and ref_ground.region and ref_ground.region != "near"
           and not (prep in ("on", "onto", "upon", "on top of") and ref_ground.kind == "static")):
         ssr_override = ref_ground.region  # "on the left side of the desk" stays on the desk

@@ -346,9 +346,11 @@ def _plates(*extra):
 
 def test_the_middle_of_the_table_is_a_place_on_it(talk):
     # "middle" is a noun here (it was an adjective only, so "the middle of the table" formed no NP
-    # and the sentence read as a put-down); the middle names the table's centre: at(table).
-    ins, = talk(_plates(), "Put the plate in the middle of the table")[0].instructions
-    assert (ins.command, ins.figure, ins.dsr, ins.ssr, ins.reference) == ("object_movement", "p", "to", "at", ("t",))
+    # and the sentence read as a put-down); a thing set in the middle of a table rests on it: on(table),
+    # whatever the preposition ("in the middle", "at the centre").
+    for utterance in ("Put the plate in the middle of the table", "Put the plate at the centre of the table"):
+        ins, = talk(_plates(), utterance)[0].instructions
+        assert (ins.command, ins.figure, ins.dsr, ins.ssr, ins.reference) == ("object_movement", "p", "to", "on", ("t",))
 
 
 @pytest.mark.parametrize("utterance", ["Put the plate at the end of the table", "Put the plate on the side of the table",

@@ -1,0 +1,47 @@
+"""References on maps no training sentence was written for: relative clauses about what the robot
+holds, "that's got", a singular that is another thing's name, parts of a landmark, plurals and
+answers to "which?"."""
+from __future__ import annotations
+
+import pytest
+
+
+def _one(out):
+    assert out.clarification is None, out.reply
+    ins, = out.instructions
+    return ins
+
+
+@pytest.mark.parametrize("utterance", ["put the mug you're holding on the coffee table",
+                                       "put the mug that you are holding on the coffee table",
+                                       "put the one you've got in your hand on the coffee table"])
+def test_what_you_are_holding_is_the_held_object(scene_kb, talk, utterance):
+    # two mugs in the flat; the clause says which: the one in the gripper
+    kb = scene_kb("flat", holding="MUG2")
+    ins = _one(talk(kb, utterance)[0])
+    assert (ins.command, ins.figure, ins.ssr, ins.reference) == ("object_movement", "MUG2", "on", ("F-ctable",))
+
+
+def test_that_has_got_restricts_as_has(scene_kb, talk):
+    kb = scene_kb("carehome")
+    ins = _one(talk(kb, "could I have the jar that's got the red lid on it")[0])
+    assert (ins.command, ins.figure) == ("object_retrieval", "J1")
+    ins = _one(talk(scene_kb("carehome", holding="C2"), "put the cup on the nightstand that's got the glasses on it")[0])
+    assert ins.reference == ("F-nstand1",)
+
+
+def test_a_glass_is_not_the_glasses(scene_kb, talk):
+    # carehome: a water glass (W1) and reading glasses (G1); "glass" names only the first
+    kb = scene_kb("carehome")
+    assert _one(talk(kb, "bring me the glass")[0]).figure == "W1"
+    assert _one(talk(kb, "bring me my glasses")[0]).figure == "G1"
+    # with no thing called "glasses", the plural still means the glasses (flat: two drinking glasses)
+    figures = [i.figure for i in talk(scene_kb("flat"), "take the glasses to the coffee table")[0].instructions]
+    assert sorted(figures) == ["GL1", "GL2"]
+
+
+@pytest.mark.parametrize("utterance", ["set the mug down in the middle of the dining table",
+                                       "place the mug in the centre of the dining table"])
+def test_the_middle_of_a_table_is_on_it(scene_kb, talk, utterance):
+    ins = _one(talk(scene_kb("home", holding="C1"), utterance)[0])
+    assert (ins.command, ins.figure, ins.ssr, ins.reference) == ("object_movement", "C1", "on", ("F-dtable",))
