@@ -3,7 +3,7 @@
 An answer is one of: yes / no (to a confirmation), a choice among the offered candidates ("the
 second one", "the coffee table", "the one in the kitchen", "the one in front of you", "no, the
 other one", or a repetition of how the question described a candidate: "the one with the olive oil",
-"the other one"), a new ground for an unknown place, or not an answer at all (a new instruction).
+"the other one"), all of them ("both", "both of them", "all three": one instruction each), a new ground for an unknown place, or not an answer at all (a new instruction).
 """
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ MAX_QUERIES = 6  # per ground (seed §10.3.1: "experimentally set to 6 per groun
 
 @dataclass(frozen=True, slots=True)
 class Answer:
-    kind: str  # "yes" | "no" | "choose" | "narrow" | "unclear" | "new"
+    kind: str  # "yes" | "no" | "choose" | "all" | "narrow" | "unclear" | "new"
     choice: str | None = None
     narrowed: tuple[str, ...] = ()  # "narrow": the candidates the answer still allows
 
@@ -56,6 +56,8 @@ def parse_answer(tokens: Sequence[Token], candidates: Sequence[str], kb: Knowled
         idx = ordinal - 1 if ordinal > 0 else len(candidates) - 1
         if 0 <= idx < len(candidates):
             return Answer("choose", candidates[idx])
+    if len(candidates) > 1 and not open_choice and _all_of_them(words, len(candidates)):
+        return Answer("all", narrowed=tuple(candidates))  # "both of them", "all three"
     if candidates and not open_choice and _any_will_do(words):
         return Answer("choose", candidates[0])  # "either", "I don't mind", "whichever"
     if has_instruction and not yes and not no:
@@ -68,6 +70,9 @@ def parse_answer(tokens: Sequence[Token], candidates: Sequence[str], kb: Knowled
         related = relational_choice(words, candidates, kb)  # before grounding reads "farthest from" as "from"
         if related is not None:
             return Answer("choose", related)
+    colour = _colour_choice(words, candidates, kb) if not open_choice else None
+    if colour is not None:  # "white", "the red, please": a colour alone names the candidate of that colour
+        return Answer("choose", colour)
     choice = _ground_choice(tokens, candidates, kb, open_choice)
     if isinstance(choice, str):
         return Answer("choose", choice)
@@ -96,7 +101,7 @@ _NEARER = frozenset({"nearer", "nearest", "closer", "closest", "near", "nearby",
 _FARTHER = frozenset({"farther", "further", "furthest", "farthest", "far"})
 _HOLDING = ("holding", "supporting", "carrying", "has", "having", "under", "underneath", "below", "beneath")
 _EARLY = _LEFT | _RIGHT | (_NEARER - {"near", "nearby", "by", "beside", "next", "close"}) | _FARTHER \
-    | frozenset(_HOLDING)
+    | frozenset(_HOLDING) | {"bigger", "biggest", "larger", "largest", "smaller", "smallest"}
 _SKIP = frozenset("the a an to from of away one ones that this is 's which".split())
 
 
@@ -105,6 +110,33 @@ _ANY = frozenset({"either", "whichever", "any", "anyone", "either one", "any one
                   "i don't mind", "do n't mind", "i do n't care", "you choose", "you pick", "your choice",
                   "you decide", "whatever", "whichever you like", "any will do", "either will do", "up to you",
                   "it 's up to you"})
+
+
+_ALL_WORDS = frozenset({"both", "all", "each", "every"})
+_ALL_FILLER = frozenset({"of", "them", "the", "ones", "one", "please", "oh", "well", "um", "er", "just", "."
+                         , ",", "!", "i", "want", "need", "take", "bring", "me", "lot", "thanks"})
+
+
+def _all_of_them(words: Sequence[str], count: int) -> bool:
+    """"Both", "both of them", "all three", "all of them please": every candidate asked about
+    ("both" only of two, a number only of as many)."""
+    said = set(words)
+    if not said & _ALL_WORDS:
+        return False
+    numbers = [lx.NUMBERS[w] for w in words if w in lx.NUMBERS and w != "one"]
+    if said - _ALL_WORDS - _ALL_FILLER - set(w for w in words if w in lx.NUMBERS):
+        return False
+    if "both" in said and count != 2:
+        return False
+    return all(n == count for n in numbers)
+
+
+def _colour_choice(words: Sequence[str], candidates: Sequence[str], kb: KnowledgeBase) -> str | None:
+    colours = {w for w in words if w in lx.COLORS}
+    if len(colours) != 1 or set(words) - colours - {"the", "one", "please", "a", "that", ".", ",", "!", "thanks"}:
+        return None
+    fits = [c for c in candidates if kb.entity(c).color in colours]
+    return fits[0] if len(fits) == 1 else None
 
 
 def _any_will_do(words: Sequence[str]) -> bool:
@@ -116,8 +148,16 @@ def relational_choice(words: Sequence[str], candidates: Sequence[str], kb: Knowl
     """Answers that pick a candidate by where it is rather than by what it is called:
     "the left one" / "the one on the right" (seen from the robot), "the one nearer the door",
     "the closest one" (to the robot), "the one farthest from the bed", "the one holding the lamp",
-    "the one the cup is on". The candidate that fits clearly best, else None."""
+    "the one the cup is on", "the bigger one" (floor area). The candidate that fits clearly best, else None."""
     ws = list(words)
+    size = next((w for w in ws if w in _BIGGER or w in _SMALLER), None)
+    if size is not None:  # "the bigger one", "the smallest": by floor area
+        area = getattr(kb, "floor_area", None)
+        sizes = {c: area(c) for c in candidates} if area is not None else {}
+        if not sizes or any(v is None for v in sizes.values()):
+            return None
+        sign = 1.0 if size in _BIGGER else -1.0
+        return _clear_best({c: sign * v for c, v in sizes.items()}, margin=0.05)
     side = next((w for w in ws if w in _LEFT | _RIGHT), None)
     if side is not None and "of" not in ws[ws.index(side):ws.index(side) + 2]:
         lateral = _lateral(candidates, kb)
@@ -154,6 +194,10 @@ def relational_choice(words: Sequence[str], candidates: Sequence[str], kb: Knowl
             continue
         held |= {c for c in candidates if c in (info.on, info.room)}
     return held.pop() if len(held) == 1 else None
+
+
+_BIGGER = frozenset({"bigger", "biggest", "big", "larger", "largest", "large", "long", "longer", "longest"})
+_SMALLER = frozenset({"smaller", "smallest", "small", "little", "littler", "tiny", "short", "shorter", "shortest"})
 
 
 def _lateral(candidates: Sequence[str], kb: KnowledgeBase) -> dict[str, float] | None:

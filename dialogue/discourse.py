@@ -29,7 +29,7 @@ from dialogue.kb import ROBOT, KnowledgeBase
 from dialogue.naive_bayes import Label, NaiveBayesModel
 from dialogue.pos_tagger import Token, segments, tokenize
 from dialogue.region_scope import scope_constraints, split_region_scope
-from dialogue.semantics import Reading, reinterpret
+from dialogue.semantics import Reading, reinterpret, reinterpret_group
 from dialogue.sequence import SequenceContext, _held_after, _room_after, extract_segment
 
 _SYNONYMS = synonym_words()
@@ -465,6 +465,12 @@ class Dialogue:
                     return self._ask(p.work, p.draft, fixed, follow)
                 finally:
                     self._answer_text = None
+        elif ans.kind == "all" and p.slot is not None:
+            group = reinterpret_group(p.reading, p.slot, ans.narrowed, p.reading.context, self.model)
+            if group.valid and len(group.figures) > 1 and p.reading.constraint_of is None:
+                self.refs = self.refs.add(self.turn, list(ans.narrowed))
+                extra = [c for c in p.draft.constraints if c not in p.reading.constraints]
+                return self._complete(text, reading_instruction(group, p.draft.text, extra), group)
         if ans.kind == "narrow":
             p.candidates = phrasing.spoken_order(self.kb, p.noun or "one", ans.narrowed)
             p.question = phrasing.which_question(self.kb, p.noun or "one", p.candidates)

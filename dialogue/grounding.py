@@ -352,7 +352,9 @@ def _with(head: Ground, np: NP, ctx: GroundingContext) -> Ground:
             return replace(head, candidates=tuple(hosts)) if len(hosts) > 1 else head
         if len(hosts) == 1:
             return replace(head, ids=(hosts[0],), candidates=tuple(hosts), flags=head.flags - {MULTIPLE})
-        ranked = _rank(ctx, hosts or cands, (("near", child.ids),))
+        # "the table with the chairs (round it)": near each of them, not merely near one
+        near = tuple(("near", (i,)) for i in child.ids) if len(child.ids) > 1 and not hosts else (("near", child.ids),)
+        ranked = _rank(ctx, hosts or cands, near)
         decided = _decide(replace(head, flags=head.flags - {MULTIPLE}), ranked)
         return decided if not decided.flags & {LOW_PROBABLE, NO_GROUND} else head
     words = ctx.tokens[np.child.start:np.child.end]

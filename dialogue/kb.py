@@ -152,6 +152,14 @@ class FakeKnowledgeBase:
     def relation_scores(self, ssr: str, candidates: Sequence[str], references: Sequence[str]) -> dict[str, float]:
         return {c: self._score(ssr, c, references) for c in candidates}
 
+    def floor_area(self, entity_id: str) -> float | None:
+        """Area of an entity's box [m²] (None for a point), for answers such as "the bigger one"."""
+        e = self._by_id.get(entity_id)
+        if e is None or e.box is None:
+            return None
+        x0, y0, x1, y1 = e.box
+        return (x1 - x0) * (y1 - y0)
+
     def position(self, entity_id: str) -> tuple[float, float] | None:
         """Where an entity is (its centre), for answers such as "the left one"."""
         if entity_id != ROBOT and entity_id not in self._by_id:

@@ -18,7 +18,7 @@ def rephrase(words: list[_Word], text: str) -> list[_Word]:
     """All rewrites, in the order they depend on each other."""
     out = _in_time_order(_dislocated(_right_hand(_after_that(words)), text), text)
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
-    return _quantifiers(_relatives(_held_relative(_dative_first(_telegraphic(out)))))
+    return _quantifiers(_relatives(_held_relative(_round_as_around(_dative_first(_telegraphic(out))))))
 
 
 _PART_NOUNS = frozenset({"edge", "end", "side", "corner", "half", "top", "middle", "front", "back", "left", "right"})
@@ -266,8 +266,25 @@ def _intensifiers(words: list[_Word]) -> list[_Word]:
     return out
 
 
+def _both_and(words: list[_Word]) -> list[_Word]:
+    """"both the jug and the radio": "both … and" coordinates two noun phrases; "both" is no
+    quantifier of the first ("both jugs") and goes, leaving "the jug and the radio"."""
+    w = [x[0] for x in words]
+    for k, x in enumerate(words):
+        if x[0] != "both":
+            continue
+        j = k + 1 + (1 if k + 1 < len(w) and w[k + 1] == "of" else 0)
+        while j < len(w) and j < k + 7 and w[j] != "and" and not _is_p(w[j]) and w[j] not in lx.VERBS \
+                and w[j] not in (",", ".", "!", "?", ";", "them", "it"):
+            j += 1
+        if j < len(w) and j > k + 1 and w[j] == "and" and j + 1 < len(w) and w[j + 1] not in lx.VERBS:
+            return words[:k] + [y for y in words[k + 1:] if y is not words[k + 1] or y[0] != "of"]
+    return words
+
+
 def _quantifiers(words: list[_Word]) -> list[_Word]:
     """"all (of) the books", "both of the cups": the quantifier is the NP's determiner."""
+    words = _both_and(words)
     out: list[_Word] = []
     for k, x in enumerate(words):
         if k + 1 < len(words) and words[k + 1][0] == "way":  # "all the way around"
@@ -331,6 +348,24 @@ _PARTICIPLES = frozenset({"sitting", "lying", "standing", "resting", "placed", "
 
 def _is_p(word: str) -> bool:
     return word != "of" and (word in lx.PREPOSITIONS or any(k[0] == word for k in lx.MULTIWORD_PREPOSITIONS))
+
+
+def _round_as_around(words: list[_Word]) -> list[_Word]:
+    """British "round" for "around": "the chairs round it", "go round the table", "the table the
+    chairs are round". Not the adjective: "the round table" (after a determiner, before its noun)
+    and "the jar that is round" (a relative pronoun just before the copula) stay as they are."""
+    w = [x[0] for x in words]
+    out = list(words)
+    for k, x in enumerate(words):
+        if x[0] != "round" or k == 0:
+            continue
+        prev, nxt = w[k - 1], (w[k + 1] if k + 1 < len(w) else "")
+        before_np = nxt in ("it", "them", "here", "there") or nxt in lx.DETERMINERS or nxt in lx.POSSESSIVES
+        stranded = prev in _COPULA and k >= 2 and w[k - 2] not in _RELATIVE and \
+            (not nxt or nxt in (".", ",", "!", "?", ";", "please") or nxt in lx.CONJUNCTIONS)
+        if (before_np and prev not in lx.DETERMINERS) or stranded:
+            out[k] = ("around", x[1], x[2])
+    return out
 
 
 _HELD_AUX = frozenset({"'re", "are", "'ve", "have"})
@@ -450,8 +485,8 @@ def _relatives(words: list[_Word]) -> list[_Word]:
             if j + 1 < len(w) and w[j] in _LEFT_VERBS and _is_p(w[j + 1]) and w[j + 1] not in ("to", "into", "onto"):
                 k = j + 1
                 continue
-        # "the cabinet with the tablets on it": the "on it" only repeats the "with"
-        if x[0] in ("on", "in") and nxt in ("it", "them") and "with" in [y[0] for y in out[-5:]]:
+        # "the cabinet with the tablets on it", "the table with the chairs round it": the "on it" only repeats the "with"
+        if x[0] in ("on", "in", "around") and nxt in ("it", "them") and "with" in [y[0] for y in out[-5:]]:
             k += 2
             continue
         # "the table where the remote is": what the remote is on or at

@@ -105,6 +105,16 @@ class SceneKnowledgeBase:
     def robot_room(self) -> str | None:
         return self.scene.room_at(self.pose[:2])
 
+    def floor_area(self, entity_id: str) -> float | None:
+        """Floor area [m²] of a piece of furniture or a room, for answers such as "the bigger one"."""
+        try:
+            poly = self.scene.get(entity_id).polygon
+        except SceneError:
+            return None
+        if not poly:
+            return None
+        return abs(sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in zip(poly, poly[1:] + poly[:1]))) / 2.0
+
     def position(self, entity_id: str) -> tuple[float, float] | None:
         """Where an entity is (its centroid), for answers such as "the left one"."""
         if entity_id == ROBOT:

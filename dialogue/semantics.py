@@ -420,4 +420,15 @@ def reinterpret(r: Reading, slot: int | None, gid: str | None, ctx: GroundingCon
     return _interpret(r.sentence, tuple(grounds), ctx, model, r.previous_room, None)
 
 
+def reinterpret_group(r: Reading, slot: int, gids: tuple[str, ...], ctx: GroundingContext | None,
+                      model: NaiveBayesModel) -> Reading:
+    """The reading with NP ``slot`` grounded to every one of ``gids`` (the answer "both of them",
+    "all three"), as if the NP had been plural: one instruction per referent."""
+    ctx = ctx or r.context
+    grounds = list(r.grounds)
+    grounds[slot] = replace(grounds[slot], ids=tuple(gids), candidates=tuple(gids), flags=frozenset(),
+                            kind=ctx.kind_of(gids[0]), anaphor=None, ppas=(), confidence=1.0, quantity=0)
+    return _interpret(r.sentence, tuple(grounds), ctx, model, r.previous_room, None)
+
+
 FLAG_ORDER = (NO_GROUND, LOW_PROBABLE, MULTIPLE, PARAM_COUNT, PARAM_TYPE)

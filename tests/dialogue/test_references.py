@@ -45,3 +45,48 @@ def test_a_glass_is_not_the_glasses(scene_kb, talk):
 def test_the_middle_of_a_table_is_on_it(scene_kb, talk, utterance):
     ins = _one(talk(scene_kb("home", holding="C1"), utterance)[0])
     assert (ins.command, ins.figure, ins.ssr, ins.reference) == ("object_movement", "C1", "on", ("F-dtable",))
+
+
+def test_the_table_with_the_chairs_round_it(scene_kb, talk):
+    # carehome: four chairs stand round the round table; "with" them is near each, "round" is "around"
+    kb = scene_kb("carehome")
+    assert _one(talk(kb, "Fetch me the cup on the table with the chairs round it")[0]).figure == "C2"
+    assert _one(talk(kb, "bring me the book that's on the table the chairs are round")[0]).figure == "BK2"
+    assert _one(talk(kb, "go to the round table")[0]).reference == ("F-table",)
+
+
+def test_both_the_x_and_the_y_coordinates(scene_kb, talk):
+    out = talk(scene_kb("flat"), "bring me both the jug and the radio")[0]
+    assert out.clarification is None
+    assert sorted(i.figure for i in out.instructions) == ["JUG", "RADIO"]
+
+
+@pytest.mark.parametrize("answer", ["both", "both of them", "all of them please"])
+def test_a_plural_answer_takes_every_candidate(scene_kb, talk, answer):
+    q, a = talk(scene_kb("carehome"), "take the jar to the round table", answer)
+    assert q.clarification is not None and set(q.clarification.candidates) == {"J1", "J2"}
+    assert a.clarification is None
+    assert sorted(i.figure for i in a.instructions) == ["J1", "J2"]
+    assert {i.reference for i in a.instructions} == {("F-table",)}
+
+
+def test_both_is_no_answer_among_three(scene_kb, talk):
+    q, a = talk(scene_kb("apartment"), "bring me the cup", "both")
+    assert a.instructions == () and a.clarification is not None  # still asks which
+    q, a = talk(scene_kb("apartment"), "bring me the cup", "all three")
+    assert sorted(i.figure for i in a.instructions) == ["C1", "C2", "C3"]
+
+
+@pytest.mark.parametrize("answer, want", [("the bigger one", "F-dtable"), ("the smaller one", "F-ptable"),
+                                          ("the smallest", "F-ptable")])
+def test_size_answers_compare_floor_area(scene_kb, talk, answer, want):
+    # lab, robot in the entryway (no table there): the dinner table is 1.6 m², the small table 0.8 m²
+    kb = scene_kb("lab", robot_pose=(1.2, 1.2, 0.0), holding="C1")
+    q, a = talk(kb, "leave the cup on the table", answer)
+    assert set(q.clarification.candidates) == {"F-dtable", "F-ptable"}
+    assert _one(a).reference == (want,)
+
+
+def test_a_colour_alone_answers(scene_kb, talk):
+    q, a = talk(scene_kb("apartment"), "fetch the cup for me", "white")
+    assert _one(a).figure == "C2"
