@@ -96,6 +96,8 @@ _POLITE_TAILS: tuple[tuple[str, ...], ...] = tuple(sorted((
     ("if", "possible"), ("that", "would", "be", "great"), ("that", "'d", "be", "great"), ("my", "dear"),
     ("that'd", "be", "great"), ("that'd", "be", "lovely"), ("that'd", "be", "nice"), ("that", "would", "be", "lovely"),
     ("that", "would", "be", "nice"), ("if", "you", "would", "be", "so", "kind"), ("ta", "very", "much"),
+    ("pet",), ("darling",), ("sweetheart",), ("sweetie",), ("dearie",), ("duck",), ("hun",), ("honey",),
+    ("mate",), ("my", "love"), ("my", "darling"), ("love", "of", "mine"),  # endearments said to the robot
 ), key=len, reverse=True))
 # Cancellations: optional lead words, a core phrase, optional trailing politeness. A core that may
 # be followed by what to do instead ("forget that, put it back") is a lead core; "leave it",

@@ -18,7 +18,8 @@ def rephrase(words: list[_Word], text: str) -> list[_Word]:
     """All rewrites, in the order they depend on each other."""
     out = _in_time_order(_dislocated(_right_hand(_after_that(words)), text), text)
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
-    return _quantifiers(_relatives(_held_relative(_round_as_around(_dative_first(_telegraphic(out))))))
+    return _quantifiers(_relatives(_held_relative(_round_as_around(_coordination(_dative_first(_telegraphic(out)),
+                                                                              text)))))
 
 
 _PART_NOUNS = frozenset({"edge", "end", "side", "corner", "half", "top", "middle", "front", "back", "left", "right"})
@@ -266,6 +267,10 @@ def _intensifiers(words: list[_Word]) -> list[_Word]:
     return out
 
 
+def _singular_word(word: str) -> str:
+    return word[:-1] if len(word) > 3 and word.endswith("s") and not word.endswith("ss") else word
+
+
 def _both_and(words: list[_Word]) -> list[_Word]:
     """"both the jug and the radio": "both … and" coordinates two noun phrases; "both" is no
     quantifier of the first ("both jugs") and goes, leaving "the jug and the radio"."""
@@ -277,7 +282,8 @@ def _both_and(words: list[_Word]) -> list[_Word]:
         while j < len(w) and j < k + 7 and w[j] != "and" and not _is_p(w[j]) and w[j] not in lx.VERBS \
                 and w[j] not in (",", ".", "!", "?", ";", "them", "it"):
             j += 1
-        if j < len(w) and j > k + 1 and w[j] == "and" and j + 1 < len(w) and w[j + 1] not in lx.VERBS:
+        plural = w[j - 1] != _singular_word(w[j - 1])  # "both jars and the brush": "both" counts the jars
+        if j < len(w) and j > k + 1 and w[j] == "and" and j + 1 < len(w) and w[j + 1] not in lx.VERBS and not plural:
             return words[:k] + [y for y in words[k + 1:] if y is not words[k + 1] or y[0] != "of"]
     return words
 
@@ -348,6 +354,52 @@ _PARTICIPLES = frozenset({"sitting", "lying", "standing", "resting", "placed", "
 
 def _is_p(word: str) -> bool:
     return word != "of" and (word in lx.PREPOSITIONS or any(k[0] == word for k in lx.MULTIWORD_PREPOSITIONS))
+
+
+_LIST_DETS = frozenset({"the", "my", "your", "his", "her", "our", "that", "this", "both"})
+_SIZES = frozenset({"big", "small", "little", "large", "tall", "short", "long", "bigger", "smaller"})
+
+
+def _coordination(words: list[_Word], text: str = "") -> list[_Word]:
+    """Noun phrases joined as people join them, spelt out as the grammar's "NP and NP":
+    "the remote, the coke and the white mug" (a comma list), "the red mug and the white one"
+    (the second conjunct's "one" is the first's noun), "the red and the white cups" (two
+    adjectives sharing one noun: "the red cups and the white cups")."""
+    w = [x[0] for x in words]
+    out = list(words)
+    # a comma list: "…, the …" later closed by "and the …", with no verb or preposition in between
+    for k in range(len(words) - 1, 0, -1):
+        x = words[k]
+        if x[0] not in _LIST_DETS or "," not in text[words[k - 1][2]:x[1]] or w[k - 1] in lx.VERBS \
+                or _is_p(w[k - 1]) or w[k - 1] in lx.DETERMINERS:
+            continue
+        j = k + 1
+        while j < len(w) and w[j] not in ("and", ".", ";") and w[j] not in lx.VERBS and not _is_p(w[j]) \
+                and "," not in text[words[j - 1][2]:words[j][1]]:
+            j += 1
+        if j < len(w) and w[j] in ("and", *_LIST_DETS) and j + 1 < len(w) and (w[j] != "and" or w[j + 1] in _LIST_DETS):
+            out.insert(k, ("and", x[1], x[1]))
+    words, w = out, [x[0] for x in out]
+    adjective = lambda v: v in lx.COLORS or v in _SIZES  # noqa: E731
+    for k in range(len(w) - 4):
+        # "the red and the white cups" / "the red and white cups"? only with a determiner each side
+        if w[k] in _LIST_DETS and adjective(w[k + 1]) and w[k + 2] == "and" and w[k + 3] in _LIST_DETS \
+                and adjective(w[k + 4]) and k + 5 < len(w) and w[k + 5] not in lx.VERBS and not _is_p(w[k + 5]) \
+                and w[k + 5] not in ("and", ",", ".", "one", "ones"):
+            noun = words[k + 5]
+            return words[:k + 2] + [(noun[0], noun[1], noun[1])] + words[k + 2:]
+    for k in range(len(w) - 3):
+        # "the red mug and the white one": "one" is the noun said before the "and"
+        if w[k] == "and" and k >= 2 and w[k + 1] in _LIST_DETS and w[k - 1] not in lx.VERBS \
+                and not _is_p(w[k - 1]) and w[k - 1] not in ("one", "ones", "it", "them", ",") \
+                and w[k - 2] not in ("and",) and (adjective(w[k - 2]) or w[k - 2] in _LIST_DETS):
+            j = k + 2
+            while j < len(w) and adjective(w[j]):
+                j += 1
+            if j > k + 2 and j < len(w) and w[j] in ("one", "ones"):
+                x = words[j]
+                return words[:j] + [(w[k - 1], x[1], x[2])] + words[j + 1:]
+    return words
 
 
 def _round_as_around(words: list[_Word]) -> list[_Word]:

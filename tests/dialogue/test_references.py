@@ -90,3 +90,28 @@ def test_size_answers_compare_floor_area(scene_kb, talk, answer, want):
 def test_a_colour_alone_answers(scene_kb, talk):
     q, a = talk(scene_kb("apartment"), "fetch the cup for me", "white")
     assert _one(a).figure == "C2"
+
+
+@pytest.mark.parametrize("utterance, want", [
+    ("Put the red mug and the white one on the dining table", ["C1", "C2"]),   # "one" = the noun said before
+    ("bring me the remote, the coke and the white mug", ["C2", "CAN", "R1"]),  # a comma list
+])
+def test_noun_phrases_joined_as_people_join_them(scene_kb, talk, utterance, want):
+    out = talk(scene_kb("home"), utterance)[0]
+    assert out.clarification is None
+    assert sorted(i.figure for i in out.instructions) == want
+
+
+def test_two_adjectives_share_one_noun(scene_kb, talk):
+    out = talk(scene_kb("apartment"), "bring me the red and the white cups")[0]
+    assert sorted(i.figure for i in out.instructions) == ["C1", "C2"]  # not the blue one
+
+
+def test_both_before_a_plural_still_counts_it(scene_kb, talk):
+    out = talk(scene_kb("carehome"), "bring both jars and the hairbrush over here")[0]
+    assert sorted(i.figure for i in out.instructions) == ["HB", "J1", "J2"]
+
+
+def test_an_endearment_is_no_noun(scene_kb, talk):
+    out = talk(scene_kb("flat"), "Could you fetch me the mug, pet")[0]
+    assert set(out.clarification.candidates) == {"MUG1", "MUG2"}  # which mug, not "what is a mug pet"
