@@ -65,6 +65,9 @@ VERB_PHRASES: dict[tuple[str, ...], str] = {
     ("when", "you", "have", "a", "moment"): "", ("if", "you", "have", "a", "moment"): "",
     ("if", "you", "do", "n't", "mind"): "", ("if", "you", "would"): "", ("if", "you", "could"): "",
     ("if", "you", "can"): "", ("when", "you", "can"): "", ("if", "possible"): "",
+    # reflexive idioms of going and waiting somewhere: "park yourself at the foot of my bed"
+    ("park", "yourself"): "go", ("plant", "yourself"): "go", ("put", "yourself"): "go",
+    ("position", "yourself"): "go", ("station", "yourself"): "go", ("get", "yourself"): "go",
 }
 
 # Single-word prepositions: tag (flags s/p/t).

@@ -49,7 +49,7 @@ class Token:
     amount: float | None = None  # AMT tokens: robot widths ("a little" 0.5)
 
 
-def _words(text: str) -> list[tuple[str, int, int]]:
+def _words(text: str, known_nouns: frozenset[str] = frozenset()) -> list[tuple[str, int, int]]:
     out: list[tuple[str, int, int]] = []
     for m in _WORD.finditer(text.lower()):
         w, s, e = m.group(0), m.start(), m.end()
@@ -62,7 +62,7 @@ def _words(text: str) -> list[tuple[str, int, int]]:
             out.append(("n't", e - 3, e))
         else:
             out.append((w, s, e))
-    return rephrase(out, text)
+    return rephrase(out, text, known_nouns)
 
 
 def _guess(word: str, known_nouns: frozenset[str]) -> tuple[str, ...]:
@@ -132,7 +132,7 @@ def tokenize(text: str, known_nouns: Iterable[str] = ()) -> list[Token]:
     get an N reading, so map names parse as nouns whatever their suffix.
     """
     nouns = known_nouns if isinstance(known_nouns, frozenset) else frozenset(known_nouns)
-    words = _words(text)
+    words = _words(text, nouns)
     out: list[Token] = []
     i = 0
     while i < len(words):

@@ -14,9 +14,10 @@ from dialogue import lexicon as lx
 _Word = tuple[str, int, int]  # (word, start, end) in the utterance
 
 
-def rephrase(words: list[_Word], text: str) -> list[_Word]:
-    """All rewrites, in the order they depend on each other."""
-    out = _in_time_order(_dislocated(_right_hand(_after_that(words)), text), text)
+def rephrase(words: list[_Word], text: str, known_nouns: frozenset[str] = frozenset()) -> list[_Word]:
+    """All rewrites, in the order they depend on each other. ``known_nouns``: the words of the
+    map's labels, for the rewrites that must know a word names a thing."""
+    out = _in_time_order(_dislocated(_placed_note(_right_hand(_after_that(words)), known_nouns), text), text)
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
     return _quantifiers(_relatives(_held_relative(_round_as_around(_coordination(_dative_first(_telegraphic(out)),
                                                                               text)))))
@@ -58,6 +59,51 @@ def _telegraphic(words: list[_Word]) -> list[_Word]:
 
 
 _GIVING = frozenset({"bring", "give", "hand", "pass", "fetch", "get", "carry", "take"})
+_PLACING_PREPS = frozenset({"on", "onto", "to", "into", "in", "at"})
+_BELONG = frozenset({"go", "goes", "belong", "belongs", "live", "lives"})
+_NOT_A_NOTE = frozenset({"you", "i", "we", "they", "he", "she", "it", "could", "can", "would", "will", "should",
+                         "shall", "may", "might", "must", "let", "lets", "do", "does", "did", "please", "just",
+                         "first", "then", "now", "and", "or", "but", "so", "ok", "okay", "yes", "no", "not", "n't",
+                         "robot", "hey", "hi", "hello", "oh", "well", "right", "also", "pr2", "hearth"})
+
+
+def _placed_note(words: list[_Word], known_nouns: frozenset[str] = frozenset()) -> list[_Word]:
+    """"Jug on the left-hand side of the kitchen table", "glass of water to the back of the
+    nightstand", "keys go at the back of the hall table": a bare noun (no determiner: the
+    telegraphic style of a note) then where it goes, with no verb — or with "go(es)" / "belong(s)"
+    as the only verb — is a put. A phrase that starts with a determiner ("the one on the table")
+    is left alone: it answers a question or restricts a noun; so is a first word the map does not
+    name ("switch on the lamp")."""
+    w = [x[0] for x in words]
+    if not w or w[0] in lx.DETERMINERS or w[0] in lx.POSSESSIVES or w[0] in lx.VERBS or _is_p(w[0]) \
+            or w[0] in lx.PRONOUNS or w[0] in ("one", "ones", "please", "and", "then", "now"):
+        return words
+    s = 1
+    while s < len(w) and s <= 4 and not _is_p(w[s]) and w[s] not in lx.VERBS:
+        s += 1
+    if s < len(w) - 1 and w[s] == "of" and w[s + 1] not in lx.DETERMINERS:  # "glass of water"
+        s += 2
+        while s < len(w) and s <= 5 and not _is_p(w[s]) and w[s] not in lx.VERBS:
+            s += 1
+    if any(v in _NOT_A_NOTE or v in lx.PRONOUNS or v in lx.FILLERS or v in lx.DETERMINERS for v in w[:s]):
+        return words  # "could you go to …", "play some music on …": a request or a statement, not a note
+    head = w[w.index("of") - 1] if "of" in w[:s] else w[s - 1]  # "glass of water": the glass
+    if head not in known_nouns and _singular_word(head) not in known_nouns:
+        return words  # "switch on the lamp": no thing of the map is named first
+    verb = s < len(w) and w[s] in _BELONG
+    at = s + 1 if verb else s
+    if at + 1 >= len(w) or w[at] not in _PLACING_PREPS:
+        return words
+    if any(v in lx.VERBS for v in w[at:]) or (not verb and any(v in lx.VERBS for v in w[:s])):
+        return words
+    lead = w[at + 1]
+    if not (lead in lx.DETERMINERS or lead in lx.POSSESSIVES or lead in _PART_NOUNS):
+        return words
+    part = lead in _PART_NOUNS or (at + 2 < len(w) and w[at + 2] in _PART_NOUNS)
+    if w[at] in ("to", "into") and not verb and not part and "of" not in w[:s]:
+        return words  # "nip to the corridor": an unknown verb of going, not a noun
+    first = words[0][1]
+    return [("put", first, first), ("the", first, first)] + words[:s] + words[at:]
 
 
 def _dative_first(words: list[_Word]) -> list[_Word]:
@@ -542,7 +588,7 @@ def _relatives(words: list[_Word]) -> list[_Word]:
             k += 2
             continue
         # "the table where the remote is": what the remote is on or at
-        if x[0] == "where" and noun_before and nxt in ("the", "my", "your", "a"):
+        if x[0] == "where" and noun_before and (nxt in ("the", "a", "her") or nxt in lx.POSSESSIVES):
             j = k + 2
             while j < len(w) and j < k + 6 and w[j] not in _COPULA:
                 j += 1

@@ -115,3 +115,24 @@ def test_both_before_a_plural_still_counts_it(scene_kb, talk):
 def test_an_endearment_is_no_noun(scene_kb, talk):
     out = talk(scene_kb("flat"), "Could you fetch me the mug, pet")[0]
     assert set(out.clarification.candidates) == {"MUG1", "MUG2"}  # which mug, not "what is a mug pet"
+
+
+@pytest.mark.parametrize("map_name, held, utterance, want", [
+    ("flat", "JUG", "jug on the left-hand side of the kitchen table, please", "F-ktable"),
+    ("carehome", "W1", "Glass of water to the back of the nightstand where her pills are, please", "F-nstand2"),
+    ("flat", "KEYS", "Keys go at the back of the hall table, ta", "F-console"),
+])
+def test_a_note_naming_a_thing_and_its_place_is_a_put(scene_kb, talk, map_name, held, utterance, want):
+    ins = _one(talk(scene_kb(map_name, holding=held), utterance)[0])
+    assert (ins.command, ins.figure, ins.reference) == ("object_movement", held, (want,))
+
+
+@pytest.mark.parametrize("utterance", ["switch on the lamp", "nip to the corridor"])
+def test_a_first_word_the_map_does_not_name_is_no_note(scene_kb, talk, utterance):
+    out = talk(scene_kb("flat"), utterance)[0]
+    assert all(i.command != "object_movement" for i in out.instructions)
+
+
+def test_park_yourself_is_go(scene_kb, talk):
+    ins = _one(talk(scene_kb("carehome"), "park yourself at the foot of my bed")[0])
+    assert (ins.command, ins.reference) == ("robot_movement", ("F-bed",))
