@@ -118,12 +118,12 @@ _ALL_FILLER = frozenset({"of", "them", "the", "ones", "one", "please", "oh", "we
 
 
 def _all_of_them(words: Sequence[str], count: int) -> bool:
-    """"Both", "both of them", "all three", "all of them please": every candidate asked about
+    """"Both", "both of them", "all three", "the two of them": every candidate asked about
     ("both" only of two, a number only of as many)."""
     said = set(words)
-    if not said & _ALL_WORDS:
-        return False
     numbers = [lx.NUMBERS[w] for w in words if w in lx.NUMBERS and w != "one"]
+    if not said & _ALL_WORDS and not (numbers and said & {"them", "ones", "of"}):  # "the two of them"
+        return False
     if said - _ALL_WORDS - _ALL_FILLER - set(w for w in words if w in lx.NUMBERS):
         return False
     if "both" in said and count != 2:

@@ -471,6 +471,15 @@ class Dialogue:
                 self.refs = self.refs.add(self.turn, list(ans.narrowed))
                 extra = [c for c in p.draft.constraints if c not in p.reading.constraints]
                 return self._complete(text, reading_instruction(group, p.draft.text, extra), group)
+            follow = self._question_for(group) if group.flags == {MULTIPLE} else None
+            if follow is not None and p.reading.constraint_of is None:  # "all of them" - "which sink?"
+                self.refs = self.refs.add(self.turn, list(ans.narrowed))
+                p.work.refs = p.work.refs.add(self.turn, list(ans.narrowed))
+                self._answer_text = text
+                try:
+                    return self._ask(p.work, p.draft, group, follow)
+                finally:
+                    self._answer_text = None
         if ans.kind == "narrow":
             p.candidates = phrasing.spoken_order(self.kb, p.noun or "one", ans.narrowed)
             p.question = phrasing.which_question(self.kb, p.noun or "one", p.candidates)

@@ -17,7 +17,8 @@ _Word = tuple[str, int, int]  # (word, start, end) in the utterance
 def rephrase(words: list[_Word], text: str, known_nouns: frozenset[str] = frozenset()) -> list[_Word]:
     """All rewrites, in the order they depend on each other. ``known_nouns``: the words of the
     map's labels, for the rewrites that must know a word names a thing."""
-    out = _in_time_order(_dislocated(_placed_note(_right_hand(_after_that(words)), known_nouns), text), text)
+    out = _in_time_order(_dislocated(_placed_note(_right_hand(_after_that(_fronted_place(words, text))), known_nouns),
+                                     text), text)
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
     return _quantifiers(_relatives(_held_relative(_round_as_around(_coordination(_dative_first(_telegraphic(out)),
                                                                               text)))))
@@ -59,6 +60,24 @@ def _telegraphic(words: list[_Word]) -> list[_Word]:
 
 
 _GIVING = frozenset({"bring", "give", "hand", "pass", "fetch", "get", "carry", "take"})
+_FRONTED = frozenset({"on", "onto", "in", "into", "inside", "at", "on top of"})
+
+
+def _fronted_place(words: list[_Word], text: str) -> list[_Word]:
+    """"In the middle of the counter, please, set the oil down": a place said first, before a
+    comma and an imperative, is where the imperative ends; it moves behind it, where the grammar
+    reads a destination. Nothing moves without the comma or without a verb after it."""
+    w = [x[0] for x in words]
+    if len(w) < 4 or w[0] not in _FRONTED:
+        return words
+    for j in range(2, min(len(w) - 1, 12)):
+        if "," not in text[words[j - 1][2]:words[j][1]]:
+            continue
+        k = j + (1 if w[j] == "please" else 0)
+        if k < len(w) and w[k] in lx.VERBS and not any(v in lx.VERBS for v in w[:j]):
+            return words[k:] + words[:j]
+        return words
+    return words
 _PLACING_PREPS = frozenset({"on", "onto", "to", "into", "in", "at"})
 _BELONG = frozenset({"go", "goes", "belong", "belongs", "live", "lives"})
 _NOT_A_NOTE = frozenset({"you", "i", "we", "they", "he", "she", "it", "could", "can", "would", "will", "should",
@@ -99,7 +118,7 @@ def _placed_note(words: list[_Word], known_nouns: frozenset[str] = frozenset()) 
     lead = w[at + 1]
     if not (lead in lx.DETERMINERS or lead in lx.POSSESSIVES or lead in _PART_NOUNS):
         return words
-    part = lead in _PART_NOUNS or (at + 2 < len(w) and w[at + 2] in _PART_NOUNS)
+    part = any(v in _PART_NOUNS or v in lx.DIRECTION_NOUNS for v in w[at + 1:at + 3])  # "to the arm of the sofa"
     if w[at] in ("to", "into") and not verb and not part and "of" not in w[:s]:
         return words  # "nip to the corridor": an unknown verb of going, not a noun
     first = words[0][1]
@@ -468,6 +487,7 @@ def _round_as_around(words: list[_Word]) -> list[_Word]:
 
 _HELD_AUX = frozenset({"'re", "are", "'ve", "have"})
 _HELD_VERBS = frozenset({"holding", "carrying", "got", "have", "hold", "carry"})
+_PICKED = frozenset({"picked", "grabbed", "took", "taken", "fetched", "collected"})  # "… you (just) picked up"
 _HELD_TAILS = ((("in", "your", "hand"), ("in", "your", "hands"), ("in", "your", "gripper"), ("there",), ("now",),
                 ("right", "now"), ("at", "the", "moment")))
 
@@ -488,7 +508,11 @@ def _held_relative(words: list[_Word]) -> list[_Word]:
         j = start + 1
         if j < len(w) and w[j] in _HELD_AUX:
             j += 1
-        if not (j < len(w) and w[j] in _HELD_VERBS) or (j == start + 1 and w[j] in ("got",)):
+        while j < len(w) and w[j] in ("just", "now", "already", "still"):
+            j += 1
+        if j + 1 < len(w) and w[j] in _PICKED and w[j + 1] == "up":  # "the cup you've just picked up"
+            j += 1
+        elif not (j < len(w) and (w[j] in _HELD_VERBS or w[j] in _PICKED)) or (j == start + 1 and w[j] in ("got",)):
             k += 1
             continue
         j += 1

@@ -136,3 +136,25 @@ def test_a_first_word_the_map_does_not_name_is_no_note(scene_kb, talk, utterance
 def test_park_yourself_is_go(scene_kb, talk):
     ins = _one(talk(scene_kb("carehome"), "park yourself at the foot of my bed")[0])
     assert (ins.command, ins.reference) == ("robot_movement", ("F-bed",))
+
+
+def test_a_plural_answer_then_the_destination_question(scene_kb, talk):
+    q1, q2, a = talk(scene_kb("apartment"), "put the cup in the sink", "all of them", "the kitchen one")
+    assert set(q2.clarification.candidates) == {"F-ksink", "F-bsink"}
+    assert sorted(i.figure for i in a.instructions) == ["C1", "C2", "C3"]
+    assert {i.reference for i in a.instructions} == {("F-ksink",)}
+
+
+def test_the_two_of_them_answers_for_both(scene_kb, talk):
+    _, a = talk(scene_kb("flat"), "bring me the glass", "the two of them")
+    assert sorted(i.figure for i in a.instructions) == ["GL1", "GL2"]
+
+
+def test_what_you_just_picked_up_is_held(scene_kb, talk):
+    ins = _one(talk(scene_kb("home", holding="C2"), "take the cup you've just picked up to the kitchen")[0])
+    assert (ins.command, ins.figure, ins.reference) == ("object_movement", "C2", ("kitchen",))
+
+
+def test_a_place_said_first_is_the_destination(scene_kb, talk):
+    ins = _one(talk(scene_kb("home", holding="OIL"), "in the middle of the dining table, please, set the oil down")[0])
+    assert (ins.command, ins.ssr, ins.reference) == ("object_movement", "on", ("F-dtable",))
