@@ -28,6 +28,7 @@ from dialogue.grounding import LOW_PROBABLE, MULTIPLE, NO_GROUND
 from dialogue.kb import ROBOT, KnowledgeBase
 from dialogue.naive_bayes import Label, NaiveBayesModel
 from dialogue.pos_tagger import Token, segments, tokenize
+from dialogue.exclusion import drop_excepted, rest_of_kind, split_exception
 from dialogue.region_scope import scope_constraints, split_region_scope
 from dialogue.semantics import Reading, reinterpret, reinterpret_group
 from dialogue.sequence import SequenceContext, _held_after, _room_after, extract_segment
@@ -111,6 +112,25 @@ class Dialogue:
         if region is not None and rest:  # "... while you are in the kitchen": constraints hold there
             interp = self.interpret(rest)
             return scope_constraints(replace(interp, utterance=text), region)
+        rest_done = rest_of_kind(text, self.last_instructions, self.kb, self.refs.recent(self.turn + 1)) \
+            if self.pending is None else None
+        if rest_done is not None:  # "and now the other two": the last instruction for the rest of that kind
+            self.turn += 1
+            done, reply = rest_done
+            if done:
+                self.last_instructions = done
+                self._last_readings = []
+                self.refs = self.refs.add(self.turn, [i.figure for i in done])
+            return Interpretation(utterance=text, instructions=done, reply=reply, turn=self.turn)
+        rest, excepted = split_exception(text) if self.pending is None else (text, None)
+        if excepted is not None and rest:  # "all the mugs except the blue one": the plural, less that one
+            whole = self.interpret(rest)
+            interp = drop_excepted(replace(whole, utterance=text), excepted, self.kb, self._vocab)
+            if interp.instructions != whole.instructions and len(self._last_readings) == len(whole.instructions):
+                keep = [k for k, i in enumerate(whole.instructions) if i in interp.instructions]
+                self.last_instructions = interp.instructions
+                self._last_readings = [self._last_readings[k] for k in keep]
+            return interp
         self.turn += 1
         self._cancels = False
         raw = tokenize(text, self._vocab)

@@ -158,3 +158,23 @@ def test_what_you_just_picked_up_is_held(scene_kb, talk):
 def test_a_place_said_first_is_the_destination(scene_kb, talk):
     ins = _one(talk(scene_kb("home", holding="OIL"), "in the middle of the dining table, please, set the oil down")[0])
     assert (ins.command, ins.ssr, ins.reference) == ("object_movement", "on", ("F-dtable",))
+
+
+def test_all_but_one_leaves_that_one_out(scene_kb, talk):
+    out = talk(scene_kb("flat"), "bring me all the mugs except the blue one")[0]
+    assert [i.figure for i in out.instructions] == ["MUG1"]
+    out = talk(scene_kb("flat"), "put every book on the kitchen table apart from the red one")[0]
+    assert sorted(i.figure for i in out.instructions) == ["BK1", "BK2"]
+
+
+def test_the_other_two_repeat_the_last_instruction_for_the_rest(scene_kb, talk):
+    first, rest, again = talk(scene_kb("flat"), "bring me the blue book", "and now the other two", "the rest")
+    assert [i.figure for i in first.instructions] == ["BK1"]
+    assert sorted(i.figure for i in rest.instructions) == ["BK2", "BK3"]
+    assert all(i.command == "object_retrieval" for i in rest.instructions)
+    assert again.instructions == ()  # nothing of the kind is left: said, not guessed
+
+
+def test_the_other_n_must_fit_the_count(scene_kb, talk):
+    _, out = talk(scene_kb("flat"), "bring me the blue book", "and the other three")
+    assert out.instructions == () and "2 other books" in out.reply

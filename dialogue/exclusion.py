@@ -1,0 +1,87 @@
+"""Exceptions to a plural ("bring me all the mugs except the blue one") and the rest of a kind
+after one of it was handled ("bring me the blue book" — "and now the other two").
+
+The phrase "except (for) / apart from / other than / but not <NP>" names referents to leave out of
+the plural it follows; it is no instruction of its own. It is cut from the text before parsing;
+the rest is read as usual (one instruction per referent), and then the excepted NP is grounded
+among the figures of those instructions, as an answer to "which?" is grounded among the
+candidates (``clarify.parse_answer``: "the blue one", "the one on the desk", "the red"). The
+instructions for the referent it picks are dropped. When it picks none, or the rest asks a
+question, the exception is said back rather than silently ignored.
+
+"The other two", "the rest (of them)", "the others", said with no verb after an instruction about
+one thing, repeat that instruction for every other thing of its kind (a number must match how
+many there are, else the robot says what it sees instead of guessing).
+"""
+from __future__ import annotations
+
+import re
+
+from msgspec.structs import replace
+
+from bus_schemas.dialogue import Interpretation
+from dialogue import phrasing
+from dialogue.clarify import parse_answer
+from dialogue.kb import ROBOT, KnowledgeBase
+from dialogue.pos_tagger import tokenize
+
+_EXCEPT = re.compile(
+    r"\s*,?\s*\b(?:except(?:\s+for)?|apart\s+from|other\s+than|but\s+not|save\s+for)\s+"
+    r"(?P<np>(?:the|my|that|this|those|these|your)\b[^,.;!?]*?)"
+    r"(?=\s*(?:,|\.|;|!|\?|$|\b(?:and|then|please|to|onto|into)\b))",
+    re.IGNORECASE)
+
+
+def split_exception(text: str) -> tuple[str, str | None]:
+    """(text without the exception, the excepted noun phrase) or (text, None)."""
+    m = _EXCEPT.search(text)
+    if m is None:
+        return text, None
+    rest = (text[:m.start()] + " " + text[m.end():]).strip(" ,")
+    return re.sub(r"\s{2,}", " ", rest), m.group("np").strip()
+
+
+def drop_excepted(interp: Interpretation, phrase: str, kb: KnowledgeBase, vocabulary=()) -> Interpretation:
+    """The interpretation without the instructions whose figure ``phrase`` names among its figures."""
+    figures = list(dict.fromkeys(i.figure for i in interp.instructions if i.figure and i.figure != ROBOT))
+    if interp.clarification is not None or len(figures) < 2:
+        return interp
+    ans = parse_answer(tokenize(phrase, vocabulary), figures, kb)
+    if ans.kind != "choose" or ans.choice is None:
+        return replace(interp, reply=interp.reply + f" (I couldn't tell which one \"{phrase}\" leaves out.)")
+    kept = tuple(i for i in interp.instructions if i.figure != ans.choice)
+    reply = interp.reply
+    if len(kept) < len(interp.instructions):
+        reply = "Okay, I'll " + ", then ".join(phrasing.verb_phrase(i, kb) for i in kept) + "."
+    return replace(interp, instructions=kept, reply=reply)
+
+
+_REST = re.compile(
+    r"^\s*(?:and\s+|now\s+|then\s+|also\s+|ok(?:ay)?\s*,?\s+)*(?:(?:bring|do|get|take)\s+(?:me\s+)?)?"
+    r"(?:the\s+other\s+(?P<n>one|two|three|four|five|ones|\w+s)|the\s+rest(?:\s+of\s+them)?|the\s+others)"
+    r"(?:\s+(?:as\s+well|too|please|now))*\s*[.!]?\s*$", re.IGNORECASE)
+_COUNT = {"one": 1, "two": 2, "three": 3, "four": 4, "five": 5}
+
+
+def rest_of_kind(text: str, last: tuple, kb: KnowledgeBase, seen: tuple = ()) -> tuple[tuple, str] | None:
+    """(instructions, reply) for "the other two" after ``last``, or None when the text is no such
+    phrase or ``last`` was not about things. ``seen``: things mentioned lately, which are no
+    "others" either. The reply says so when the count does not fit."""
+    m = _REST.match(text)
+    figures = [i.figure for i in last if i.figure and i.figure != ROBOT]
+    if m is None or not figures:
+        return None
+    try:
+        kind = kb.entity(figures[-1]).type or kb.entity(figures[-1]).names[0]
+    except KeyError:
+        return None
+    others = [x for x in kb.lookup(kind) if x not in figures and x not in seen and kb.entity(x).kind == "mobile"]
+    want = _COUNT.get((m.group("n") or "").lower())
+    if not others:
+        return (), f"There are no other {kind}s that I know of."
+    if want is not None and want != len(others):
+        plural = "s" if len(others) != 1 else ""
+        return (), f"I can only see {len(others)} other {kind}{plural}, not {want}; say which you would like."
+    template = next(i for i in reversed(last) if i.figure == figures[-1])
+    done = tuple(replace(template, figure=x, text=text) for x in others)
+    return done, "Okay, I'll " + ", then ".join(phrasing.verb_phrase(i, kb) for i in done) + "."
