@@ -31,6 +31,9 @@ Expert choices where the seed is silent (seed-spatial §18.7):
   "the one on the left" (a choice among candidates already named, whose distance from the robot
   is no part of the meaning) — only order candidates and keep the floor ``LOW_EPS`` = 1e-8.
 - A runner-up within ``TIE_RATIO`` of the best is a Multiple Ground.
+- "With" several things that do not rest on a candidate ("the table with the chairs round it")
+  is near each of them: the field values multiply, so the table amid the four chairs wins over
+  the one that is near only one.
 - "Near"/"at" between things in different rooms counts a tenth (``_WALL_BETWEEN``): a wall
   between them is not "next to" as people say it ("the counter next to the stove" is the
   kitchen's, not the bathroom's a metre away behind the wall).

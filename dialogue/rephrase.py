@@ -3,7 +3,10 @@
 The Table 7.4 grammar has imperatives with NP and PP parameters only. People also say "let go of
 it", "can I have the remote", "turn right by 90 degrees", "the magazine sitting on the sofa", "the
 shelf the vase is on", "all of the books", "…, then the slippers", "the mug in the study, bring it
-to me", "I'd like the jug taken to the kitchen". Each rewrite below maps one such family onto the
+to me", "I'd like the jug taken to the kitchen", "the mug you're holding", "the jar that's got the red
+lid", "the chairs round it", "both the jug and the radio", "the remote, the coke and the white mug",
+"the red mug and the white one", "jug on the left-hand side of the table" (a note with no verb), "in
+the middle of the table, set it down" (the place said first). Each rewrite below maps one such family onto the
 grammar's own form, keeping every word's character span, so the rest of the pipeline (tags,
 parses, grounding) is unchanged. Each is written for a class of sentences, not for one sentence.
 """

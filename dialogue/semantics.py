@@ -4,6 +4,12 @@ Ground the NP parameters, build the five observations, run the Naive Bayes casca
 to roles for the inferred command and validate them (Table 7.5 Parameter Count / Type). Anaphors
 are resolved greedily: each recent-reference candidate (most recent first) is tried until the
 command semantics validate (Fig. 9.1: "toss it in the sink" rejects the kitchen, takes the cup).
+
+A destination named by a part of a landmark keeps the landmark as reference: a side ("the left
+side of the desk") gives its relation unless "on" already says the thing rests on it; the middle
+or centre of a piece of furniture ("in the middle of the table") is ``on`` it for a thing put
+there. A clarification answer "both" / "all of them" re-reads the sentence with the NP grounded
+to every candidate (``reinterpret_group``): one instruction per referent.
 """
 from __future__ import annotations
 
