@@ -73,6 +73,7 @@ class _Pending:
     suggested: str | None = None
     open_choice: bool = False
     queries: int = 1
+    group: tuple[str, ...] = ()  # a confirm about all of these ("I can only see two jars. Both?")
 
 
 class Dialogue:
@@ -377,6 +378,11 @@ class Dialogue:
                 return None
             g = r.grounds[slot]
             cands = g.candidates or g.ids
+            if g.quantity and g.quantity > len(cands) > 1:  # "the three jars" with two jars: those two?
+                n = next((w for w, v in lx.NUMBERS.items() if v == len(cands)), str(len(cands)))
+                nouns = g.noun if g.noun.endswith("s") else g.noun + "s"
+                said = "both of them" if len(cands) == 2 else f"all {n}"
+                return "confirm", f"I can only see {n} {nouns}. Do you mean {said}?", tuple(cands), slot
             if len(cands) == 1:
                 return "confirm", f"I couldn't find {g.text}. Do you mean {phrasing.name(self.kb, cands[0])}?", \
                     tuple(cands), slot
@@ -419,12 +425,14 @@ class Dialogue:
 
     def _ask(self, work: _Work, draft: Instruction, r: Reading, question) -> Interpretation:
         kind, qtext, cands, slot = question
-        suggested = cands[0] if kind == "confirm" and slot is not None and cands else None
+        group = tuple(cands) if kind == "confirm" and slot is not None and len(cands) > 1 else ()
+        suggested = cands[0] if kind == "confirm" and slot is not None and cands and not group else None
         if kind == "confirm" and slot is None:
             qtext = f"Would you like me to {phrasing.verb_phrase(draft, self.kb)}?"
             cands = (draft.figure,) if draft.figure != ROBOT else tuple(draft.reference)
         self.pending = _Pending(kind, qtext, tuple(cands), r.grounds[slot].noun if slot is not None else "",
-                                r, slot, draft, work, suggested=suggested, open_choice=(kind == "which" and not cands))
+                                r, slot, draft, work, suggested=suggested, open_choice=(kind == "which" and not cands),
+                                group=group)
         clar = Clarification(kind=kind, text=qtext, candidates=tuple(cands))
         said, work.explained = " ".join([*work.explained, qtext]), []
         return Interpretation(utterance=self._answer_text or work.utterance, instructions=tuple(work.done),
@@ -449,7 +457,9 @@ class Dialogue:
             corrected = self._correction(text, list(tokens), pending=p)  # "sorry, I meant the study"
             if corrected is not None:
                 return corrected
-        if p.kind == "confirm" and p.slot is not None and ans.kind == "yes":
+        if p.kind == "confirm" and p.slot is not None and p.group and ans.kind in ("yes", "all"):
+            ans = clarify.Answer("all", narrowed=p.group)  # "Do you mean both of them?" - "yes"
+        elif p.kind == "confirm" and p.slot is not None and ans.kind == "yes":
             ans = clarify.Answer("choose", p.suggested)  # "Do you mean the bookcase?" - "yes"
         if p.kind == "confirm" and p.slot is None:
             if ans.kind in ("yes", "choose"):

@@ -178,3 +178,11 @@ def test_the_other_two_repeat_the_last_instruction_for_the_rest(scene_kb, talk):
 def test_the_other_n_must_fit_the_count(scene_kb, talk):
     _, out = talk(scene_kb("flat"), "bring me the blue book", "and the other three")
     assert out.instructions == () and "2 other books" in out.reply
+
+
+def test_a_count_that_does_not_fit_is_confirmed_for_those_there_are(scene_kb, talk):
+    q, a = talk(scene_kb("flat"), "take the three jars to the kitchen table", "yes")
+    assert q.clarification.kind == "confirm" and "two jars" in q.clarification.text
+    assert sorted(i.figure for i in a.instructions) == ["J1", "J2"]
+    q, a = talk(scene_kb("flat"), "take the three jars to the kitchen table", "no")
+    assert a.instructions == () and a.clarification is None
