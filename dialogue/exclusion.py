@@ -6,7 +6,9 @@ the plural it follows; it is no instruction of its own. It is cut from the text 
 the rest is read as usual (one instruction per referent), and then the excepted NP is grounded
 among the figures of those instructions, as an answer to "which?" is grounded among the
 candidates (``clarify.parse_answer``: "the blue one", "the one on the desk", "the red"). The
-instructions for the referent it picks are dropped. When it picks none, or the rest asks a
+instructions for the referent it picks are dropped. A negated relative restricts a singular the
+same way: "the knife that isn't on the counter" is the knife other than the one on the counter
+(the question "which knife?" loses that candidate, and is answered when one is left). When it picks none, or the rest asks a
 question, the exception is said back rather than silently ignored.
 
 "The other two", "the rest (of them)", "the others", said with no verb after an instruction about
@@ -32,13 +34,32 @@ _EXCEPT = re.compile(
     re.IGNORECASE)
 
 
+_NOT_THERE = re.compile(
+    r"\s+(?:that|which)\s*(?:is\s+not|isn't|'s\s+not|is\s+n't|are\s+not|aren't)\s+"
+    r"(?P<pp>(?:on|in|inside|by|near|next\s+to|beside|at|under|behind|in\s+front\s+of)\s+(?:the|my|your)\b[^,.;!?]*?)"
+    r"(?=\s*(?:,|\.|;|!|\?|$|\b(?:and|then|please|to|onto|into)\b))",
+    re.IGNORECASE)
+
+
 def split_exception(text: str) -> tuple[str, str | None]:
-    """(text without the exception, the excepted noun phrase) or (text, None)."""
+    """(text without the exception, the excepted noun phrase) or (text, None). A negated relative
+    ("the knife that isn't on the counter") excepts "the one on the counter"."""
     m = _EXCEPT.search(text)
-    if m is None:
-        return text, None
+    if m is not None:
+        np = m.group("np").strip()
+    else:
+        m = _NOT_THERE.search(text)
+        if m is None:
+            return text, None
+        np = "the one " + m.group("pp").strip()
     rest = (text[:m.start()] + " " + text[m.end():]).strip(" ,")
-    return re.sub(r"\s{2,}", " ", rest), m.group("np").strip()
+    return re.sub(r"\s{2,}", " ", rest), np
+
+
+def excepted_choice(phrase: str, candidates, kb: KnowledgeBase, vocabulary=()) -> str | None:
+    """The candidate the excepted phrase names, if it names exactly one."""
+    ans = parse_answer(tokenize(phrase, vocabulary), list(candidates), kb)
+    return ans.choice if ans.kind == "choose" else None
 
 
 def drop_excepted(interp: Interpretation, phrase: str, kb: KnowledgeBase, vocabulary=()) -> Interpretation:

@@ -186,3 +186,10 @@ def test_a_count_that_does_not_fit_is_confirmed_for_those_there_are(scene_kb, ta
     assert sorted(i.figure for i in a.instructions) == ["J1", "J2"]
     q, a = talk(scene_kb("flat"), "take the three jars to the kitchen table", "no")
     assert a.instructions == () and a.clarification is None
+
+
+def test_a_negated_relative_leaves_the_other_one(scene_kb, talk):
+    out = talk(scene_kb("flat"), "hand me the knife that isn't on the counter")[0]
+    assert _one(out).figure == "KN2"
+    q = talk(scene_kb("flat"), "take the book that's not on the desk to the kitchen")[0]
+    assert set(q.clarification.candidates) == {"BK1", "BK3"}  # two left: still asks, between those
