@@ -8,7 +8,8 @@ among the figures of those instructions, as an answer to "which?" is grounded am
 candidates (``clarify.parse_answer``: "the blue one", "the one on the desk", "the red"). The
 instructions for the referent it picks are dropped. A negated relative restricts a singular the
 same way: "the knife that isn't on the counter" is the knife other than the one on the counter
-(the question "which knife?" loses that candidate, and is answered when one is left). When it picks none, or the rest asks a
+(the question "which knife?" loses that candidate, and is answered when one is left); so does
+"the side table that hasn't got a book on it" (not the one with the book). When it picks none, or the rest asks a
 question, the exception is said back rather than silently ignored.
 
 "The other two", "the rest (of them)", "the others", said with no verb after an instruction about
@@ -41,17 +42,26 @@ _NOT_THERE = re.compile(
     re.IGNORECASE)
 
 
+_HAS_NOT = re.compile(
+    r"\s+(?:that|which)\s*(?:has\s*n't\s+got|hasn't\s+got|has\s+not\s+got|does\s*n't\s+have|doesn't\s+have|"
+    r"does\s+not\s+have|has\s+no|'s\s+not\s+got)\s+(?P<np>(?:(?:the|a|an|any|my)\s+)?[a-z][^,.;!?]*?)"
+    r"(?:\s+(?:on|in)\s+it)?(?=\s*(?:,|\.|;|!|\?|$|\b(?:and|then|please|to|onto|into)\b))",
+    re.IGNORECASE)
+
+
 def split_exception(text: str) -> tuple[str, str | None]:
     """(text without the exception, the excepted noun phrase) or (text, None). A negated relative
     ("the knife that isn't on the counter") excepts "the one on the counter"."""
     m = _EXCEPT.search(text)
     if m is not None:
         np = m.group("np").strip()
-    else:
-        m = _NOT_THERE.search(text)
-        if m is None:
-            return text, None
+    elif (m := _NOT_THERE.search(text)) is not None:
         np = "the one " + m.group("pp").strip()
+    elif (m := _HAS_NOT.search(text)) is not None and m.group("np"):  # "the side table that hasn't got a book on it"
+        thing = "the " + re.sub(r"^(?:a|an|any|the)\s+", "", m.group("np").strip(), flags=re.IGNORECASE)
+        np = "the one with " + thing
+    else:
+        return text, None
     rest = (text[:m.start()] + " " + text[m.end():]).strip(" ,")
     return re.sub(r"\s{2,}", " ", rest), np
 

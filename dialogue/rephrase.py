@@ -101,7 +101,7 @@ def _placed_note(words: list[_Word], known_nouns: frozenset[str] = frozenset()) 
             or w[0] in lx.PRONOUNS or w[0] in ("one", "ones", "please", "and", "then", "now"):
         return words
     s = 1
-    while s < len(w) and s <= 4 and not _is_p(w[s]) and w[s] not in lx.VERBS:
+    while s < len(w) and s <= 4 and not _is_p(w[s]) and w[s] not in lx.VERBS and w[s] not in _BELONG:
         s += 1
     if s < len(w) - 1 and w[s] == "of" and w[s + 1] not in lx.DETERMINERS:  # "glass of water"
         s += 2

@@ -193,3 +193,16 @@ def test_a_negated_relative_leaves_the_other_one(scene_kb, talk):
     assert _one(out).figure == "KN2"
     q = talk(scene_kb("flat"), "take the book that's not on the desk to the kitchen")[0]
     assert set(q.clarification.candidates) == {"BK1", "BK3"}  # two left: still asks, between those
+
+
+@pytest.mark.parametrize("utterance, want", [
+    ("go to the side table that hasn't got a book on it", "F-stable2"),
+    ("go to the nightstand that doesn't have the pills on it", "F-nstand1"),
+])
+def test_has_not_got_leaves_the_other_one(scene_kb, talk, utterance, want):
+    assert _one(talk(scene_kb("carehome"), utterance)[0]).reference == (want,)
+
+
+def test_a_note_with_goes(scene_kb, talk):
+    ins = _one(talk(scene_kb("home", holding="R1"), "remote goes on the arm of the couch")[0])
+    assert (ins.command, ins.figure, ins.reference) == ("object_movement", "R1", ("F-couch",))
