@@ -267,3 +267,17 @@ def test_cli_rejects_a_malformed_corpus_with_one_sentence(tmp_path, capsys):
     assert ev.run_cli(args) == 2
     captured = capsys.readouterr()
     assert captured.out == "" and '"x-1"' in captured.err and "Traceback" not in captured.err
+
+
+def test_the_dev3_split_is_every_dev3_batch_and_names_only_map_ids():
+    files = corpus_files("dev3")
+    assert files and all(f.name.startswith("dev3_") and f.suffix == ".toml" for f in files)
+    corpus = load_corpus(files)
+    assert {i.split for i in corpus.items} == {"dev3"}
+    bad = []
+    for it in corpus.items:
+        layout = load_map(it.map)
+        ids = {x.id for group in (layout.rooms, layout.furniture, layout.objects, layout.people) for x in group}
+        if referenced_ids(it) - ids:
+            bad.append(f"{it.id}: {sorted(referenced_ids(it) - ids)}")
+    assert not bad
