@@ -23,8 +23,8 @@ def rephrase(words: list[_Word], text: str, known_nouns: frozenset[str] = frozen
     out = _in_time_order(_dislocated(_placed_note(_right_hand(_after_that(_fronted_place(words, text))), known_nouns),
                                      text), text)
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
-    return _quantifiers(_relatives(_held_relative(_round_as_around(_coordination(_dative_first(_telegraphic(out)),
-                                                                              text)))))
+    out = _coordination(_appositive(_dative_first(_telegraphic(out)), text), text)
+    return _quantifiers(_relatives(_held_relative(_round_as_around(out))))
 
 
 _PART_NOUNS = frozenset({"edge", "end", "side", "corner", "half", "top", "middle", "front", "back", "left", "right"})
@@ -107,7 +107,8 @@ def _placed_note(words: list[_Word], known_nouns: frozenset[str] = frozenset()) 
         s += 2
         while s < len(w) and s <= 5 and not _is_p(w[s]) and w[s] not in lx.VERBS:
             s += 1
-    if any(v in _NOT_A_NOTE or v in lx.PRONOUNS or v in lx.FILLERS or v in lx.DETERMINERS for v in w[:s]):
+    if any(v in _NOT_A_NOTE or v in lx.PRONOUNS or v in lx.FILLERS or v in lx.DETERMINERS or v in lx.POSSESSIVES
+           or v in _WANTS or v == "her" for v in w[:s]):
         return words  # "could you go to …", "play some music on …": a request or a statement, not a note
     head = w[w.index("of") - 1] if "of" in w[:s] else w[s - 1]  # "glass of water": the glass
     if head not in known_nouns and _singular_word(head) not in known_nouns:
@@ -223,8 +224,8 @@ _DESTINATION_PS = frozenset({"on", "onto", "in", "into", "by", "beside", "next",
 
 def _wanted_placed(words: list[_Word]) -> list[_Word]:
     """"Grandma wants her pills on the top shelf", "I'd like the jug on the table": a wish for a
-    thing to be somewhere is the put that makes it so. Only with a destination preposition
-    ("I need the pills from the nightstand" is a fetch, "I want to go" a movement) and a noun
+    thing to be somewhere is the put that makes it so. Only with a destination preposition (or
+    "at" a part of a landmark: "at the back of her nightstand"; "I need the pills from the nightstand" is a fetch, "I want to go" a movement) and a noun
     phrase between the wish and it; "I want/need X on Y" is left alone, as it may name the X
     that is on Y (the seed's robot asks to confirm "I need the bottle on the coffee table")."""
     w = [x[0] for x in words]
@@ -238,8 +239,9 @@ def _wanted_placed(words: list[_Word]) -> list[_Word]:
     if w[k - 1] in ("i", "we") and w[k] in ("want", "need"):  # "I need the bottle on the coffee table" may
         return words                                          # name the bottle that is there: left to read
     j = next((j for j in range(k + 2, min(len(w), k + 7)) if _is_p(w[j]) or w[j] in _RELATIVE | _COPULA), None)
-    if j is None or w[j] not in _DESTINATION_PS or j + 1 >= len(w):  # "I want the one that's on …": a restriction
-        return words
+    at_part = j is not None and w[j] == "at" and any(v in _PART_NOUNS or v in lx.DIRECTION_NOUNS for v in w[j + 1:j + 3])
+    if j is None or (w[j] not in _DESTINATION_PS and not at_part) or j + 1 >= len(w):  # "I want the one that's on …":
+        return words                                                                  # a restriction
     a = words[0][1]
     return [("put", a, words[k][2])] + words[k + 1:]
 
@@ -422,6 +424,18 @@ _PARTICIPLES = frozenset({"sitting", "lying", "standing", "resting", "placed", "
 
 def _is_p(word: str) -> bool:
     return word != "of" and (word in lx.PREPOSITIONS or any(k[0] == word for k in lx.MULTIWORD_PREPOSITIONS))
+
+
+def _appositive(words: list[_Word], text: str) -> list[_Word]:
+    """"… on her nightstand, the one with the tylenol on it": "the one" after a comma, followed by
+    what restricts it, names again the noun just said; the restriction joins that noun."""
+    w = [x[0] for x in words]
+    for k in range(1, len(w) - 2):
+        if w[k] == "the" and w[k + 1] in ("one", "ones") and "," in text[words[k - 1][2]:words[k][1]] \
+                and w[k - 1] not in lx.VERBS and not _is_p(w[k - 1]) and w[k - 1] not in lx.DETERMINERS \
+                and (_is_p(w[k + 2]) or w[k + 2] in _RELATIVE or w[k + 2] in ("with", "where", "nearest", "closest")):
+            return words[:k] + _appositive(words[k + 2:], text)
+    return words
 
 
 _LIST_DETS = frozenset({"the", "my", "your", "his", "her", "our", "that", "this", "both"})
@@ -611,6 +625,10 @@ def _relatives(words: list[_Word]) -> list[_Word]:
                 k = j + 1
                 continue
         # "the cabinet with the tablets on it", "the table with the chairs round it": the "on it" only repeats the "with"
+        if x[0] in ("already", "still") and nxt in ("on", "in") and k + 2 < len(w) and w[k + 2] in ("it", "them") \
+                and "with" in [y[0] for y in out[-5:]]:
+            k += 1  # "the one with the tylenol already on it"
+            continue
         if x[0] in ("on", "in", "around") and nxt in ("it", "them") and "with" in [y[0] for y in out[-5:]]:
             k += 2
             continue

@@ -206,3 +206,16 @@ def test_has_not_got_leaves_the_other_one(scene_kb, talk, utterance, want):
 def test_a_note_with_goes(scene_kb, talk):
     ins = _one(talk(scene_kb("home", holding="R1"), "remote goes on the arm of the couch")[0])
     assert (ins.command, ins.figure, ins.reference) == ("object_movement", "R1", ("F-couch",))
+
+
+def test_an_appositive_one_restricts_the_noun_before_it(scene_kb, talk):
+    kb = scene_kb("home", holding="M2")
+    ins = _one(talk(kb, "Mum wants the vitamins at the back of her nightstand, the one with the tylenol already on it")[0])
+    assert (ins.command, ins.figure, ins.reference) == ("object_movement", "M2", ("F-nstand2",))
+    ins = _one(talk(scene_kb("home"), "go to the nightstand, the one nearest the door")[0])
+    assert ins.reference == ("F-nstand2",)
+
+
+def test_a_wish_with_a_possessive_is_no_note(scene_kb, talk):
+    out = talk(scene_kb("home"), "Grandad wants his book at the end of the couch")[0]
+    assert out.clarification is not None and set(out.clarification.candidates) == {"BK1", "BK2"}  # which book
