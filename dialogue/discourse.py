@@ -146,7 +146,7 @@ class Dialogue:
             return interp
         self.turn += 1
         self._cancels = False
-        raw = tokenize(text, self._vocab)
+        raw = tokenize(text, self._vocab, notes=self.pending is None)  # an answer is no note to put something
         tokens = normalize.clean(raw, text, self.kb, self._vocab, self.model.verb_support)
         if self.pending is not None and not [t for t in tokens if t.tags != ("END",)]:
             tokens = raw  # "hmm": no answer, the question is asked again

@@ -125,14 +125,15 @@ _MULTI: dict[tuple[str, ...], tuple[str, float | None]] = {
 _MW_MAX = max(len(k) for k in _MULTI)
 
 
-def tokenize(text: str, known_nouns: Iterable[str] = ()) -> list[Token]:
+def tokenize(text: str, known_nouns: Iterable[str] = (), *, notes: bool = True) -> list[Token]:
     """Split an utterance into tagged tokens; multi-word prepositions become one token.
 
     ``known_nouns`` are words of the knowledge base's labels ("living", "dining"): they always
-    get an N reading, so map names parse as nouns whatever their suffix.
+    get an N reading, so map names parse as nouns whatever their suffix. ``notes=False`` reads a
+    verbless "bed in the spare room" as the noun phrase it is (an answer), not as a note to put it.
     """
     nouns = known_nouns if isinstance(known_nouns, frozenset) else frozenset(known_nouns)
-    words = _words(text, nouns)
+    words = _words(text, nouns if notes else frozenset())
     out: list[Token] = []
     i = 0
     while i < len(words):

@@ -219,3 +219,9 @@ def test_an_appositive_one_restricts_the_noun_before_it(scene_kb, talk):
 def test_a_wish_with_a_possessive_is_no_note(scene_kb, talk):
     out = talk(scene_kb("home"), "Grandad wants his book at the end of the couch")[0]
     assert out.clarification is not None and set(out.clarification.candidates) == {"BK1", "BK2"}  # which book
+
+
+def test_a_bare_noun_answer_is_no_note(scene_kb, talk):
+    # "bed in the spare room" answers "which bed?"; it is not a request to put the bed anywhere
+    _, a = talk(scene_kb("flat", holding="BK1"), "put the book on the bed", "bed in the spare room")
+    assert (_one(a).figure, _one(a).reference) == ("BK1", ("F-bed2",))
