@@ -31,6 +31,8 @@ Expert choices where the seed is silent (seed-spatial §18.7):
   "the one on the left" (a choice among candidates already named, whose distance from the robot
   is no part of the meaning) — only order candidates and keep the floor ``LOW_EPS`` = 1e-8.
 - A runner-up within ``TIE_RATIO`` of the best is a Multiple Ground.
+- A superlative ("the end of the counter nearest the fridge") holds for a unique head however far
+  the reference is: the nearest of one is that one.
 - "With" several things that do not rest on a candidate ("the table with the chairs round it")
   is near each of them: the field values multiply, so the table amid the four chairs wins over
   the one that is near only one.
@@ -248,7 +250,8 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
     if head.ids and len(head.ids) == 1 and not head.flags:
         # Greedy (§10.4.3): unique before the PP; if the PP fails for it, hand it up as a PPA.
         score = _rank(ctx, head.ids, relations)[0][1]
-        if score >= PP_HOLDS_MIN and not _implausible(head, ssr, child, ctx):
+        superlative = ctx.tokens[np.prep].text == "nearest to" and score > 0.0  # the only one is the nearest
+        if (score >= PP_HOLDS_MIN or superlative) and not _implausible(head, ssr, child, ctx):
             return replace(head, ppas=head.ppas + child.ppas)
         return replace(head, ppas=head.ppas + relations)
     if not head.candidates:

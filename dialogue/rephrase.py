@@ -23,7 +23,7 @@ def rephrase(words: list[_Word], text: str, known_nouns: frozenset[str] = frozen
     out = _in_time_order(_dislocated(_placed_note(_right_hand(_after_that(_fronted_place(words, text))), known_nouns),
                                      text), text)
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
-    out = _coordination(_appositive(_dative_first(_telegraphic(out)), text), text)
+    out = _coordination(_appositive(_dative_first(_telegraphic(_part_phrases(out))), text), text)
     return _quantifiers(_relatives(_held_relative(_round_as_around(out))))
 
 
@@ -424,6 +424,33 @@ _PARTICIPLES = frozenset({"sitting", "lying", "standing", "resting", "placed", "
 
 def _is_p(word: str) -> bool:
     return word != "of" and (word in lx.PREPOSITIONS or any(k[0] == word for k in lx.MULTIWORD_PREPOSITIONS))
+
+
+_EXTREME = frozenset({"far", "very", "extreme"})
+
+
+def _part_phrases(words: list[_Word]) -> list[_Word]:
+    """Parts of a landmark said other ways: "the table's edge" is "the edge of the table"; "the
+    far right of the desk", "the very end of the bookcase" are its right, its end ("far end" keeps
+    its "far", which names the end away from the speaker)."""
+    out: list[_Word] = []
+    k = 0
+    while k < len(words):
+        x = words[k]
+        nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        if x[0] in _EXTREME and (nxt in ("left", "right") or (x[0] == "very" and nxt in _PART_NOUNS)):
+            k += 1
+            continue
+        if x[0].endswith("'s") and len(x[0]) > 3 and (nxt in _PART_NOUNS or nxt in lx.DIRECTION_NOUNS) \
+                and out and out[-1][0] in lx.DETERMINERS:
+            owner = (x[0][:-2], x[1], x[2] - 2)
+            part = words[k + 1]
+            out.extend([part, ("of", part[2], part[2]), ("the", part[2], part[2]), owner])
+            k += 2
+            continue
+        out.append(x)
+        k += 1
+    return out
 
 
 def _appositive(words: list[_Word], text: str) -> list[_Word]:

@@ -225,3 +225,19 @@ def test_a_bare_noun_answer_is_no_note(scene_kb, talk):
     # "bed in the spare room" answers "which bed?"; it is not a request to put the bed anywhere
     _, a = talk(scene_kb("flat", holding="BK1"), "put the book on the bed", "bed in the spare room")
     assert (_one(a).figure, _one(a).reference) == ("BK1", ("F-bed2",))
+
+
+@pytest.mark.parametrize("utterance, ssrs", [
+    ("put the mug on the desk's edge", {"on", "at"}),
+    ("put the mug on the far right of the desk", {"on", "right_of"}),
+    ("put the mug on the very end of the desk", {"on", "at"}),
+])
+def test_other_ways_to_name_a_part(scene_kb, talk, utterance, ssrs):
+    ins = _one(talk(scene_kb("flat", holding="MUG1"), utterance)[0])
+    assert (ins.command, ins.reference) == ("object_movement", ("F-desk",)) and ins.ssr in ssrs
+
+
+def test_the_nearest_of_one_is_that_one(scene_kb, talk):
+    # the fridge is about 4 m from the only kitchen counter: a superlative still holds for it
+    ins = _one(talk(scene_kb("flat", holding="TRAY"), "put the tray on the end of the kitchen counter nearest the fridge")[0])
+    assert ins.reference == ("F-kcounter",)
