@@ -247,22 +247,36 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
             return _joint(head, ssr, child, ctx)
         return replace(head, flags=head.flags | child.flags)
     relations = ((ssr, child.ids),) + child.ppas
+    any_of = child.quantity is not None and len(child.ids) > 1 and ssr != "between"  # "next to the glasses"
+    rank = (lambda cands: _rank_any(ctx, cands, ssr, child.ids, child.ppas)) if any_of else \
+        (lambda cands: _rank(ctx, cands, relations))
     if head.ids and len(head.ids) == 1 and not head.flags:
         # Greedy (§10.4.3): unique before the PP; if the PP fails for it, hand it up as a PPA.
-        score = _rank(ctx, head.ids, relations)[0][1]
+        score = rank(head.ids)[0][1]
         superlative = ctx.tokens[np.prep].text == "nearest to" and score > 0.0  # the only one is the nearest
         if (score >= PP_HOLDS_MIN or superlative) and not _implausible(head, ssr, child, ctx):
             return replace(head, ppas=head.ppas + child.ppas)
         return replace(head, ppas=head.ppas + relations)
     if not head.candidates:
         return head
-    ranked = _rank(ctx, head.candidates, relations)
+    ranked = rank(head.candidates)
     if ctx.tokens[np.prep].text == "nearest to" and ranked and ranked[0][1] >= LOW_EPS and \
             (len(ranked) < 2 or ranked[1][1] < ranked[0][1]):  # a superlative picks the best, however close the next
         return replace(head, ids=(ranked[0][0],), candidates=tuple(c for c, _ in ranked), flags=head.flags - {MULTIPLE})
     decided = _decide(replace(head, flags=head.flags - {MULTIPLE}), ranked)
     return replace(decided, confidence=decided.confidence * child.confidence,
                    attached=decided.attached + child.ppas + child.attached)
+
+
+def _rank_any(ctx: GroundingContext, cands: Sequence[str], ssr: str, refs: Sequence[str],
+              rest: Sequence[tuple[str, tuple[str, ...]]]) -> list[tuple[str, float]]:
+    """A relation to a plural reference holds for a candidate when it holds to any one of them
+    ("the knife next to the glasses": next to either glass)."""
+    best = {c: 0.0 for c in cands}
+    for ref in refs:
+        for c, v in _rank(ctx, cands, ((ssr, (ref,)),) + tuple(rest)):
+            best[c] = max(best[c], v)
+    return sorted(best.items(), key=lambda kv: -kv[1])
 
 
 def conjunction(parts: tuple[Ground, ...], text: str) -> Ground:
@@ -351,7 +365,8 @@ def _with(head: Ground, np: NP, ctx: GroundingContext) -> Ground:
         return head
     things = child.ids if child.ids and not child.flags else child.candidates if child.flags == {MULTIPLE} else ()
     if things:
-        hosts = [c for c in cands if any(ctx.kb.entity(i).on == c for i in things if ctx.kind_of(i) == "mobile")]
+        hosts = [c for c in cands if any(ctx.kb.entity(i).on == c or (ctx.kind_of(c) == "room" and ctx.kb.entity(i).room == c)
+                                         for i in things if ctx.kind_of(i) == "mobile")]  # "the bedroom with the pills"
         if child.flags:  # "the table the bottle is on", several bottles: the tables holding one
             if len(hosts) == 1:
                 return replace(head, ids=(hosts[0],), candidates=tuple(hosts), flags=head.flags - {MULTIPLE})

@@ -596,7 +596,8 @@ def _relatives(words: list[_Word]) -> list[_Word]:
         if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 2 < len(w) and _is_p(w[k + 2]):
             k += 2
             continue
-        if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 2 < len(w) and w[k + 2] in ("nearest", "closest"):
+        if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 2 < len(w) \
+                and w[k + 2] in ("nearest", "closest", "nearer", "closer"):
             to = k + 3 < len(w) and w[k + 3] == "to"
             out.append(("nearest to", words[k + 2][1], words[k + 3 if to else k + 2][2]))  # "that's closest to"
             k += 4 if to else 3
@@ -618,7 +619,7 @@ def _relatives(words: list[_Word]) -> list[_Word]:
             k += 1
             continue
         # "the nightstand nearest (to) the wardrobe": a superlative relation (``dialogue.grounding``)
-        if x[0] in ("nearest", "closest") and noun_before and nxt not in ("one",):
+        if x[0] in ("nearest", "closest", "nearer", "closer") and noun_before and nxt not in ("one",):
             out.append(("nearest to", x[1], words[k + 1][2] if nxt == "to" else x[2]))
             k += 2 if nxt == "to" else 1
             continue

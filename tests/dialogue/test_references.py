@@ -241,3 +241,17 @@ def test_the_nearest_of_one_is_that_one(scene_kb, talk):
     # the fridge is about 4 m from the only kitchen counter: a superlative still holds for it
     ins = _one(talk(scene_kb("flat", holding="TRAY"), "put the tray on the end of the kitchen counter nearest the fridge")[0])
     assert ins.reference == ("F-kcounter",)
+
+
+def test_a_relation_to_a_plural_holds_to_any_of_them(scene_kb, talk):
+    # flat: the knife on the kitchen table lies by the two glasses; the other is on the counter
+    assert _one(talk(scene_kb("flat"), "bring me the knife lying next to the glasses")[0]).figure == "KN2"
+
+
+def test_nearer_in_a_relative_picks_the_nearer(scene_kb, talk):
+    assert _one(talk(scene_kb("flat"), "bring me the glass that is nearer the fridge")[0]).figure == "GL1"
+
+
+def test_a_room_with_a_thing_is_the_room_it_is_in(scene_kb, talk):
+    ins = _one(talk(scene_kb("flat"), "go to the bedroom with the pills")[0])
+    assert ins.reference == ("bedroom1",)
