@@ -3,7 +3,8 @@
 An answer is one of: yes / no (to a confirmation), a choice among the offered candidates ("the
 second one", "the coffee table", "the one in the kitchen", "the one in front of you", "no, the
 other one", or a repetition of how the question described a candidate: "the one with the olive oil",
-"the other one"), all of them ("both", "both of them", "all three": one instruction each), a new ground for an unknown place, or not an answer at all (a new instruction).
+"the other one"), all of them ("both", "both of them", "all three": one instruction each), "mine"
+(the candidate the map calls "my …"), a colour alone ("white"), a new ground for an unknown place, or not an answer at all (a new instruction).
 """
 from __future__ import annotations
 
@@ -70,6 +71,9 @@ def parse_answer(tokens: Sequence[Token], candidates: Sequence[str], kb: Knowled
         related = relational_choice(words, candidates, kb)  # before grounding reads "farthest from" as "from"
         if related is not None:
             return Answer("choose", related)
+    mine = _mine_choice(words, candidates, kb) if not open_choice else None
+    if mine is not None:  # "mine", "my one": the candidate the map calls "my …"
+        return Answer("choose", mine)
     colour = _colour_choice(words, candidates, kb) if not open_choice else None
     if colour is not None:  # "white", "the red, please": a colour alone names the candidate of that colour
         return Answer("choose", colour)
@@ -129,6 +133,14 @@ def _all_of_them(words: Sequence[str], count: int) -> bool:
     if "both" in said and count != 2:
         return False
     return all(n == count for n in numbers)
+
+
+def _mine_choice(words: Sequence[str], candidates: Sequence[str], kb: KnowledgeBase) -> str | None:
+    said = [w for w in words if w not in ("the", "one", "please", ".", ",", "!", "thanks", "it's", "it", "'s", "own")]
+    if said not in (["mine"], ["my"]):
+        return None
+    fits = [c for c in candidates if any(n.startswith("my ") for n in kb.entity(c).names)]
+    return fits[0] if len(fits) == 1 else None
 
 
 def _colour_choice(words: Sequence[str], candidates: Sequence[str], kb: KnowledgeBase) -> str | None:

@@ -37,6 +37,7 @@ FETCH_VERBS = frozenset({"fetch", "bring", "need", "want"})  # with a source: a 
 CARRY_VERB = "take"  # the trained verb of carrying, read for "bring X to <a place>"
 _LOWERING = frozenset({"down", "back"})  # particles that may precede the object of a placement
 _PROJECTIVE = frozenset({"left_of", "right_of", "in_front_of", "behind"})
+_NEAR_PREPS = frozenset({"by", "beside", "next to", "near", "near to", "close to", "alongside", "besides"})
 _OBJECT_VERBS = frozenset({"move", "shift", "push", "pull", "carry", "lift", "drag", "slide"})
 _RELEASE_VERBS = {"release", "drop", "let"}
 
@@ -385,6 +386,9 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
     elif (ref_ground is not None and ref_ground.region and ref_ground.region != "near"
           and not (prep in ("on", "onto", "upon", "on top of") and ref_ground.kind == "static")):
         ssr_override = ref_ground.region  # "on the left side of the desk" stays on the desk
+    if (ssr_override is None and prep in _NEAR_PREPS and cmd == "object_movement" and inf.label.ssr in ("on", "in")
+            and ref_ground is not None and ref_ground.kind != "room"):
+        ssr_override = "near"  # "pop the slippers by the bed": beside it, whatever the verb's usual "on"
     if (ssr_override is None and prep in ("to", "over to", "up to") and inf.label.ssr in _PROJECTIVE
             and not any(g.kind == "direction" for g in grounds)):
         # "move the magazine to the armchair": a side is said with its word ("to the left of"); the

@@ -255,3 +255,14 @@ def test_nearer_in_a_relative_picks_the_nearer(scene_kb, talk):
 def test_a_room_with_a_thing_is_the_room_it_is_in(scene_kb, talk):
     ins = _one(talk(scene_kb("flat"), "go to the bedroom with the pills")[0])
     assert ins.reference == ("bedroom1",)
+
+
+@pytest.mark.parametrize("answer", ["mine", "my one please", "it's mine"])
+def test_mine_answers_for_the_thing_the_map_calls_my(scene_kb, talk, answer):
+    _, a = talk(scene_kb("flat"), "go to the bedroom", answer)
+    assert _one(a).reference == ("bedroom1",)  # "my bedroom" in the flat's names
+
+
+def test_by_a_landmark_is_beside_it_whatever_the_verb(scene_kb, talk):
+    ins = _one(talk(scene_kb("carehome"), "could you pop the slippers by the bed")[0])
+    assert (ins.command, ins.figure, ins.ssr, ins.reference) == ("object_movement", "SL", "near", ("F-bed",))
