@@ -330,14 +330,21 @@ def _plural(base: Ground, cands: Sequence[str]) -> Ground:
 def _plural_pp(head: Ground, np: NP, ctx: GroundingContext) -> Ground:
     """"All the books on the shelf": the candidates for which the PP holds."""
     child = ground_np(np.child, ctx)
-    ssr = lx.STATIC_SSR.get(ctx.tokens[np.prep].text, "near")
+    prep = ctx.tokens[np.prep].text
+    ssr = lx.STATIC_SSR.get(prep, "near")
     refs = child.ids or (child.candidates if child.flags == {MULTIPLE} else ())
     if not refs:
         return replace(head, flags=head.flags | (child.flags or {NO_GROUND}))
+    # "everything from the chest of drawers": what is on or in it, not all that is within 4 m of it
+    ssrs = ("on", "in") if prep in ("from", "off", "off of", "out of") and child.kind == "static" else (ssr,)
+    generic = lx.GENERIC_NOUNS.get(_singular((head.noun or "x").split()[-1])) == "mobile"
+    if generic and not set(ssrs) <= {"on", "in"}:  # "all the things near the tv": no edge to "near"; ask
+        return replace(head, flags=head.flags | {MULTIPLE})
     scores = {c: 0.0 for c in head.candidates}
-    for ref in refs if len(refs) > 1 and ssr != "between" else [refs]:  # "on the tables": on any of them
-        for c, v in _rank(ctx, head.candidates, ((ssr, tuple(ref) if isinstance(ref, tuple) else (ref,)),)):
-            scores[c] = max(scores[c], v)
+    for rel in ssrs:
+        for ref in refs if len(refs) > 1 and rel != "between" else [refs]:  # "on the tables": on any of them
+            for c, v in _rank(ctx, head.candidates, ((rel, tuple(ref) if isinstance(ref, tuple) else (ref,)),)):
+                scores[c] = max(scores[c], v)
     ranked = sorted(scores.items(), key=lambda kv: -kv[1])
     return _plural(replace(head, ids=(), flags=frozenset()), [c for c, v in ranked if v >= PP_HOLDS_MIN])
 
@@ -429,7 +436,12 @@ def ground_nbar(nb: NBar, ctx: GroundingContext) -> Ground:
     else:
         cands, used = _noun_candidates(nouns, det, ctx)
     if not cands:
-        return _special(nouns, mods, base, ctx)
+        g = _special(nouns, mods, base, ctx)
+        if lx.GENERIC_NOUNS.get(_singular(nouns[-1])) == "mobile" and len(g.candidates) > 1:
+            quantity = _quantity(det, mods, nouns, g.candidates, ctx)  # "all the things", "everything"
+            if quantity is not None:  # plural only through a PP ("… on the desk"); alone it still asks
+                return replace(g, quantity=quantity, indefinite=False)
+        return g
     kind = ctx.kind_of(cands[0])
     base = replace(base, kind=kind, noun=" ".join(nouns[used:]))
     relations: list[tuple[str, tuple[str, ...]]] = []

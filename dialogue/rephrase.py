@@ -359,8 +359,16 @@ def _both_and(words: list[_Word]) -> list[_Word]:
 
 
 def _quantifiers(words: list[_Word]) -> list[_Word]:
-    """"all (of) the books", "both of the cups": the quantifier is the NP's determiner."""
+    """"all (of) the books", "both of the cups": the quantifier is the NP's determiner; "everything"
+    is "all the things"."""
     words = _both_and(words)
+    words = [y for x in words for y in ((("all", x[1], x[1]), ("the", x[1], x[1]), ("things", x[1], x[2]))
+                                        if x[0] == "everything" else (x,))]  # "everything on the desk"
+    w = [x[0] for x in words]
+    for k in range(len(w) - 2):  # "a couple of (the) books": two of them
+        if w[k:k + 3] == ["a", "couple", "of"]:
+            skip = 4 if k + 3 < len(w) and w[k + 3] in ("the", "my", "your") else 3
+            return words[:k] + [("two", words[k][1], words[k + skip - 1][2])] + _quantifiers(words[k + skip:])
     out: list[_Word] = []
     for k, x in enumerate(words):
         if k + 1 < len(words) and words[k + 1][0] == "way":  # "all the way around"

@@ -266,3 +266,24 @@ def test_mine_answers_for_the_thing_the_map_calls_my(scene_kb, talk, answer):
 def test_by_a_landmark_is_beside_it_whatever_the_verb(scene_kb, talk):
     ins = _one(talk(scene_kb("carehome"), "could you pop the slippers by the bed")[0])
     assert (ins.command, ins.figure, ins.ssr, ins.reference) == ("object_movement", "SL", "near", ("F-bed",))
+
+
+def test_everything_on_a_landmark_is_every_thing_there(scene_kb, talk):
+    out = talk(scene_kb("flat"), "bring me everything on the desk")[0]
+    assert sorted(i.figure for i in out.instructions) == ["BK2", "MUG2"]
+    alone = talk(scene_kb("flat"), "bring me everything")[0]
+    assert alone.instructions == () and alone.clarification is not None  # no place: ask, never all of the flat
+
+
+def test_a_couple_of_is_two(scene_kb, talk):
+    out = talk(scene_kb("flat"), "take a couple of the glasses to the coffee table")[0]
+    assert sorted(i.figure for i in out.instructions) == ["GL1", "GL2"]
+    q = talk(scene_kb("flat"), "bring me a couple of books")[0]
+    assert set(q.clarification.candidates) == {"BK1", "BK2", "BK3"}  # two of three: which?
+
+
+def test_everything_from_a_piece_is_what_is_on_it_and_near_asks(scene_kb, talk):
+    out = talk(scene_kb("carehome"), "could you put everything from the chest of drawers onto the bed")[0]
+    assert sorted(i.figure for i in out.instructions) == ["HB", "J1", "J2", "R1"]  # not all within 4 m
+    near = talk(scene_kb("flat"), "bring me all the things near the tv")[0]
+    assert near.instructions == () and near.clarification is not None
