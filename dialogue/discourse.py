@@ -493,7 +493,15 @@ class Dialogue:
             if fixed.valid and p.reading.constraint_of is not None:  # the answer named a constraint's reference
                 self.refs = self.refs.add(self.turn, [ans.choice])
                 filled = replace(p.draft, constraints=p.draft.constraints + (constraint_from(fixed, avoid=p.reading.avoid),))
-                return self._complete(text, filled, p.reading.constraint_of)
+                goal = p.reading.constraint_of
+                follow = self._question_for(goal) if goal.flags == {MULTIPLE} else None
+                if follow is not None:  # "take the cup to the kitchen, avoiding the table": now which cup
+                    self._answer_text = text
+                    try:
+                        return self._ask(p.work, filled, goal, follow)
+                    finally:
+                        self._answer_text = None
+                return self._complete(text, filled, goal)
             if fixed.valid:
                 self.refs = self.refs.add(self.turn, [ans.choice])
                 extra = [c for c in p.draft.constraints if c not in p.reading.constraints]  # the goal's own

@@ -20,7 +20,7 @@ _Word = tuple[str, int, int]  # (word, start, end) in the utterance
 def rephrase(words: list[_Word], text: str, known_nouns: frozenset[str] = frozenset()) -> list[_Word]:
     """All rewrites, in the order they depend on each other. ``known_nouns``: the words of the
     map's labels, for the rewrites that must know a word names a thing."""
-    out = _in_time_order(_dislocated(_placed_note(_right_hand(_after_that(_fronted_place(words, text))), known_nouns),
+    out = _in_time_order(_dislocated(_placed_note(_right_hand(_after_that(_fronted_place(_mind_the(words), text))), known_nouns),
                                      text), text)
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
     out = _coordination(_appositive(_dative_first(_telegraphic(_part_phrases(out))), text), text)
@@ -64,6 +64,19 @@ def _telegraphic(words: list[_Word]) -> list[_Word]:
 
 _GIVING = frozenset({"bring", "give", "hand", "pass", "fetch", "get", "carry", "take"})
 _FRONTED = frozenset({"on", "onto", "in", "into", "inside", "at", "on top of"})
+
+
+def _mind_the(words: list[_Word]) -> list[_Word]:
+    """"…but mind the chairs", "and mind the step": a warning about a thing on the way is "avoid"
+    it. Only "mind" before a determiner after "but"/"and"/"just"/"please" ("would you mind bringing
+    …" asks, "never mind" cancels)."""
+    w = [x[0] for x in words]
+    out = list(words)
+    for k in range(1, len(w) - 1):
+        if w[k] == "mind" and w[k - 1] in ("but", "and", "just", "please", "though") \
+                and (w[k + 1] in lx.DETERMINERS or w[k + 1] in lx.POSSESSIVES):
+            out[k] = ("avoid", words[k][1], words[k][2])
+    return out
 
 
 def _fronted_place(words: list[_Word], text: str) -> list[_Word]:

@@ -287,3 +287,17 @@ def test_everything_from_a_piece_is_what_is_on_it_and_near_asks(scene_kb, talk):
     assert sorted(i.figure for i in out.instructions) == ["HB", "J1", "J2", "R1"]  # not all within 4 m
     near = talk(scene_kb("flat"), "bring me all the things near the tv")[0]
     assert near.instructions == () and near.clarification is not None
+
+
+def test_a_constraint_question_then_the_figure_question(scene_kb, talk):
+    q1, q2, a = talk(scene_kb("home"), "take the cup to the kitchen, avoiding the table", "the coffee table", "the white one")
+    assert "F-ctable" in q1.clarification.candidates and set(q2.clarification.candidates) == {"C1", "C2"}
+    ins = _one(a)
+    assert (ins.command, ins.figure, ins.reference) == ("object_movement", "C2", ("kitchen",))
+    assert [(c.polarity, c.reference) for c in ins.constraints] == [("avoid", ("F-ctable",))]
+
+
+def test_mind_the_chair_is_a_constraint_that_asks_which(scene_kb, talk):
+    q, a = talk(scene_kb("carehome"), "go to the wardrobe but mind the chair", "the one nearest the window")
+    assert len(q.clarification.candidates) == 4
+    assert [(c.polarity, c.reference) for c in _one(a).constraints] == [("avoid", ("F-chair1",))]
