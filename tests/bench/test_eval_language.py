@@ -277,7 +277,8 @@ def test_the_dev3_split_is_every_dev3_batch_and_names_only_map_ids():
     bad = []
     for it in corpus.items:
         layout = load_map(it.map)
-        ids = {x.id for group in (layout.rooms, layout.furniture, layout.objects, layout.people) for x in group}
+        groups = (layout.rooms, layout.furniture, layout.objects, layout.people, getattr(layout, "doors", ()) or ())
+        ids = {x.id for group in groups for x in group}
         if referenced_ids(it) - ids:
             bad.append(f"{it.id}: {sorted(referenced_ids(it) - ids)}")
     assert not bad
