@@ -28,8 +28,9 @@ from dialogue.grounding import LOW_PROBABLE, MULTIPLE, NO_GROUND
 from dialogue.kb import ROBOT, KnowledgeBase
 from dialogue.naive_bayes import Label, NaiveBayesModel
 from dialogue.pos_tagger import Token, segments, tokenize
+from dialogue.exclusion import drop_excepted, excepted_choice, rest_of_kind, split_exception
 from dialogue.region_scope import scope_constraints, split_region_scope
-from dialogue.semantics import Reading, reinterpret
+from dialogue.semantics import Reading, reinterpret, reinterpret_group
 from dialogue.sequence import SequenceContext, _held_after, _room_after, extract_segment
 
 _SYNONYMS = synonym_words()
@@ -72,6 +73,7 @@ class _Pending:
     suggested: str | None = None
     open_choice: bool = False
     queries: int = 1
+    group: tuple[str, ...] = ()  # a confirm about all of these ("I can only see two jars. Both?")
 
 
 class Dialogue:
@@ -111,9 +113,40 @@ class Dialogue:
         if region is not None and rest:  # "... while you are in the kitchen": constraints hold there
             interp = self.interpret(rest)
             return scope_constraints(replace(interp, utterance=text), region)
+        rest_done = rest_of_kind(text, self.last_instructions, self.kb, self.refs.recent(self.turn + 1)) \
+            if self.pending is None else None
+        if rest_done is not None:  # "and now the other two": the last instruction for the rest of that kind
+            self.turn += 1
+            done, reply = rest_done
+            if done:
+                self.last_instructions = done
+                self._last_readings = []
+                self.refs = self.refs.add(self.turn, [i.figure for i in done])
+            return Interpretation(utterance=text, instructions=done, reply=reply, turn=self.turn)
+        rest, excepted = split_exception(text) if self.pending is None else (text, None)
+        if excepted is not None and rest:  # "all the mugs except the blue one": the plural, less that one
+            whole = self.interpret(rest)
+            p = self.pending
+            if p is not None and p.kind == "which" and len(p.candidates) > 1:  # "the knife that isn't on the counter"
+                out = excepted_choice(excepted, p.candidates, self.kb, self._vocab)
+                left = tuple(c for c in p.candidates if c != out)
+                if out is not None and len(left) == 1:
+                    p.candidates = left
+                    return replace(self._answer(text, tokenize("the first one", self._vocab)) or whole, utterance=text)
+                if out is not None:
+                    p.candidates = left
+                    p.question = phrasing.which_question(self.kb, p.noun or "one", left)
+                    clar = Clarification(kind="which", text=p.question, candidates=left)
+                    return replace(whole, utterance=text, clarification=clar, reply=p.question)
+            interp = drop_excepted(replace(whole, utterance=text), excepted, self.kb, self._vocab)
+            if interp.instructions != whole.instructions and len(self._last_readings) == len(whole.instructions):
+                keep = [k for k, i in enumerate(whole.instructions) if i in interp.instructions]
+                self.last_instructions = interp.instructions
+                self._last_readings = [self._last_readings[k] for k in keep]
+            return interp
         self.turn += 1
         self._cancels = False
-        raw = tokenize(text, self._vocab)
+        raw = tokenize(text, self._vocab, notes=self.pending is None)  # an answer is no note to put something
         tokens = normalize.clean(raw, text, self.kb, self._vocab, self.model.verb_support)
         if self.pending is not None and not [t for t in tokens if t.tags != ("END",)]:
             tokens = raw  # "hmm": no answer, the question is asked again
@@ -382,6 +415,11 @@ class Dialogue:
                 return None
             g = r.grounds[slot]
             cands = g.candidates or g.ids
+            if g.quantity and g.quantity > len(cands) > 1:  # "the three jars" with two jars: those two?
+                n = next((w for w, v in lx.NUMBERS.items() if v == len(cands)), str(len(cands)))
+                nouns = g.noun if g.noun.endswith("s") else g.noun + "s"
+                said = "both of them" if len(cands) == 2 else f"all {n}"
+                return "confirm", f"I can only see {n} {nouns}. Do you mean {said}?", tuple(cands), slot
             if len(cands) == 1:
                 return "confirm", f"I couldn't find {g.text}. Do you mean {phrasing.name(self.kb, cands[0])}?", \
                     tuple(cands), slot
@@ -424,12 +462,14 @@ class Dialogue:
 
     def _ask(self, work: _Work, draft: Instruction, r: Reading, question) -> Interpretation:
         kind, qtext, cands, slot = question
-        suggested = cands[0] if kind == "confirm" and slot is not None and cands else None
+        group = tuple(cands) if kind == "confirm" and slot is not None and len(cands) > 1 else ()
+        suggested = cands[0] if kind == "confirm" and slot is not None and cands and not group else None
         if kind == "confirm" and slot is None:
             qtext = f"Would you like me to {phrasing.verb_phrase(draft, self.kb)}?"
             cands = (draft.figure,) if draft.figure != ROBOT else tuple(draft.reference)
         self.pending = _Pending(kind, qtext, tuple(cands), r.grounds[slot].noun if slot is not None else "",
-                                r, slot, draft, work, suggested=suggested, open_choice=(kind == "which" and not cands))
+                                r, slot, draft, work, suggested=suggested, open_choice=(kind == "which" and not cands),
+                                group=group)
         clar = Clarification(kind=kind, text=qtext, candidates=tuple(cands))
         said, work.explained = " ".join([*work.explained, qtext]), []
         return Interpretation(utterance=self._answer_text or work.utterance, instructions=tuple(work.done),
@@ -454,7 +494,9 @@ class Dialogue:
             corrected = self._correction(text, list(tokens), pending=p)  # "sorry, I meant the study"
             if corrected is not None:
                 return corrected
-        if p.kind == "confirm" and p.slot is not None and ans.kind == "yes":
+        if p.kind == "confirm" and p.slot is not None and p.group and ans.kind in ("yes", "all"):
+            ans = clarify.Answer("all", narrowed=p.group)  # "Do you mean both of them?" - "yes"
+        elif p.kind == "confirm" and p.slot is not None and ans.kind == "yes":
             ans = clarify.Answer("choose", p.suggested)  # "Do you mean the bookcase?" - "yes"
         if p.kind == "confirm" and p.slot is None:
             if ans.kind in ("yes", "choose"):
@@ -476,7 +518,15 @@ class Dialogue:
             if fixed.valid and p.reading.constraint_of is not None:  # the answer named a constraint's reference
                 self.refs = self.refs.add(self.turn, [ans.choice])
                 filled = replace(p.draft, constraints=p.draft.constraints + (constraint_from(fixed, avoid=p.reading.avoid),))
-                return self._complete(text, filled, p.reading.constraint_of)
+                goal = p.reading.constraint_of
+                follow = self._question_for(goal) if goal.flags == {MULTIPLE} else None
+                if follow is not None:  # "take the cup to the kitchen, avoiding the table": now which cup
+                    self._answer_text = text
+                    try:
+                        return self._ask(p.work, filled, goal, follow)
+                    finally:
+                        self._answer_text = None
+                return self._complete(text, filled, goal)
             if fixed.valid:
                 self.refs = self.refs.add(self.turn, [ans.choice])
                 extra = [c for c in p.draft.constraints if c not in p.reading.constraints]  # the goal's own
@@ -488,6 +538,21 @@ class Dialogue:
                 self._answer_text = text
                 try:
                     return self._ask(p.work, p.draft, fixed, follow)
+                finally:
+                    self._answer_text = None
+        elif ans.kind == "all" and p.slot is not None:
+            group = reinterpret_group(p.reading, p.slot, ans.narrowed, p.reading.context, self.model)
+            if group.valid and len(group.figures) > 1 and p.reading.constraint_of is None:
+                self.refs = self.refs.add(self.turn, list(ans.narrowed))
+                extra = [c for c in p.draft.constraints if c not in p.reading.constraints]
+                return self._complete(text, reading_instruction(group, p.draft.text, extra), group)
+            follow = self._question_for(group) if group.flags == {MULTIPLE} else None
+            if follow is not None and p.reading.constraint_of is None:  # "all of them" - "which sink?"
+                self.refs = self.refs.add(self.turn, list(ans.narrowed))
+                p.work.refs = p.work.refs.add(self.turn, list(ans.narrowed))
+                self._answer_text = text
+                try:
+                    return self._ask(p.work, p.draft, group, follow)
                 finally:
                     self._answer_text = None
         if ans.kind == "narrow":

@@ -3,7 +3,10 @@
 The Table 7.4 grammar has imperatives with NP and PP parameters only. People also say "let go of
 it", "can I have the remote", "turn right by 90 degrees", "the magazine sitting on the sofa", "the
 shelf the vase is on", "all of the books", "…, then the slippers", "the mug in the study, bring it
-to me", "I'd like the jug taken to the kitchen". Each rewrite below maps one such family onto the
+to me", "I'd like the jug taken to the kitchen", "the mug you're holding", "the jar that's got the red
+lid", "the chairs round it", "both the jug and the radio", "the remote, the coke and the white mug",
+"the red mug and the white one", "jug on the left-hand side of the table" (a note with no verb), "in
+the middle of the table, set it down" (the place said first). Each rewrite below maps one such family onto the
 grammar's own form, keeping every word's character span, so the rest of the pipeline (tags,
 parses, grounding) is unchanged. Each is written for a class of sentences, not for one sentence.
 """
@@ -14,12 +17,15 @@ from dialogue import lexicon as lx
 _Word = tuple[str, int, int]  # (word, start, end) in the utterance
 
 
-def rephrase(words: list[_Word], text: str) -> list[_Word]:
-    """All rewrites, in the order they depend on each other."""
-    out = _in_time_order(_dislocated(_right_hand(_after_that(words)), text), text)
+def rephrase(words: list[_Word], text: str, known_nouns: frozenset[str] = frozenset()) -> list[_Word]:
+    """All rewrites, in the order they depend on each other. ``known_nouns``: the words of the
+    map's labels, for the rewrites that must know a word names a thing."""
+    out = _in_time_order(_dislocated(_placed_note(_right_hand(_after_that(_fronted_place(_mind_the(words), text))), known_nouns),
+                                     text), text)
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
     out = _come_back(_fetch_to_place(out))
-    return _quantifiers(_relatives(_dative_first(_telegraphic(out))))
+    out = _coordination(_appositive(_dative_first(_telegraphic(_part_phrases(out))), text), text)
+    return _quantifiers(_relatives(_held_relative(_round_as_around(out))))
 
 
 _PART_NOUNS = frozenset({"edge", "end", "side", "corner", "half", "top", "middle", "front", "back", "left", "right"})
@@ -58,6 +64,83 @@ def _telegraphic(words: list[_Word]) -> list[_Word]:
 
 
 _GIVING = frozenset({"bring", "give", "hand", "pass", "fetch", "get", "carry", "take"})
+_FRONTED = frozenset({"on", "onto", "in", "into", "inside", "at", "on top of"})
+
+
+def _mind_the(words: list[_Word]) -> list[_Word]:
+    """"…but mind the chairs", "and mind the step": a warning about a thing on the way is "avoid"
+    it. Only "mind" before a determiner after "but"/"and"/"just"/"please" ("would you mind bringing
+    …" asks, "never mind" cancels)."""
+    w = [x[0] for x in words]
+    out = list(words)
+    for k in range(1, len(w) - 1):
+        if w[k] == "mind" and w[k - 1] in ("but", "and", "just", "please", "though") \
+                and (w[k + 1] in lx.DETERMINERS or w[k + 1] in lx.POSSESSIVES):
+            out[k] = ("avoid", words[k][1], words[k][2])
+    return out
+
+
+def _fronted_place(words: list[_Word], text: str) -> list[_Word]:
+    """"In the middle of the counter, please, set the oil down": a place said first, before a
+    comma and an imperative, is where the imperative ends; it moves behind it, where the grammar
+    reads a destination. Nothing moves without the comma or without a verb after it."""
+    w = [x[0] for x in words]
+    if len(w) < 4 or w[0] not in _FRONTED:
+        return words
+    for j in range(2, min(len(w) - 1, 12)):
+        if "," not in text[words[j - 1][2]:words[j][1]]:
+            continue
+        k = j + (1 if w[j] == "please" else 0)
+        if k < len(w) and w[k] in lx.VERBS and not any(v in lx.VERBS for v in w[:j]):
+            return words[k:] + words[:j]
+        return words
+    return words
+_PLACING_PREPS = frozenset({"on", "onto", "to", "into", "in", "at"})
+_BELONG = frozenset({"go", "goes", "belong", "belongs", "live", "lives"})
+_NOT_A_NOTE = frozenset({"you", "i", "we", "they", "he", "she", "it", "could", "can", "would", "will", "should",
+                         "shall", "may", "might", "must", "let", "lets", "do", "does", "did", "please", "just",
+                         "first", "then", "now", "and", "or", "but", "so", "ok", "okay", "yes", "no", "not", "n't",
+                         "robot", "hey", "hi", "hello", "oh", "well", "right", "also", "pr2", "hearth"})
+
+
+def _placed_note(words: list[_Word], known_nouns: frozenset[str] = frozenset()) -> list[_Word]:
+    """"Jug on the left-hand side of the kitchen table", "glass of water to the back of the
+    nightstand", "keys go at the back of the hall table": a bare noun (no determiner: the
+    telegraphic style of a note) then where it goes, with no verb — or with "go(es)" / "belong(s)"
+    as the only verb — is a put. A phrase that starts with a determiner ("the one on the table")
+    is left alone: it answers a question or restricts a noun; so is a first word the map does not
+    name ("switch on the lamp")."""
+    w = [x[0] for x in words]
+    if not w or w[0] in lx.DETERMINERS or w[0] in lx.POSSESSIVES or w[0] in lx.VERBS or _is_p(w[0]) \
+            or w[0] in lx.PRONOUNS or w[0] in ("one", "ones", "please", "and", "then", "now"):
+        return words
+    s = 1
+    while s < len(w) and s <= 4 and not _is_p(w[s]) and w[s] not in lx.VERBS and w[s] not in _BELONG:
+        s += 1
+    if s < len(w) - 1 and w[s] == "of" and w[s + 1] not in lx.DETERMINERS:  # "glass of water"
+        s += 2
+        while s < len(w) and s <= 5 and not _is_p(w[s]) and w[s] not in lx.VERBS:
+            s += 1
+    if any(v in _NOT_A_NOTE or v in lx.PRONOUNS or v in lx.FILLERS or v in lx.DETERMINERS or v in lx.POSSESSIVES
+           or v in _WANTS or v == "her" for v in w[:s]):
+        return words  # "could you go to …", "play some music on …": a request or a statement, not a note
+    head = w[w.index("of") - 1] if "of" in w[:s] else w[s - 1]  # "glass of water": the glass
+    if head not in known_nouns and _singular_word(head) not in known_nouns:
+        return words  # "switch on the lamp": no thing of the map is named first
+    verb = s < len(w) and w[s] in _BELONG
+    at = s + 1 if verb else s
+    if at + 1 >= len(w) or w[at] not in _PLACING_PREPS:
+        return words
+    if any(v in lx.VERBS for v in w[at:]) or (not verb and any(v in lx.VERBS for v in w[:s])):
+        return words
+    lead = w[at + 1]
+    if not (lead in lx.DETERMINERS or lead in lx.POSSESSIVES or lead in _PART_NOUNS):
+        return words
+    part = any(v in _PART_NOUNS or v in lx.DIRECTION_NOUNS for v in w[at + 1:at + 3])  # "to the arm of the sofa"
+    if w[at] in ("to", "into") and not verb and not part and "of" not in w[:s]:
+        return words  # "nip to the corridor": an unknown verb of going, not a noun
+    first = words[0][1]
+    return [("put", first, first), ("the", first, first)] + words[:s] + words[at:]
 
 
 def _come_back(words: list[_Word]) -> list[_Word]:
@@ -250,8 +333,8 @@ _DESTINATION_PS = frozenset({"on", "onto", "in", "into", "by", "beside", "next",
 
 def _wanted_placed(words: list[_Word]) -> list[_Word]:
     """"Grandma wants her pills on the top shelf", "I'd like the jug on the table": a wish for a
-    thing to be somewhere is the put that makes it so. Only with a destination preposition
-    ("I need the pills from the nightstand" is a fetch, "I want to go" a movement) and a noun
+    thing to be somewhere is the put that makes it so. Only with a destination preposition (or
+    "at" a part of a landmark: "at the back of her nightstand"; "I need the pills from the nightstand" is a fetch, "I want to go" a movement) and a noun
     phrase between the wish and it; "I want/need X on Y" is left alone, as it may name the X
     that is on Y (the seed's robot asks to confirm "I need the bottle on the coffee table")."""
     w = [x[0] for x in words]
@@ -265,8 +348,9 @@ def _wanted_placed(words: list[_Word]) -> list[_Word]:
     if w[k - 1] in ("i", "we") and w[k] in ("want", "need"):  # "I need the bottle on the coffee table" may
         return words                                          # name the bottle that is there: left to read
     j = next((j for j in range(k + 2, min(len(w), k + 7)) if _is_p(w[j]) or w[j] in _RELATIVE | _COPULA), None)
-    if j is None or w[j] not in _DESTINATION_PS or j + 1 >= len(w):  # "I want the one that's on …": a restriction
-        return words
+    at_part = j is not None and w[j] == "at" and any(v in _PART_NOUNS or v in lx.DIRECTION_NOUNS for v in w[j + 1:j + 3])
+    if j is None or (w[j] not in _DESTINATION_PS and not at_part) or j + 1 >= len(w):  # "I want the one that's on …":
+        return words                                                                  # a restriction
     a = words[0][1]
     return [("put", a, words[k][2])] + words[k + 1:]
 
@@ -370,8 +454,38 @@ def _intensifiers(words: list[_Word]) -> list[_Word]:
     return out
 
 
+def _singular_word(word: str) -> str:
+    return word[:-1] if len(word) > 3 and word.endswith("s") and not word.endswith("ss") else word
+
+
+def _both_and(words: list[_Word]) -> list[_Word]:
+    """"both the jug and the radio": "both … and" coordinates two noun phrases; "both" is no
+    quantifier of the first ("both jugs") and goes, leaving "the jug and the radio"."""
+    w = [x[0] for x in words]
+    for k, x in enumerate(words):
+        if x[0] != "both":
+            continue
+        j = k + 1 + (1 if k + 1 < len(w) and w[k + 1] == "of" else 0)
+        while j < len(w) and j < k + 7 and w[j] != "and" and not _is_p(w[j]) and w[j] not in lx.VERBS \
+                and w[j] not in (",", ".", "!", "?", ";", "them", "it"):
+            j += 1
+        plural = w[j - 1] != _singular_word(w[j - 1])  # "both jars and the brush": "both" counts the jars
+        if j < len(w) and j > k + 1 and w[j] == "and" and j + 1 < len(w) and w[j + 1] not in lx.VERBS and not plural:
+            return words[:k] + [y for y in words[k + 1:] if y is not words[k + 1] or y[0] != "of"]
+    return words
+
+
 def _quantifiers(words: list[_Word]) -> list[_Word]:
-    """"all (of) the books", "both of the cups": the quantifier is the NP's determiner."""
+    """"all (of) the books", "both of the cups": the quantifier is the NP's determiner; "everything"
+    is "all the things"."""
+    words = _both_and(words)
+    words = [y for x in words for y in ((("all", x[1], x[1]), ("the", x[1], x[1]), ("things", x[1], x[2]))
+                                        if x[0] == "everything" else (x,))]  # "everything on the desk"
+    w = [x[0] for x in words]
+    for k in range(len(w) - 2):  # "a couple of (the) books": two of them
+        if w[k:k + 3] == ["a", "couple", "of"]:
+            skip = 4 if k + 3 < len(w) and w[k + 3] in ("the", "my", "your") else 3
+            return words[:k] + [("two", words[k][1], words[k + skip - 1][2])] + _quantifiers(words[k + skip:])
     out: list[_Word] = []
     for k, x in enumerate(words):
         if k + 1 < len(words) and words[k + 1][0] == "way":  # "all the way around"
@@ -489,6 +603,151 @@ def _is_p(word: str) -> bool:
     return word != "of" and (word in lx.PREPOSITIONS or any(k[0] == word for k in lx.MULTIWORD_PREPOSITIONS))
 
 
+_EXTREME = frozenset({"far", "very", "extreme"})
+
+
+def _part_phrases(words: list[_Word]) -> list[_Word]:
+    """Parts of a landmark said other ways: "the table's edge" is "the edge of the table"; "the
+    far right of the desk", "the very end of the bookcase" are its right, its end ("far end" keeps
+    its "far", which names the end away from the speaker)."""
+    out: list[_Word] = []
+    k = 0
+    while k < len(words):
+        x = words[k]
+        nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        if x[0] in _EXTREME and (nxt in ("left", "right") or (x[0] == "very" and nxt in _PART_NOUNS)):
+            k += 1
+            continue
+        if x[0].endswith("'s") and len(x[0]) > 3 and (nxt in _PART_NOUNS or nxt in lx.DIRECTION_NOUNS) \
+                and out and out[-1][0] in lx.DETERMINERS:
+            owner = (x[0][:-2], x[1], x[2] - 2)
+            part = words[k + 1]
+            out.extend([part, ("of", part[2], part[2]), ("the", part[2], part[2]), owner])
+            k += 2
+            continue
+        out.append(x)
+        k += 1
+    return out
+
+
+def _appositive(words: list[_Word], text: str) -> list[_Word]:
+    """"… on her nightstand, the one with the tylenol on it": "the one" after a comma, followed by
+    what restricts it, names again the noun just said; the restriction joins that noun."""
+    w = [x[0] for x in words]
+    for k in range(1, len(w) - 2):
+        if w[k] == "the" and w[k + 1] in ("one", "ones") and "," in text[words[k - 1][2]:words[k][1]] \
+                and w[k - 1] not in lx.VERBS and not _is_p(w[k - 1]) and w[k - 1] not in lx.DETERMINERS \
+                and (_is_p(w[k + 2]) or w[k + 2] in _RELATIVE or w[k + 2] in ("with", "where", "nearest", "closest")):
+            return words[:k] + _appositive(words[k + 2:], text)
+    return words
+
+
+_LIST_DETS = frozenset({"the", "my", "your", "his", "her", "our", "that", "this", "both"})
+_SIZES = frozenset({"big", "small", "little", "large", "tall", "short", "long", "bigger", "smaller"})
+
+
+def _coordination(words: list[_Word], text: str = "") -> list[_Word]:
+    """Noun phrases joined as people join them, spelt out as the grammar's "NP and NP":
+    "the remote, the coke and the white mug" (a comma list), "the red mug and the white one"
+    (the second conjunct's "one" is the first's noun), "the red and the white cups" (two
+    adjectives sharing one noun: "the red cups and the white cups")."""
+    w = [x[0] for x in words]
+    out = list(words)
+    # a comma list: "…, the …" later closed by "and the …", with no verb or preposition in between
+    for k in range(len(words) - 1, 0, -1):
+        x = words[k]
+        if x[0] not in _LIST_DETS or "," not in text[words[k - 1][2]:x[1]] or w[k - 1] in lx.VERBS \
+                or _is_p(w[k - 1]) or w[k - 1] in lx.DETERMINERS:
+            continue
+        j = k + 1
+        while j < len(w) and w[j] not in ("and", ".", ";") and w[j] not in lx.VERBS and not _is_p(w[j]) \
+                and "," not in text[words[j - 1][2]:words[j][1]]:
+            j += 1
+        if j < len(w) and w[j] in ("and", *_LIST_DETS) and j + 1 < len(w) and (w[j] != "and" or w[j + 1] in _LIST_DETS):
+            out.insert(k, ("and", x[1], x[1]))
+    words, w = out, [x[0] for x in out]
+    adjective = lambda v: v in lx.COLORS or v in _SIZES  # noqa: E731
+    for k in range(len(w) - 4):
+        # "the red and the white cups" / "the red and white cups"? only with a determiner each side
+        if w[k] in _LIST_DETS and adjective(w[k + 1]) and w[k + 2] == "and" and w[k + 3] in _LIST_DETS \
+                and adjective(w[k + 4]) and k + 5 < len(w) and w[k + 5] not in lx.VERBS and not _is_p(w[k + 5]) \
+                and w[k + 5] not in ("and", ",", ".", "one", "ones"):
+            noun = words[k + 5]
+            return words[:k + 2] + [(noun[0], noun[1], noun[1])] + words[k + 2:]
+    for k in range(len(w) - 3):
+        # "the red mug and the white one": "one" is the noun said before the "and"
+        if w[k] == "and" and k >= 2 and w[k + 1] in _LIST_DETS and w[k - 1] not in lx.VERBS \
+                and not _is_p(w[k - 1]) and w[k - 1] not in ("one", "ones", "it", "them", ",") \
+                and w[k - 2] not in ("and",) and (adjective(w[k - 2]) or w[k - 2] in _LIST_DETS):
+            j = k + 2
+            while j < len(w) and adjective(w[j]):
+                j += 1
+            if j > k + 2 and j < len(w) and w[j] in ("one", "ones"):
+                x = words[j]
+                return words[:j] + [(w[k - 1], x[1], x[2])] + words[j + 1:]
+    return words
+
+
+def _round_as_around(words: list[_Word]) -> list[_Word]:
+    """British "round" for "around": "the chairs round it", "go round the table", "the table the
+    chairs are round". Not the adjective: "the round table" (after a determiner, before its noun)
+    and "the jar that is round" (a relative pronoun just before the copula) stay as they are."""
+    w = [x[0] for x in words]
+    out = list(words)
+    for k, x in enumerate(words):
+        if x[0] != "round" or k == 0:
+            continue
+        prev, nxt = w[k - 1], (w[k + 1] if k + 1 < len(w) else "")
+        before_np = nxt in ("it", "them", "here", "there") or nxt in lx.DETERMINERS or nxt in lx.POSSESSIVES
+        stranded = prev in _COPULA and k >= 2 and w[k - 2] not in _RELATIVE and \
+            (not nxt or nxt in (".", ",", "!", "?", ";", "please") or nxt in lx.CONJUNCTIONS)
+        if (before_np and prev not in lx.DETERMINERS) or stranded:
+            out[k] = ("around", x[1], x[2])
+    return out
+
+
+_HELD_AUX = frozenset({"'re", "are", "'ve", "have"})
+_HELD_VERBS = frozenset({"holding", "carrying", "got", "have", "hold", "carry"})
+_PICKED = frozenset({"picked", "grabbed", "took", "taken", "fetched", "collected"})  # "… you (just) picked up"
+_HELD_TAILS = ((("in", "your", "hand"), ("in", "your", "hands"), ("in", "your", "gripper"), ("there",), ("now",),
+                ("right", "now"), ("at", "the", "moment")))
+
+
+def _held_relative(words: list[_Word]) -> list[_Word]:
+    """"the mug you're holding", "the one (that) you've got (in your hand)": a relative clause whose
+    subject is the robot and whose verb is holding names the object in its gripper. The clause is
+    dropped, so the noun is grounded with the held object first (``grounding._local_context``);
+    "the one …" / "the thing …" become "it", which is the held object when nothing else was said."""
+    w = [x[0] for x in words]
+    k = 1
+    while k < len(w):
+        start = k + 1 if w[k] in _RELATIVE else k
+        if not (start < len(w) and w[start] == "you" and w[k - 1] not in lx.VERBS and w[k - 1] not in lx.PREPOSITIONS
+                and w[k - 1] not in lx.DETERMINERS):
+            k += 1
+            continue
+        j = start + 1
+        if j < len(w) and w[j] in _HELD_AUX:
+            j += 1
+        while j < len(w) and w[j] in ("just", "now", "already", "still"):
+            j += 1
+        if j + 1 < len(w) and w[j] in _PICKED and w[j + 1] == "up":  # "the cup you've just picked up"
+            j += 1
+        elif not (j < len(w) and (w[j] in _HELD_VERBS or w[j] in _PICKED)) or (j == start + 1 and w[j] in ("got",)):
+            k += 1
+            continue
+        j += 1
+        for tail in _HELD_TAILS:
+            if tuple(w[j:j + len(tail)]) == tail:
+                j += len(tail)
+                break
+        if w[k - 1] in ("one", "thing") and k >= 2 and w[k - 2] in lx.DETERMINERS:
+            at = words[k - 2]
+            return words[:k - 2] + [("it", at[1], words[k - 1][2])] + _held_relative(words[j:])
+        return words[:k] + _held_relative(words[j:])
+    return words
+
+
 def _relatives(words: list[_Word]) -> list[_Word]:
     """Relative clauses and reduced relatives that restrict a noun, as the PP the grammar reads:
     "the magazine sitting on the sofa" / "the one that's by the window" → "the magazine on the
@@ -514,7 +773,8 @@ def _relatives(words: list[_Word]) -> list[_Word]:
         if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 2 < len(w) and _is_p(w[k + 2]):
             k += 2
             continue
-        if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 2 < len(w) and w[k + 2] in ("nearest", "closest"):
+        if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 2 < len(w) \
+                and w[k + 2] in ("nearest", "closest", "nearer", "closer"):
             to = k + 3 < len(w) and w[k + 3] == "to"
             out.append(("nearest to", words[k + 2][1], words[k + 3 if to else k + 2][2]))  # "that's closest to"
             k += 4 if to else 3
@@ -536,7 +796,7 @@ def _relatives(words: list[_Word]) -> list[_Word]:
             k += 1
             continue
         # "the nightstand nearest (to) the wardrobe": a superlative relation (``dialogue.grounding``)
-        if x[0] in ("nearest", "closest") and noun_before and nxt not in ("one",):
+        if x[0] in ("nearest", "closest", "nearer", "closer") and noun_before and nxt not in ("one",):
             out.append(("nearest to", x[1], words[k + 1][2] if nxt == "to" else x[2]))
             k += 2 if nxt == "to" else 1
             continue
@@ -545,10 +805,11 @@ def _relatives(words: list[_Word]) -> list[_Word]:
             out.append(("with", x[1], x[2]))
             k += 1
             continue
-        # "the jar that has the red lid", "the side table that has the cup on it": "with"
-        if x[0] in _RELATIVE and noun_before and nxt in ("has", "have", "holds", "carries") and k + 2 < len(w):
-            out.append(("with", x[1], words[k + 1][2]))
-            j = k + 2
+        # "the jar that has (got) the red lid", "the side table that's got the cup on it": "with"
+        got = nxt in ("'s", "has", "have", "'ve") and k + 2 < len(w) and w[k + 2] == "got"  # "that's got"
+        if x[0] in _RELATIVE and noun_before and (nxt in ("has", "have", "holds", "carries") or got) and k + 2 < len(w):
+            out.append(("with", x[1], words[k + 2 if got else k + 1][2]))
+            j = k + 3 if got else k + 2
             while j < len(w) and not (_is_p(w[j]) and j + 1 < len(w) and w[j + 1] in ("it", "them")):
                 if w[j] in lx.VERBS or w[j] in (".", "!", "?", ";") or w[j] in lx.CONJUNCTIONS:
                     break
@@ -568,12 +829,16 @@ def _relatives(words: list[_Word]) -> list[_Word]:
             if j + 1 < len(w) and w[j] in _LEFT_VERBS and _is_p(w[j + 1]) and w[j + 1] not in ("to", "into", "onto"):
                 k = j + 1
                 continue
-        # "the cabinet with the tablets on it": the "on it" only repeats the "with"
-        if x[0] in ("on", "in") and nxt in ("it", "them") and "with" in [y[0] for y in out[-5:]]:
+        # "the cabinet with the tablets on it", "the table with the chairs round it": the "on it" only repeats the "with"
+        if x[0] in ("already", "still") and nxt in ("on", "in") and k + 2 < len(w) and w[k + 2] in ("it", "them") \
+                and "with" in [y[0] for y in out[-5:]]:
+            k += 1  # "the one with the tylenol already on it"
+            continue
+        if x[0] in ("on", "in", "around") and nxt in ("it", "them") and "with" in [y[0] for y in out[-5:]]:
             k += 2
             continue
         # "the table where the remote is": what the remote is on or at
-        if x[0] == "where" and noun_before and nxt in ("the", "my", "your", "a"):
+        if x[0] == "where" and noun_before and (nxt in ("the", "a", "her") or nxt in lx.POSSESSIVES):
             j = k + 2
             while j < len(w) and j < k + 6 and w[j] not in _COPULA:
                 j += 1
