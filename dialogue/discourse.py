@@ -28,8 +28,9 @@ from dialogue.grounding import LOW_PROBABLE, MULTIPLE, NO_GROUND
 from dialogue.kb import ROBOT, KnowledgeBase
 from dialogue.naive_bayes import Label, NaiveBayesModel
 from dialogue.pos_tagger import Token, segments, tokenize
+from dialogue.exclusion import drop_excepted, excepted_choice, rest_of_kind, split_exception
 from dialogue.region_scope import scope_constraints, split_region_scope
-from dialogue.semantics import Reading, reinterpret
+from dialogue.semantics import Reading, reinterpret, reinterpret_group
 from dialogue.sequence import SequenceContext, _held_after, _room_after, extract_segment
 
 _SYNONYMS = synonym_words()
@@ -72,6 +73,7 @@ class _Pending:
     suggested: str | None = None
     open_choice: bool = False
     queries: int = 1
+    group: tuple[str, ...] = ()  # a confirm about all of these ("I can only see two jars. Both?")
 
 
 class Dialogue:
@@ -111,9 +113,40 @@ class Dialogue:
         if region is not None and rest:  # "... while you are in the kitchen": constraints hold there
             interp = self.interpret(rest)
             return scope_constraints(replace(interp, utterance=text), region)
+        rest_done = rest_of_kind(text, self.last_instructions, self.kb, self.refs.recent(self.turn + 1)) \
+            if self.pending is None else None
+        if rest_done is not None:  # "and now the other two": the last instruction for the rest of that kind
+            self.turn += 1
+            done, reply = rest_done
+            if done:
+                self.last_instructions = done
+                self._last_readings = []
+                self.refs = self.refs.add(self.turn, [i.figure for i in done])
+            return Interpretation(utterance=text, instructions=done, reply=reply, turn=self.turn)
+        rest, excepted = split_exception(text) if self.pending is None else (text, None)
+        if excepted is not None and rest:  # "all the mugs except the blue one": the plural, less that one
+            whole = self.interpret(rest)
+            p = self.pending
+            if p is not None and p.kind == "which" and len(p.candidates) > 1:  # "the knife that isn't on the counter"
+                out = excepted_choice(excepted, p.candidates, self.kb, self._vocab)
+                left = tuple(c for c in p.candidates if c != out)
+                if out is not None and len(left) == 1:
+                    p.candidates = left
+                    return replace(self._answer(text, tokenize("the first one", self._vocab)) or whole, utterance=text)
+                if out is not None:
+                    p.candidates = left
+                    p.question = phrasing.which_question(self.kb, p.noun or "one", left)
+                    clar = Clarification(kind="which", text=p.question, candidates=left)
+                    return replace(whole, utterance=text, clarification=clar, reply=p.question)
+            interp = drop_excepted(replace(whole, utterance=text), excepted, self.kb, self._vocab)
+            if interp.instructions != whole.instructions and len(self._last_readings) == len(whole.instructions):
+                keep = [k for k, i in enumerate(whole.instructions) if i in interp.instructions]
+                self.last_instructions = interp.instructions
+                self._last_readings = [self._last_readings[k] for k in keep]
+            return interp
         self.turn += 1
         self._cancels = False
-        raw = tokenize(text, self._vocab)
+        raw = tokenize(text, self._vocab, notes=self.pending is None)  # an answer is no note to put something
         tokens = normalize.clean(raw, text, self.kb, self._vocab, self.model.verb_support)
         if self.pending is not None and not [t for t in tokens if t.tags != ("END",)]:
             tokens = raw  # "hmm": no answer, the question is asked again
@@ -173,6 +206,10 @@ class Dialogue:
         place of the phrase it corrects, re-read and issued instead. None when ``tokens`` are no
         correction or there is nothing to correct."""
         words = [t.text for t in tokens]
+        if pending is None:
+            also = _additive(tokens)
+            if also is not None:
+                return self._also(text, also)
         marker, k = None, 0
         while True:  # "oh, no, sorry, I meant …"
             m = normalize.correction_marker(words, k)
@@ -182,12 +219,18 @@ class Dialogue:
                 k += 1
             else:
                 break
-        if words[k:k + 1] == ["not"]:  # "not the kitchen, the living room"
-            k += 1
-            if k < len(words) and tokens[k].tags[0] in ("DET", "POSS"):
-                k += 1
-            while k < len(words) and tokens[k].tags[0] in ("N", "A", "NUM"):
-                k += 1
+        if words[k:k + 1] == ["not"] or (marker is not None and marker[-1] == "not" and k < len(words)
+                                         and words[k] not in ("not",)):  # "not the kitchen, the living room"
+            k += 1 if words[k:k + 1] == ["not"] else 0
+            if k < len(words) and words[k] in ("there", "here", "that", "this", "it"):
+                k += 1  # "no, not there, the dining room": a pointing word stands for the phrase
+                if k < len(words) and words[k] == "one":
+                    k += 1
+            else:
+                if k < len(words) and tokens[k].tags[0] in ("DET", "POSS"):
+                    k += 1
+                while k < len(words) and tokens[k].tags[0] in ("N", "A", "NUM"):
+                    k += 1
             marker = marker or ("not",)
         rest = [t for t in tokens[k:] if t.tags != ("END",)]
         while rest and rest[0].text in ("instead", "then", "rather", "please"):
@@ -234,6 +277,21 @@ class Dialogue:
                                      self.model.verb_support)
         interp = self._fresh(new_text, new_tokens, "")
         return replace(interp, utterance=text)
+
+    def _also(self, text: str, phrase: list[Token]) -> Interpretation | None:
+        """"Bring me the keys" … "and the remote too": the last request again with the new noun
+        phrase in place of its own, in addition to it (nothing is called off)."""
+        if not (self.last_instructions and self._last_tokens):
+            return None
+        source = self._last_tokens
+        cut = max((i + 1 for i, t in enumerate(source) if t.tags == ("END",)), default=0)
+        fixed = normalize.replace_phrase(list(source[cut:]), phrase, self.kb)
+        if fixed is None:
+            return None
+        new_text = _join(fixed)
+        new_tokens = normalize.clean(tokenize(new_text, self._vocab), new_text, self.kb, self._vocab,
+                                     self.model.verb_support)
+        return replace(self._fresh(new_text, new_tokens, ""), utterance=text)
 
     @property
     def kb(self) -> KnowledgeBase:
@@ -357,6 +415,11 @@ class Dialogue:
                 return None
             g = r.grounds[slot]
             cands = g.candidates or g.ids
+            if g.quantity and g.quantity > len(cands) > 1:  # "the three jars" with two jars: those two?
+                n = next((w for w, v in lx.NUMBERS.items() if v == len(cands)), str(len(cands)))
+                nouns = g.noun if g.noun.endswith("s") else g.noun + "s"
+                said = "both of them" if len(cands) == 2 else f"all {n}"
+                return "confirm", f"I can only see {n} {nouns}. Do you mean {said}?", tuple(cands), slot
             if len(cands) == 1:
                 return "confirm", f"I couldn't find {g.text}. Do you mean {phrasing.name(self.kb, cands[0])}?", \
                     tuple(cands), slot
@@ -399,12 +462,14 @@ class Dialogue:
 
     def _ask(self, work: _Work, draft: Instruction, r: Reading, question) -> Interpretation:
         kind, qtext, cands, slot = question
-        suggested = cands[0] if kind == "confirm" and slot is not None and cands else None
+        group = tuple(cands) if kind == "confirm" and slot is not None and len(cands) > 1 else ()
+        suggested = cands[0] if kind == "confirm" and slot is not None and cands and not group else None
         if kind == "confirm" and slot is None:
             qtext = f"Would you like me to {phrasing.verb_phrase(draft, self.kb)}?"
             cands = (draft.figure,) if draft.figure != ROBOT else tuple(draft.reference)
         self.pending = _Pending(kind, qtext, tuple(cands), r.grounds[slot].noun if slot is not None else "",
-                                r, slot, draft, work, suggested=suggested, open_choice=(kind == "which" and not cands))
+                                r, slot, draft, work, suggested=suggested, open_choice=(kind == "which" and not cands),
+                                group=group)
         clar = Clarification(kind=kind, text=qtext, candidates=tuple(cands))
         said, work.explained = " ".join([*work.explained, qtext]), []
         return Interpretation(utterance=self._answer_text or work.utterance, instructions=tuple(work.done),
@@ -429,7 +494,9 @@ class Dialogue:
             corrected = self._correction(text, list(tokens), pending=p)  # "sorry, I meant the study"
             if corrected is not None:
                 return corrected
-        if p.kind == "confirm" and p.slot is not None and ans.kind == "yes":
+        if p.kind == "confirm" and p.slot is not None and p.group and ans.kind in ("yes", "all"):
+            ans = clarify.Answer("all", narrowed=p.group)  # "Do you mean both of them?" - "yes"
+        elif p.kind == "confirm" and p.slot is not None and ans.kind == "yes":
             ans = clarify.Answer("choose", p.suggested)  # "Do you mean the bookcase?" - "yes"
         if p.kind == "confirm" and p.slot is None:
             if ans.kind in ("yes", "choose"):
@@ -451,7 +518,15 @@ class Dialogue:
             if fixed.valid and p.reading.constraint_of is not None:  # the answer named a constraint's reference
                 self.refs = self.refs.add(self.turn, [ans.choice])
                 filled = replace(p.draft, constraints=p.draft.constraints + (constraint_from(fixed, avoid=p.reading.avoid),))
-                return self._complete(text, filled, p.reading.constraint_of)
+                goal = p.reading.constraint_of
+                follow = self._question_for(goal) if goal.flags == {MULTIPLE} else None
+                if follow is not None:  # "take the cup to the kitchen, avoiding the table": now which cup
+                    self._answer_text = text
+                    try:
+                        return self._ask(p.work, filled, goal, follow)
+                    finally:
+                        self._answer_text = None
+                return self._complete(text, filled, goal)
             if fixed.valid:
                 self.refs = self.refs.add(self.turn, [ans.choice])
                 extra = [c for c in p.draft.constraints if c not in p.reading.constraints]  # the goal's own
@@ -463,6 +538,21 @@ class Dialogue:
                 self._answer_text = text
                 try:
                     return self._ask(p.work, p.draft, fixed, follow)
+                finally:
+                    self._answer_text = None
+        elif ans.kind == "all" and p.slot is not None:
+            group = reinterpret_group(p.reading, p.slot, ans.narrowed, p.reading.context, self.model)
+            if group.valid and len(group.figures) > 1 and p.reading.constraint_of is None:
+                self.refs = self.refs.add(self.turn, list(ans.narrowed))
+                extra = [c for c in p.draft.constraints if c not in p.reading.constraints]
+                return self._complete(text, reading_instruction(group, p.draft.text, extra), group)
+            follow = self._question_for(group) if group.flags == {MULTIPLE} else None
+            if follow is not None and p.reading.constraint_of is None:  # "all of them" - "which sink?"
+                self.refs = self.refs.add(self.turn, list(ans.narrowed))
+                p.work.refs = p.work.refs.add(self.turn, list(ans.narrowed))
+                self._answer_text = text
+                try:
+                    return self._ask(p.work, p.draft, group, follow)
                 finally:
                     self._answer_text = None
         if ans.kind == "narrow":
@@ -547,6 +637,27 @@ class Dialogue:
                         continue
                     if info.kind == "mobile" and (info.on or info.room):
                         self.origins[gid] = info.on or info.room
+
+
+_ALSO_LEADS = frozenset({"and", "also", "plus"})
+_ALSO_TAILS = (("too",), ("as", "well"), ("also",), ("aswell",))
+
+
+def _additive(tokens: list[Token]) -> list[Token] | None:
+    """The noun phrase of "and the remote too" / "the remote as well" / "also the jug" (no verb),
+    else None."""
+    rest = [t for t in tokens if t.tags != ("END",) and t.text not in ("please", "thanks")]
+    lead = bool(rest) and rest[0].text in _ALSO_LEADS
+    if lead:
+        rest = rest[1:]
+    tail = next((p for p in _ALSO_TAILS if [t.text for t in rest[-len(p):]] == list(p)), None)
+    if tail is not None:
+        rest = rest[:-len(tail)]
+    if not (lead or tail) or not rest or rest[0].tags[0] not in ("DET", "POSS"):
+        return None
+    if any("V" in t.tags and t.text in lx.VERBS for t in rest) or any(t.text in ("one", "ones") for t in rest):
+        return None
+    return rest
 
 
 def _answer_like(tokens: list[Token]) -> bool:

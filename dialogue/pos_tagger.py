@@ -32,7 +32,7 @@ _CONTRACTIONS = {
     "shouldn't": ("should", "n't"), "isn't": ("is", "n't"), "i'm": ("i", "am"), "i'd": ("i", "'d"),
     "i'll": ("i", "'ll"), "you'll": ("you", "'ll"), "let's": ("let", "us"), "it's": ("it", "'s"),
     "that's": ("that", "'s"), "there's": ("there", "'s"), "here's": ("here", "'s"), "what's": ("what", "'s"),
-    "we'll": ("we", "'ll"), "you're": ("you", "'re"), "i've": ("i", "'ve"), "we'd": ("we", "'d"),
+    "we'll": ("we", "'ll"), "you're": ("you", "'re"), "i've": ("i", "'ve"), "you've": ("you", "'ve"), "we've": ("we", "'ve"), "we'd": ("we", "'d"),
     "whatever's": ("whatever", "'s"), "which's": ("which", "'s"), "who's": ("who", "'s"),
 }
 
@@ -49,7 +49,7 @@ class Token:
     amount: float | None = None  # AMT tokens: robot widths ("a little" 0.5)
 
 
-def _words(text: str) -> list[tuple[str, int, int]]:
+def _words(text: str, known_nouns: frozenset[str] = frozenset()) -> list[tuple[str, int, int]]:
     out: list[tuple[str, int, int]] = []
     for m in _WORD.finditer(text.lower()):
         w, s, e = m.group(0), m.start(), m.end()
@@ -62,7 +62,7 @@ def _words(text: str) -> list[tuple[str, int, int]]:
             out.append(("n't", e - 3, e))
         else:
             out.append((w, s, e))
-    return rephrase(out, text)
+    return rephrase(out, text, known_nouns)
 
 
 def _guess(word: str, known_nouns: frozenset[str]) -> tuple[str, ...]:
@@ -125,14 +125,15 @@ _MULTI: dict[tuple[str, ...], tuple[str, float | None]] = {
 _MW_MAX = max(len(k) for k in _MULTI)
 
 
-def tokenize(text: str, known_nouns: Iterable[str] = ()) -> list[Token]:
+def tokenize(text: str, known_nouns: Iterable[str] = (), *, notes: bool = True) -> list[Token]:
     """Split an utterance into tagged tokens; multi-word prepositions become one token.
 
     ``known_nouns`` are words of the knowledge base's labels ("living", "dining"): they always
-    get an N reading, so map names parse as nouns whatever their suffix.
+    get an N reading, so map names parse as nouns whatever their suffix. ``notes=False`` reads a
+    verbless "bed in the spare room" as the noun phrase it is (an answer), not as a note to put it.
     """
     nouns = known_nouns if isinstance(known_nouns, frozenset) else frozenset(known_nouns)
-    words = _words(text)
+    words = _words(text, nouns if notes else frozenset())
     out: list[Token] = []
     i = 0
     while i < len(words):

@@ -8,6 +8,7 @@ import random
 
 import cv2
 
+from bus_schemas import action as A
 from bus_schemas import coach as C
 from bus_schemas import database as DB
 from bus_schemas import dialogue as D
@@ -19,6 +20,7 @@ from bus_schemas._base import Header
 from bus_schemas.dialogue import Instruction
 from bus_schemas.grounding import GROUND, GroundRequest
 from bus_schemas.perception import ARM_POSE, ArmAngles
+from agents.runtime.turns import mint_turn_id
 
 from .conftest import next_matching
 
@@ -48,7 +50,7 @@ async def probe_all(system_) -> dict[str, object]:
     """Ask every agent something it must answer; return what answered (raises TimeoutError if one is mute)."""
     bus, clock, n = system_.bus, system_.clock, next(_seq)
     subs = {t: bus.subscribe(t, maxsize=0) for t in (
-        system.PONG, D.INTERPRETATION, P.TASK_STATUS, P.ACTION_RESULT, W.GRIPPER_RESULT, W.WORLD_STATE,
+        system.PONG, D.INTERPRETATION, P.TASK_STATUS, A.RESULT, W.GRIPPER_RESULT, W.WORLD_STATE,
         DB.RECORD_RESULT, SP.SPEECH_STATE, C.SESSION, SP.SAY, ARM_POSE, W.USER_ARMS)}
     out: dict[str, object] = {}
     try:
@@ -58,19 +60,20 @@ async def probe_all(system_) -> dict[str, object]:
         pub(system.PING, system.Ping(n=n))
         out["echo"] = await next_matching(subs[system.PONG], lambda m: m.n == n, 5)
         text = "go to the kitchen"
-        pub(D.UTTERANCE, D.UtteranceEvent(text=text))
-        out["dialogue"] = await next_matching(subs[D.INTERPRETATION], lambda m: m.utterance == text, 30)
-        turn = 10**6 + n
-        pub(P.INSTRUCTIONS, P.InstructionSequence(turn=turn, utterance=text, instructions=(
+        said = mint_turn_id("probe")
+        pub(D.UTTERANCE, D.UtteranceEvent(text=text, turn_id=said))
+        out["dialogue"] = await next_matching(subs[D.INTERPRETATION], lambda m: m.turn_id == said, 30)
+        turn = mint_turn_id("probe")
+        pub(P.INSTRUCTIONS, P.InstructionSequence(turn_id=turn, utterance=text, instructions=(
             Instruction(command="robot_movement", dsr="to", reference=("kitchen",)),)))
-        out["planning"] = await next_matching(subs[P.TASK_STATUS], lambda m: m.turn == turn, 10)
-        pub(P.CANCEL, P.CancelRequest(turn=turn, reason="probe"))
+        out["planning"] = await next_matching(subs[P.TASK_STATUS], lambda m: m.turn_id == turn, 10)
+        pub(P.CANCEL, P.CancelRequest(turn_id=turn, reason="probe"))
         # wait for the task's end, so its own action request cannot supersede the action probe below
-        await next_matching(subs[P.TASK_STATUS], lambda m: m.turn == turn and m.final, 30)
+        await next_matching(subs[P.TASK_STATUS], lambda m: m.turn_id == turn and m.final, 30)
         rid = f"probe-{n}"
         pub(P.ACTION_REQUEST, P.ActionRequest(request_id=rid, step=P.PlanStep(kind="drive")))
-        out["action"] = await next_matching(subs[P.ACTION_RESULT], lambda m: m.request_id == rid, 10)
-        pub(W.GRIPPER, W.GripperCmd(request_id=rid, action="probe"))
+        out["action"] = await next_matching(subs[A.RESULT], lambda m: m.request_id == rid, 10)
+        pub(A.GRIPPER, A.GripperCmd(request_id=rid, action="probe"))
         out["world"] = await next_matching(subs[W.GRIPPER_RESULT], lambda m: m.request_id == rid, 10)
         state = await next_matching(subs[W.WORLD_STATE], lambda m: m.header.source == "world", 5)
         out["world_state"] = state
