@@ -74,7 +74,7 @@ def test_a_map_loaded_into_world_is_the_one_planning_plans_and_dialogue_grounds_
             _say(h, "go to the pen")  # the lab's enclosure
             after = await h.wait_for(D.INTERPRETATION, lambda m: m.utterance == "go to the pen", timeout_s=30.0,
                                      after=1)
-            status = await h.wait_for(P.TASK_STATUS, lambda m: m.turn == after.turn and m.final, timeout_s=600.0)
+            status = await h.wait_for(P.TASK_STATUS, lambda m: m.turn_id == after.turn_id and m.final, timeout_s=600.0)
             return before, reply, after, status, world.world.snapshot()
 
     before, reply, after, status, snap = run_virtual(main)
@@ -112,7 +112,7 @@ def test_agents_that_start_before_world_wait_for_it_and_say_so():
                 await h.wait_for(W.WORLD_STATE, timeout_s=5.0)
                 _say(h, "go to the kitchen")
                 late = await h.wait_for(D.INTERPRETATION, timeout_s=30.0, after=1)
-                status = await h.wait_for(P.TASK_STATUS, lambda m: m.turn == late.turn and m.final, timeout_s=600.0)
+                status = await h.wait_for(P.TASK_STATUS, lambda m: m.turn_id == late.turn_id and m.final, timeout_s=600.0)
             return early, late, status, logs
 
     early, late, status, logs = run_virtual(main)
@@ -177,8 +177,8 @@ async def test_over_zenoh_agents_started_before_world_take_its_map_and_a_new_one
             assert dialogue.world_map.revision == planning.world_map.revision == reply.revision
             brain.publish(D.UTTERANCE, D.UtteranceEvent(text="go to the pen", speaker="user"))
             interp = await next_of(interps, lambda m: m.utterance == "go to the pen")
-            plan = await next_of(plans, lambda m: m.turn == interp.turn)
-            brain.publish(P.CANCEL, P.CancelRequest(turn=-1, reason="test over"))
+            plan = await next_of(plans, lambda m: m.turn_id == interp.turn_id)
+            brain.publish(P.CANCEL, P.CancelRequest(reason="test over"))
     finally:
         interps.close()
         plans.close()
