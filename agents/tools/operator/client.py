@@ -270,7 +270,7 @@ async def ground(bus: Bus, text: str, *, timeout: float = 5.0) -> G.GroundReply:
     """The grounding agent's candidates for a noun phrase (``grounding/ground``)."""
     if not text.strip():
         raise OperatorError("say which noun phrase to ground, e.g. \"the cup by the sink\"")
-    req = G.GroundRequest(header=operator_header(), request_id=uuid.uuid4().hex, text=text.strip())
+    req = G.GroundRequest(header=operator_header(bus), request_id=uuid.uuid4().hex, text=text.strip())
     try:
         return await bus.request(G.GROUND, req, timeout=timeout)
     except TimeoutError:
