@@ -170,7 +170,8 @@ class ArmPoseEstimator:
         f = body.face_width
         chest = (body.centre_x - 0.5 * f, body.shoulder_y + 0.2 * f, body.centre_x + 0.5 * f, body.shoulder_y + 1.2 * f)
         box = tuple(v * s for v in face)
-        t = body_threshold(small, box, chest)
+        sleeves = tuple((body.shoulder(side), f, 1.0 if side == "left" else -1.0) for side in SIDES)
+        t = body_threshold(small, box, chest, sleeves=sleeves)
         if t is None:
             return threshold_mask(small, None, cfg.open_px, cfg.min_contrast)
         _, mask = cv2.threshold(small, int(t), 1, cv2.THRESH_BINARY)

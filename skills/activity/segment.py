@@ -11,7 +11,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-__all__ = ["fill_holes", "motion_mask", "threshold_mask"]
+__all__ = ["body_threshold", "fill_holes", "motion_mask", "repair", "sleeve_level", "threshold_mask"]
 
 
 def _open(mask: np.ndarray, open_px: int) -> np.ndarray:
@@ -76,16 +76,51 @@ def border_levels(gray: np.ndarray, band: float = 0.06) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
-def body_threshold(gray: np.ndarray, face_box, torso_box, min_step: float = 6.0) -> float | None:
+def sleeve_level(gray: np.ndarray, shoulder, face_width: float, side_sign: float, floor: float) -> float | None:
+    """Grey level of the upper arm just outside one shoulder (a sleeve, or the bare arm), or None.
+
+    Every arm pose passes through the shoulder, so a half-ring around the shoulder point (0.35–0.7 F,
+    on the side away from the torso) always holds a piece of the upper arm, with the curtain around
+    it; the deltoid cap inside 0.35 F is shirt, not sleeve. Otsu's split of the ring's pixels
+    separates the two; the arm is the brighter class, measured by its median. None when the brighter
+    class is not above ``floor`` (no arm there, or an arm as dark as the curtain).
+    """
+    h, w = gray.shape
+    sx, sy = shoulder
+    r0, r1 = 0.35 * face_width, 0.7 * face_width
+    x0, x1 = int(max(0, sx - r1)), int(min(w, sx + r1 + 1))
+    y0, y1 = int(max(0, sy - r1)), int(min(h, sy + r1 + 1))
+    if x1 - x0 < 2 or y1 - y0 < 2:
+        return None
+    yy, xx = np.mgrid[y0:y1, x0:x1]
+    d2 = (xx - sx) ** 2 + (yy - sy) ** 2
+    ring = (d2 >= r0 * r0) & (d2 <= r1 * r1) & (side_sign * (xx - sx) >= 0)
+    pixels = gray[y0:y1, x0:x1][ring]
+    if pixels.size < 8:
+        return None
+    split, _ = cv2.threshold(pixels.reshape(1, -1), 0, 255, cv2.THRESH_BINARY | cv2.THRESH_OTSU)
+    arm = pixels[pixels > split]
+    if arm.size < 4:
+        return None
+    level = float(np.median(arm))
+    return level if level > floor else None
+
+
+def body_threshold(gray: np.ndarray, face_box, torso_box, min_step: float = 6.0,
+                   sleeves: tuple = ()) -> float | None:
     """The experimenter's threshold, set from the frame: just above the curtain, below the user.
 
     Seed §4.5 step 1: "the threshold is set by the experimenter to appropriately segment out the
     user from the background". An experimenter would put it above the curtain and below everything
     that is the user. We measure both: the curtain on the frame's borders (``border_levels``), the
-    user on the face (its skin: median of the box's centre) and on the shirt below the chin (its
-    darker stripes or checks: the 20th percentile). Otsu's single split fails exactly where this does
-    not: a white shirt on darker skin puts Otsu's threshold between shirt and skin, and hands and
-    face vanish. None when the user is not brighter than the curtain (no threshold separates them).
+    user on the face (its skin: median of the box's centre), on the shirt below the chin (its
+    darker stripes or checks: the 20th percentile) and on the upper arms beside the shoulders
+    (``sleeves``: (shoulder, face width, side sign) per arm, measured by ``sleeve_level``: dark
+    sleeves are often the darkest part of the user). Otsu's single split fails exactly where this
+    does not: a white shirt on darker skin puts Otsu's threshold between shirt and skin, and hands
+    and face vanish. A part no brighter than the curtain (a stripe as dark as it) cannot be
+    separated by any threshold and is left to the closing of ``repair``; it does not pull the
+    threshold down into the curtain. None when nothing of the user is brighter than the curtain.
     """
     h, w = gray.shape
     x, y, bw, bh = face_box
@@ -95,14 +130,17 @@ def body_threshold(gray: np.ndarray, face_box, torso_box, min_step: float = 6.0)
     tx0, tx1, ty0, ty1 = max(0, tx0), min(w, tx1), max(0, ty0), min(h, ty1)
     if fx1 <= fx0 or fy1 <= fy0 or tx1 <= tx0 or ty1 <= ty0:
         return None
-    skin = float(np.median(gray[fy0:fy1, fx0:fx1]))
-    shirt = float(np.percentile(gray[ty0:ty1, tx0:tx1], 20))
     bg, bg_hi = border_levels(gray)
-    body_lo = min(skin, shirt)
-    if body_lo - bg_hi < min_step:
+    floor = bg_hi + min_step
+    shirt = gray[ty0:ty1, tx0:tx1]
+    levels = [float(np.median(gray[fy0:fy1, fx0:fx1])), *map(float, np.percentile(shirt, (20, 80)))]
+    levels += [lv for lv in (sleeve_level(gray, *arm, floor=floor) for arm in sleeves) if lv is not None]
+    above = [lv for lv in levels if lv >= floor]
+    if not above:
         return None
-    # just above the curtain's brighter folds and noise (sleeves may be darker than face and shirt),
-    # never past the midpoint to the darkest part of the user we measured
+    body_lo = min(above)
+    # just above the curtain's brighter folds and noise, never past the midpoint to the darkest
+    # part of the user we measured
     return bg_hi + min(max(2.0 * (bg_hi - bg), min_step), 0.5 * (body_lo - bg_hi))
 
 
