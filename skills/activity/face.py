@@ -41,13 +41,14 @@ def _pick_face(faces: np.ndarray) -> np.ndarray:
     """The nearest user's face: the largest box, unless it holds a smaller detection's centre.
 
     The frontal cascade also fires at a coarser scale on face plus hair and neck; such a box
-    encloses the true face's box, so the inner one is taken.
+    encloses the true face's box, so the inner one is taken. That outer box spans up to ≈ 2.3 face
+    widths (head height ≈ 1.6 F plus the neck), so an inner box down to 0.4 of its width is the face.
     """
     faces = faces[np.argsort(-faces[:, 2])]
     best = faces[0]
     for f in faces[1:]:
         cx, cy = f[0] + f[2] / 2, f[1] + f[3] / 2
-        if best[0] <= cx <= best[0] + best[2] and best[1] <= cy <= best[1] + best[3] and f[2] >= 0.5 * best[2]:
+        if best[0] <= cx <= best[0] + best[2] and best[1] <= cy <= best[1] + best[3] and f[2] >= 0.4 * best[2]:
             best = f
     return best
 

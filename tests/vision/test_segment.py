@@ -57,3 +57,11 @@ def test_stripes_as_dark_as_the_curtain_do_not_disable_the_threshold():
 
 def test_a_user_no_brighter_than_the_curtain_gives_no_threshold():
     assert body_threshold(_frame(face=CURTAIN, shirt=(CURTAIN, CURTAIN)), FACE_BOX, CHEST) is None
+
+
+def test_the_face_inside_a_face_and_hair_box_is_picked():
+    from skills.activity.face import _pick_face
+
+    # the frontal cascade on one LFW face: a box on face, hair and neck, and the face itself
+    faces = np.array([[293, 118, 92, 92], [314, 176, 40, 40]])
+    assert _pick_face(faces).tolist() == [314, 176, 40, 40]
