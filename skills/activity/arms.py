@@ -270,8 +270,15 @@ def fit_arm(region: np.ndarray, body: BodyFrame, side: str, cfg: ArmPoseConfig, 
     pts = np.column_stack([xs, ys]).astype(float) + origin
     dmax = int(d.max())
     tip = pts[d == dmax].mean(axis=0)
-    if float(np.hypot(*(tip - s))) < cfg.min_arm_reach * f:
+    reach = float(np.hypot(*(tip - s)))
+    if reach < cfg.min_arm_reach * f:
         return None  # a stub (a shoulder cap or sleeve edge beside the torso box) is no arm held out
+    down_deg = math.degrees(math.atan2(abs(tip[0] - s[0]), tip[1] - s[1]))
+    if reach < cfg.min_free_arm_reach * r.upper_arm * f and down_deg < cfg.hanging_stub_deg \
+            and not _touches_frame_edge(comp, origin, region.shape):
+        # shorter than any arm held away from the body, pointing down, not cut by the frame's edge:
+        # the flank of an arm hanging against the torso (a short sleeve held out is not: it points out)
+        return None
     near_tip = (np.hypot(pts[:, 0] - tip[0], pts[:, 1] - tip[1]) <= r.hand_length * f) & \
                (d >= dmax - 1.5 * r.hand_length * f / step)
     hand = pts[near_tip].mean(axis=0) if near_tip.any() else tip  # never the mean of nothing
@@ -290,6 +297,16 @@ def fit_arm(region: np.ndarray, body: BodyFrame, side: str, cfg: ArmPoseConfig, 
         # against a broad torso), so the arm is taken as straight along its centre line
         return _fit_axes(s, hand, centre, along, f, cfg, arm=arm, force_straight=True)
     return fit
+
+
+def _touches_frame_edge(comp: np.ndarray, origin: np.ndarray, shape) -> bool:
+    """Whether the arm's pixels (``comp`` at image ``origin``) reach the bottom or a side of the frame."""
+    h, w = shape
+    ys, xs = np.nonzero(comp)
+    if len(ys) == 0:
+        return False
+    x0, y0 = origin
+    return bool(y0 + ys.max() >= h - 2 or x0 + xs.min() <= 1 or x0 + xs.max() >= w - 2)
 
 
 def _on_arm(p: np.ndarray, comp: np.ndarray, origin: np.ndarray) -> bool:

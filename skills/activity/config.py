@@ -71,6 +71,11 @@ class ArmPoseConfig:
     close_f: float = 0.2  # F, closing kernel that rejoins an arm cut by dark stripes or checks
     measure_torso: bool = True  # fit the torso box to the silhouette's flanks (else the ratios' box)
     min_arm_reach: float = 1.2  # F, an arm's far end must be this far from the shoulder to be an arm
+    min_free_arm_reach: float = 0.87  # upper-arm lengths, ... this far unless the frame's edge cuts it:
+    #   every pose held away from the body reaches ≥ 1.3 upper arms (upper arm 2.3 F, forearm and hand
+    #   2.4 F, elbow bent ≤ 100°); a shorter piece ending inside the frame is the flank of an arm
+    #   hanging against the torso, when it points down within ``hanging_stub_deg`` of the vertical
+    hanging_stub_deg: float = 35.0
     arm_down_when_unseen: bool = True  # no arm pixels beside the torso: report the arm down at the side
     work_scale: float = 0.5  # steps 1, 3, 4 run on a copy shrunk by this factor
     cascade: str = "haarcascade_frontalface_alt2.xml"  # step 2: OpenCV's bundled frontal cascade
@@ -153,4 +158,4 @@ RENDERER_BODY = BodyRatios(shoulder_dx=0.889, shoulder_dy=1.0, chest_dy=0.444, t
 SEED_BASELINE = ArmPoseConfig(work_scale=1.0, face_tracking=False, full_search_scale=1.0, hand_rule="extrema",
                               elbow_rule="pixel", straight_ratio=0.15, face_history=1, vision="seed",
                               face_threshold=False, measure_torso=False, arm_down_when_unseen=False, close_f=0.0,
-                              min_arm_reach=0.0)
+                              min_arm_reach=0.0, min_free_arm_reach=0.0)

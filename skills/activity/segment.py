@@ -66,13 +66,16 @@ def fill_holes(mask: np.ndarray, fill_px: int) -> np.ndarray:
 def border_levels(gray: np.ndarray, band: float = 0.06) -> tuple[float, float]:
     """Median and 90th percentile grey of the frame's top, left and right borders: the background.
 
-    The seated user fills the lower middle of the frame; arms reaching a border cover a small part
-    of it, which the percentiles ignore.
+    The seated user fills the lower middle of the frame; an arm may still reach a border and cover
+    much of it (an arm raised beside a close user runs along the side border), so each border is
+    measured on its own and the middle of the three is the background: one border covered by an
+    arm does not lift the curtain's level to the arm's.
     """
     h, w = gray.shape
     bh, bw = max(2, int(band * h)), max(2, int(band * w))
-    strip = np.concatenate([gray[:bh].ravel(), gray[:int(0.75 * h), :bw].ravel(), gray[:int(0.75 * h), -bw:].ravel()])
-    lo, hi = np.percentile(strip, (50, 90))
+    levels = np.array([np.percentile(strip, (50, 90)) for strip in
+                       (gray[:bh], gray[:int(0.75 * h), :bw], gray[:int(0.75 * h), -bw:])])
+    lo, hi = np.median(levels, axis=0)
     return float(lo), float(hi)
 
 

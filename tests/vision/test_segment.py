@@ -65,3 +65,14 @@ def test_the_face_inside_a_face_and_hair_box_is_picked():
     # the frontal cascade on one LFW face: a box on face, hair and neck, and the face itself
     faces = np.array([[293, 118, 92, 92], [314, 176, 40, 40]])
     assert _pick_face(faces).tolist() == [314, 176, 40, 40]
+
+
+def test_an_arm_along_a_side_border_does_not_lift_the_curtain_level():
+    from skills.activity.segment import border_levels
+
+    img = _frame()
+    img[20:360, 0:40] = 200  # an arm raised beside a close user, along the frame's left edge
+    lo, hi = border_levels(img)
+    assert hi < CURTAIN + FOLD + 2
+    t = body_threshold(img, FACE_BOX, CHEST)
+    assert t is not None and t < 150  # between the curtain and the face, not above the face
