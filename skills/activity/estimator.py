@@ -35,7 +35,7 @@ from skills.activity.body import BodyFrame, body_from_face, torso_from_mask
 from skills.activity.config import ArmPoseConfig, ArmPoseError
 from skills.activity.face import FaceTracker
 from skills.activity.kalman import PointKalman
-from skills.activity.room import RoomModel, dark_background
+from skills.activity.room import RoomModel, dark_background, drop_resting_arms
 from skills.activity.segment import body_threshold, fill_holes, motion_mask, patterned, repair, threshold_mask
 
 __all__ = ["ArmEstimate", "ArmPoseEstimator", "ArmPoseResult"]
@@ -154,6 +154,8 @@ class ArmPoseEstimator:
             if cfg.segmentation == "threshold" and cfg.measure_torso and not room:
                 body = torso_from_mask(mask, body)
             region = arm_region(mask, body, cfg)
+            if room:
+                region = drop_resting_arms(region, body)
             for side in SIDES:
                 fit = fit_arm(region, body, side, cfg, faint_root=cfg.room_seed_radius if room else None)
                 fits[side] = fit.scaled(1.0 / s) if fit is not None else None

@@ -21,7 +21,7 @@ import numpy as np
 
 from skills.activity.segment import repair
 
-__all__ = ["RoomModel", "dark_background"]
+__all__ = ["RoomModel", "dark_background", "drop_resting_arms"]
 
 
 def dark_background(gray: np.ndarray, max_level: float = 60.0, max_spread: float = 30.0) -> bool:
@@ -30,6 +30,35 @@ def dark_background(gray: np.ndarray, max_level: float = 60.0, max_spread: float
 
     lo, hi = border_levels(gray)
     return lo <= max_level and hi - lo <= max_spread
+
+
+def drop_resting_arms(region: np.ndarray, body, inward_deg: float = 12.0, outward_deg: float = 16.0,
+                      half_width: float = 0.45, below: float = 0.35) -> np.ndarray:
+    """The arm region without the wedges where the arms hang at rest beside the torso.
+
+    The background learned from the fixed camera holds the arms where they rest most: hanging at
+    the sides (the coach greets with the arms at rest, and users rest between exercises). When an
+    arm lifts, the wall seen where it hung differs from that background too, and leaves an arm-shaped
+    "ghost" that a search from the shoulder follows down. A wedge from each shoulder, ``inward_deg``
+    toward the torso to ``outward_deg`` away from it off the vertical, ``half_width`` F wide beside its
+    rays and starting ``below`` F under the shoulder line, is cleared: what lies there is the ghost or
+    the arm at rest, and an arm that leaves no pixels outside it is reported down at the side
+    (seed-coach §6.2 rule 4) either way. Arms held out or raised leave the wedge within about one
+    face width of the shoulder; the room path seeds its search up to ``room_seed_radius`` out.
+    """
+    out = region.copy()
+    h, w = region.shape
+    f = body.face_width
+    for side_sign, (sx, sy) in ((1.0, body.left_shoulder), (-1.0, body.right_shoulder)):
+        top = sy + below * f
+        depth = max(h - top, 1.0)
+        a_in, a_out = np.radians(inward_deg), np.radians(outward_deg)
+        x_in = sx - side_sign * (half_width * f + depth * np.tan(a_in))
+        x_out = sx + side_sign * (half_width * f + depth * np.tan(a_out))
+        poly = np.array([[sx - side_sign * half_width * f, top], [sx + side_sign * half_width * f, top],
+                         [x_out, h], [x_in, h]], np.float64)
+        cv2.fillConvexPoly(out, np.round(poly).astype(np.int32), 0)
+    return out
 
 
 class RoomModel:
