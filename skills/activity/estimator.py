@@ -19,7 +19,14 @@ Where we go beyond §4.5, and why: the threshold is measured rather than set by 
 repairs patterned clothes the seed's users did not wear; an arm that leaves no pixels beside the
 torso is reported down at the side (seed-coach §6.2 rule 4 allows "down or unknown"); an arm whose
 far end is within ``min_arm_reach`` of the shoulder is a stub, not an arm; an angle that cannot be
-measured is "not found", never NaN.
+measured is "not found", never NaN. The threshold also stays below the upper arms' grey level
+measured beside each shoulder (``segment.sleeve_level``: dark sleeves are often the darkest part of
+the user), and ignores stripes as dark as the curtain, which no threshold can separate; the curtain
+is measured on each frame border apart, so an arm along one border does not lift it. A piece of
+arm shorter than any arm held away from the body, pointing down and not cut by the frame's edge, is
+an arm hanging against the torso (``ArmPoseConfig.min_free_arm_reach``). On the room path the
+wedges where the arms rest are cleared before the search (``room.drop_resting_arms``): the learned
+background holds the resting arms, and their "ghost" would lead the search down.
 """
 from __future__ import annotations
 
