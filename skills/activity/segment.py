@@ -73,8 +73,9 @@ def border_levels(gray: np.ndarray, band: float = 0.06) -> tuple[float, float]:
     """
     h, w = gray.shape
     bh, bw = max(2, int(band * h)), max(2, int(band * w))
+    # every second row and column: as good a measure of a background, a quarter of the cost
     levels = np.array([np.percentile(strip, (50, 90)) for strip in
-                       (gray[:bh], gray[:int(0.75 * h), :bw], gray[:int(0.75 * h), -bw:])])
+                       (gray[:bh:2, ::2], gray[:int(0.75 * h):2, :bw:2], gray[:int(0.75 * h):2, -bw::2])])
     lo, hi = np.median(levels, axis=0)
     return float(lo), float(hi)
 
@@ -95,7 +96,7 @@ def sleeve_level(gray: np.ndarray, shoulder, face_width: float, side_sign: float
     y0, y1 = int(max(0, sy - r1)), int(min(h, sy + r1 + 1))
     if x1 - x0 < 2 or y1 - y0 < 2:
         return None
-    yy, xx = np.mgrid[y0:y1, x0:x1]
+    yy, xx = np.ogrid[y0:y1, x0:x1]
     d2 = (xx - sx) ** 2 + (yy - sy) ** 2
     ring = (d2 >= r0 * r0) & (d2 <= r1 * r1) & (side_sign * (xx - sx) >= 0)
     pixels = gray[y0:y1, x0:x1][ring]
