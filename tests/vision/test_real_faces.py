@@ -118,3 +118,11 @@ def test_auto_chooses_the_path_from_the_room(cascade, background, path):
     est = ArmPoseEstimator(ArmPoseConfig(vision="auto"), cascade=cascade)
     est.process(session.frames[0].image)
     assert est.vision == path
+
+
+def test_dark_sleeves_on_a_large_real_face_resolve_both_arms(cascade):
+    # sleeves a little brighter than the curtain, a white shirt and a 70 px face: the threshold must
+    # stay below the sleeves (measured beside the shoulders), not only below face and shirt
+    session = one_session("lfw-05", "curtain", sleeve="dark", shirt="white", face_px=70.0, frames=5, seed=4)
+    right, total = _right_arms(ArmPoseEstimator(ArmPoseConfig(vision="seed"), cascade=cascade), session.frames)
+    assert right >= total - 1
