@@ -33,7 +33,7 @@ def dark_background(gray: np.ndarray, max_level: float = 60.0, max_spread: float
 
 
 def drop_resting_arms(region: np.ndarray, body, inward_deg: float = 12.0, outward_deg: float = 16.0,
-                      half_width: float = 0.45, below: float = 0.35) -> np.ndarray:
+                      half_width: float = 0.45, outer_width: float = 0.75, below: float = 0.35) -> np.ndarray:
     """The arm region without the wedges where the arms hang at rest beside the torso.
 
     The background learned from the fixed camera holds the arms where they rest most: hanging at
@@ -41,7 +41,9 @@ def drop_resting_arms(region: np.ndarray, body, inward_deg: float = 12.0, outwar
     arm lifts, the wall seen where it hung differs from that background too, and leaves an arm-shaped
     "ghost" that a search from the shoulder follows down. A wedge from each shoulder, ``inward_deg``
     toward the torso to ``outward_deg`` away from it off the vertical, ``half_width`` F wide beside its
-    rays and starting ``below`` F under the shoulder line, is cleared: what lies there is the ghost or
+    inner ray and ``outer_width`` F beside its outer one (the face-based shoulder lies at the inner
+    end of people's range, 1.1 of 1.1–1.4 F from the midline), starting ``below`` F under the
+    shoulder line, is cleared: what lies there is the ghost or
     the arm at rest, and an arm that leaves no pixels outside it is reported down at the side
     (seed-coach §6.2 rule 4) either way. Arms held out or raised leave the wedge within about one
     face width of the shoulder; the room path seeds its search up to ``room_seed_radius`` out.
@@ -54,8 +56,8 @@ def drop_resting_arms(region: np.ndarray, body, inward_deg: float = 12.0, outwar
         depth = max(h - top, 1.0)
         a_in, a_out = np.radians(inward_deg), np.radians(outward_deg)
         x_in = sx - side_sign * (half_width * f + depth * np.tan(a_in))
-        x_out = sx + side_sign * (half_width * f + depth * np.tan(a_out))
-        poly = np.array([[sx - side_sign * half_width * f, top], [sx + side_sign * half_width * f, top],
+        x_out = sx + side_sign * (outer_width * f + depth * np.tan(a_out))
+        poly = np.array([[sx - side_sign * half_width * f, top], [sx + side_sign * outer_width * f, top],
                          [x_out, h], [x_in, h]], np.float64)
         cv2.fillConvexPoly(out, np.round(poly).astype(np.int32), 0)
     return out
