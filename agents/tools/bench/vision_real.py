@@ -107,16 +107,25 @@ def evaluate(sessions, vision: str, cascade, warmup: int = 0) -> tuple[Tally, di
 
 
 def timed_fps(sessions, vision: str, cascade, repeats: int = 1) -> float:
-    """Frames per CPU second of ``process`` alone (each session's first frame, the face acquisition, apart)."""
+    """Frames per CPU second of ``process`` alone, each session's first frame (the face acquisition)
+    apart, and on the room path its opening rest frames (the background's warm-up).
+
+    The room path samples its background every 10th frame in a session; a session here is too short
+    for that to fill the warm-up, so the opening rest frames all join it (untimed), and the timed
+    frames then sample it every 10th frame as a session would: without the warm-up no mask is ever
+    made and the figure would time a path that does nothing.
+    """
     cpu, frames = 0.0, 0
-    cfg = ArmPoseConfig(vision=vision, room_bg_every=10)
+    untimed = ROOM_WARMUP if vision == "room" else 1
     for _ in range(repeats):
         for s in sessions:
-            est = ArmPoseEstimator(cfg, cascade=cascade)
+            est = ArmPoseEstimator(ArmPoseConfig(vision=vision, room_bg_every=1), cascade=cascade)
             for i, fr in enumerate(s.frames):
+                if i == ROOM_WARMUP:
+                    est.room.every = 10
                 c0 = time.process_time()
                 est.process(fr.image)
-                if i > 0:
+                if i >= untimed:
                     cpu += time.process_time() - c0
                     frames += 1
     return frames / cpu if cpu else 0.0
