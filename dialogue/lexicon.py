@@ -50,6 +50,10 @@ MULTIWORD_PREPOSITIONS: dict[tuple[str, ...], str] = {
 VERB_PHRASES: dict[tuple[str, ...], str] = {
     ("let", "go", "of"): "release", ("let", "go"): "release it", ("get", "hold", "of"): "grab",
     ("pick", "out"): "pick",
+    ("take", "hold", "of"): "grab", ("grab", "hold", "of"): "grab", ("catch", "hold", "of"): "grab",
+    # a reflexive object of a turn or a move says nothing more: "turn yourself around"
+    ("turn", "yourself"): "turn", ("spin", "yourself"): "spin", ("move", "yourself"): "move",
+    ("rotate", "yourself"): "rotate", ("swing", "yourself"): "swing",
     # requests in the first person: "can I have the remote" = "bring me the remote"
     ("can", "i", "have"): "bring me", ("could", "i", "have"): "bring me", ("may", "i", "have"): "bring me",
     ("can", "i", "get"): "bring me", ("could", "i", "get"): "bring me", ("can", "you", "get", "me"): "bring me",
@@ -58,13 +62,16 @@ VERB_PHRASES: dict[tuple[str, ...], str] = {
     ("face", "the", "other", "way"): "turn around", ("turn", "the", "other", "way"): "turn around",
     ("do", "a", "u", "turn"): "turn around", ("make", "a", "u", "turn"): "turn around",
     ("do", "a", "half", "turn"): "turn around", ("turn", "half", "way", "round"): "turn around",
-    ("turn", "halfway", "round"): "turn around", ("about", "face"): "turn around",
+    ("turn", "halfway", "round"): "turn around", ("about", "face"): "turn around", ("about", "turn"): "turn around", ("turn", "back"): "turn around",
     ("a", "quarter", "turn"): "", ("a", "quarter", "of", "a", "turn"): "",
     # openers that ask nothing themselves
     ("when", "you", "get", "a", "chance"): "", ("if", "you", "get", "a", "chance"): "",
     ("when", "you", "have", "a", "moment"): "", ("if", "you", "have", "a", "moment"): "",
     ("if", "you", "do", "n't", "mind"): "", ("if", "you", "would"): "", ("if", "you", "could"): "",
     ("if", "you", "can"): "", ("when", "you", "can"): "", ("if", "possible"): "",
+    # reflexive idioms of going and waiting somewhere: "park yourself at the foot of my bed"
+    ("park", "yourself"): "go", ("plant", "yourself"): "go", ("put", "yourself"): "go",
+    ("position", "yourself"): "go", ("station", "yourself"): "go", ("get", "yourself"): "go",
 }
 
 # Single-word prepositions: tag (flags s/p/t).

@@ -11,6 +11,14 @@ utterance — split where "and" / "then" start a new verb — is classified by w
   * **accompanying a person**: follow / accompany / lead / guide me, "come with me";
   * **questions** (a wh-word or auxiliary first, and no action verb): "what time is it",
     "where are my glasses" — a "where is X" about a thing on the map is answered from the map;
+  * **requests worded with our own verbs** that are still not ours: moving a room or fixed
+    furniture ("move the kitchen to the left", "shift the wardrobe"), carrying a person or a pet
+    the map does not have ("bring my husband home", "put the dog in his basket", "fetch Mrs
+    Jones"), going outside the home ("go to the shops", "pop next door") and the errand run
+    there ("… and get some bread"), a device setting said mid-sentence ("turn the oven down to
+    180", "put the heating on in the bedroom"), a chore whose noun the map does not have ("take
+    a picture of the garden", "give my son a ring"). In doubt the screen declines: a decline
+    costs a repeat, a wrong action costs trust;
   * **other activities**: a clause headed by a verb of cooking, cleaning, communicating,
     entertaining, caring (call, cook, wash, read, sing, help …), or by a verb neither the lexicon
     nor the training data knows and followed by no spatial preposition ("vacuum the rug").
@@ -142,7 +150,7 @@ def _thing_phrase(words: list[str], start: int) -> str:
 
 
 INTERJECTIONS = frozenset("sorry oops actually wait hmm hang cheers perfect lovely brilliant fine cool instead rather "
-                          "excellent super wonderful alright whoops".split())
+                          "excellent super wonderful alright whoops silly".split())
 
 
 QUESTION_REPLY = "Sorry, I can't answer questions like that; " + OFFER
@@ -169,10 +177,15 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
             return "Hello! " + OFFER[0].upper() + OFFER[1:] if words[0] not in ("bye", "goodbye", "cheerio") \
                 and words[:2] != ["good", "night"] else "Goodbye! Call me whenever you need something."
     h = _head(words)
+    if _repair(words, h):
+        return None  # "better make it the kitchen": a correction of the last request, read later
     verb = _lemma(words[h])
     nxt = words[h + 1] if h + 1 < len(words) else ""
     acts = any(w in lx.VERBS and w not in ("see", "show", "watch", "check") for w in words)
-    away = _away(words, h) or _no_place(words, h) or _onto_person(words, h, kb)
+    away = _idiom(words, h, kb) or _own_need(words) or _partless(words, h, kb) or _turn_thing(words, h, kb) \
+        or _away(words, h) or _no_place(words, h) or _onto_person(words, h, kb) or _outside(words, kb) \
+        or _carry_living(words, h, kb) or _titled(words, h, kb) or _move_fixed(words, h, kb) \
+        or _device_set(words, h)
     if away is not None:
         return away
     # household chores and idioms worded with verbs the robot knows ("take out the rubbish", "get the door")
@@ -251,6 +264,20 @@ def classify(tokens: Sequence[Token], kb: KnowledgeBase, known_verb, *, question
     return None
 
 
+_REPAIRS = (("make", "it"), ("make", "that"), ("better", "make", "it"), ("better", "make", "that"))
+
+
+def _repair(words: list[str], h: int) -> bool:
+    """"(better) make it the kitchen", "make that the study": a correction naming a phrase, not
+    the activity verb "make"."""
+    for p in _REPAIRS:
+        n = len(p)
+        if tuple(words[h:h + n]) == p and h + n < len(words) and (
+                words[h + n] in lx.DETERMINERS or words[h + n] in lx.POSSESSIVES or words[h + n] in lx.PREPOSITIONS):
+            return True
+    return False
+
+
 def _room_after(words: list[str], kb: KnowledgeBase) -> bool:
     """Whether the words name a room ("turn down the hall" moves; "turn down the radio" does not)."""
     ws = [w for w in words if w not in lx.DETERMINERS and w not in lx.POSSESSIVES]
@@ -266,12 +293,13 @@ def _room_after(words: list[str], kb: KnowledgeBase) -> bool:
 
 HOUSEWORK_REPLY = "Sorry, I can't do housework like that; " + OFFER
 CHORES: dict[str, dict[str, str]] = {  # verb -> object -> reply: a chore or idiom, not a carry or a goal
-    "take": {**dict.fromkeys("rubbish trash garbage bin bins recycling".split(), HOUSEWORK_REPLY),
+    "take": {**dict.fromkeys("rubbish trash garbage bin bins recycling sheets sheet bedding".split(), HOUSEWORK_REPLY),
              **dict.fromkeys("break rest nap seat look peek photo photograph picture selfie walk stroll shower "
                              "bath bow blood temperature pulse note notes message".split(),
                              "Sorry, I can't do that; " + OFFER)},
     "put": {**dict.fromkeys("rubbish trash garbage bin bins recycling washing".split(), HOUSEWORK_REPLY),
             "kettle": SWITCH_REPLY},
+    "bring": dict.fromkeys("washing bins".split(), HOUSEWORK_REPLY),
     "set": {"table": HOUSEWORK_REPLY, **dict.fromkeys("alarm timer reminder".split(),
                                                       "Sorry, I can't set alarms or reminders; " + OFFER)},
     "lay": {"table": HOUSEWORK_REPLY},
@@ -287,7 +315,7 @@ CHORES: dict[str, dict[str, str]] = {  # verb -> object -> reply: a chore or idi
     "change": {**dict.fromkeys("sheets bed bulb".split(), HOUSEWORK_REPLY), "channel": SWITCH_REPLY},
     "get": dict.fromkeys("door phone".split(), "Sorry, I can't answer the door or the phone; " + OFFER),
     "answer": dict.fromkeys("door phone".split(), "Sorry, I can't answer the door or the phone; " + OFFER),
-    "give": dict.fromkeys("hand hug kiss cuddle massage lift call ring bath".split(),
+    "give": dict.fromkeys("hand hug kiss cuddle massage lift call ring bath bell buzz shout tinkle".split(),
                           "Sorry, I can't help with that myself; " + OFFER),
     "keep": {"company": ACCOMPANY_REPLY},
     "hold": {"hand": ACCOMPANY_REPLY},
@@ -307,13 +335,235 @@ def _chore(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
             and w not in ("out", "up", "please", "me", "us", "now")]
     if rest and rest[-1] in ("on", "off"):
         rest = rest[:-1]  # "put the kettle on"
-    if rest and (rest[0] in lx.PRONOUNS or any(_kind(kb, g) == "person" for g in kb.lookup(rest[0]))):
-        rest = rest[1:]  # "give juan a hug"
+    if rest and (rest[0] in lx.PRONOUNS or rest[0] in PEOPLE_WORDS
+                 or any(_kind(kb, g) == "person" for g in kb.lookup(rest[0]))):
+        rest = rest[1:]  # "give juan a hug", "give my son a ring"
     if not rest or rest[0] not in objects:
         return None
-    if any(w in lx.PREPOSITIONS and w not in ("out", "up") for w in rest[1:]):
-        return None
+    named = any(kb.lookup(" ".join(rest[:n])) for n in (1, 2, 3))  # "photo album" is a thing of the map
+    if (named or objects[rest[0]] == SWITCH_REPLY) \
+            and any(w.split()[-1] in lx.PREPOSITIONS and w not in ("out", "up") for w in rest[1:]):
+        return None  # a thing taken to a place: a carry ("take the bin to the hall", "put the kettle on the hob")
     return objects[rest[0]]
+
+
+# People and animals the map does not have: nobody carries, fetches or puts them ("bring my
+# husband home", "put the dog in his basket"), and a phone call is not a hand-over ("give my son a ring").
+PEOPLE_WORDS = frozenset("""husband wife son daughter grandson granddaughter grandchild grandchildren grandkids
+kids kid children child baby mum mom mother dad father brother sister friend friends neighbour neighbor
+neighbours neighbors boyfriend girlfriend partner grandma grandpa granny grandad granddad nan nana auntie aunt
+uncle cousin visitor visitors guest guests postman doctor gp vicar family""".split())
+ANIMAL_WORDS = frozenset("dog dogs cat cats puppy kitten pet pets budgie parrot rabbit hamster bird fish".split())
+CARRY_VERBS = frozenset("""bring fetch get take carry put place set pick lift move grab hand pass lug haul drag
+shift pop stick leave drop collect""".split())
+LIVING_REPLY = "Sorry, I can't carry or fetch people or pets; I can only carry things, and I can come to you."
+
+
+def _np_head(words: list[str], k: int) -> tuple[int, int]:
+    """(start, end) of the noun phrase at ``k`` (determiners and possessives skipped), up to a
+    preposition, a conjunction or the end."""
+    while k < len(words) and (words[k] in lx.DETERMINERS or words[k] in lx.POSSESSIVES or words[k] == "her"):
+        k += 1
+    end = k
+    while end < len(words) and (words[end] not in lx.PREPOSITIONS or words[end] == "of") \
+            and words[end] not in lx.CONJUNCTIONS \
+            and words[end] not in ("please", "now", "home", "a", "an", "for", "?", ".", "!", "back", "away", "here",
+                                   "there", "upstairs", "downstairs", "inside", "outside", "over"):
+        end += 1
+    return k, end
+
+
+def _known_start(words: list[str], a: int, b: int, kb: KnowledgeBase) -> tuple[tuple[str, ...], int]:
+    """The ids of the longest start of ``words[a:b]`` the map knows ("the wardrobe a bit"), and its end."""
+    while b > a:
+        ids = kb.lookup(" ".join(words[a:b]))
+        if ids:
+            return ids, b
+        b -= 1
+    return (), b
+
+
+def _carry_living(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
+    """"bring my husband home", "put the dog in his basket": a person or pet as the thing carried."""
+    if words[h] not in CARRY_VERBS:
+        return None
+    k = h + 1 + (h + 1 < len(words) and words[h + 1] == "up")
+    if k >= len(words) or not (words[k] in lx.DETERMINERS or words[k] in lx.POSSESSIVES or words[k] == "her"):
+        return None
+    a, b = _np_head(words, k)
+    head = words[b - 1] if b > a else ""
+    if (head in PEOPLE_WORDS or head in ANIMAL_WORDS) and not kb.lookup(" ".join(words[a:b])) \
+            and not kb.lookup(head):
+        return LIVING_REPLY
+    return None
+
+
+TITLES = frozenset({"mr", "mrs", "ms", "miss", "dr", "doctor", "nurse", "auntie", "aunt", "uncle", "granny", "grandma",
+                    "grandpa", "mister", "missus"})
+
+
+def _titled(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
+    """"fetch Mrs Jones", "bring Dr Patel here": a titled name the map does not have is a person."""
+    if words[h] not in CARRY_VERBS or h + 1 >= len(words) or words[h + 1].split()[0] not in TITLES:
+        return None
+    if kb.lookup(" ".join(words[h + 1:h + 3])) or kb.lookup(words[h + 1]):
+        return None
+    return LIVING_REPLY
+
+
+# Places outside the home: the robot stays indoors ("go to the shops", "a pint of milk from the shop").
+OUTSIDE_PLACES = frozenset("""shop shops supermarket chemist chemists pharmacy post bank town market pub church
+village station hospital park garden gardens yard street road surgery library""".split())
+OUTSIDE_REPLY = "Sorry, I can only go to places inside the home; " + OFFER
+
+
+def _outside(words: list[str], kb: KnowledgeBase) -> str | None:
+    """A place named after "to"/"from"/"at"/"round"/"into" (and its determiners) that is outside
+    the home and not on the map; "next door" as a place ("go next door", not "next to the door")."""
+    for k, w in enumerate(words):
+        if w == "next" and words[k + 1:k + 2] == ["door"] and k > 0 and words[k - 1] not in lx.DETERMINERS \
+                and not kb.lookup("next door"):
+            return OUTSIDE_REPLY
+        base = w[:-2] if w.endswith("'s") else w
+        if base not in OUTSIDE_PLACES or kb.lookup(base) or (k and kb.lookup(f"{words[k - 1]} {base}")):
+            continue
+        j = k - 1
+        while j >= 0 and (words[j] in lx.DETERMINERS or words[j] in lx.POSSESSIVES or words[j] in ("local", "corner")):
+            j -= 1
+        if j >= 0 and words[j] in ("to", "from", "at", "round", "into", "in", "down", "outside", "out"):
+            return OUTSIDE_REPLY
+        if j >= 0 and words[j] in ("go", "pop", "nip", "run", "walk", "head", "dash") and j == k - 1:
+            return OUTSIDE_REPLY  # "you go shop, buy bread" (the preposition left out)
+    return None
+
+
+# Idioms of going that name no place of ours: "go to bed" (sleep), "go home", "go away", "move over".
+BARE_GOALS = frozenset("bed sleep work school church town hospital college university market".split())
+NO_PLACE_REPLY = "Sorry, I need a place for that; tell me where to go, for example \"go to the kitchen\"."
+LOOK_OUT_REPLY = "Sorry, I can't look out and tell you what I see; " + OFFER
+
+
+def _idiom(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
+    """"go to bed" (no determiner: sleep, not the bed), "go home", "go away" or "move over" said
+    alone, "look out of the window": no place of ours is named, so no movement or turn is made."""
+    for k in range(h, min(h + 4, len(words) - 2)):  # "off you go to bed", "time to go to bed"
+        if words[k] in ("go", "get", "head") and words[k + 1] == "to" and words[k + 2] in BARE_GOALS:
+            h = k
+            break
+    verb, rest = words[h], [w for w in words[h + 1:] if w not in ("please", "now", "then", "a bit", "a little")]
+    if verb in ("go", "get", "head") and len(rest) == 2 and rest[0] == "to" and rest[1] in BARE_GOALS \
+            and (rest[1] == "bed" or not kb.lookup(rest[1])):
+        if rest[1] == "bed" and kb.lookup("bed"):
+            return "Sorry, I don't sleep; if you would like me by the bed, say \"go to the bed\"."
+        return NO_PLACE_REPLY
+    if verb in ("go", "move", "get", "clear") and rest in (["home"], ["away"], ["over"], ["along"], ["off"], ["up"],
+                                                           ["out"], ["lost"], ["out", "of", "the", "way"]):
+        return NO_PLACE_REPLY
+    if verb in ("look", "peek", "peep", "glance") and rest[:1] in (["out"], ["outside"], ["out of"]):
+        return LOOK_OUT_REPLY
+    return None
+
+
+PLACING_VERBS = frozenset("put place set pop stick leave lay drop move take bring carry rest stand".split())
+_SIDES = frozenset({"left", "right", "front", "back", "behind"})  # a side of the robot itself is a place
+
+
+def _partless(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
+    """"put the remote on the cushion", "leave it at the end": a part of a landmark with no
+    landmark said and none on the map by that name — the robot would put it nowhere, so it says
+    what it needs instead."""
+    if words[h] not in PLACING_VERBS:
+        return None
+    for k in range(h + 2, len(words) - 1):
+        if words[k] not in PLACE_PREPOSITIONS or words[k + 1] not in ("the", "its"):
+            continue
+        noun = words[k + 2] if k + 2 < len(words) else ""
+        after = words[k + 3] if k + 3 < len(words) else ""
+        if noun in lx.DIRECTION_NOUNS and noun not in _SIDES and not kb.lookup(noun) \
+                and after not in ("of",) and (after == "" or after in ("please", "now", "for", "and", "then")):
+            return (f"Sorry, I don't know which {noun} you mean; tell me what it is the {noun} of, "
+                    f"for example \"the {noun} of the table\".")
+    return None
+
+
+TURN_VERBS = frozenset({"turn", "spin", "rotate", "swing", "twist", "swivel"})
+TURN_THING_REPLY = "Sorry, I can't turn things round; I can turn myself, or carry small things for you."
+
+
+def _turn_thing(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
+    """"turn the sofa to face the telly", "spin the radio round": the thing is turned, not the
+    robot (a device setting, "turn the radio off", is left to the switch rule)."""
+    if words[h] not in TURN_VERBS or h + 1 >= len(words) or words[h + 1] not in ("the", "my", "that", "this", "his",
+                                                                                  "her", "our"):
+        return None
+    a, b = _np_head(words, h + 1)
+    phrase = words[a:b]
+    if not phrase or phrase[0] in ("other", "corner", "way") or any(w in _SETTINGS for w in words[b:b + 1]) \
+            or any(w in ("on", "off", "up", "down") for w in words[b:]):
+        return None
+    if _known_start(words, a, b, kb)[0] or phrase[-1] in DEVICE_OBJECTS or phrase[0] in DEVICE_OBJECTS:
+        return TURN_THING_REPLY
+    return None
+
+
+_OWN_NEEDS = (("i", "need", "to"), ("i", "have", "to"), ("i", "'ve", "got", "to"), ("i", "got", "to"),
+              ("i", "must"), ("i", "want", "to"), ("i", "wanna"), ("i", "gotta"), ("we", "need", "to"))
+OWN_NEED_REPLY = "Sorry, I can't help you get about myself; I can fetch or carry things for you."
+
+
+def _own_need(words: list[str]) -> str | None:
+    """"I need to go to the toilet", "I want to get to the kitchen": the speaker's own going, not
+    an instruction to the robot (which "I need you to …" is)."""
+    for lead in _OWN_NEEDS:
+        n = len(lead)
+        if tuple(words[:n]) == lead and words[n:n + 1] and words[n] in ("go", "get", "walk", "use", "sit", "lie"):
+            return OWN_NEED_REPLY
+    return None
+
+
+# Verbs of moving a thing whose object the robot could never move: a room or furniture.
+SHIFT_VERBS = frozenset("move shift relocate lug haul drag heave slide nudge budge wheel carry lift raise tote cart "
+                        "ferry hump schlep".split())
+
+
+def _move_fixed(words: list[str], h: int, kb: KnowledgeBase) -> str | None:
+    """"move the kitchen to the left", "move the sofa": the object is a room or fixed furniture,
+    so it is neither a movement of the robot nor a carry."""
+    if words[h] not in SHIFT_VERBS or h + 1 >= len(words) or not (
+            words[h + 1] in lx.DETERMINERS or words[h + 1] in lx.POSSESSIVES):
+        return None
+    a, b = _np_head(words, h + 1)
+    ids, b = _known_start(words, a, b, kb)
+    kinds = {_kind(kb, g) for g in ids}
+    if not ids or not kinds <= {"room", "static"}:
+        return None
+    from dialogue import phrasing
+
+    what = phrasing.name(kb, ids[0]) if len(ids) == 1 else f"the {' '.join(words[a:b])}"
+    why = "it's a room" if kinds == {"room"} else "it's fixed in place"
+    return f"Sorry, I can't move {what}; {why}."
+
+
+_SETTINGS = frozenset({"on", "off", "up", "down", "over", "low", "high"})
+
+
+def _device_set(words: list[str], h: int) -> str | None:
+    """"turn the oven down to 180", "put the heating on in the bedroom", "turn the tap off in the
+    kitchen": a device noun phrase, then a setting word that no noun phrase follows (a place or an
+    amount may)."""
+    verb = words[h]
+    if verb not in DEVICE_WITH_PARTICLE or h + 1 >= len(words):
+        return None
+    if not (words[h + 1] in lx.DETERMINERS or words[h + 1] in lx.POSSESSIVES):
+        return None
+    a, b = _np_head(words, h + 1)
+    settings = _SETTINGS if verb == "turn" else {"on", "off"}
+    if b >= len(words) or words[b] not in settings or not any(w in DEVICE_OBJECTS for w in words[a:b]):
+        return None
+    after = words[b + 1] if b + 1 < len(words) else ""
+    if after in lx.DETERMINERS or after in lx.POSSESSIVES or after in lx.PRONOUNS:
+        return None  # "put the kettle on the stove": a place
+    return SWITCH_REPLY
 
 
 DISPOSAL_VERBS = frozenset({"throw", "chuck", "toss", "bin", "dump", "discard", "ditch", "scrap", "junk"})
@@ -510,6 +760,15 @@ def _where(words: list[str], kb: KnowledgeBase) -> str:
 
 
 
+def _errand(tokens: Sequence[Token], kb: KnowledgeBase) -> bool:
+    """Whether a clause after a trip outside fetches something the map does not have."""
+    words = [t.text for t in tokens if t.tags != ("END",)]
+    if not words:
+        return False
+    h = _head(words)
+    return words[h] in CARRY_VERBS | {"buy", "grab", "collect", "pick"} and _on_map(words[h + 1:], kb) is None
+
+
 def _kind(kb: KnowledgeBase, gid: str) -> str | None:
     try:
         return kb.entity(gid).kind
@@ -525,6 +784,8 @@ def screen(tokens: Sequence[Token], kb: KnowledgeBase, known_verb) -> tuple[list
     for n, (a, start, end) in enumerate(clauses):
         asked = end < len(tokens) and tokens[end].text == "?"
         reply = classify(tokens[start:end], kb, known_verb, question=asked)
+        if reply is None and OUTSIDE_REPLY in replies and _errand(tokens[start:end], kb):
+            reply = OUTSIDE_REPLY  # "go to the shops and get some bread": the bread is bought there
         if reply is None:
             kept.extend(tokens[a:end] if kept or n == 0 else tokens[start:end])
             continue
