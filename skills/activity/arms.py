@@ -33,6 +33,7 @@ import cv2
 import numpy as np
 
 from bus_schemas.perception import ArmAngles
+from skills.activity.bitmask import BitMask
 from skills.activity.body import BodyFrame
 from skills.activity.config import ArmPoseConfig
 
@@ -89,29 +90,39 @@ def _side_crop(region: np.ndarray, body: BodyFrame, side: str) -> tuple[np.ndarr
     return (region[:, cx:], cx) if side == "left" else (region[:, :cx], 0)
 
 
-def _diamond(k: int) -> np.ndarray:
-    r = np.arange(-k, k + 1)
-    return (np.abs(r)[:, None] + np.abs(r)[None, :] <= k).astype(np.uint8)
-
-
 def _geodesic(comp: np.ndarray, seed: np.ndarray, step: int, max_iter: int) -> np.ndarray:
-    """Wavefront distance (in steps) from ``seed`` through ``comp``; −1 where it never arrives."""
-    kernels = (cv2.getStructuringElement(cv2.MORPH_RECT, (2 * step + 1, 2 * step + 1)), _diamond(step))
-    vis = seed
-    acc = np.zeros(comp.shape, np.uint8)  # saturates at 255: max_iter stays below
-    last = cv2.countNonZero(vis)
-    n = 0
-    while n < max_iter:
-        for _ in range(8):
-            vis = cv2.bitwise_and(cv2.dilate(vis, kernels[n & 1]), comp)
-            acc = cv2.add(acc, vis)
-            n += 1
-        count = cv2.countNonZero(vis)
-        if count == last:
+    """Wavefront distance (in steps) from ``seed`` through ``comp``; −1 where it never arrives.
+
+    Step k grows the front by a square (k odd) or a diamond (k even) of radius ``step`` — an
+    octagonal metric — and keeps it inside ``comp``: a pixel first reached at step k ≥ 2 is at
+    distance k − 1, the seed and the first ring at 0. The front runs ``max_iter`` steps rounded up
+    to a multiple of 8, or until two steps in a row add nothing (then no later step would). The
+    masks are packed into integers (``bitmask``): each step is a few shifts instead of OpenCV calls.
+    """
+    n_steps = -(-max(max_iter, 0) // 8) * 8
+    if n_steps == 0:
+        return np.where(seed != 0, 0, -1).astype(np.int32)
+    bits = BitMask(comp.shape, step)
+    inside, front = bits.pack(comp), bits.pack(seed)
+    planes = [0] * n_steps.bit_length()  # planes[j]: the pixels whose distance has bit j set
+    stalled = False
+    for k in range(1, n_steps + 1):
+        grown = bits.dilate_square(front, step) if k & 1 else bits.dilate_diamond(front, step)
+        reached = grown & inside
+        new = reached & ~front
+        front = reached
+        if k > 1:
+            for j in range((k - 1).bit_length()):
+                if (k - 1) >> j & 1:
+                    planes[j] |= new
+        if not new and stalled:
             break
-        last = count
-    dist = n - acc.astype(np.int32)
-    dist[vis == 0] = -1
+        stalled = not new
+    dist = np.zeros(comp.shape, np.int32)
+    for j, plane in enumerate(planes):
+        if plane:
+            dist += bits.unpack(plane).astype(np.int32) << j
+    dist[bits.unpack(front) == 0] = -1
     return dist
 
 
