@@ -20,6 +20,7 @@ import cv2
 import numpy as np
 
 from skills.activity.config import ArmPoseConfig, ArmPoseError
+from skills.activity.quantiles import small_median
 
 __all__ = ["FaceTracker", "load_cascade"]
 
@@ -72,7 +73,7 @@ class FaceTracker:
         """Median of the last ``face_history`` detections: steadier landmarks than one box."""
         if not self._recent:
             return self.last
-        m = np.median(np.asarray(self._recent, float), axis=0)
+        m = [small_median(column) for column in zip(*self._recent)]
         return round(m[0]), round(m[1]), round(m[2]), round(m[3])
 
     def _search(self, img: np.ndarray, scale_factor: float, **sizes) -> np.ndarray:

@@ -11,6 +11,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from skills.activity.quantiles import median, percentiles
+
 __all__ = ["fill_holes", "motion_mask", "threshold_mask"]
 
 
@@ -71,9 +73,8 @@ def border_levels(gray: np.ndarray, band: float = 0.06) -> tuple[float, float]:
     """
     h, w = gray.shape
     bh, bw = max(2, int(band * h)), max(2, int(band * w))
-    strip = np.concatenate([gray[:bh].ravel(), gray[:int(0.75 * h), :bw].ravel(), gray[:int(0.75 * h), -bw:].ravel()])
-    lo, hi = np.percentile(strip, (50, 90))
-    return float(lo), float(hi)
+    lo, hi = percentiles([gray[:bh], gray[:int(0.75 * h), :bw], gray[:int(0.75 * h), -bw:]], (50, 90))
+    return lo, hi
 
 
 def body_threshold(gray: np.ndarray, face_box, torso_box, min_step: float = 6.0) -> float | None:
@@ -95,8 +96,8 @@ def body_threshold(gray: np.ndarray, face_box, torso_box, min_step: float = 6.0)
     tx0, tx1, ty0, ty1 = max(0, tx0), min(w, tx1), max(0, ty0), min(h, ty1)
     if fx1 <= fx0 or fy1 <= fy0 or tx1 <= tx0 or ty1 <= ty0:
         return None
-    skin = float(np.median(gray[fy0:fy1, fx0:fx1]))
-    shirt = float(np.percentile(gray[ty0:ty1, tx0:tx1], 20))
+    skin = median(gray[fy0:fy1, fx0:fx1])
+    shirt = percentiles(gray[ty0:ty1, tx0:tx1], (20,))[0]
     bg, bg_hi = border_levels(gray)
     body_lo = min(skin, shirt)
     if body_lo - bg_hi < min_step:
@@ -130,5 +131,5 @@ def patterned(gray: np.ndarray, box, spread: float = 40.0) -> bool:
     x0, x1, y0, y1 = max(0, x0), min(w, x1), max(0, y0), min(h, y1)
     if x1 <= x0 or y1 <= y0:
         return False
-    lo, hi = np.percentile(gray[y0:y1, x0:x1], (20, 80))
-    return float(hi - lo) > spread
+    lo, hi = percentiles(gray[y0:y1, x0:x1], (20, 80))
+    return hi - lo > spread

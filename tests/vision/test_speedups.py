@@ -11,6 +11,8 @@ import pytest
 
 from skills.activity.arms import _geodesic
 from skills.activity.bitmask import BitMask
+from skills.activity.quantiles import median, percentiles, small_median
+from skills.activity.segment import border_levels, patterned
 
 
 def _diamond(k: int) -> np.ndarray:
@@ -84,3 +86,57 @@ def test_bitmask_dilations_equal_opencv(radius):
         np.testing.assert_array_equal(bits.unpack(bits.dilate_square(bits.pack(mask), radius)), square)
         np.testing.assert_array_equal(bits.unpack(bits.dilate_diamond(bits.pack(mask), radius)), diamond)
         np.testing.assert_array_equal(bits.unpack(bits.pack(mask)), mask)
+
+
+def _random_regions(rng: np.random.Generator, count: int):
+    """uint8 regions of many sizes and shapes of histogram, some of them views into a larger frame."""
+    for i in range(count):
+        h, w = (int(v) for v in rng.integers(1, 60, 2))
+        kind = i % 4
+        if kind == 0:
+            img = rng.integers(0, 256, (h, w), dtype=np.uint8)
+        elif kind == 1:  # a few distinct levels: many ties
+            img = rng.choice(np.array([0, 17, 18, 200, 255], np.uint8), (h, w))
+        elif kind == 2:
+            img = np.clip(rng.normal(120, 30, (h, w)), 0, 255).astype(np.uint8)
+        else:
+            frame = rng.integers(0, 256, (h + 10, w + 10), dtype=np.uint8)
+            img = frame[3:3 + h, 5:5 + w]
+        yield img
+
+
+def test_histogram_percentiles_equal_numpy():
+    rng = np.random.default_rng(7)
+    for img in _random_regions(rng, 400):
+        qs = (20, 50, 80, 90) + tuple(float(q) for q in rng.uniform(0, 100, 3)) + (0, 100)
+        assert percentiles(img, qs) == [float(v) for v in np.percentile(img, qs)]
+        assert median(img) == float(np.median(img))
+
+
+def test_histogram_percentiles_of_several_regions_equal_numpy_on_their_concatenation():
+    rng = np.random.default_rng(8)
+    regions = list(_random_regions(rng, 30))
+    for i in range(0, 30, 3):
+        parts = regions[i:i + 3]
+        joined = np.concatenate([p.ravel() for p in parts])
+        assert percentiles(parts, (50, 90)) == [float(v) for v in np.percentile(joined, (50, 90))]
+
+
+def test_small_median_equals_numpy():
+    rng = np.random.default_rng(9)
+    for n in range(1, 8):
+        for _ in range(50):
+            values = [int(v) for v in rng.integers(0, 640, n)]
+            assert small_median(values) == float(np.median(np.asarray(values, float)))
+
+
+def test_region_statistics_equal_their_numpy_formulations():
+    rng = np.random.default_rng(10)
+    for img in _random_regions(rng, 60):
+        gray = cv2.resize(img, (160, 120), interpolation=cv2.INTER_NEAREST)
+        h, w = gray.shape
+        bh, bw = int(0.06 * h), int(0.06 * w)
+        strip = np.concatenate([gray[:bh].ravel(), gray[:int(0.75 * h), :bw].ravel(), gray[:int(0.75 * h), -bw:].ravel()])
+        assert border_levels(gray) == tuple(float(v) for v in np.percentile(strip, (50, 90)))
+        lo, hi = np.percentile(gray[40:90, 50:110], (20, 80))
+        assert patterned(gray, (50, 40, 110, 90), spread=30.0) == (float(hi - lo) > 30.0)
