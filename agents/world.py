@@ -70,6 +70,7 @@ class WorldAgent(Agent):
         self._cmd_until = -1.0
         self._user = (ArmAngles(0.0, 0.0), ArmAngles(0.0, 0.0), False)
         self._camera = None
+        self._frame_buffer: np.ndarray | None = None  # the camera renders into it; the message copies it
         self._frame_seq = 0
 
     @on(W.DRIVE)
@@ -129,8 +130,9 @@ class WorldAgent(Agent):
             from world2d.camera import UserCamera
 
             self._camera = UserCamera(seed=self.config.seed)
+            self._frame_buffer = np.empty((self._camera.settings.height, self._camera.settings.width), np.uint8)
         left, right, present = self._user
-        frame = self._camera.render(left, right, present=present)
+        frame = self._camera.render(left, right, present=present, out=self._frame_buffer)  # copied below
         if self.config.camera_encoding == "mono8":
             data = frame.image.tobytes()
         else:

@@ -301,13 +301,16 @@ def _noise_bank(height: int, width: int) -> np.ndarray:
     return bank
 
 
-def _finish(canvas: np.ndarray, settings: CameraSettings, rng: np.random.Generator) -> np.ndarray:
+def _finish(canvas: np.ndarray, settings: CameraSettings, rng: np.random.Generator,
+            blurred: np.ndarray | None = None, out: np.ndarray | None = None) -> np.ndarray:
     """Optics blur, lighting (gain and a left–right gradient), sensor noise, 8-bit quantisation.
 
     The scene is drawn and blurred in 8 bits (a quantisation step of ½ grey level under noise of
     σ ≈ 6); lighting, noise, rounding and saturation then take one or two passes over the frame.
+    ``blurred`` and ``out`` are buffers of the frame's shape to reuse (see ``UserCamera``).
     """
-    img = cv2.GaussianBlur(canvas, (0, 0), settings.blur_sigma_px) if settings.blur_sigma_px > 0 else canvas
+    img = cv2.GaussianBlur(canvas, (0, 0), settings.blur_sigma_px, dst=blurred) if settings.blur_sigma_px > 0 \
+        else canvas
     if settings.gain != 1.0 or settings.gain_gradient != 0.0:
         gain = settings.gain * (1.0 + settings.gain_gradient * np.linspace(-1.0, 1.0, settings.width, dtype=np.float32))
         img = np.multiply(img, gain[None, :], dtype=np.float32)
@@ -316,15 +319,17 @@ def _finish(canvas: np.ndarray, settings: CameraSettings, rng: np.random.Generat
     h, w = img.shape
     dy, dx = rng.integers(0, h + 1), rng.integers(0, w + 1)
     noise = _noise_bank(h, w)[dy:dy + h, dx:dx + w]
-    return cv2.addWeighted(img, 1.0, noise, float(settings.noise_sigma), 0.0, dtype=cv2.CV_8U)  # rounds, saturates
+    return cv2.addWeighted(img, 1.0, noise, float(settings.noise_sigma), 0.0, dst=out,
+                           dtype=cv2.CV_8U)  # rounds, saturates
 
 
-def _backdrop(settings: CameraSettings, rng: np.random.Generator) -> np.ndarray:
-    """Black curtain: a dark level with soft vertical folds (an 8-bit canvas to draw on)."""
+def _backdrop(settings: CameraSettings, rng: np.random.Generator, canvas: np.ndarray | None = None) -> np.ndarray:
+    """Black curtain: a dark level with soft vertical folds (an 8-bit canvas to draw on, or ``canvas`` reused)."""
     x = np.arange(settings.width, dtype=np.float32)
     phase = rng.uniform(0, 2 * np.pi)
     folds = 1.0 + 0.25 * np.sin(x / 23.0 + phase) * np.sin(x / 71.0 + 2 * phase)
-    canvas = np.empty((settings.height, settings.width), np.uint8)
+    if canvas is None:
+        canvas = np.empty((settings.height, settings.width), np.uint8)
     canvas[:] = np.clip(np.rint(settings.backdrop * folds), 0, 255).astype(np.uint8)
     return canvas
 
@@ -333,33 +338,53 @@ def render_user(left: ArmAngles, right: ArmAngles, *, appearance: UserAppearance
                 settings: CameraSettings = CameraSettings(),
                 rng: np.random.Generator | None = None) -> RenderedFrame:
     """One frame of the seated user with the given arm angles, and its ground truth."""
-    for name, a in (("left", left), ("right", right)):
-        if not (math.isfinite(a.shoulder_deg) and math.isfinite(a.elbow_deg)):
-            raise CameraError(f"{name} arm angles must be finite, got {a}")
-    rng = rng if rng is not None else np.random.default_rng(0)
-    canvas = _backdrop(settings, rng)
-    geos = _draw_user(canvas, left, right, appearance)
-    truth = CameraTruth(left=geos[0], right=geos[1], left_angles=left, right_angles=right,
-                        face_box=_face_box(appearance), face_width_px=appearance.face_width_px)
-    return RenderedFrame(image=_finish(canvas, settings, rng), truth=truth)
+    return _render_user(left, right, appearance, settings, rng if rng is not None else np.random.default_rng(0))
 
 
 def render_empty(settings: CameraSettings = CameraSettings(), rng: np.random.Generator | None = None) -> RenderedFrame:
     """The curtain with nobody in front of it."""
-    rng = rng if rng is not None else np.random.default_rng(0)
-    return RenderedFrame(image=_finish(_backdrop(settings, rng), settings, rng), truth=None)
+    return _render_empty(settings, rng if rng is not None else np.random.default_rng(0))
+
+
+def _render_user(left: ArmAngles, right: ArmAngles, appearance: UserAppearance, settings: CameraSettings,
+                 rng: np.random.Generator, scratch: tuple[np.ndarray, np.ndarray] | None = None,
+                 out: np.ndarray | None = None) -> RenderedFrame:
+    for name, a in (("left", left), ("right", right)):
+        if not (math.isfinite(a.shoulder_deg) and math.isfinite(a.elbow_deg)):
+            raise CameraError(f"{name} arm angles must be finite, got {a}")
+    canvas, blurred = scratch if scratch is not None else (None, None)
+    canvas = _backdrop(settings, rng, canvas)
+    geos = _draw_user(canvas, left, right, appearance)
+    truth = CameraTruth(left=geos[0], right=geos[1], left_angles=left, right_angles=right,
+                        face_box=_face_box(appearance), face_width_px=appearance.face_width_px)
+    return RenderedFrame(image=_finish(canvas, settings, rng, blurred, out), truth=truth)
+
+
+def _render_empty(settings: CameraSettings, rng: np.random.Generator,
+                  scratch: tuple[np.ndarray, np.ndarray] | None = None, out: np.ndarray | None = None) -> RenderedFrame:
+    canvas, blurred = scratch if scratch is not None else (None, None)
+    return RenderedFrame(image=_finish(_backdrop(settings, rng, canvas), settings, rng, blurred, out), truth=None)
 
 
 class UserCamera:
-    """A seeded camera on one user: each ``render`` call reads a fresh window of sensor noise."""
+    """A seeded camera on one user: each ``render`` call reads a fresh window of sensor noise.
+
+    The camera keeps its drawing canvas and blur buffer from frame to frame: two fresh 300 kB
+    arrays a frame cost ≈ 0.35 ms in page faults, a third of the render. ``out`` (a uint8 array of
+    the frame's shape) receives the frame instead of a new array, for a caller that copies it away
+    at once (the world agent's bus message); the bytes are the same either way.
+    """
 
     def __init__(self, appearance: UserAppearance = UserAppearance(), settings: CameraSettings = CameraSettings(),
                  seed: int = 0) -> None:
         self.appearance = appearance
         self.settings = settings
         self._rng = np.random.default_rng(seed)
+        shape = (settings.height, settings.width)
+        self._scratch = (np.empty(shape, np.uint8), np.empty(shape, np.uint8))  # canvas, blurred canvas
 
-    def render(self, left: ArmAngles, right: ArmAngles, *, present: bool = True) -> RenderedFrame:
+    def render(self, left: ArmAngles, right: ArmAngles, *, present: bool = True,
+               out: np.ndarray | None = None) -> RenderedFrame:
         if not present:
-            return render_empty(self.settings, self._rng)
-        return render_user(left, right, appearance=self.appearance, settings=self.settings, rng=self._rng)
+            return _render_empty(self.settings, self._rng, self._scratch, out)
+        return _render_user(left, right, self.appearance, self.settings, self._rng, self._scratch, out)

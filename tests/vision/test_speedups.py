@@ -140,3 +140,28 @@ def test_region_statistics_equal_their_numpy_formulations():
         assert border_levels(gray) == tuple(float(v) for v in np.percentile(strip, (50, 90)))
         lo, hi = np.percentile(gray[40:90, 50:110], (20, 80))
         assert patterned(gray, (50, 40, 110, 90), spread=30.0) == (float(hi - lo) > 30.0)
+
+
+def test_a_camera_reusing_its_buffers_renders_the_frames_a_fresh_render_does():
+    """UserCamera keeps canvas and blur buffers (and may render into ``out``): same bytes as
+    render_user/render_empty with fresh arrays, and frames already returned stay as they were."""
+    from bus_schemas.perception import ArmAngles
+    from world2d.camera import CameraSettings, UserCamera, render_empty, render_user
+
+    poses = [(ArmAngles(90, 0), ArmAngles(45, 0), True), (ArmAngles(150, 60), ArmAngles(90, 90), True),
+             (ArmAngles(0, 0), ArmAngles(0, 0), False), (ArmAngles(180, 0), ArmAngles(135, 10), True)]
+    for settings in (CameraSettings(), CameraSettings(gain=0.7, gain_gradient=0.2, noise_sigma=12.0)):
+        cam = UserCamera(settings=settings, seed=5)
+        rng = np.random.default_rng(5)
+        out = np.empty((settings.height, settings.width), np.uint8)
+        kept, copies = [], []
+        for i, (left, right, present) in enumerate(poses * 2):
+            frame = cam.render(left, right, present=present, out=out if i % 2 else None)
+            want = render_user(left, right, settings=settings, rng=rng).image if present else \
+                render_empty(settings, rng).image
+            np.testing.assert_array_equal(frame.image, want)
+            if i % 2 == 0:
+                kept.append(frame.image)
+                copies.append(frame.image.copy())
+        for image, copy in zip(kept, copies):
+            np.testing.assert_array_equal(image, copy)
