@@ -66,6 +66,7 @@ class CoachOptions:
     seed: int | None = None  # the session's and the simulated user's seed; None: drawn (see ``seed_drawn``)
     perception: str = "auto"  # auto | camera | direct (see the module docstring)
     camera_hz: float = 10.0  # camera frames per clock second (a divisor of 20 Hz is exact)
+    perception_overlap: bool = True  # camera: recognise a frame on a second thread while the next is drawn
     data: str | None = None  # data folder (--data), else $HEARTH_DATA, else the per-user folder
     speech: str = "estimate"  # estimate | auto (espeak-ng when installed)
     record: str | None = None  # MCAP file to record the bus into
@@ -170,7 +171,7 @@ def coach_agents(bus, clock, opts: CoachOptions) -> dict:
     }
     if camera:
         agents["perception"] = PerceptionAgent(bus, clock, PerceptionAgentConfig(vision=opts.vision, body="renderer",
-                                                                                overlap=True))
+                                                                                overlap=opts.perception_overlap))
     if opts.rerun_save or opts.rerun_connect:
         from agents.inspector import InspectorAgent, InspectorConfig
 

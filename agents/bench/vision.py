@@ -52,6 +52,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="real-face sessions per background kind and split (default 6; 0 skips the real set)")
     parser.add_argument("--real-frames", type=int, default=10, help="frames per real-face session (default 10)")
     parser.add_argument("--write-real", metavar="DIR", help="also write the real-face frames and labels to DIR")
+    parser.add_argument("--session", type=float, default=0.0, metavar="MINUTES",
+                        help="also time a camera coaching session this long (e.g. 20; target 60 s wall per 20 min)")
 
 
 @dataclass
@@ -184,9 +186,14 @@ def run(args) -> list[dict]:
     threads = cv2.getNumThreads()
     cv2.setNumThreads(1)
     try:
-        return _run(args)
+        out = _run(args)
     finally:
         cv2.setNumThreads(threads)
+    if args.session > 0:
+        from agents.bench.vision_session import rows
+
+        out += rows(args.session)
+    return out
 
 
 def _run(args) -> list[dict]:
