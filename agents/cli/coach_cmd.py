@@ -24,8 +24,8 @@ import json
 import sys
 
 PERCEPTION_HELP = (
-    "camera: frames rendered at --camera-hz and recognised by the perception agent, about 10 ms of CPU per "
-    "frame (measured: 2 minutes take 11 s at 10 Hz, 6 s at 5 Hz; 20 minutes about 140 s at 10 Hz, 70 s at 5 Hz); "
+    "camera: frames rendered at --camera-hz and recognised by the perception agent, about 4.5 ms of CPU per "
+    "frame on two threads (20 minutes at 10 Hz: about 55 s of CPU; hearth bench vision --session 20 times it); "
     "direct: the simulated user's true angles go straight to the coach, camera and vision skipped "
     "(20 minutes in about 3 s); auto (default): camera up to 5 minutes, else direct")
 

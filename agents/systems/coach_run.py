@@ -12,10 +12,11 @@ Perception (``CoachOptions.perception``) — the vision pipeline is what costs t
 often 3–6× slower in wall time):
 
 * ``camera``: user_sim's arm angles → the world renders 640×480 frames at ``camera_hz`` (raw
-  ``mono8`` in process, no PNG) → the perception agent recognises them → the coach; ≈ 5 ms CPU
-  per frame in all (render ≈ 1, recognition ≈ 4; recognition runs on a second thread, overlapping
-  the next frame, when a core is free). A 2-minute session: ≈ 5.5 s at 10 Hz; 20 minutes: ≈ 65 s
-  CPU at 10 Hz.
+  ``mono8`` in process, no PNG) → the perception agent recognises them → the coach; ≈ 4.5 ms
+  CPU per frame in all (render ≈ 0.8, recognition ≈ 3, the simulation ≈ 1; recognition runs on a
+  second thread, overlapping the next frame, when a core is free). 20 minutes at 10 Hz: ≈ 55 s
+  CPU, 24 % less than before the wavefront, percentiles and renderer buffers were made cheaper
+  (``hearth bench vision --session 20`` times it).
 * ``direct``: user_sim publishes its true angles as the arm state, camera and vision skipped
   (labelled: header source ``user_sim``, ``face_detected`` False). 20 minutes ≈ 2.6 s.
 * ``auto`` (default): ``camera`` for sessions up to ``CAMERA_AUTO_MAX_MIN`` minutes (≤ 30 s at
