@@ -43,7 +43,8 @@ def timed_session(minutes: float, overlap: bool, seed: int = SESSION_SEED) -> di
         wall, cpu = time.perf_counter() - t0, _child_cpu_s() - cpu0
         load_after = os.getloadavg()
         if proc.returncode != 0:
-            raise RuntimeError(f"the camera session failed: {proc.stderr.strip().splitlines()[-1:]}")
+            last = (proc.stderr.strip().splitlines() or ["no error output"])[-1]
+            raise RuntimeError(f"the camera session failed (exit {proc.returncode}): {last}")
         with open(out) as f:
             doc = json.load(f)
     return {"wall_s": wall, "cpu_s": cpu, "frames": doc["pipeline"]["camera_frames"],
