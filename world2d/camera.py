@@ -13,9 +13,11 @@ is deterministic for a seed, and follows skin brightness and lighting like the r
 ``UserAppearance.face_patch`` composites a real photographed face (any grayscale array) instead,
 for callers that have one; none ships offline in this environment's packages, so it is optional.
 
-Speed (≈ 1 ms a frame): the scene is drawn and blurred on an 8-bit canvas, and the sensor noise
+Speed (≈ 1 ms a frame, see below): the scene is drawn and blurred on an 8-bit canvas, and the sensor noise
 is a window, at a seeded offset, of one fixed bank of Gaussian samples (``_noise_bank``) instead of
-a fresh 640×480 draw (≈ 3 ms); noise, rounding and saturation take one pass.
+a fresh 640×480 draw (≈ 3 ms); noise, rounding and saturation take one pass. A ``UserCamera``
+reuses its canvas and blur buffer (≈ 0.8 ms a frame instead of ≈ 1.3: fresh 300 kB arrays fault
+their pages in every frame).
 
 Body proportions are in units of the drawn face width ``F`` and follow adult anthropometry loosely
 (shoulder joints 1.2 F from the midline, upper arm 2.1 F, elbow to hand centre 2.3 F). A seated
