@@ -113,6 +113,14 @@ def test_histogram_percentiles_equal_numpy():
         assert median(img) == float(np.median(img))
 
 
+def test_histogram_percentiles_of_strided_views_and_1d_arrays_equal_numpy():
+    rng = np.random.default_rng(11)
+    g = rng.integers(0, 256, (97, 131), dtype=np.uint8)
+    for a in (g[::2, ::2], g[:30:2, -9::2], g.ravel()[:1001], g[5:40, 3:9].ravel(), g[:, 7], g[3:4, 5:6]):
+        assert percentiles(a, (20, 50, 90)) == [float(v) for v in np.percentile(a, (20, 50, 90))], a.shape
+        assert median(a) == float(np.median(a))
+
+
 def test_histogram_percentiles_of_several_regions_equal_numpy_on_their_concatenation():
     rng = np.random.default_rng(8)
     regions = list(_random_regions(rng, 30))
