@@ -32,8 +32,10 @@ In order (``clean``):
  9. **verbs** training has hardly seen, read as the common verb of their frame ("hang X in Y"
     → put, "nip to the kitchen" → go), when the model's verb counts are given.
 
-Cancellations ("forget it", "oh, never mind, leave it", "forget that, put it back") are found
-by ``is_cancel`` / ``split_cancel`` on the cleaned tokens. Each step is one pass over the
+Cancellations ("forget it", "oh, never mind, leave it", "forget that, put it back", "scrap that,
+I've found it", "stop right there") are found by ``is_cancel`` / ``split_cancel`` on the cleaned
+tokens; a remark after one that asks for nothing ("it doesn't matter", "she's got it") keeps it a
+cancellation. Each step is one pass over the
 tokens: a short utterance is cleaned in about a tenth of a millisecond.
 """
 from __future__ import annotations
@@ -69,8 +71,15 @@ CORRECTION_MARKERS: tuple[tuple[str, ...], ...] = tuple(sorted((
     ("hang", "on"), ("oh", "no"), ("um", "no"), ("or", "actually"), ("sorry", "not"),
     ("i", "meant", "to", "say"), ("what", "i", "meant", "was"), ("i", "should", "have", "said"),
     ("i", "am", "sorry"), ("i", "'m", "sorry"), ("i", "am", "so", "sorry"), ("so", "sorry"),
-    ("how", "about"), ("what", "about"), ("make", "it"), ("better", "make", "that"), ("let", "'s", "say"),
+    ("how", "about"), ("what", "about"), ("make", "it"), ("better", "make", "that"), ("better", "make", "it"), ("let", "'s", "say"),
     ("let", "us", "say"), ("change", "that", "to"), ("change", "it", "to"),
+    ("hold", "on"), ("no", "hold", "on"), ("my", "mistake"), ("my", "bad"), ("silly", "me"), ("my", "error"),
+    ("wait", "a", "minute"), ("wait", "a", "sec"), ("hang", "on", "a", "minute"), ("hold", "on", "a", "minute"),
+    ("on", "second", "thoughts"), ("on", "second", "thought"), ("second", "thoughts"),
+    ("wrong", "room"), ("wrong", "one"), ("wrong", "place"), ("wrong", "table"), ("wrong", "thing"),
+    ("that", "'s", "wrong"), ("that", "'s", "the", "wrong", "one"), ("that", "'s", "the", "wrong", "room"),
+    ("that's", "wrong"), ("that's", "the", "wrong", "one"), ("that's", "the", "wrong", "room"),
+    ("that", "'s", "not", "right"), ("that's", "not", "right"),
 ), key=len, reverse=True))
 _END_OF_PHRASE_BAD = ("DET", "POSS", "CC", "OF")
 _PUT_BACK_TAILS: tuple[tuple[str, ...], ...] = tuple(sorted((
@@ -112,12 +121,15 @@ cancel the last one|cancel everything|cancel the request|cancel the last request
 scrap it|scrap that|scrap this|scratch it|scratch that|scratch this|ignore it|ignore that|ignore this
 ignore me|ignore what i said|do n't bother|do n't do it|do n't do that|do n't worry|do n't worry about it
 do n't worry about that|abort|abort that|undo it|undo that|call it off|skip it|skip that|drop that
+belay that|belay it|scrub that|strike that|disregard that|disregard it|do n't go|do n't go there
 i changed my mind|i 've changed my mind|i have changed my mind|changed my mind|i change my mind
 let 's not|let us not|no need|there 's no need|not needed|that 's not needed|no need for that
 """.replace("\n", "|").split("|") if p.strip()}, key=len, reverse=True))
 _CANCEL_ALONE = frozenset({("leave", "it"), ("leave", "it", "for", "now"), ("stop",), ("stop", "it"),
                            ("stop", "that"), ("cancel",), ("do", "n't"), ("no", "thanks"), ("not", "now"),
-                           ("no", "thank", "you"), ("leave", "that"), ("do", "n't", "then")})
+                           ("no", "thank", "you"), ("leave", "that"), ("do", "n't", "then"),
+                           ("stop", "right", "there"), ("stop", "there"), ("stop", "where", "you", "are"),
+                           ("hold", "it"), ("halt",), ("stay", "where", "you", "are"), ("stop", "stop")})
 _CANCEL_TAIL_WORDS = frozenset("please then thanks thank you for now after all anyway love dear actually instead "
                                "sorry ok okay too either".split())
 
@@ -125,6 +137,8 @@ _CANCEL_TAIL_WORDS = frozenset("please then thanks thank you for now after all a
 def _cancel_core(words: Sequence[str], k: int) -> tuple[int, bool] | None:
     """(index after the cancellation, whether something may follow) for a cancellation at ``k``."""
     while k < len(words):
+        if _match(words, k, _CANCEL_CORES) is not None:
+            break  # "no need": the core, not the lead word "no"
         lead = _match(words, k, _CANCEL_LEAD_PHRASES)
         if lead is not None:
             k += len(lead)
@@ -184,17 +198,30 @@ def _match(words: Sequence[str], k: int, phrases: Sequence[tuple[str, ...]]) -> 
 
 
 # --------------------------------------------------------------------------- steps
+# Idioms of self-correction said as a clause of their own, read as the marker "I mean".
+_MARKER_IDIOMS: tuple[tuple[str, ...], ...] = (("i", "tell", "a", "lie"), ("i", "'m", "telling", "a", "lie"),
+                                              ("i", "am", "telling", "a", "lie"))
+
+
 def drop_fillers(tokens: Sequence[Token]) -> list[Token]:
     out: list[Token] = []
     words = _words(tokens)
     k = 0
     while k < len(tokens):
         w = words[k]
+        idiom = _match(words, k, _MARKER_IDIOMS)
+        if idiom is not None:  # "sorry, I tell a lie, the magazine"
+            span = tokens[k:k + len(idiom)]
+            out += [Token("i", span[0].start, span[0].end, ("PRO",)), Token("mean", span[-1].start, span[-1].end, ("V",))]
+            k += len(idiom)
+            continue
         if w in FILLER_WORDS:
             k += 1
             continue
         p = _match(words, k, FILLER_PHRASES)
-        if p is not None and (k == 0 or words[k - 1] not in _NOT_FILLER_BEFORE or len(p) > 2) and \
+        restated = p == ("you", "know") and k > 0 and tokens[k - 1].tags[0] in ("DET", "POSS") \
+            and k + 2 < len(words) and tokens[k + 2].tags[0] in ("DET", "POSS")  # "the, you know, the cup"
+        if p is not None and (k == 0 or words[k - 1] not in _NOT_FILLER_BEFORE or len(p) > 2 or restated) and \
                 not (p[0] in ("kind", "sort") and (k == 0 or words[k - 1] in lx.DETERMINERS)):
             if not (p == ("you", "know") and k + 2 < len(words) and words[k + 2] in ("where", "what", "how")):
                 k += len(p)
@@ -234,6 +261,12 @@ def drop_restarts(tokens: Sequence[Token], text: str) -> list[Token]:
             out.append(t)
             frag = len(out)
             continue
+        if out and k > 0 and _restart_at(text, tokens[k - 1], t) and len(out) > frag \
+                and out[-1].tags[0] == "N" and t.tags[0] == "N" and t.text.startswith(out[-1].text) \
+                and t.text != out[-1].text:
+            out[-1] = t  # "go to the hall- hallway": the word said again, whole
+            frag = len(out)
+            continue
         if out and k > 0 and _restart_at(text, tokens[k - 1], t) and len(out) > frag:
             last = out[-1]
             broken = last.tags[0] in _END_OF_PHRASE_BAD or _is_prep(last.tags[0]) and "t" not in last.tags[0] \
@@ -270,7 +303,8 @@ def drop_repeats(tokens: Sequence[Token]) -> list[Token]:
         for n in (6, 5, 4, 3, 2, 1):
             if words[i:i + n] == words[i + n:i + 2 * n] and len(words) >= i + 2 * n \
                     and all(t.tags != ("END",) for t in out[i:i + n]) \
-                    and not (n == 1 and words[i] in ("no", "very", "far", "bye", "ha")):
+                    and not (n == 1 and words[i] in ("no", "very", "far", "bye", "ha")) \
+                    and not _step_again(words, i, n):
                 del out[i:i + n]
                 del words[i:i + n]
                 i = max(0, i - 2)  # a repeat may complete an earlier one ("go, go, go to")
@@ -278,6 +312,12 @@ def drop_repeats(tokens: Sequence[Token]) -> list[Token]:
         else:
             i += 1
     return out
+
+
+def _step_again(words: Sequence[str], i: int, n: int) -> bool:
+    """A whole step said twice on purpose: "…then turn left then turn left", "turn left, turn left
+    again" (a connector starts the run, or "again" follows it), not a stammer ("go, go to the")."""
+    return n >= 2 and (words[i] in ("then", "and") or words[i + 2 * n:i + 2 * n + 1] == ["again"])
 
 
 _INDIRECT_LEADS: tuple[tuple[str, ...], ...] = tuple(sorted((
@@ -456,8 +496,11 @@ def synonyms(tokens: Sequence[Token], kb: KnowledgeBase, vocab: frozenset[str]) 
                 n, mapped = hit
                 span = tokens[k:k + n]
                 # a map name is one noun phrase: its words are nouns, never verbs ("water glass")
-                out += [Token(x.text, x.start, x.end, ("N",)) if "N" in x.tags else x
-                        for x in _retag(mapped, span[0].start, span[-1].end, vocab)]
+                said = _retag(mapped, span[0].start, span[-1].end, vocab)
+                if [x.text for x in said] != mapped.split():  # "washing machine" is no verb "wash"
+                    said = [Token(w, span[0].start, span[-1].end, ("OF",) if w == "of" else ("N",))
+                            for w in mapped.split()]
+                out += [Token(x.text, x.start, x.end, ("N",)) if "N" in x.tags else x for x in said]
                 k += n
                 continue
         out.append(t)
@@ -474,6 +517,10 @@ def correction_marker(words: Sequence[str], k: int) -> tuple[str, ...] | None:
     rest = words[k + len(p):]
     if p in (("no",), ("wait",), ("no", "no")) and (not rest or rest[0] in ("more", "closer", "further", "thanks")):
         return None
+    if p[-1] == "on" and rest[:1] in (["to"], ["tight"], ["tightly"]):
+        return None  # "hold on to the cup" is a grasp
+    if p[0] in ("my", "wrong") and k > 0 and (words[k - 1] in lx.VERBS or words[k - 1] in lx.DETERMINERS):
+        return None  # "bring me my bad …", "bring me the wrong one" are no markers
     return p
 
 
@@ -633,9 +680,24 @@ def is_cancel(tokens: Sequence[Token]) -> bool:
     tail = [w for w in words[end:] if w not in (".", "!", ";")]
     if tail[:1] in (["i"], ["we"]) and len(tail) > 1 and tail[1] in ("will", "'ll", "can", "am", "'m", "shall"):
         return True  # "don't bother, I'll get them myself later"
+    if _aside(tail):
+        return True  # "scrap that, I've found it", "leave it, it doesn't matter"
     rest = [w for w in words[end:] if w not in ("and", "just", ".", "!", ";")]
     again = _cancel_core(rest, 0)  # "never mind, leave it"
     return again is not None and _only_tail(rest[again[0]:])
+
+
+_ASIDE_SUBJECTS = frozenset({"i", "we", "it", "that", "there", "this", "he", "she", "they"})
+
+
+def _aside(tail: Sequence[str]) -> bool:
+    """A remark after a cancellation that asks for nothing: a subject first ("I've found it", "it
+    doesn't matter", "that's fine"), no noun phrase (a determiner) and no place in it."""
+    if tail[:2] in (["does", "n't"], ["do", "n't"]) and tail[-1:] == ["matter"]:
+        return True  # "leave it, it doesn't matter" (the repeated "it" said once)
+    return bool(tail) and tail[0].split("'")[0] in _ASIDE_SUBJECTS and len(tail) <= 8 and not any(
+        w in lx.DETERMINERS or w in lx.POSSESSIVES or w in ("to", "into", "onto", "on", "in", "at", "by")
+        for w in tail[1:])
 
 
 def split_cancel(tokens: Sequence[Token]) -> tuple[bool, list[Token]]:
@@ -648,6 +710,8 @@ def split_cancel(tokens: Sequence[Token]) -> tuple[bool, list[Token]]:
     while rest and (rest[0].tags == ("END",) or rest[0].text in ("and", "just", "instead", "then", "please")):
         rest.pop(0)
     if rest and ("V" in rest[0].tags or rest[0].tags[0] == "FIL"):
+        while len(rest) > 1 and rest[-1].text in ("instead", "rather"):  # "scratch that, go to the bedroom instead"
+            rest.pop()
         return True, rest
     return False, list(tokens)
 
@@ -665,6 +729,8 @@ def verbs(tokens: Sequence[Token], support, vocab: frozenset[str]) -> list[Token
             continue
         if first and k + 1 < len(out):
             nxt = out[k + 1].tags[0]
+            if out[k + 1].text == "up" and k + 2 < len(out) and out[k + 2].tags[0] in ("DET", "POSS", "PRO"):
+                nxt = "DET"  # "scoop up the remote": a particle, then the object
             frame = "object" if nxt in ("DET", "POSS", "PRO", "N", "A", "NUM") else "path" if _is_prep(nxt) else ""
             mapped = map_verb(t.text, frame, support) if frame else None
             if mapped is not None:

@@ -18,6 +18,7 @@ def rephrase(words: list[_Word], text: str) -> list[_Word]:
     """All rewrites, in the order they depend on each other."""
     out = _in_time_order(_dislocated(_right_hand(_after_that(words)), text), text)
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
+    out = _come_back(_fetch_to_place(out))
     return _quantifiers(_relatives(_dative_first(_telegraphic(out))))
 
 
@@ -59,6 +60,38 @@ def _telegraphic(words: list[_Word]) -> list[_Word]:
 _GIVING = frozenset({"bring", "give", "hand", "pass", "fetch", "get", "carry", "take"})
 
 
+def _come_back(words: list[_Word]) -> list[_Word]:
+    """"…, then come back and turn around": "come" is toward the speaker, so a bare "come back"
+    is "come back here" ("go back" stays a return to where the robot came from)."""
+    out: list[_Word] = []
+    for k, x in enumerate(words):
+        out.append(x)
+        nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        if x[0] == "back" and k > 0 and words[k - 1][0] == "come" \
+                and (nxt == "" or nxt in ("and", "then", ".", "!", ";", "please", "now", "again", "soon")):
+            out.append(("here", x[2], x[2]))
+    return out
+
+
+_FETCHING = frozenset({"fetch", "get", "bring"})
+_PLACING = frozenset({"put", "pop", "place", "set", "leave", "stick", "take", "carry", "bring", "move", "drop"})
+
+
+def _fetch_to_place(words: list[_Word]) -> list[_Word]:
+    """"fetch the jug from the sideboard and pop it on the table": the fetching is the pick-up of
+    what the next step places ("it"), not a hand-over to the speaker first. Only when no
+    recipient follows the first verb ("fetch me the jug and …" stays a fetch)."""
+    w = [x[0] for x in words]
+    if len(w) < 6 or w[0] not in _FETCHING or not (w[1] in lx.DETERMINERS or w[1] in lx.POSSESSIVES):
+        return words
+    for k in range(2, len(w) - 2):
+        if w[k] in ("and", "then") and w[k + 1] in _PLACING and w[k + 2] in ("it", "them"):
+            return [("pick", words[0][1], words[0][2]), ("up", words[0][2], words[0][2])] + words[1:]
+        if w[k] in lx.VERBS and w[k - 1] not in ("and", "then"):
+            return words
+    return words
+
+
 def _dative_first(words: list[_Word]) -> list[_Word]:
     """"bring to me the newspaper" (the order of many other languages) = "bring me the newspaper":
     the recipient said before the thing, with "to"."""
@@ -67,6 +100,10 @@ def _dative_first(words: list[_Word]) -> list[_Word]:
         if w[k] in _GIVING and w[k + 1] == "to" and w[k + 2] in ("me", "us") \
                 and (w[k + 3] in lx.DETERMINERS or w[k + 3] in lx.POSSESSIVES):
             return words[:k + 1] + words[k + 2:]
+    for k in range(1, len(w) - 2):  # "take the paper and give to me": the object left out is "it"
+        if w[k] in ("give", "bring", "hand", "pass") and w[k - 1] in ("and", "then") and w[k + 1] == "to" \
+                and w[k + 2] in ("me", "us") and (k + 3 == len(w) or w[k + 3] in ("please", ".", "!", "now")):
+            return words[:k + 1] + [("it", words[k][2], words[k][2])] + words[k + 1:]
     return words
 
 
@@ -80,8 +117,22 @@ def _in_time_order(words: list[_Word], text: str) -> list[_Word]:
     for k in range(1, len(w) - 1):
         if w[k] == "first" and w[k - 1] in ("but", "and") and k >= 3:
             return words[k + 1:] + [then(words[k + 1][1])] + words[:k - 1]
+        # "go to the window, but before that turn around": the step said second is done first
+        n = _before_that(w, k)
+        if n and k >= 3 and k + n < len(w):
+            lead = k - 1 if w[k - 1] in ("but", "and") else k
+            return words[k + n:] + [then(words[k + n][1])] + words[:lead]
+    # "go to the bathroom after you've been to the kitchen": the step after "after" comes first
+    for k in range(3, len(w) - 3):
+        if w[k] in ("after", "once") and w[k + 1] in ("you", "you've", "you'd"):
+            j = k + 2
+            while j < len(w) and w[j] in ("have", "'ve", "'d", "had"):
+                j += 1
+            if j < len(w) and w[j] in ("been", "gone") and j + 1 < len(w) and w[j + 1] in ("to", "into"):
+                rest = [("go", words[j][1], words[j][2])] + words[j + 1:]
+                return rest + [then(words[k][1])] + words[:k]
     comma = text.find(",")
-    if w and w[0] in ("before", "after", "once") and comma > 0:
+    if w and (w[0] in ("before", "after", "once") or w[:2] in (["when", "you"], ["when", "you've"])) and comma > 0:
         head = [x for x in words if x[2] <= comma]
         rest = words[len(head):]
         clause = [x for x in head[1:] if x[0] not in ("you", "have", "'ve", "you've", "'re", "are")]
@@ -90,6 +141,10 @@ def _in_time_order(words: list[_Word], text: str) -> list[_Word]:
         stem = lx.past_stem(clause[0][0]) or lx.gerund_stem(clause[0][0])
         if stem is not None:  # "picked up", "going": the verb itself
             clause[0] = (stem, clause[0][1], clause[0][2])
+        if clause[0][0] in ("been", "gone", "got") and len(clause) > 1 and _is_p(clause[1][0]):
+            clause[0] = ("go", clause[0][1], clause[0][2])  # "after you've been to the bathroom, …"
+        if w[0] in ("once", "when") and clause[0][0] in ("in", "at", "by", "into", "near", "next"):
+            clause.insert(0, ("go", clause[0][1], clause[0][1]))  # "once you're in the kitchen, …"
         if clause[0][0] not in lx.VERBS:  # "after lunch, …", "after that, …": no step of its own
             return words
         if w[0] == "before":
@@ -99,6 +154,39 @@ def _in_time_order(words: list[_Word], text: str) -> list[_Word]:
 
 
 _AFTER = frozenset({"that", "this", "which"})
+_BEFORE_THAT = (("before", "you", "do", "that"), ("before", "doing", "that"), ("before", "that"), ("before", "this"))
+
+
+_THEN_TAILS = tuple(sorted((tuple(p.split()) for p in (
+    "get there", "'re there", "are there", "arrive", "'re done there", "'re done", "are done", "'ve done that",
+    "have done that", "'re finished", "'ve finished", "are finished", "finish", "'ve got there", "'ve done it")),
+    key=len, reverse=True))
+
+
+def _then_phrase(w: list[str], k: int) -> int:
+    """Length of "once you get there" / "when you're done (there)" at ``k`` — a plain "then"
+    before the next step's verb — else 0."""
+    lead = 3 if w[k:k + 3] == ["as", "soon", "as"] else 1  # "as soon as you get there"
+    if (lead == 1 and w[k] not in ("when", "once")) or k + lead >= len(w) \
+            or w[k + lead] not in ("you", "you've", "you're"):
+        return 0
+    k += lead - 1
+    subj = w[k + 1]
+    said = ({"you've": ["'ve"], "you're": ["'re"]}.get(subj, [])) + w[k + 2:k + 6]
+    for tail in _THEN_TAILS:
+        if tuple(said[:len(tail)]) == tail:
+            end = k + 2 + len(tail) - (subj != "you")
+            if end < len(w) and (w[end] in lx.VERBS or w[end] == "then"):
+                return end - k + lead - 1
+    return 0
+
+
+def _before_that(w: list[str], k: int) -> int:
+    """Length of "before that" / "before you do that" at ``k`` (a step to do first), else 0."""
+    for p in _BEFORE_THAT:
+        if tuple(w[k:k + len(p)]) == p:
+            return len(p)
+    return 0
 _NP_START = frozenset({"the", "my", "your", "his", "her", "our", "their", "a", "an"})  # "…, after that the paper"
 
 
@@ -107,10 +195,18 @@ def _after_that(words: list[_Word]) -> list[_Word]:
     steps is "then". Left alone, "that" reads as a determiner and makes a verb that is also a noun
     ("set", "place", "leave", "hand") the noun of an NP "that set", so the second step was lost."""
     out, k = [], 0
+    w_all = [x[0] for x in words]
     while k < len(words):
         w = words[k][0]
+        n = _then_phrase(w_all, k) if k > 0 else 0
+        if n:  # "…, once you get there turn right": the second step follows the first
+            if not out or out[-1][0] != "then":
+                out.append(("then", words[k][1], words[k + n - 1][2]))
+            k += n
+            continue
         if (w == "after" and k > 0 and k + 2 < len(words) and words[k + 1][0] in _AFTER
-                and (words[k + 2][0] in lx.VERBS or words[k + 2][0] in _NP_START)):
+                and (words[k + 2][0] in lx.VERBS or words[k + 2][0] in _NP_START
+                     or words[k + 2][0] in ("to", "into", "onto", "back"))):
             out.append(("then", words[k][1], words[k + 1][2]))
             k += 2
             continue
@@ -178,7 +274,8 @@ def _wanted_placed(words: list[_Word]) -> list[_Word]:
 def _dislocated(words: list[_Word], text: str) -> list[_Word]:
     """"The mug that's in the study, bring it to me": a noun phrase said first and taken up by
     "it" later is read in the pronoun's place ("bring the mug that's in the study to me")."""
-    comma = text.find(",")
+    verb_at = next((x[1] for x in words if x[0] in lx.VERBS), len(text))
+    comma = text.rfind(",", 0, verb_at)  # "the, er, the glasses, bring them here": the last comma before the verb
     if comma < 0:
         return words
     head = [x for x in words if x[2] <= comma]
@@ -207,6 +304,8 @@ def _ellipsis(words: list[_Word]) -> list[_Word]:
             nxt = words[k + 1][0] if k + 1 < len(words) else ""
             path = words[k + 1] if nxt in ("to", "into", "onto", "towards", "toward") else None
         nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        if nxt in ("straight", "just") and k + 2 < len(words):  # "then straight back here"
+            nxt = words[k + 2][0]
         if x[0] == "then" and verb is not None and nxt in ("to", "into", "onto", "over", "back"):
             out.append((verb[0], x[2], x[2]))
         elif x[0] == "then" and verb is not None and (nxt in lx.DETERMINERS or nxt in lx.POSSESSIVES):
@@ -237,12 +336,17 @@ def _gerunds(words: list[_Word]) -> list[_Word]:
     return out
 
 
+_PUT_DOWN = frozenset({"put", "set", "pop", "lay", "place", "leave", "stick", "plonk"})
+
+
 def _here_there(words: list[_Word]) -> list[_Word]:
     """"Put it over there on the couch", "leave it here by the door": the PP says where; the
     pointing word before it adds nothing the robot can see."""
     out: list[_Word] = []
     for k, x in enumerate(words):
         nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        if x[0] == "down" and nxt == "here" and any(w[0] in _PUT_DOWN for w in out[-5:]):
+            continue  # "put it down here" is "put it here" (by the speaker), not a path "down"
         if x[0] in ("here", "there") and _is_p(nxt) and out and out[-1][0] not in lx.VERBS:
             if out[-1][0] == "over":
                 out.pop()
@@ -282,13 +386,24 @@ def _quantifiers(words: list[_Word]) -> list[_Word]:
     return out
 
 
+_PHRASES_BY_FIRST: dict[str, list[tuple[tuple[str, ...], str]]] = {}
+for _phrase, _verb in lx.VERB_PHRASES.items():  # by first word, in the table's order (the first match wins)
+    _PHRASES_BY_FIRST.setdefault(_phrase[0], []).append((_phrase, _verb))
+
+
 def _verb_phrases(words: list[_Word]) -> list[_Word]:
     """Multi-word verbs the grammar has no rule for become their sense: "let go of" is "release"
     (its object follows), "let go" alone "release it", "can I have" "bring me"."""
     out: list[_Word] = []
     k = 0
     while k < len(words):
-        for phrase, verb in lx.VERB_PHRASES.items():
+        let_go = _let_go(words, k)
+        if let_go:  # "let the cup go", "let it go": release it
+            out.append(("release", words[k][1], words[k][2]))
+            out.extend(words[k + 1:let_go])
+            k = let_go + 1
+            continue
+        for phrase, verb in _PHRASES_BY_FIRST.get(words[k][0], ()):
             n = len(phrase)
             if tuple(w for w, _, _ in words[k:k + n]) == phrase:
                 a, b = words[k][1], words[k + n - 1][2]
@@ -301,22 +416,63 @@ def _verb_phrases(words: list[_Word]) -> list[_Word]:
     return out
 
 
+_ANGLE_WORDS = frozenset("a one two three four five fifteen twenty thirty forty fifty sixty seventy eighty ninety "
+                         "hundred and".split())
+
+
+_CLOCK = {"clockwise": "right", "anticlockwise": "left", "counterclockwise": "left", "anti-clockwise": "left",
+          "counter-clockwise": "left"}
+
+
+def _angle_word(word: str) -> bool:
+    """A word of a spoken angle: "90", "ninety", "forty-five", "a hundred and eighty"."""
+    return word.isdigit() or word in lx.NUMBERS or all(p in _ANGLE_WORDS for p in word.split("-") if p)
+
+
+def _let_go(words: list[_Word], k: int) -> int:
+    """Index of "go" in "let <it / the cup / my glasses> go" starting at ``k``, else 0."""
+    if words[k][0] != "let" or k + 2 >= len(words):
+        return 0
+    first = words[k + 1][0]
+    if first in ("it", "them", "that", "this") and words[k + 2][0] == "go":
+        return k + 2
+    if first in lx.DETERMINERS or first in lx.POSSESSIVES:
+        for j in range(k + 2, min(len(words), k + 6)):
+            if words[j][0] == "go":
+                return j
+            if _is_p(words[j][0]) or words[j][0] in lx.VERBS:
+                return 0
+    return 0
+
+
 def _angles(words: list[_Word]) -> list[_Word]:
     """"turn (right) (by) 90 degrees": the angle is the turn the direction already names (a right
-    or left turn is a quarter turn); "180 degrees" is turning around. Other angles are dropped."""
+    or left turn is a quarter turn); "180 degrees" is turning around. Other angles are dropped.
+    The angle may be said in words ("ninety degrees", "a hundred and eighty degrees")."""
     out: list[_Word] = []
-    for k, x in enumerate(words):
-        if x[0] in ("degrees", "degree", "deg"):
+    turning = any(x[0] in ("turn", "rotate", "spin", "swing", "swivel", "face") for x in words)
+    for x in words:
+        if turning and x[0] in _CLOCK:  # "rotate ninety degrees clockwise": a right turn
+            out.append((_CLOCK[x[0]], x[1], x[2]))
             continue
-        nxt = words[k + 1][0] if k + 1 < len(words) else ""
-        after = words[k + 2][0] if k + 2 < len(words) else ""
-        if nxt in ("degrees", "degree", "deg") and (x[0].isdigit() or x[0] in lx.NUMBERS):
-            if x[0] in ("180", "one-eighty"):
-                out.append(("around", x[1], words[k + 1][2]))
+        if x[0] not in ("degrees", "degree", "deg"):
+            out.append(x)
             continue
-        if x[0] == "by" and (nxt.isdigit() or nxt in lx.NUMBERS) and after in ("degrees", "degree", "deg"):
+        j = len(out)
+        while j > 0 and _angle_word(out[j - 1][0]) and len(out) - j < 5:
+            j -= 1
+        said = [w for w, _, _ in out[j:]]
+        if not said or said == ["a"]:
+            out.append(x)
             continue
-        out.append(x)
+        spoken = " ".join(said).replace("-", " ")
+        half = "180" in said or "eighty" in spoken and ("hundred" in spoken or said[0] == "one")
+        at = out[j][1]
+        del out[j:]
+        if out and out[-1][0] == "by":
+            out.pop()
+        if half:
+            out.append(("around", at, x[2]))
     return out
 
 

@@ -88,6 +88,8 @@ async def test_say_prints_the_interpretation_and_reply(system):
         ("robot_movement", "to", "at", ["kitchen"])]
     assert doc["replies"][0]["kind"] == "reply" and "kitchen" in doc["replies"][0]["text"]
     assert doc["replies"][0]["header"]["source"] == "dialogue"
+    assert doc["turn_id"].startswith("operator-") and doc["interpretation"]["turn_id"] == doc["turn_id"]
+    assert {r["turn_id"] for r in doc["replies"]} == {doc["turn_id"]}
 
 
 async def test_watch_shows_the_dialogue_of_a_say_one_readable_line_each_until_ctrl_c(system):
@@ -114,7 +116,20 @@ async def test_watch_shows_the_dialogue_of_a_say_one_readable_line_each_until_ct
     assert len(lines) == 2
     assert lines[0].startswith("dialogue/interpretation Interpretation [dialogue t=")
     assert "'go to the bedroom' [robot_movement robot to/at bedroom p=" in lines[0]
-    assert lines[1] == "dialogue/utterance UtteranceEvent [operator t=0] text='go to the bedroom' speaker='user'"
+    assert lines[1] == ("dialogue/utterance UtteranceEvent [operator t=0] text='go to the bedroom' speaker='user' "
+                        f"turn_id={said.turn_id!r}")
+
+
+async def test_two_operators_saying_the_same_words_at_once_each_get_their_own_turn(system):
+    home, port = system
+    config = zenoh_config(mode="client", connect=[f"tcp/127.0.0.1:{port}"])
+    async with ZenohBus(home, config) as one, ZenohBus(home, config) as two:
+        a, b = await asyncio.gather(say(one, "go to the kitchen", timeout=15), say(two, "go to the kitchen", timeout=15))
+    assert a.turn_id != b.turn_id
+    for out in (a, b):
+        assert out.interpretation.turn_id == out.turn_id and out.interpretation.utterance == "go to the kitchen"
+        assert out.replies and {r.turn_id for r in out.replies} == {out.turn_id}
+    assert a.interpretation.turn != b.interpretation.turn  # two turns of the dialogue, not one seen twice
 
 
 async def test_agents_lists_every_live_agent_with_its_keys(system):
@@ -146,7 +161,7 @@ async def test_watch_goes_on_after_a_payload_that_cannot_be_decoded(system):
             assert await bus.wait_for_matching("dialogue/reply", timeout=10)
             nested = b"\x83\xa4type\xabSpokenReply\xa4turn\x01\xa1x" + b"\x91" * 5000 + b"\xc0"
             bus.publish_raw("dialogue/reply", nested)  # RecursionError in msgspec: it once ended the watch
-            bus.publish(dialogue.REPLY, dialogue.SpokenReply(turn=1, text="still here"))
+            bus.publish(dialogue.REPLY, dialogue.SpokenReply(turn_id="t1", text="still here"))
         assert await asyncio.wait_for(watcher.wait(), 15) == 0
         out, err = (await watcher.stdout.read()).decode(), (await watcher.stderr.read()).decode()
         assert "still here" in out
