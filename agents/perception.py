@@ -15,6 +15,7 @@ falling behind.
 """
 from __future__ import annotations
 
+import sys
 
 import cv2
 import msgspec
@@ -26,6 +27,7 @@ from agents.runtime.agent import Agent, on
 from skills.activity import RENDERER_BODY, ArmPoseConfig, ArmPoseError, ArmPoseEstimator
 
 SEGMENTATIONS = ("threshold", "motion")
+OVERLAP_SWITCH_INTERVAL_S = 0.001  # GIL switch interval while recognition overlaps the loop (see on_camera)
 VISIONS = ("seed", "room", "auto")
 
 
@@ -88,6 +90,7 @@ class PerceptionAgent(Agent):
         self._file_seq = 0
         self._vision_logged: str | None = None
         self._pool = None  # overlap: the recognition thread
+        self._switch_interval = sys.getswitchinterval()  # the interpreter's, restored at teardown
         self._pending = None  # overlap: (future of the estimator's result, frame_seq) not yet published
 
     @on(W.CAMERA, maxsize=1)
@@ -107,6 +110,11 @@ class PerceptionAgent(Agent):
             from concurrent.futures import ThreadPoolExecutor
 
             self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="perception")
+            # Both threads run Python between OpenCV calls; at the default 5 ms switch interval the
+            # one waiting for the GIL idles up to 5 ms, longer than a frame's work. At 1 ms a 20-minute
+            # camera session took 60-64 s instead of 85-90 s (same CPU, same results).
+            self._switch_interval = sys.getswitchinterval()
+            sys.setswitchinterval(min(self._switch_interval, OVERLAP_SWITCH_INTERVAL_S))
         self._publish_pending()  # waits for the previous frame: results go out in frame order
         self._pending = (self._pool.submit(self._estimate, img), msg.frame_seq)
 
@@ -145,6 +153,7 @@ class PerceptionAgent(Agent):
     async def teardown(self) -> None:
         if self._pool is not None:
             self._pool.shutdown(wait=True)  # the last frame's result is dropped: the session has ended
+            sys.setswitchinterval(self._switch_interval)
             self._pool = None
             self._pending = None
 
