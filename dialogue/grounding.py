@@ -31,6 +31,11 @@ Expert choices where the seed is silent (seed-spatial §18.7):
   "the one on the left" (a choice among candidates already named, whose distance from the robot
   is no part of the meaning) — only order candidates and keep the floor ``LOW_EPS`` = 1e-8.
 - A runner-up within ``TIE_RATIO`` of the best is a Multiple Ground.
+- A superlative ("the end of the counter nearest the fridge") holds for a unique head however far
+  the reference is: the nearest of one is that one.
+- "With" several things that do not rest on a candidate ("the table with the chairs round it")
+  is near each of them: the field values multiply, so the table amid the four chairs wins over
+  the one that is near only one.
 - "Near"/"at" between things in different rooms counts a tenth (``_WALL_BETWEEN``): a wall
   between them is not "next to" as people say it ("the counter next to the stove" is the
   kitchen's, not the bathroom's a metre away behind the wall).
@@ -242,21 +247,36 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
             return _joint(head, ssr, child, ctx)
         return replace(head, flags=head.flags | child.flags)
     relations = ((ssr, child.ids),) + child.ppas
+    any_of = child.quantity is not None and len(child.ids) > 1 and ssr != "between"  # "next to the glasses"
+    rank = (lambda cands: _rank_any(ctx, cands, ssr, child.ids, child.ppas)) if any_of else \
+        (lambda cands: _rank(ctx, cands, relations))
     if head.ids and len(head.ids) == 1 and not head.flags:
         # Greedy (§10.4.3): unique before the PP; if the PP fails for it, hand it up as a PPA.
-        score = _rank(ctx, head.ids, relations)[0][1]
-        if score >= PP_HOLDS_MIN and not _implausible(head, ssr, child, ctx):
+        score = rank(head.ids)[0][1]
+        superlative = ctx.tokens[np.prep].text == "nearest to" and score > 0.0  # the only one is the nearest
+        if (score >= PP_HOLDS_MIN or superlative) and not _implausible(head, ssr, child, ctx):
             return replace(head, ppas=head.ppas + child.ppas)
         return replace(head, ppas=head.ppas + relations)
     if not head.candidates:
         return head
-    ranked = _rank(ctx, head.candidates, relations)
+    ranked = rank(head.candidates)
     if ctx.tokens[np.prep].text == "nearest to" and ranked and ranked[0][1] >= LOW_EPS and \
             (len(ranked) < 2 or ranked[1][1] < ranked[0][1]):  # a superlative picks the best, however close the next
         return replace(head, ids=(ranked[0][0],), candidates=tuple(c for c, _ in ranked), flags=head.flags - {MULTIPLE})
     decided = _decide(replace(head, flags=head.flags - {MULTIPLE}), ranked)
     return replace(decided, confidence=decided.confidence * child.confidence,
                    attached=decided.attached + child.ppas + child.attached)
+
+
+def _rank_any(ctx: GroundingContext, cands: Sequence[str], ssr: str, refs: Sequence[str],
+              rest: Sequence[tuple[str, tuple[str, ...]]]) -> list[tuple[str, float]]:
+    """A relation to a plural reference holds for a candidate when it holds to any one of them
+    ("the knife next to the glasses": next to either glass)."""
+    best = {c: 0.0 for c in cands}
+    for ref in refs:
+        for c, v in _rank(ctx, cands, ((ssr, (ref,)),) + tuple(rest)):
+            best[c] = max(best[c], v)
+    return sorted(best.items(), key=lambda kv: -kv[1])
 
 
 def conjunction(parts: tuple[Ground, ...], text: str) -> Ground:
@@ -310,14 +330,21 @@ def _plural(base: Ground, cands: Sequence[str]) -> Ground:
 def _plural_pp(head: Ground, np: NP, ctx: GroundingContext) -> Ground:
     """"All the books on the shelf": the candidates for which the PP holds."""
     child = ground_np(np.child, ctx)
-    ssr = lx.STATIC_SSR.get(ctx.tokens[np.prep].text, "near")
+    prep = ctx.tokens[np.prep].text
+    ssr = lx.STATIC_SSR.get(prep, "near")
     refs = child.ids or (child.candidates if child.flags == {MULTIPLE} else ())
     if not refs:
         return replace(head, flags=head.flags | (child.flags or {NO_GROUND}))
+    # "everything from the chest of drawers": what is on or in it, not all that is within 4 m of it
+    ssrs = ("on", "in") if prep in ("from", "off", "off of", "out of") and child.kind == "static" else (ssr,)
+    generic = lx.GENERIC_NOUNS.get(_singular((head.noun or "x").split()[-1])) == "mobile"
+    if generic and not set(ssrs) <= {"on", "in"}:  # "all the things near the tv": no edge to "near"; ask
+        return replace(head, flags=head.flags | {MULTIPLE})
     scores = {c: 0.0 for c in head.candidates}
-    for ref in refs if len(refs) > 1 and ssr != "between" else [refs]:  # "on the tables": on any of them
-        for c, v in _rank(ctx, head.candidates, ((ssr, tuple(ref) if isinstance(ref, tuple) else (ref,)),)):
-            scores[c] = max(scores[c], v)
+    for rel in ssrs:
+        for ref in refs if len(refs) > 1 and rel != "between" else [refs]:  # "on the tables": on any of them
+            for c, v in _rank(ctx, head.candidates, ((rel, tuple(ref) if isinstance(ref, tuple) else (ref,)),)):
+                scores[c] = max(scores[c], v)
     ranked = sorted(scores.items(), key=lambda kv: -kv[1])
     return _plural(replace(head, ids=(), flags=frozenset()), [c for c, v in ranked if v >= PP_HOLDS_MIN])
 
@@ -345,14 +372,17 @@ def _with(head: Ground, np: NP, ctx: GroundingContext) -> Ground:
         return head
     things = child.ids if child.ids and not child.flags else child.candidates if child.flags == {MULTIPLE} else ()
     if things:
-        hosts = [c for c in cands if any(ctx.kb.entity(i).on == c for i in things if ctx.kind_of(i) == "mobile")]
+        hosts = [c for c in cands if any(ctx.kb.entity(i).on == c or (ctx.kind_of(c) == "room" and ctx.kb.entity(i).room == c)
+                                         for i in things if ctx.kind_of(i) == "mobile")]  # "the bedroom with the pills"
         if child.flags:  # "the table the bottle is on", several bottles: the tables holding one
             if len(hosts) == 1:
                 return replace(head, ids=(hosts[0],), candidates=tuple(hosts), flags=head.flags - {MULTIPLE})
             return replace(head, candidates=tuple(hosts)) if len(hosts) > 1 else head
         if len(hosts) == 1:
             return replace(head, ids=(hosts[0],), candidates=tuple(hosts), flags=head.flags - {MULTIPLE})
-        ranked = _rank(ctx, hosts or cands, (("near", child.ids),))
+        # "the table with the chairs (round it)": near each of them, not merely near one
+        near = tuple(("near", (i,)) for i in child.ids) if len(child.ids) > 1 and not hosts else (("near", child.ids),)
+        ranked = _rank(ctx, hosts or cands, near)
         decided = _decide(replace(head, flags=head.flags - {MULTIPLE}), ranked)
         return decided if not decided.flags & {LOW_PROBABLE, NO_GROUND} else head
     words = ctx.tokens[np.child.start:np.child.end]
@@ -406,7 +436,12 @@ def ground_nbar(nb: NBar, ctx: GroundingContext) -> Ground:
     else:
         cands, used = _noun_candidates(nouns, det, ctx)
     if not cands:
-        return _special(nouns, mods, base, ctx)
+        g = _special(nouns, mods, base, ctx)
+        if lx.GENERIC_NOUNS.get(_singular(nouns[-1])) == "mobile" and len(g.candidates) > 1:
+            quantity = _quantity(det, mods, nouns, g.candidates, ctx)  # "all the things", "everything"
+            if quantity is not None:  # plural only through a PP ("… on the desk"); alone it still asks
+                return replace(g, quantity=quantity, indefinite=False)
+        return g
     kind = ctx.kind_of(cands[0])
     base = replace(base, kind=kind, noun=" ".join(nouns[used:]))
     relations: list[tuple[str, tuple[str, ...]]] = []

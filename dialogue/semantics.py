@@ -4,6 +4,12 @@ Ground the NP parameters, build the five observations, run the Naive Bayes casca
 to roles for the inferred command and validate them (Table 7.5 Parameter Count / Type). Anaphors
 are resolved greedily: each recent-reference candidate (most recent first) is tried until the
 command semantics validate (Fig. 9.1: "toss it in the sink" rejects the kitchen, takes the cup).
+
+A destination named by a part of a landmark keeps the landmark as reference: a side ("the left
+side of the desk") gives its relation unless "on" already says the thing rests on it; the middle
+or centre of a piece of furniture ("in the middle of the table") is ``on`` it for a thing put
+there. A clarification answer "both" / "all of them" re-reads the sentence with the NP grounded
+to every candidate (``reinterpret_group``): one instruction per referent.
 """
 from __future__ import annotations
 
@@ -31,6 +37,7 @@ FETCH_VERBS = frozenset({"fetch", "bring", "need", "want"})  # with a source: a 
 CARRY_VERB = "take"  # the trained verb of carrying, read for "bring X to <a place>"
 _LOWERING = frozenset({"down", "back"})  # particles that may precede the object of a placement
 _PROJECTIVE = frozenset({"left_of", "right_of", "in_front_of", "behind"})
+_NEAR_PREPS = frozenset({"by", "beside", "next to", "near", "near to", "close to", "alongside", "besides"})
 _OBJECT_VERBS = frozenset({"move", "shift", "push", "pull", "carry", "lift", "drag", "slide"})
 _RELEASE_VERBS = {"release", "drop", "let"}
 
@@ -373,9 +380,15 @@ def _interpret(s: Sentence, grounds: tuple[Ground, ...], ctx: GroundingContext, 
     if ref_ground is not None and ref_ground.kind == "direction":
         ssr_override = ref_ground.region
         reference = ()
+    elif (ref_ground is not None and ref_ground.region == "at" and ref_ground.kind == "static"
+          and cmd == "object_movement"):
+        ssr_override = "on"  # "in the middle of the table": a thing set in a piece's middle rests on it
     elif (ref_ground is not None and ref_ground.region and ref_ground.region != "near"
           and not (prep in ("on", "onto", "upon", "on top of") and ref_ground.kind == "static")):
         ssr_override = ref_ground.region  # "on the left side of the desk" stays on the desk
+    if (ssr_override is None and prep in _NEAR_PREPS and cmd == "object_movement" and inf.label.ssr in ("on", "in")
+            and ref_ground is not None and ref_ground.kind != "room"):
+        ssr_override = "near"  # "pop the slippers by the bed": beside it, whatever the verb's usual "on"
     if (ssr_override is None and prep in ("to", "over to", "up to") and inf.label.ssr in _PROJECTIVE
             and not any(g.kind == "direction" for g in grounds)):
         # "move the magazine to the armchair": a side is said with its word ("to the left of"); the
@@ -414,6 +427,17 @@ def reinterpret(r: Reading, slot: int | None, gid: str | None, ctx: GroundingCon
     elif slot is not None and gid is not None:
         grounds[slot] = replace(grounds[slot], ids=(gid,), candidates=(gid,), flags=frozenset(),
                                 kind=ctx.kind_of(gid), anaphor=None, ppas=(), confidence=1.0)  # the user said so
+    return _interpret(r.sentence, tuple(grounds), ctx, model, r.previous_room, None)
+
+
+def reinterpret_group(r: Reading, slot: int, gids: tuple[str, ...], ctx: GroundingContext | None,
+                      model: NaiveBayesModel) -> Reading:
+    """The reading with NP ``slot`` grounded to every one of ``gids`` (the answer "both of them",
+    "all three"), as if the NP had been plural: one instruction per referent."""
+    ctx = ctx or r.context
+    grounds = list(r.grounds)
+    grounds[slot] = replace(grounds[slot], ids=tuple(gids), candidates=tuple(gids), flags=frozenset(),
+                            kind=ctx.kind_of(gids[0]), anaphor=None, ppas=(), confidence=1.0, quantity=0)
     return _interpret(r.sentence, tuple(grounds), ctx, model, r.previous_room, None)
 
 

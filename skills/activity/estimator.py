@@ -19,7 +19,14 @@ Where we go beyond §4.5, and why: the threshold is measured rather than set by 
 repairs patterned clothes the seed's users did not wear; an arm that leaves no pixels beside the
 torso is reported down at the side (seed-coach §6.2 rule 4 allows "down or unknown"); an arm whose
 far end is within ``min_arm_reach`` of the shoulder is a stub, not an arm; an angle that cannot be
-measured is "not found", never NaN.
+measured is "not found", never NaN. The threshold also stays below the upper arms' grey level
+measured beside each shoulder (``segment.sleeve_level``: dark sleeves are often the darkest part of
+the user), and ignores stripes as dark as the curtain, which no threshold can separate; the curtain
+is measured on each frame border apart, so an arm along one border does not lift it. A piece of
+arm shorter than any arm held away from the body, pointing down and not cut by the frame's edge, is
+an arm hanging against the torso (``ArmPoseConfig.min_free_arm_reach``). On the room path the
+wedges where the arms rest are cleared before the search (``room.drop_resting_arms``): the learned
+background holds the resting arms, and their "ghost" would lead the search down.
 """
 from __future__ import annotations
 
@@ -35,7 +42,7 @@ from skills.activity.body import BodyFrame, body_from_face, torso_from_mask
 from skills.activity.config import ArmPoseConfig, ArmPoseError
 from skills.activity.face import FaceTracker
 from skills.activity.kalman import PointKalman
-from skills.activity.room import RoomModel, dark_background
+from skills.activity.room import RoomModel, dark_background, drop_resting_arms
 from skills.activity.segment import body_threshold, fill_holes, motion_mask, patterned, repair, threshold_mask
 
 __all__ = ["ArmEstimate", "ArmPoseEstimator", "ArmPoseResult"]
@@ -154,6 +161,8 @@ class ArmPoseEstimator:
             if cfg.segmentation == "threshold" and cfg.measure_torso and not room:
                 body = torso_from_mask(mask, body)
             region = arm_region(mask, body, cfg)
+            if room:
+                region = drop_resting_arms(region, body)
             for side in SIDES:
                 fit = fit_arm(region, body, side, cfg, faint_root=cfg.room_seed_radius if room else None)
                 fits[side] = fit.scaled(1.0 / s) if fit is not None else None
@@ -170,7 +179,8 @@ class ArmPoseEstimator:
         f = body.face_width
         chest = (body.centre_x - 0.5 * f, body.shoulder_y + 0.2 * f, body.centre_x + 0.5 * f, body.shoulder_y + 1.2 * f)
         box = tuple(v * s for v in face)
-        t = body_threshold(small, box, chest)
+        sleeves = tuple((body.shoulder(side), f, 1.0 if side == "left" else -1.0) for side in SIDES)
+        t = body_threshold(small, box, chest, sleeves=sleeves)
         if t is None:
             return threshold_mask(small, None, cfg.open_px, cfg.min_contrast)
         _, mask = cv2.threshold(small, int(t), 1, cv2.THRESH_BINARY)

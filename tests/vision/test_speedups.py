@@ -144,8 +144,9 @@ def test_region_statistics_equal_their_numpy_formulations():
         gray = cv2.resize(img, (160, 120), interpolation=cv2.INTER_NEAREST)
         h, w = gray.shape
         bh, bw = int(0.06 * h), int(0.06 * w)
-        strip = np.concatenate([gray[:bh].ravel(), gray[:int(0.75 * h), :bw].ravel(), gray[:int(0.75 * h), -bw:].ravel()])
-        assert border_levels(gray) == tuple(float(v) for v in np.percentile(strip, (50, 90)))
+        levels = np.array([np.percentile(strip, (50, 90)) for strip in
+                           (gray[:bh:2, ::2], gray[:int(0.75 * h):2, :bw:2], gray[:int(0.75 * h):2, -bw::2])])
+        assert border_levels(gray) == tuple(float(v) for v in np.median(levels, axis=0))
         lo, hi = np.percentile(gray[40:90, 50:110], (20, 80))
         assert patterned(gray, (50, 40, 110, 90), spread=30.0) == (float(hi - lo) > 30.0)
 
