@@ -11,6 +11,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from skills.activity.quantiles import median, percentiles
+
 __all__ = ["body_threshold", "fill_holes", "motion_mask", "repair", "sleeve_level", "threshold_mask"]
 
 
@@ -74,7 +76,7 @@ def border_levels(gray: np.ndarray, band: float = 0.06) -> tuple[float, float]:
     h, w = gray.shape
     bh, bw = max(2, int(band * h)), max(2, int(band * w))
     # every second row and column: as good a measure of a background, a quarter of the cost
-    levels = np.array([np.percentile(strip, (50, 90)) for strip in
+    levels = np.array([percentiles(strip, (50, 90)) for strip in
                        (gray[:bh:2, ::2], gray[:int(0.75 * h):2, :bw:2], gray[:int(0.75 * h):2, -bw::2])])
     lo, hi = np.median(levels, axis=0)
     return float(lo), float(hi)
@@ -106,7 +108,7 @@ def sleeve_level(gray: np.ndarray, shoulder, face_width: float, side_sign: float
     arm = pixels[pixels > split]
     if arm.size < 4:
         return None
-    level = float(np.median(arm))
+    level = median(arm)
     return level if level > floor else None
 
 
@@ -137,7 +139,7 @@ def body_threshold(gray: np.ndarray, face_box, torso_box, min_step: float = 6.0,
     bg, bg_hi = border_levels(gray)
     floor = bg_hi + min_step
     shirt = gray[ty0:ty1, tx0:tx1]
-    levels = [float(np.median(gray[fy0:fy1, fx0:fx1])), *map(float, np.percentile(shirt, (20, 80)))]
+    levels = [median(gray[fy0:fy1, fx0:fx1]), *percentiles(shirt, (20, 80))]
     levels += [lv for lv in (sleeve_level(gray, *arm, floor=floor) for arm in sleeves) if lv is not None]
     above = [lv for lv in levels if lv >= floor]
     if not above:
@@ -172,5 +174,5 @@ def patterned(gray: np.ndarray, box, spread: float = 40.0) -> bool:
     x0, x1, y0, y1 = max(0, x0), min(w, x1), max(0, y0), min(h, y1)
     if x1 <= x0 or y1 <= y0:
         return False
-    lo, hi = np.percentile(gray[y0:y1, x0:x1], (20, 80))
-    return float(hi - lo) > spread
+    lo, hi = percentiles(gray[y0:y1, x0:x1], (20, 80))
+    return hi - lo > spread
