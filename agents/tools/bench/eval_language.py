@@ -393,8 +393,8 @@ def _shown_path(path: str) -> str:
 def register(esub) -> None:
     e = esub.add_parser("language", help="understanding of unseen instructions on the language corpus")
     e.add_argument("--corpus", action="append", help="corpus TOML file (repeatable; default: the bundled split)")
-    e.add_argument("--split", default="dev", choices=("dev", "dev2", "dev3", "test", "all"),
-                   help="bundled split (default dev; dev2 and dev3 are further development batches)")
+    e.add_argument("--split", default="dev", choices=("dev", "dev2", "dev3", "dev4", "test", "all"),
+                   help="bundled split (default dev; dev2, dev3 and dev4 are further development batches)")
     e.add_argument("--json", action="store_true", help="print one JSON document on stdout")
     e.add_argument("--failures", action="store_true", help="print why each failing item fails (stderr)")
     e.add_argument("--class", dest="only_class", choices=CLASSES, help="only items of this class")

@@ -13,7 +13,7 @@ from pathlib import Path
 
 CORPUS_DIR = Path(__file__).resolve().parents[3] / "tests" / "data" / "language"
 SPLITS = ("dev", "test")
-EXTRA_SPLITS = ("dev2", "dev3")  # further development batches, never part of "all"
+EXTRA_SPLITS = ("dev2", "dev3", "dev4")  # further development batches, never part of "all"
 
 CLASSES = (
     "part_destination",   # 1 destinations described by a part or side of a landmark
@@ -122,7 +122,7 @@ def corpus_files(split: str = "dev") -> list[Path]:
     "dev3" is every ``dev3_*.toml`` file (batches written side by side by several authors)."""
     names = SPLITS if split == "all" else (split,)
     if split != "all" and split not in SPLITS + EXTRA_SPLITS:
-        raise CorpusError(f"unknown split {split!r} (choose dev, dev2, dev3, test or all)")
+        raise CorpusError(f"unknown split {split!r} (choose dev, dev2, dev3, dev4, test or all)")
     if split == "dev3":
         return sorted(CORPUS_DIR.glob("dev3_*.toml"))
     return [CORPUS_DIR / f"{n}.toml" for n in names]
