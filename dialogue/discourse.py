@@ -28,7 +28,7 @@ from dialogue.grounding import LOW_PROBABLE, MULTIPLE, NO_GROUND
 from dialogue.kb import ROBOT, KnowledgeBase
 from dialogue.naive_bayes import Label, NaiveBayesModel
 from dialogue.pos_tagger import Token, segments, tokenize
-from dialogue.exclusion import drop_excepted, excepted_choice, rest_of_kind, split_exception
+from dialogue.exclusion import drop_excepted, excepted_choices, rest_of_kind, split_exception
 from dialogue.region_scope import scope_constraints, split_region_scope
 from dialogue.semantics import Reading, reinterpret, reinterpret_group
 from dialogue.sequence import SequenceContext, _held_after, _room_after, extract_segment
@@ -128,12 +128,12 @@ class Dialogue:
             whole = self.interpret(rest)
             p = self.pending
             if p is not None and p.kind == "which" and len(p.candidates) > 1:  # "the knife that isn't on the counter"
-                out = excepted_choice(excepted, p.candidates, self.kb, self._vocab)
-                left = tuple(c for c in p.candidates if c != out)
-                if out is not None and len(left) == 1:
+                out = excepted_choices(excepted, p.candidates, self.kb, self._vocab)
+                left = tuple(c for c in p.candidates if c not in out)
+                if out and len(left) == 1:
                     p.candidates = left
                     return replace(self._answer(text, tokenize("the first one", self._vocab)) or whole, utterance=text)
-                if out is not None:
+                if out and left:
                     p.candidates = left
                     p.question = phrasing.which_question(self.kb, p.noun or "one", left)
                     clar = Clarification(kind="which", text=p.question, candidates=left)

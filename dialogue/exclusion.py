@@ -7,7 +7,9 @@ the rest is read as usual (one instruction per referent), and then the excepted 
 among the figures of those instructions, as an answer to "which?" is grounded among the
 candidates (``clarify.parse_answer``: "the blue one", "the one on the desk", "the red"). The
 instructions for the referent it picks are dropped. A negated relative restricts a singular the
-same way: "the knife that isn't on the counter" is the knife other than the one on the counter
+same way: "the knife that isn't on the counter" is the knife other than the one on the counter,
+"the bottle that isn't on a table" the one on no table, "the jar that isn't red" and "the other
+jar, not the red one" the jar other than the red one
 (the question "which knife?" loses that candidate, and is answered when one is left); so does
 "the side table that hasn't got a book on it" (not the one with the book). When it picks none, or the rest asks a
 question, the exception is said back rather than silently ignored.
@@ -26,6 +28,7 @@ from bus_schemas.dialogue import Interpretation
 from dialogue import phrasing
 from dialogue.clarify import parse_answer
 from dialogue.kb import ROBOT, KnowledgeBase
+from dialogue.lexicon import COLORS
 from dialogue.pos_tagger import tokenize
 
 _EXCEPT = re.compile(
@@ -37,8 +40,18 @@ _EXCEPT = re.compile(
 
 _NOT_THERE = re.compile(
     r"\s+(?:that|which)\s*(?:is\s+not|isn't|'s\s+not|is\s+n't|are\s+not|aren't)\s+"
-    r"(?P<pp>(?:on|in|inside|by|near|next\s+to|beside|at|under|behind|in\s+front\s+of)\s+(?:the|my|your)\b[^,.;!?]*?)"
+    r"(?P<pp>(?:on|in|inside|by|near|next\s+to|beside|at|under|behind|in\s+front\s+of)\s+(?:the|my|your|a|an|any)\b[^,.;!?]*?)"
     r"(?=\s*(?:,|\.|;|!|\?|$|\b(?:and|then|please|to|onto|into)\b))",
+    re.IGNORECASE)
+
+
+_NOT_SO = re.compile(
+    r"\s+(?:that|which)\s*(?:is\s+not|isn't|'s\s+not|is\s+n't|are\s+not|aren't)\s+(?P<adj>[a-z]+)"
+    r"(?=\s*(?:,|\.|;|!|\?|$|\b(?:and|then|please|to|onto|into|for)\b))",
+    re.IGNORECASE)
+
+_NOT_THE_ONE = re.compile(  # "pick up the other jar, not the red one"
+    r"\s*,\s*(?:but\s+)?not\s+(?P<np>the\s+[a-z]+\s+ones?)(?=\s*(?:,|\.|;|!|\?|$|\bplease\b))",
     re.IGNORECASE)
 
 
@@ -55,8 +68,12 @@ def split_exception(text: str) -> tuple[str, str | None]:
     m = _EXCEPT.search(text)
     if m is not None:
         np = m.group("np").strip()
-    elif (m := _NOT_THERE.search(text)) is not None:
-        np = "the one " + m.group("pp").strip()
+    elif (m := _NOT_THERE.search(text)) is not None:  # "that isn't on a table": on any table
+        np = "the one " + re.sub(r"\b(?:a|an|any)\s+", "the ", m.group("pp").strip(), flags=re.IGNORECASE)
+    elif (m := _NOT_SO.search(text)) is not None and m.group("adj").lower() in COLORS:
+        np = f"the {m.group('adj').lower()} one"  # "the jar that isn't red"
+    elif (m := _NOT_THE_ONE.search(text)) is not None:
+        np = m.group("np")
     elif (m := _HAS_NOT.search(text)) is not None and m.group("np"):  # "the side table that hasn't got a book on it"
         thing = "the " + re.sub(r"^(?:a|an|any|the)\s+", "", m.group("np").strip(), flags=re.IGNORECASE)
         np = "the one with " + thing
@@ -66,10 +83,13 @@ def split_exception(text: str) -> tuple[str, str | None]:
     return re.sub(r"\s{2,}", " ", rest), np
 
 
-def excepted_choice(phrase: str, candidates, kb: KnowledgeBase, vocabulary=()) -> str | None:
-    """The candidate the excepted phrase names, if it names exactly one."""
+def excepted_choices(phrase: str, candidates, kb: KnowledgeBase, vocabulary=()) -> tuple[str, ...]:
+    """The candidates the excepted phrase names: one ("the one on the counter"), several ("the
+    one on the table" when two stand on tables), or none."""
     ans = parse_answer(tokenize(phrase, vocabulary), list(candidates), kb)
-    return ans.choice if ans.kind == "choose" else None
+    if ans.kind == "choose" and ans.choice is not None:
+        return (ans.choice,)
+    return ans.narrowed if ans.kind == "narrow" else ()
 
 
 def drop_excepted(interp: Interpretation, phrase: str, kb: KnowledgeBase, vocabulary=()) -> Interpretation:

@@ -25,7 +25,7 @@ def rephrase(words: list[_Word], text: str, known_nouns: frozenset[str] = frozen
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
     out = _come_back(_fetch_to_place(out))
     out = _coordination(_appositive(_dative_first(_telegraphic(_part_phrases(out))), text), text)
-    return _quantifiers(_relatives(_held_relative(_round_as_around(out))))
+    return _quantifiers(_room_last(_relatives(_held_relative(_round_as_around(out)))))
 
 
 _PART_NOUNS = frozenset({"edge", "end", "side", "corner", "half", "top", "middle", "front", "back", "left", "right"})
@@ -748,6 +748,37 @@ def _held_relative(words: list[_Word]) -> list[_Word]:
     return words
 
 
+_ROOM_HEADS = frozenset({"kitchen", "study", "bedroom", "bathroom", "hallway", "hall", "lounge", "corridor", "balcony",
+                         "ensuite", "utility", "entryway", "room", "kitchenette", "office", "landing"})
+_WHERE_P = frozenset({"on", "by", "beside", "near", "next", "at", "under", "behind"})
+
+
+def _room_last(words: list[_Word]) -> list[_Word]:
+    """"the mug (that's) in the study on the desk": a chain that names the room first and then
+    the furniture is the grammar's "the mug on the desk in the study" (the furniture of that
+    room), not a second PP left over for the verb (a path constraint or a destination). Not after
+    a placing verb, whose "in the study on the desk" may well be the destination."""
+    w = [x[0] for x in words]
+    for k in range(1, len(w) - 4):
+        if w[k] != "in" or w[k + 1] not in ("the", "my", "your") or w[k - 1] in lx.VERBS or _is_p(w[k - 1]) \
+                or w[k - 1] in lx.DETERMINERS or any(v in _PLACING - {"bring"} for v in w[:k]):
+            continue
+        r = next((j for j in range(k + 2, min(k + 5, len(w))) if w[j] in _ROOM_HEADS), None)
+        if r is None or any(_is_p(v) for v in w[k + 2:r]) or r + 2 >= len(w) or w[r + 1] not in _WHERE_P:
+            continue
+        e = r + 3 if w[r + 1] == "next" else r + 2  # "next to"
+        if w[r + 1] == "next" and w[r + 2] != "to":
+            continue
+        start = e
+        while e < len(w) and not _is_p(w[e]) and w[e] not in lx.VERBS and w[e] not in lx.CONJUNCTIONS \
+                and w[e] not in _SEPARATORS | {"!", "?", "please"}:
+            e += 1
+        if e == start:
+            continue
+        return words[:k] + words[r + 1:e] + words[k:r + 1] + _room_last(words[e:])
+    return words
+
+
 def _relatives(words: list[_Word]) -> list[_Word]:
     """Relative clauses and reduced relatives that restrict a noun, as the PP the grammar reads:
     "the magazine sitting on the sofa" / "the one that's by the window" → "the magazine on the
@@ -778,6 +809,11 @@ def _relatives(words: list[_Word]) -> list[_Word]:
             to = k + 3 < len(w) and w[k + 3] == "to"
             out.append(("nearest to", words[k + 2][1], words[k + 3 if to else k + 2][2]))  # "that's closest to"
             k += 4 if to else 3
+            continue
+        # "the jar whose lid is blue": "the jar with the blue lid"
+        if x[0] == "whose" and noun_before and k + 3 < len(w) and w[k + 2] in _COPULA and w[k + 3] in lx.COLORS:
+            out.extend([("with", x[1], x[2]), ("the", x[1], x[2]), words[k + 3], words[k + 1]])
+            k += 4
             continue
         if x[0] == "whatever" and nxt in _COPULA:  # "bring me whatever is on the armchair"
             out.extend([("the", x[1], x[1]), ("thing", x[1], x[2])])

@@ -34,6 +34,8 @@ _GRASP_VERBS = {"grasp", "grip", "hold"}
 TAKE_VERBS = frozenset({"take", "grab", "get", "remove", "lift", "pick", "collect", "retrieve", "snatch"})
 SOURCE_PREPS = frozenset({"from", "off", "out of"})
 FETCH_VERBS = frozenset({"fetch", "bring", "need", "want"})  # with a source: a retrieval from there
+# "fetch" never places: a static PP after its object says where the object is, not a destination
+_WHERE_PREPS = frozenset({"in", "on", "at", "by", "beside", "next to", "near", "inside", "on top of", "under"})
 CARRY_VERB = "take"  # the trained verb of carrying, read for "bring X to <a place>"
 _LOWERING = frozenset({"down", "back"})  # particles that may precede the object of a placement
 _PROJECTIVE = frozenset({"left_of", "right_of", "in_front_of", "behind"})
@@ -198,7 +200,8 @@ def _taking(s: Sentence, grounds: tuple[Ground, ...], obs: Observation, inf: Inf
       the dresser": a pick-up of the object there (the source restricts it), unless the source
       is a room ("take the towel out of the bathroom" carries it out);
     * "get [the book out of the bookcase]" read as a retrieval: the same pick-up;
-    * "fetch the keys from the hall table": a retrieval of the keys there, to the speaker;
+    * "fetch the keys from the hall table": a retrieval of the keys there, to the speaker; so is
+      "fetch the mug on the desk in the study" (fetch never places: "in the study" is where it is);
     * "bring the paper to the study": a carry (object movement), as "take … to";
     * "take the bottle to Mary": a carry to a person is a hand-over (object retrieval)."""
     up = Label("object_action", "up", NONE)
@@ -215,6 +218,14 @@ def _taking(s: Sentence, grounds: tuple[Ground, ...], obs: Observation, inf: Inf
         fig = restrict(grounds[0], "in" if ctx.kind_of((ref.ids or ref.candidates or ("",))[0]) == "room" else "near",
                        ref.ids or ref.candidates, ctx)
         return (fig,), replace(inf, label=Label("object_retrieval", "to", "at"))
+    if verb == "fetch" and len(grounds) == 2 and obs.preposition in _WHERE_PREPS and grounds[0].anaphor is None \
+            and ctx.kb.speaker() is not None:  # "fetch the mug (sitting) on the desk in the study": where it is
+        ref = grounds[1]
+        ids = ref.ids or ref.candidates
+        kinds = {ctx.kind_of(c) for c in ids}
+        if kinds and "person" not in kinds:
+            rel = "in" if kinds == {"room"} else ("on" if obs.preposition in ("on", "on top of") else "near")
+            return (restrict(grounds[0], rel, ids, ctx),), replace(inf, label=Label("object_retrieval", "to", "at"))
     if (verb in TAKE_VERBS and verb != "take" and len(grounds) == 1 and inf.label.command == "object_retrieval"
             and s.nps[0].prep is not None and ctx.tokens[s.nps[0].prep].text in ("from", "off", "off of", "out of")
             and ctx.kb.speaker() is not None):
