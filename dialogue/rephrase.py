@@ -25,7 +25,7 @@ def rephrase(words: list[_Word], text: str, known_nouns: frozenset[str] = frozen
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
     out = _come_back(_fetch_to_place(out))
     out = _coordination(_appositive(_dative_first(_telegraphic(_part_phrases(out))), text), text)
-    return _quantifiers(_room_last(_relatives(_held_relative(_round_as_around(out)))))
+    return _quantifiers(_room_last(_relatives(_contact_relative(_held_relative(_round_as_around(out)), known_nouns))))
 
 
 _PART_NOUNS = frozenset({"edge", "end", "side", "corner", "half", "top", "middle", "front", "back", "left", "right"})
@@ -748,6 +748,38 @@ def _held_relative(words: list[_Word]) -> list[_Word]:
     return words
 
 
+_SUBJECTS = frozenset({"i", "he", "she", "we", "they"})
+_CLAUSE_AUX = frozenset({"was", "were", "had", "'d", "have", "'ve", "used"})
+_CLAUSE_END = frozenset({",", ".", "!", "?", ";", "and", "then", "please"})
+
+
+def _contact_relative(words: list[_Word], known_nouns: frozenset[str] = frozenset()) -> list[_Word]:
+    """"the cup I had my tea in", "the cup tom was drinking from", "the book I was reading last
+    night": a relative clause with no relative pronoun, whose subject is a person (a pronoun or
+    a name of the map) and whose verb is in the past or progressive, tells what was done with the
+    thing, not where it goes. It says nothing the map can check, so it is dropped up to the end of
+    the clause (a comma, "and", or a destination "to/into/onto …"); "the cup (that) my daughter
+    left on the table" (a place the thing was left) and "the mug you're holding" are read
+    elsewhere (``_relatives``, ``_held_relative``)."""
+    w = [x[0] for x in words]
+    for k in range(2, len(w) - 1):
+        subj = w[k] in _SUBJECTS or (w[k] in known_nouns and w[k] not in lx.VERBS)
+        if not subj or w[k + 1] not in _CLAUSE_AUX or w[k - 1] in lx.VERBS or _is_p(w[k - 1]) \
+                or w[k - 1] in lx.DETERMINERS or w[k - 1] in lx.PRONOUNS or w[k - 1] in _CLAUSE_END:
+            continue
+        det = next((d for d in range(k - 2, max(-1, k - 4), -1) if w[d] in lx.DETERMINERS or w[d] in lx.POSSESSIVES), None)
+        if det is None or any(v in lx.VERBS or _is_p(v) for v in w[det + 1:k]):
+            continue  # a noun phrase "the (adjective) noun" must come just before the subject
+        if k + 2 < len(w) and w[k + 2] in _LEFT_VERBS:
+            continue  # "the cup I had left on the table": where it is (``_relatives``)
+        j = k + 2
+        while j < len(w) and w[j] not in _CLAUSE_END and not (w[j] in ("to", "into", "onto") and j + 1 < len(w)
+                                                             and w[j + 1] not in _CLAUSE_END):
+            j += 1
+        return words[:k] + _contact_relative(words[j:], known_nouns)
+    return words
+
+
 _ROOM_HEADS = frozenset({"kitchen", "study", "bedroom", "bathroom", "hallway", "hall", "lounge", "corridor", "balcony",
                          "ensuite", "utility", "entryway", "room", "kitchenette", "office", "landing"})
 _WHERE_P = frozenset({"on", "by", "beside", "near", "next", "at", "under", "behind"})
@@ -800,7 +832,11 @@ def _relatives(words: list[_Word]) -> list[_Word]:
             out.insert(len(out) - 1, words[k + 2])
             k += 3
             continue
-        # "that is by", "which are on", "that's near"
+        # "that is by", "which are on", "that's near", "that's out in", "that's over by"
+        if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 3 < len(w) \
+                and w[k + 2] in ("out", "over", "up", "down", "back", "still", "just", "now") and _is_p(w[k + 3]):
+            k += 3
+            continue
         if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 2 < len(w) and _is_p(w[k + 2]):
             k += 2
             continue
@@ -815,6 +851,18 @@ def _relatives(words: list[_Word]) -> list[_Word]:
             out.extend([("with", x[1], x[2]), ("the", x[1], x[2]), words[k + 3], words[k + 1]])
             k += 4
             continue
+        # "whichever knife is closer to the sink": "the knife nearest to the sink"
+        if x[0] in ("whichever", "whatever") and nxt not in _COPULA:
+            j = k + 1
+            while j < len(w) and j < k + 4 and w[j] not in _COPULA:
+                j += 1
+            if 1 < j - k < 4 and j + 1 < len(w) and w[j + 1] in ("nearest", "closest", "nearer", "closer"):
+                to = j + 2 < len(w) and w[j + 2] == "to"
+                out.append(("the", x[1], x[2]))
+                out.extend(words[k + 1:j])
+                out.append(("nearest to", words[j + 1][1], words[j + 2 if to else j + 1][2]))
+                k = j + (3 if to else 2)
+                continue
         if x[0] == "whatever" and nxt in _COPULA:  # "bring me whatever is on the armchair"
             out.extend([("the", x[1], x[1]), ("thing", x[1], x[2])])
             k += 2

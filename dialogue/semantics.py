@@ -199,7 +199,9 @@ def _taking(s: Sentence, grounds: tuple[Ground, ...], obs: Observation, inf: Inf
     * "take the jug off the sideboard", "get the book out of the bookcase", "grab the pills from
       the dresser": a pick-up of the object there (the source restricts it), unless the source
       is a room ("take the towel out of the bathroom" carries it out);
-    * "get [the book out of the bookcase]" read as a retrieval: the same pick-up;
+    * "get [the book out of the bookcase]" read as a retrieval: the same pick-up; "get/grab the
+      book beside the bed" read as a placement is a pick-up of the book there too (neither verb
+      places without "onto"/"into" or a pronoun: "get it on the table");
     * "fetch the keys from the hall table": a retrieval of the keys there, to the speaker; so is
       "fetch the mug on the desk in the study" (fetch never places: "in the study" is where it is);
     * "bring the paper to the study": a carry (object movement), as "take … to";
@@ -226,6 +228,13 @@ def _taking(s: Sentence, grounds: tuple[Ground, ...], obs: Observation, inf: Inf
         if kinds and "person" not in kinds:
             rel = "in" if kinds == {"room"} else ("on" if obs.preposition in ("on", "on top of") else "near")
             return (restrict(grounds[0], rel, ids, ctx),), replace(inf, label=Label("object_retrieval", "to", "at"))
+    if verb in ("get", "grab") and len(grounds) == 2 and obs.preposition in _WHERE_PREPS and grounds[0].anaphor is None \
+            and inf.label.command == "object_movement":  # "get the book (that's) beside the bed": the one there
+        ids = grounds[1].ids or grounds[1].candidates
+        kinds = {ctx.kind_of(c) for c in ids}
+        if kinds and kinds <= {"static", "mobile"}:
+            rel = "on" if obs.preposition in ("on", "on top of") else "near"
+            return (restrict(grounds[0], rel, ids, ctx),), replace(inf, label=up)
     if (verb in TAKE_VERBS and verb != "take" and len(grounds) == 1 and inf.label.command == "object_retrieval"
             and s.nps[0].prep is not None and ctx.tokens[s.nps[0].prep].text in ("from", "off", "off of", "out of")
             and ctx.kb.speaker() is not None):
