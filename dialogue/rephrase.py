@@ -609,12 +609,17 @@ _EXTREME = frozenset({"far", "very", "extreme"})
 def _part_phrases(words: list[_Word]) -> list[_Word]:
     """Parts of a landmark said other ways: "the table's edge" is "the edge of the table"; "the
     far right of the desk", "the very end of the bookcase" are its right, its end ("far end" keeps
-    its "far", which names the end away from the speaker)."""
+    its "far", which names the end away from the speaker); "in the inside of the wardrobe" is
+    "inside the wardrobe"."""
     out: list[_Word] = []
     k = 0
     while k < len(words):
         x = words[k]
         nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        if x[0] in ("in", "into", "on", "to") and [y[0] for y in words[k + 1:k + 4]] == ["the", "inside", "of"]:
+            out.append(("inside", x[1], words[k + 3][2]))  # "in the inside of the wardrobe": inside it
+            k += 4
+            continue
         if x[0] in _EXTREME and (nxt in ("left", "right") or (x[0] == "very" and nxt in _PART_NOUNS)):
             k += 1
             continue
