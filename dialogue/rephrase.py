@@ -25,7 +25,7 @@ def rephrase(words: list[_Word], text: str, known_nouns: frozenset[str] = frozen
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
     out = _come_back(_fetch_to_place(out))
     out = _coordination(_appositive(_dative_first(_telegraphic(_part_phrases(out))), text), text)
-    return _quantifiers(_room_last(_relatives(_contact_relative(_held_relative(_round_as_around(out)), known_nouns))))
+    return _quantifiers(_source_and_goal(_room_last(_relatives(_contact_relative(_held_relative(_round_as_around(out)), known_nouns)))))
 
 
 _PART_NOUNS = frozenset({"edge", "end", "side", "corner", "half", "top", "middle", "front", "back", "left", "right"})
@@ -753,8 +753,29 @@ def _held_relative(words: list[_Word]) -> list[_Word]:
     return words
 
 
+def _source_and_goal(words: list[_Word]) -> list[_Word]:
+    """"take the powder out of the utility room (and) into the kitchen": a source followed by a
+    goal is one path, "from … to …" (a carry from there), not a movement out of the source."""
+    w = [x[0] for x in words]
+    for j in range(1, len(w) - 3):
+        n = 2 if w[j] == "out" and w[j + 1] == "of" else 1 if w[j] in ("off", "from") else 0
+        if not n:
+            continue
+        k = j + n
+        while k < len(w) and not _is_p(w[k]) and w[k] not in lx.VERBS and w[k] not in _SEPARATORS and w[k] != "and":
+            k += 1
+        goal = k + 1 if k < len(w) and w[k] == "and" else k
+        if goal + 1 < len(w) and w[goal] in ("into", "to", "onto") and k > j + n:
+            src = ("from", words[j][1], words[j + n - 1][2])
+            return words[:j] + [src] + words[j + n:k] + words[goal:]
+    return words
+
+
 _SUBJECTS = frozenset({"i", "he", "she", "we", "they"})
 _CLAUSE_AUX = frozenset({"was", "were", "had", "'d", "have", "'ve", "used"})
+# present-tense verbs of a speaker's habit ("the pills I take in the morning"); not "I mean" (a correction)
+_HABIT_VERBS = frozenset({"take", "use", "read", "wear", "drink", "need", "like", "love", "always", "usually",
+                          "normally", "keep"})
 _CLAUSE_END = frozenset({",", ".", "!", "?", ";", "and", "then", "please"})
 
 
@@ -769,7 +790,8 @@ def _contact_relative(words: list[_Word], known_nouns: frozenset[str] = frozense
     w = [x[0] for x in words]
     for k in range(2, len(w) - 1):
         subj = w[k] in _SUBJECTS or (w[k] in known_nouns and w[k] not in lx.VERBS)
-        if not subj or w[k + 1] not in _CLAUSE_AUX or w[k - 1] in lx.VERBS or _is_p(w[k - 1]) \
+        verb = w[k + 1] in _CLAUSE_AUX or (w[k] in _SUBJECTS and w[k + 1] in _HABIT_VERBS)
+        if not subj or not verb or w[k - 1] in lx.VERBS or _is_p(w[k - 1]) \
                 or w[k - 1] in lx.DETERMINERS or w[k - 1] in lx.PRONOUNS or w[k - 1] in _CLAUSE_END:
             continue
         det = next((d for d in range(k - 2, max(-1, k - 4), -1) if w[d] in lx.DETERMINERS or w[d] in lx.POSSESSIVES), None)
