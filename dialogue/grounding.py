@@ -151,6 +151,7 @@ def _rank(ctx: GroundingContext, cands: Sequence[str], relations: Sequence[tuple
     return sorted(scores.items(), key=lambda kv: -kv[1])
 
 
+SUPERLATIVE_TIE = 0.97  # "nearest the window" with two at the same distance names neither
 _WALL_BETWEEN = 0.1  # "the counter next to the stove": not the one behind the wall, in the bathroom
 
 
@@ -261,7 +262,9 @@ def _ground_np(np: NP, ctx: GroundingContext) -> Ground:
         return head
     ranked = rank(head.candidates)
     if ctx.tokens[np.prep].text == "nearest to" and ranked and ranked[0][1] >= LOW_EPS and \
-            (len(ranked) < 2 or ranked[1][1] < ranked[0][1]):  # a superlative picks the best, however close the next
+            (len(ranked) < 2 or ranked[1][1] < ranked[0][1] * SUPERLATIVE_TIE):
+        # a superlative picks the best, however close the next, unless the two are as near as
+        # each other (two side tables either side of the window): then it is ambiguous
         return replace(head, ids=(ranked[0][0],), candidates=tuple(c for c, _ in ranked), flags=head.flags - {MULTIPLE})
     decided = _decide(replace(head, flags=head.flags - {MULTIPLE}), ranked)
     return replace(decided, confidence=decided.confidence * child.confidence,
