@@ -25,7 +25,7 @@ def rephrase(words: list[_Word], text: str, known_nouns: frozenset[str] = frozen
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
     out = _come_back(_fetch_to_place(out))
     out = _coordination(_appositive(_dative_first(_telegraphic(_part_phrases(out))), text), text)
-    return _quantifiers(_source_and_goal(_room_last(_relatives(_contact_relative(_held_relative(_round_as_around(out)), known_nouns)))))
+    return _quantifiers(_source_and_goal(_relatives(_room_last(_contact_relative(_held_relative(_round_as_around(out)), known_nouns)))))
 
 
 _PART_NOUNS = frozenset({"edge", "end", "side", "corner", "half", "top", "middle", "front", "back", "left", "right"})
@@ -813,14 +813,17 @@ _WHERE_P = frozenset({"on", "by", "beside", "near", "next", "at", "under", "behi
 
 
 def _room_last(words: list[_Word]) -> list[_Word]:
-    """"the mug (that's) in the study on the desk": a chain that names the room first and then
-    the furniture is the grammar's "the mug on the desk in the study" (the furniture of that
-    room), not a second PP left over for the verb (a path constraint or a destination). Not after
-    a placing verb, whose "in the study on the desk" may well be the destination."""
+    """"the mug that's in the study on the desk", "the mug sitting in the study on the desk": a
+    relative whose chain names the room first and then the furniture is the grammar's "the mug on
+    the desk in the study" (the furniture of that room), not a second PP left over for the verb (a
+    path constraint or a destination). Without a relative the seed's greedy reading stands ("the
+    bottle in the kitchen on the counter": the counter a leftover constraint, §10.4.3), and after
+    a placing verb "in the study on the desk" may well be the destination."""
     w = [x[0] for x in words]
     for k in range(1, len(w) - 4):
-        if w[k] != "in" or w[k + 1] not in ("the", "my", "your") or w[k - 1] in lx.VERBS or _is_p(w[k - 1]) \
-                or w[k - 1] in lx.DETERMINERS or any(v in _PLACING - {"bring"} for v in w[:k]):
+        relative = w[k - 1] in _PARTICIPLES or (k >= 2 and w[k - 1] in _COPULA and w[k - 2] in _RELATIVE)
+        if w[k] != "in" or w[k + 1] not in ("the", "my", "your") or not relative \
+                or any(v in _PLACING - {"bring"} for v in w[:k]):
             continue
         r = next((j for j in range(k + 2, min(k + 5, len(w))) if w[j] in _ROOM_HEADS), None)
         if r is None or any(_is_p(v) for v in w[k + 2:r]) or r + 2 >= len(w) or w[r + 1] not in _WHERE_P:

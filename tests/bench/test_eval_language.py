@@ -269,11 +269,12 @@ def test_cli_rejects_a_malformed_corpus_with_one_sentence(tmp_path, capsys):
     assert captured.out == "" and '"x-1"' in captured.err and "Traceback" not in captured.err
 
 
-def test_the_dev3_split_is_every_dev3_batch_and_names_only_map_ids():
-    files = corpus_files("dev3")
-    assert files and all(f.name.startswith("dev3_") and f.suffix == ".toml" for f in files)
+@pytest.mark.parametrize("split", ["dev3", "dev4"])
+def test_a_batch_split_is_its_own_files_and_names_only_map_ids(split):
+    files = corpus_files(split)
+    assert files and all(f.name.startswith(split) and f.suffix == ".toml" for f in files)
     corpus = load_corpus(files)
-    assert {i.split for i in corpus.items} == {"dev3"}
+    assert {i.split for i in corpus.items} == {split}
     bad = []
     for it in corpus.items:
         layout = load_map(it.map)

@@ -1,0 +1,76 @@
+"""How a reference is restricted, said the ways other people say it: negated relatives of a colour
+or of an indefinite place, "whose", contact relatives about what someone did with the thing, a PP
+chain after a relative, "whichever … is closer", a tied superlative, and the carry/pick frames of
+fetch, get and take with a source then a goal."""
+from __future__ import annotations
+
+import pytest
+
+
+def _one(out):
+    assert out.clarification is None, out.reply
+    ins, = out.instructions
+    return ins
+
+
+@pytest.mark.parametrize("map_name, utterance, figure", [
+    ("carehome", "pass me the jar that isn't red", "J2"),      # a negated colour
+    ("flat", "pick up the other jar, not the red one", "J2"),  # ", not the red one" after the noun
+    ("home", "pick up the bottle that isn't on a table", "B2"),  # B1 and B3 stand on tables
+    ("flat", "hand me the jar whose lid is blue", "J2"),
+    ("flat", "fetch whichever knife is closer to the sink", "KN1"),
+])
+def test_a_restriction_picks_the_one_thing(scene_kb, talk, map_name, utterance, figure):
+    assert _one(talk(scene_kb(map_name), utterance)[0]).figure == figure
+
+
+def test_a_negated_colour_with_no_other_candidate_still_asks_nothing_wrong(scene_kb, talk):
+    # two jars, neither excluded by a colour the map does not have: the question stays open
+    out = talk(scene_kb("carehome"), "pass me the jar that isn't green")[0]
+    assert out.clarification is not None and set(out.clarification.candidates) == {"J1", "J2"}
+
+
+@pytest.mark.parametrize("utterance", ["bring me the mug that's in the study on the desk",
+                                       "fetch the mug sitting on the desk in the study",
+                                       "bring me the mug sitting in the study on the desk"])
+def test_a_pp_chain_after_a_relative_says_where_the_object_is(scene_kb, talk, utterance):
+    ins = _one(talk(scene_kb("flat"), utterance)[0])
+    assert (ins.command, ins.figure, ins.reference, ins.constraints) == ("object_retrieval", "MUG2", ("user",), ())
+
+
+@pytest.mark.parametrize("map_name, utterance, command, figure, reference", [
+    ("bungalow", "fetch the cup I had my tea in, it's on the kitchen table", "object_retrieval", "MG1", ("user",)),
+    ("cottage", "bring me the cup I was using", "object_retrieval", "MUG", ("user",)),
+    ("bungalow", "fetch the pills I take in the morning", "object_retrieval", "M1", ("user",)),
+    ("cottage", "take the newspaper tom was reading to the kitchen", "object_movement", "NEWS", ("kitchen",)),
+])
+def test_a_contact_relative_about_someones_doing_is_no_destination(scene_kb, talk, map_name, utterance, command,
+                                                                   figure, reference):
+    ins = _one(talk(scene_kb(map_name), utterance)[0])
+    assert (ins.command, ins.figure, ins.reference) == (command, figure, reference)
+
+
+def test_get_x_beside_y_is_a_pick_up_there(scene_kb, talk):
+    ins = _one(talk(scene_kb("bungalow"), "get the book that's beside the bed")[0])
+    assert (ins.command, ins.action, ins.figure) == ("object_action", "pick_up", "BK1")
+
+
+def test_a_source_then_a_goal_is_one_carry(scene_kb, talk):
+    ins = _one(talk(scene_kb("cottage"), "take the washing powder out of the utility room and into the kitchen")[0])
+    assert (ins.command, ins.figure, ins.reference) == ("object_movement", "DET", ("kitchen",))
+    # a source alone still carries it out of the room
+    ins = _one(talk(scene_kb("cottage"), "take the washing powder out of the utility room")[0])
+    assert (ins.ssr, ins.reference) == ("out", ("utility",))
+
+
+def test_a_tied_superlative_is_ambiguous_until_an_outer_phrase_decides(scene_kb, talk):
+    # carehome: the two side tables stand 0.2 m either side of the window
+    out = talk(scene_kb("carehome"), "go to the side table nearest the window")[0]
+    assert out.clarification is not None and set(out.clarification.candidates) == {"F-stable1", "F-stable2"}
+    # only one side table holds a book
+    assert _one(talk(scene_kb("carehome"), "bring me the book on the side table nearest the window")[0]).figure == "BK1"
+
+
+def test_the_inside_of_a_receptacle_is_in_it(scene_kb, talk):
+    ins = _one(talk(scene_kb("flat", holding="BK3"), "put it in the inside of the wardrobe in the spare room")[0])
+    assert (ins.command, ins.ssr, ins.reference) == ("object_movement", "in", ("F-wardrobe2",))
