@@ -775,7 +775,7 @@ _SUBJECTS = frozenset({"i", "he", "she", "we", "they"})
 _CLAUSE_AUX = frozenset({"was", "were", "had", "'d", "have", "'ve", "used"})
 # present-tense verbs of a speaker's habit ("the pills I take in the morning"); not "I mean" (a correction)
 _HABIT_VERBS = frozenset({"take", "use", "read", "wear", "drink", "need", "like", "love", "always", "usually",
-                          "normally", "keep"})
+                          "normally"})
 _CLAUSE_END = frozenset({",", ".", "!", "?", ";", "and", "then", "please"})
 
 
@@ -797,7 +797,7 @@ def _contact_relative(words: list[_Word], known_nouns: frozenset[str] = frozense
         det = next((d for d in range(k - 2, max(-1, k - 4), -1) if w[d] in lx.DETERMINERS or w[d] in lx.POSSESSIVES), None)
         if det is None or any(v in lx.VERBS or _is_p(v) for v in w[det + 1:k]):
             continue  # a noun phrase "the (adjective) noun" must come just before the subject
-        if k + 2 < len(w) and w[k + 2] in _LEFT_VERBS:
+        if w[k + 1] in _LEFT_VERBS or (k + 2 < len(w) and w[k + 2] in _LEFT_VERBS):
             continue  # "the cup I had left on the table": where it is (``_relatives``)
         j = k + 2
         while j < len(w) and w[j] not in _CLAUSE_END and not (w[j] in ("to", "into", "onto") and j + 1 < len(w)
