@@ -25,7 +25,7 @@ def rephrase(words: list[_Word], text: str, known_nouns: frozenset[str] = frozen
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
     out = _come_back(_fetch_to_place(out))
     out = _coordination(_appositive(_dative_first(_telegraphic(_part_phrases(out))), text), text)
-    return _quantifiers(_source_and_goal(_relatives(_room_last(_contact_relative(_held_relative(_round_as_around(out)), known_nouns)))))
+    return _quantifiers(_feature_to_head(_errand_carry(_source_and_goal(_relatives(_room_last(_contact_relative(_held_relative(_round_as_around(out)), known_nouns)))))))
 
 
 _PART_NOUNS = frozenset({"edge", "end", "side", "corner", "half", "top", "middle", "front", "back", "left", "right"})
@@ -358,7 +358,9 @@ def _wanted_placed(words: list[_Word]) -> list[_Word]:
 def _dislocated(words: list[_Word], text: str) -> list[_Word]:
     """"The mug that's in the study, bring it to me": a noun phrase said first and taken up by
     "it" later is read in the pronoun's place ("bring the mug that's in the study to me")."""
-    verb_at = next((x[1] for x in words if x[0] in lx.VERBS), len(text))
+    clause = _SUBJECTS | {"you"} | _RELATIVE  # "the medicine I keep …": a relative's verb is not the command
+    verb_at = next((x[1] for k, x in enumerate(words) if x[0] in lx.VERBS
+                    and not (k > 0 and words[k - 1][0] in clause)), len(text))
     comma = text.rfind(",", 0, verb_at)  # "the, er, the glasses, bring them here": the last comma before the verb
     if comma < 0:
         return words
@@ -366,7 +368,9 @@ def _dislocated(words: list[_Word], text: str) -> list[_Word]:
     rest = words[len(head):]
     if len(head) < 2 or head[0][0] not in lx.DETERMINERS | lx.POSSESSIVES or not rest:
         return words
-    if any(w in lx.VERBS and w not in ("left", "set") for w, _, _ in head):
+    hw = [x[0] for x in head]
+    if any(w in lx.VERBS and w not in ("left", "set") and not (k > 0 and hw[k - 1] in _SUBJECTS | {"you"} | _RELATIVE)
+           for k, w in enumerate(hw)):  # "the medicine I keep in the bathroom, bring it": a verb of the relative
         return words
     k = next((i for i, x in enumerate(rest) if x[0] in ("it", "them") and i > 0), None)
     if k is None:
@@ -610,12 +614,22 @@ def _part_phrases(words: list[_Word]) -> list[_Word]:
     """Parts of a landmark said other ways: "the table's edge" is "the edge of the table"; "the
     far right of the desk", "the very end of the bookcase" are its right, its end ("far end" keeps
     its "far", which names the end away from the speaker); "in the inside of the wardrobe" is
-    "inside the wardrobe"."""
+    "inside the wardrobe"; "on the far left of the counter" is on its left side (not "to the
+    left of" it)."""
     out: list[_Word] = []
     k = 0
     while k < len(words):
         x = words[k]
         nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        ahead = [y[0] for y in words[k + 1:k + 5]]
+        # "on the far left of the counter": its left end, a part of it (the seed's "on the left of
+        # the lamp", with no "far", stays beside it: left_of)
+        if x[0] in ("on", "onto") and ahead[:1] == ["the"] and ahead[1:2] and ahead[1] in _EXTREME \
+                and ahead[2:4] in (["left", "of"], ["right", "of"]):
+            part = words[k + 3]
+            out.extend([x, words[k + 1], part, ("side", part[2], part[2])])
+            k += 4
+            continue
         if x[0] in ("in", "into", "on", "to") and [y[0] for y in words[k + 1:k + 4]] == ["the", "inside", "of"]:
             out.append(("inside", x[1], words[k + 3][2]))  # "in the inside of the wardrobe": inside it
             k += 4
@@ -750,6 +764,42 @@ def _held_relative(words: list[_Word]) -> list[_Word]:
             at = words[k - 2]
             return words[:k - 2] + [("it", at[1], words[k - 1][2])] + _held_relative(words[j:])
         return words[:k] + _held_relative(words[j:])
+    return words
+
+
+_ERRAND_VERBS = frozenset({"run", "pull", "drag", "push", "shift", "nip", "whip", "scoot", "bung", "ferry", "cart"})
+_GOAL_PARTICLES = frozenset({"round", "around", "over", "across", "up", "down", "back", "along"})
+
+
+_LID_WORDS = frozenset({"lid", "top", "cap", "handle", "label", "cover", "spout"})
+
+
+def _feature_to_head(words: list[_Word]) -> list[_Word]:
+    """"the jar on the counter with the red lid": a coloured lid (handle, cap) describes the thing,
+    not the counter, so it moves next to the thing's noun ("the jar with the red lid on the counter")."""
+    w = [x[0] for x in words]
+    for k in range(4, len(w) - 3):
+        if not (w[k] == "with" and w[k + 1] in ("the", "a") and w[k + 2] in lx.COLORS and w[k + 3] in _LID_WORDS):
+            continue
+        p = next((j for j in range(k - 1, 0, -1) if _is_p(w[j])), None)
+        if p is None or p < 2 or not (w[p - 2] in lx.DETERMINERS or w[p - 2] in lx.POSSESSIVES or
+                                      (p >= 3 and w[p - 3] in lx.DETERMINERS)):
+            continue
+        return words[:p] + words[k:k + 4] + words[p:k] + words[k + 4:]
+    return words
+
+
+def _errand_carry(words: list[_Word]) -> list[_Word]:
+    """"run the keys round to the living room", "pull the watering can over to the plant": a verb
+    of moving or hurrying with a thing and a goal is a carry, read as "take … to"."""
+    w = [x[0] for x in words]
+    if len(w) < 5 or w[0] not in _ERRAND_VERBS or not (w[1] in lx.DETERMINERS or w[1] in lx.POSSESSIVES):
+        return words
+    for k in range(2, min(len(w) - 1, 8)):
+        if w[k] in ("to", "into", "onto") or (w[k] in _GOAL_PARTICLES and w[k + 1] in ("to", "into", "onto")):
+            return [("take", words[0][1], words[0][2])] + words[1:]
+        if _is_p(w[k]) or w[k] in lx.VERBS:
+            return words
     return words
 
 

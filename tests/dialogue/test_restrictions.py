@@ -74,3 +74,27 @@ def test_a_tied_superlative_is_ambiguous_until_an_outer_phrase_decides(scene_kb,
 def test_the_inside_of_a_receptacle_is_in_it(scene_kb, talk):
     ins = _one(talk(scene_kb("flat", holding="BK3"), "put it in the inside of the wardrobe in the spare room")[0])
     assert (ins.command, ins.ssr, ins.reference) == ("object_movement", "in", ("F-wardrobe2",))
+
+
+@pytest.mark.parametrize("map_name, utterance, figure, reference", [
+    ("flat_narrow", "pull the watering can over to the plant", "WC1", ("F-plant",)),
+    ("flat", "run the keys round to the living room", "KEYS", ("living_room",)),
+])
+def test_a_verb_of_hurrying_with_a_thing_and_a_goal_is_a_carry(scene_kb, talk, map_name, utterance, figure, reference):
+    ins = _one(talk(scene_kb(map_name), utterance)[0])
+    assert (ins.command, ins.figure, ins.reference) == ("object_movement", figure, reference)
+
+
+def test_the_far_left_of_a_surface_is_on_it_but_the_left_of_it_is_beside_it(scene_kb, talk):
+    kb = scene_kb("flat", holding="MUG1")
+    assert _one(talk(kb, "pop it on the far left of the kitchen counter")[0]).ssr == "on"
+    assert _one(talk(kb, "put it to the left of the kitchen counter")[0]).ssr == "left_of"
+
+
+@pytest.mark.parametrize("map_name, utterance, figure", [
+    ("flat", "the jar on the counter with the red lid, pass it here", "J1"),  # the lid is the jar's
+    ("home", "the medicine I keep in the bathroom, bring it to me", "M2"),   # a relative's verb, then the command
+])
+def test_a_dislocated_noun_phrase_keeps_its_restriction(scene_kb, talk, map_name, utterance, figure):
+    ins = _one(talk(scene_kb(map_name), utterance)[0])
+    assert (ins.command, ins.figure) == ("object_retrieval", figure)
