@@ -25,7 +25,9 @@ def rephrase(words: list[_Word], text: str, known_nouns: frozenset[str] = frozen
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
     out = _come_back(_fetch_to_place(out))
     out = _coordination(_appositive(_dative_first(_telegraphic(_part_phrases(out))), text), text)
-    return _quantifiers(_feature_to_head(_errand_carry(_source_and_goal(_relatives(_room_last(_contact_relative(_held_relative(_round_as_around(out)), known_nouns)))))))
+    out = _contact_relative(_held_relative(_round_as_around(out)), known_nouns)
+    out = _relatives(_room_last(out), known_nouns)
+    return _quantifiers(_feature_to_head(_errand_carry(_source_and_goal(out))))
 
 
 _PART_NOUNS = frozenset({"edge", "end", "side", "corner", "half", "top", "middle", "front", "back", "left", "right"})
@@ -791,8 +793,12 @@ def _feature_to_head(words: list[_Word]) -> list[_Word]:
 
 def _errand_carry(words: list[_Word]) -> list[_Word]:
     """"run the keys round to the living room", "pull the watering can over to the plant": a verb
-    of moving or hurrying with a thing and a goal is a carry, read as "take … to"."""
+    of moving or hurrying with a thing and a goal is a carry, read as "take … to". "Hand over the
+    remote" is "hand the remote"."""
     w = [x[0] for x in words]
+    if len(w) > 3 and w[0] in ("hand", "pass", "give") and w[1] == "over" and (w[2] in lx.DETERMINERS
+                                                                                 or w[2] in lx.POSSESSIVES):
+        return words[:1] + words[2:]  # "hand over the remote to tom": the particle said before the thing
     if len(w) < 5 or w[0] not in _ERRAND_VERBS or not (w[1] in lx.DETERMINERS or w[1] in lx.POSSESSIVES):
         return words
     for k in range(2, min(len(w) - 1, 8)):
@@ -815,6 +821,8 @@ def _source_and_goal(words: list[_Word]) -> list[_Word]:
         while k < len(w) and not _is_p(w[k]) and w[k] not in lx.VERBS and w[k] not in _SEPARATORS and w[k] != "and":
             k += 1
         goal = k + 1 if k < len(w) and w[k] == "and" else k
+        if goal + 2 < len(w) and w[goal] in _GOAL_PARTICLES and w[goal + 1] in ("into", "to", "onto"):
+            goal += 1  # "… and over to the dining table"
         if goal + 1 < len(w) and w[goal] in ("into", "to", "onto") and k > j + n:
             src = ("from", words[j][1], words[j + n - 1][2])
             return words[:j] + [src] + words[j + n:k] + words[goal:]
@@ -891,7 +899,7 @@ def _room_last(words: list[_Word]) -> list[_Word]:
     return words
 
 
-def _relatives(words: list[_Word]) -> list[_Word]:
+def _relatives(words: list[_Word], known_nouns: frozenset[str] = frozenset()) -> list[_Word]:
     """Relative clauses and reduced relatives that restrict a noun, as the PP the grammar reads:
     "the magazine sitting on the sofa" / "the one that's by the window" → "the magazine on the
     sofa" / "the one by the window"; "the shelf (that) the vase is on" → "the shelf with the
@@ -985,9 +993,11 @@ def _relatives(words: list[_Word]) -> list[_Word]:
             continue
         # "the cup (that) my daughter left on the coffee table": the place it was left is where it is
         start2 = k + 1 if x[0] in _RELATIVE else k
-        if noun_before and start2 < len(w) and w[start2] in ("the", "my", "a", "your", "his", "her", "our", "i", "you",
-                                                             "she", "he", "we", "they"):
-            j = start2 + (1 if w[start2] in ("i", "you", "she", "he", "we", "they") else 2)
+        name = start2 + 1 < len(w) and w[start2] in known_nouns and w[start2] not in lx.VERBS \
+            and w[start2 + 1] in _LEFT_VERBS - {"keep", "set", "put"}  # "the mug tom left on"
+        if noun_before and start2 < len(w) and (name or w[start2] in ("the", "my", "a", "your", "his", "her", "our",
+                                                                       "i", "you", "she", "he", "we", "they")):
+            j = start2 + (1 if name or w[start2] in ("i", "you", "she", "he", "we", "they") else 2)
             while j < len(w) and j < start2 + 4 and w[j] not in _LEFT_VERBS and not _is_p(w[j]):
                 j += 1
             if j + 1 < len(w) and w[j] in _LEFT_VERBS and _is_p(w[j + 1]) and w[j + 1] not in ("to", "into", "onto"):

@@ -98,3 +98,20 @@ def test_the_far_left_of_a_surface_is_on_it_but_the_left_of_it_is_beside_it(scen
 def test_a_dislocated_noun_phrase_keeps_its_restriction(scene_kb, talk, map_name, utterance, figure):
     ins = _one(talk(scene_kb(map_name), utterance)[0])
     assert (ins.command, ins.figure) == ("object_retrieval", figure)
+
+
+def test_a_source_and_a_goal_with_a_particle_is_one_carry(scene_kb, talk):
+    ins = _one(talk(scene_kb("home"), "take the can off the sideboard and over to the dining table")[0])
+    assert (ins.command, ins.figure, ins.reference) == ("object_movement", "CAN", ("F-dtable",))
+
+
+def test_hand_over_the_thing_to_a_person(scene_kb, talk):
+    ins = _one(talk(scene_kb("cottage"), "hand over the remote to tom")[0])
+    assert (ins.command, ins.figure, ins.recipient) == ("object_retrieval", "REM", "tom")
+
+
+def test_where_a_named_person_left_it_restricts_but_a_compound_noun_does_not(scene_kb, talk):
+    assert _one(talk(scene_kb("cottage"), "bring me the mug tom left on the table")[0]).figure == "MUG"
+    # "hall table and keep away …": "table" is no person and "keep" is the next command
+    ins = _one(talk(scene_kb("carehome"), "take the jar with the blue lid to the hall table and keep away from the bed")[0])
+    assert ins.reference == ("F-htable",) and ins.constraints
