@@ -7,10 +7,10 @@ import pytest
 from bus_schemas import dialogue as D
 from bus_schemas import planning as P
 from agents.dialogue import DialogueAgent
-from agents.grounding import GroundingAgent, GroundingConfig
 from agents.runtime.clock import run_virtual
 from agents.runtime.harness import Harness
 from agents.runtime.memory_bus import MemoryBus
+from agents.world import WorldAgent, WorldAgentConfig
 
 
 def _turn(reports=(), *, lose=None, utterance="Go to the kitchen and then go to the bedroom"):
@@ -20,7 +20,7 @@ def _turn(reports=(), *, lose=None, utterance="Go to the kitchen and then go to 
     async def main(clock):
         async with Harness(MemoryBus("turns"), clock) as h:
             tokens = {a: h.bus.declare_token(a) for a in ("planning", "action")}  # (stand-ins, alive)
-            await h.start(GroundingAgent(h.bus, clock, GroundingConfig(map="home")), DialogueAgent(h.bus, clock))
+            await h.start(WorldAgent(h.bus, clock, WorldAgentConfig(map="home")), DialogueAgent(h.bus, clock))
             h.publish(D.UTTERANCE, D.UtteranceEvent(text=utterance))
             seq = await h.wait_for(P.INSTRUCTIONS, timeout_s=30.0)
             for i, (status, reason, *cause) in enumerate(reports):
@@ -63,7 +63,7 @@ def test_a_step_skipped_after_a_failure_is_not_said_and_the_turn_counts_its_repo
 def test_a_turn_that_asks_for_no_work_ends_answered_with_the_senders_turn_id():
     async def main(clock):
         async with Harness(MemoryBus("turns"), clock) as h:
-            await h.start(GroundingAgent(h.bus, clock, GroundingConfig(map="home")), DialogueAgent(h.bus, clock))
+            await h.start(WorldAgent(h.bus, clock, WorldAgentConfig(map="home")), DialogueAgent(h.bus, clock))
             h.publish(D.UTTERANCE, D.UtteranceEvent(text="what time is it", turn_id="sender-1"))
             status = await h.wait_for(D.TURN_STATUS, lambda m: m.turn_id == "sender-1", timeout_s=30.0)
             return status, h.outputs[D.INTERPRETATION.key], h.outputs[D.REPLY.key]
@@ -100,7 +100,7 @@ def test_a_correction_cancels_the_running_turn_and_sends_only_the_new_instructio
     async def main(clock):
         async with Harness(MemoryBus("correct"), clock) as h:
             tokens = {a: h.bus.declare_token(a) for a in ("planning", "action")}  # (stand-ins, alive)
-            await h.start(GroundingAgent(h.bus, clock, GroundingConfig(map="home")), DialogueAgent(h.bus, clock))
+            await h.start(WorldAgent(h.bus, clock, WorldAgentConfig(map="home")), DialogueAgent(h.bus, clock))
             h.publish(D.UTTERANCE, D.UtteranceEvent(text="go to the kitchen"))
             first = await h.wait_for(P.INSTRUCTIONS, timeout_s=30.0)
             h.publish(D.UTTERANCE, D.UtteranceEvent(text=fix))

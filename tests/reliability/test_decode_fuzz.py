@@ -54,7 +54,7 @@ def test_the_fuzz_covers_every_registered_type_and_every_typed_input_of_every_ag
     assert {t.key for t in TOPICS} == set(REGISTRY) >= _typed_inputs()
     assert _typed_inputs() >= {"action/drive", "world/state", "dialogue/utterance", "perception/arm_pose",
                                "database/record", "speech/say", "coach/button", "world/camera"}
-    assert {s.key for s in SERVED} == {"grounding/scene", "database/history", "database/progress"}
+    assert {s.key for s in SERVED} == {"grounding/ground", "world/map", "world/load_map", "database/history", "database/progress"}
 
 
 def _target_payload(target):
@@ -270,4 +270,7 @@ async def _superseded_before_it_started(system_) -> list:
 
 
 def test_every_action_request_gets_a_result_even_when_superseded_at_once(live):
-    assert sorted(live.call(_superseded_before_it_started)) == ["first", "second"]
+    # exactly one result each; the planner's own requests (a task an earlier test's utterance
+    # started in the shared system) are not this test's
+    got = live.call(_superseded_before_it_started)
+    assert sorted(r for r in got if r in ("first", "second")) == ["first", "second"]

@@ -41,7 +41,6 @@ DEFAULT_SCENARIOS = ("t8_2_run1", "t8_2_run4", "t8_7_run1", "t9_4_run1", "t9_4_r
 
 LAYOUT = {"A": ("world", "action"), "B": ("grounding", "dialogue"), "C": ("planning",)}
 AGENTS = frozenset(a for names in LAYOUT.values() for a in names)
-MAP_AGENTS = frozenset({"world", "action", "grounding", "planning"})
 
 
 
@@ -68,15 +67,14 @@ class Cluster:
         return f"tcp/127.0.0.1:{self.port}"
 
     def _config(self, name: str) -> str | None:
-        """``--config NAME=JSON`` for an agent that reads the map (dialogue gets it from grounding)."""
-        if name not in MAP_AGENTS:
+        """``--config NAME=JSON`` for world, the one agent that reads the map (the others get it from world)."""
+        if name != "world":
             return None
         cfg: dict = {"map": self.map}
-        if name == "world":
-            if self.start is not None:
-                cfg["start"] = list(self.start)
-            if self.holding is not None:
-                cfg["holding"] = self.holding
+        if self.start is not None:
+            cfg["start"] = list(self.start)
+        if self.holding is not None:
+            cfg["holding"] = self.holding
         return f"{name}={json.dumps(cfg)}"
 
     def _spawn(self, label: str, *net: str) -> None:
@@ -153,22 +151,29 @@ async def timed_script(bus, clock, lines, *, sim_now, task_timeout_s: float = 30
     said: dict[str, float] = {}  # turn id -> when it was said
     interp_at: dict[str, float] = {}
     plan_at: dict[str, float] = {}
-    subs = [bus.subscribe(D.UTTERANCE), bus.subscribe(D.INTERPRETATION), bus.subscribe(P.PLAN)]
+    import msgspec
+
+    utterance = msgspec.msgpack.Decoder(D.UtteranceEvent)
+
+    def heard(key: str, payload: bytes) -> None:
+        # stamped on delivery, not when a pump task gets to it: a dialogue that answers without
+        # awaiting anything would otherwise publish its interpretation before the utterance is timed
+        said.setdefault(utterance.decode(payload).turn_id, time.perf_counter())
+
+    subs = [bus.subscribe(D.UTTERANCE, sink=heard), bus.subscribe(D.INTERPRETATION), bus.subscribe(P.PLAN)]
 
     async def pump(sub):
         async for sample in sub:
             now = time.perf_counter()
             m = sample.msg
-            if isinstance(m, D.UtteranceEvent):
-                said.setdefault(m.turn_id, now)
-            elif isinstance(m, D.Interpretation):
+            if isinstance(m, D.Interpretation):
                 interp_at.setdefault(m.turn_id, now)
             elif isinstance(m, P.TaskPlan) and m.index == 0 and m.attempt == 0:
                 plan_at.setdefault(m.turn_id, now)
 
     pumps = TaskSet()
     try:
-        for s in subs:
+        for s in subs[1:]:  # (the utterance tap needs no pump)
             pumps.start(pump(s))
         sim0, wall0 = sim_now(), time.perf_counter()
         turns = await run_script(bus, clock, lines, task_timeout_s=task_timeout_s)
