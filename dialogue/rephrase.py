@@ -25,7 +25,9 @@ def rephrase(words: list[_Word], text: str, known_nouns: frozenset[str] = frozen
     out = _intensifiers(_here_there(_angles(_ellipsis(_gerunds(_verb_phrases(_wanted_placed(_wanted_done(out))))))))
     out = _come_back(_fetch_to_place(out))
     out = _coordination(_appositive(_dative_first(_telegraphic(_part_phrases(out))), text), text)
-    return _quantifiers(_relatives(_held_relative(_round_as_around(out))))
+    out = _contact_relative(_held_relative(_round_as_around(out)), known_nouns)
+    out = _relatives(_room_last(out), known_nouns)
+    return _quantifiers(_feature_to_head(_errand_carry(_source_and_goal(out))))
 
 
 _PART_NOUNS = frozenset({"edge", "end", "side", "corner", "half", "top", "middle", "front", "back", "left", "right"})
@@ -358,7 +360,9 @@ def _wanted_placed(words: list[_Word]) -> list[_Word]:
 def _dislocated(words: list[_Word], text: str) -> list[_Word]:
     """"The mug that's in the study, bring it to me": a noun phrase said first and taken up by
     "it" later is read in the pronoun's place ("bring the mug that's in the study to me")."""
-    verb_at = next((x[1] for x in words if x[0] in lx.VERBS), len(text))
+    clause = _SUBJECTS | {"you"} | _RELATIVE  # "the medicine I keep …": a relative's verb is not the command
+    verb_at = next((x[1] for k, x in enumerate(words) if x[0] in lx.VERBS
+                    and not (k > 0 and words[k - 1][0] in clause)), len(text))
     comma = text.rfind(",", 0, verb_at)  # "the, er, the glasses, bring them here": the last comma before the verb
     if comma < 0:
         return words
@@ -366,7 +370,9 @@ def _dislocated(words: list[_Word], text: str) -> list[_Word]:
     rest = words[len(head):]
     if len(head) < 2 or head[0][0] not in lx.DETERMINERS | lx.POSSESSIVES or not rest:
         return words
-    if any(w in lx.VERBS and w not in ("left", "set") for w, _, _ in head):
+    hw = [x[0] for x in head]
+    if any(w in lx.VERBS and w not in ("left", "set") and not (k > 0 and hw[k - 1] in _SUBJECTS | {"you"} | _RELATIVE)
+           for k, w in enumerate(hw)):  # "the medicine I keep in the bathroom, bring it": a verb of the relative
         return words
     k = next((i for i, x in enumerate(rest) if x[0] in ("it", "them") and i > 0), None)
     if k is None:
@@ -609,12 +615,27 @@ _EXTREME = frozenset({"far", "very", "extreme"})
 def _part_phrases(words: list[_Word]) -> list[_Word]:
     """Parts of a landmark said other ways: "the table's edge" is "the edge of the table"; "the
     far right of the desk", "the very end of the bookcase" are its right, its end ("far end" keeps
-    its "far", which names the end away from the speaker)."""
+    its "far", which names the end away from the speaker); "in the inside of the wardrobe" is
+    "inside the wardrobe"; "on the far left of the counter" is on its left side (not "to the
+    left of" it)."""
     out: list[_Word] = []
     k = 0
     while k < len(words):
         x = words[k]
         nxt = words[k + 1][0] if k + 1 < len(words) else ""
+        ahead = [y[0] for y in words[k + 1:k + 5]]
+        # "on the far left of the counter": its left end, a part of it (the seed's "on the left of
+        # the lamp", with no "far", stays beside it: left_of)
+        if x[0] in ("on", "onto") and ahead[:1] == ["the"] and ahead[1:2] and ahead[1] in _EXTREME \
+                and ahead[2:4] in (["left", "of"], ["right", "of"]):
+            part = words[k + 3]
+            out.extend([x, words[k + 1], part, ("side", part[2], part[2])])
+            k += 4
+            continue
+        if x[0] in ("in", "into", "on", "to") and [y[0] for y in words[k + 1:k + 4]] == ["the", "inside", "of"]:
+            out.append(("inside", x[1], words[k + 3][2]))  # "in the inside of the wardrobe": inside it
+            k += 4
+            continue
         if x[0] in _EXTREME and (nxt in ("left", "right") or (x[0] == "very" and nxt in _PART_NOUNS)):
             k += 1
             continue
@@ -748,7 +769,137 @@ def _held_relative(words: list[_Word]) -> list[_Word]:
     return words
 
 
-def _relatives(words: list[_Word]) -> list[_Word]:
+_ERRAND_VERBS = frozenset({"run", "pull", "drag", "push", "shift", "nip", "whip", "scoot", "bung", "ferry", "cart"})
+_GOAL_PARTICLES = frozenset({"round", "around", "over", "across", "up", "down", "back", "along"})
+
+
+_LID_WORDS = frozenset({"lid", "top", "cap", "handle", "label", "cover", "spout"})
+
+
+def _feature_to_head(words: list[_Word]) -> list[_Word]:
+    """"the jar on the counter with the red lid": a coloured lid (handle, cap) describes the thing,
+    not the counter, so it moves next to the thing's noun ("the jar with the red lid on the counter")."""
+    w = [x[0] for x in words]
+    for k in range(4, len(w) - 3):
+        if not (w[k] == "with" and w[k + 1] in ("the", "a") and w[k + 2] in lx.COLORS and w[k + 3] in _LID_WORDS):
+            continue
+        p = next((j for j in range(k - 1, 0, -1) if _is_p(w[j])), None)
+        if p is None or p < 2 or not (w[p - 2] in lx.DETERMINERS or w[p - 2] in lx.POSSESSIVES or
+                                      (p >= 3 and w[p - 3] in lx.DETERMINERS)):
+            continue
+        return words[:p] + words[k:k + 4] + words[p:k] + words[k + 4:]
+    return words
+
+
+def _errand_carry(words: list[_Word]) -> list[_Word]:
+    """"run the keys round to the living room", "pull the watering can over to the plant": a verb
+    of moving or hurrying with a thing and a goal is a carry, read as "take … to". "Hand over the
+    remote" is "hand the remote"."""
+    w = [x[0] for x in words]
+    if len(w) > 3 and w[0] in ("hand", "pass", "give") and w[1] == "over" and (w[2] in lx.DETERMINERS
+                                                                                 or w[2] in lx.POSSESSIVES):
+        return words[:1] + words[2:]  # "hand over the remote to tom": the particle said before the thing
+    if len(w) < 5 or w[0] not in _ERRAND_VERBS or not (w[1] in lx.DETERMINERS or w[1] in lx.POSSESSIVES):
+        return words
+    for k in range(2, min(len(w) - 1, 8)):
+        if w[k] in ("to", "into", "onto") or (w[k] in _GOAL_PARTICLES and w[k + 1] in ("to", "into", "onto")):
+            return [("take", words[0][1], words[0][2])] + words[1:]
+        if _is_p(w[k]) or w[k] in lx.VERBS:
+            return words
+    return words
+
+
+def _source_and_goal(words: list[_Word]) -> list[_Word]:
+    """"take the powder out of the utility room (and) into the kitchen": a source followed by a
+    goal is one path, "from … to …" (a carry from there), not a movement out of the source."""
+    w = [x[0] for x in words]
+    for j in range(1, len(w) - 3):
+        n = 2 if w[j] == "out" and w[j + 1] == "of" else 1 if w[j] in ("off", "from") else 0
+        if not n:
+            continue
+        k = j + n
+        while k < len(w) and not _is_p(w[k]) and w[k] not in lx.VERBS and w[k] not in _SEPARATORS and w[k] != "and":
+            k += 1
+        goal = k + 1 if k < len(w) and w[k] == "and" else k
+        if goal + 2 < len(w) and w[goal] in _GOAL_PARTICLES and w[goal + 1] in ("into", "to", "onto"):
+            goal += 1  # "… and over to the dining table"
+        if goal + 1 < len(w) and w[goal] in ("into", "to", "onto") and k > j + n:
+            src = ("from", words[j][1], words[j + n - 1][2])
+            return words[:j] + [src] + words[j + n:k] + words[goal:]
+    return words
+
+
+_SUBJECTS = frozenset({"i", "he", "she", "we", "they"})
+_CLAUSE_AUX = frozenset({"was", "were", "had", "'d", "have", "'ve", "used"})
+# present-tense verbs of a speaker's habit ("the pills I take in the morning"); not "I mean" (a correction)
+_HABIT_VERBS = frozenset({"take", "use", "read", "wear", "drink", "need", "like", "love", "always", "usually",
+                          "normally"})
+_CLAUSE_END = frozenset({",", ".", "!", "?", ";", "and", "then", "please"})
+
+
+def _contact_relative(words: list[_Word], known_nouns: frozenset[str] = frozenset()) -> list[_Word]:
+    """"the cup I had my tea in", "the cup tom was drinking from", "the book I was reading last
+    night": a relative clause with no relative pronoun, whose subject is a person (a pronoun or
+    a name of the map) and whose verb is in the past or progressive, tells what was done with the
+    thing, not where it goes. It says nothing the map can check, so it is dropped up to the end of
+    the clause (a comma, "and", or a destination "to/into/onto …"); "the cup (that) my daughter
+    left on the table" (a place the thing was left) and "the mug you're holding" are read
+    elsewhere (``_relatives``, ``_held_relative``)."""
+    w = [x[0] for x in words]
+    for k in range(2, len(w) - 1):
+        subj = w[k] in _SUBJECTS or (w[k] in known_nouns and w[k] not in lx.VERBS)
+        verb = w[k + 1] in _CLAUSE_AUX or (w[k] in _SUBJECTS and w[k + 1] in _HABIT_VERBS)
+        if not subj or not verb or w[k - 1] in lx.VERBS or _is_p(w[k - 1]) \
+                or w[k - 1] in lx.DETERMINERS or w[k - 1] in lx.PRONOUNS or w[k - 1] in _CLAUSE_END:
+            continue
+        det = next((d for d in range(k - 2, max(-1, k - 4), -1) if w[d] in lx.DETERMINERS or w[d] in lx.POSSESSIVES), None)
+        if det is None or any(v in lx.VERBS or _is_p(v) for v in w[det + 1:k]):
+            continue  # a noun phrase "the (adjective) noun" must come just before the subject
+        if w[k + 1] in _LEFT_VERBS or (k + 2 < len(w) and w[k + 2] in _LEFT_VERBS):
+            continue  # "the cup I had left on the table": where it is (``_relatives``)
+        j = k + 2
+        while j < len(w) and w[j] not in _CLAUSE_END and not (w[j] in ("to", "into", "onto") and j + 1 < len(w)
+                                                             and w[j + 1] not in _CLAUSE_END):
+            j += 1
+        return words[:k] + _contact_relative(words[j:], known_nouns)
+    return words
+
+
+_ROOM_HEADS = frozenset({"kitchen", "study", "bedroom", "bathroom", "hallway", "hall", "lounge", "corridor", "balcony",
+                         "ensuite", "utility", "entryway", "room", "kitchenette", "office", "landing"})
+_WHERE_P = frozenset({"on", "by", "beside", "near", "next", "at", "under", "behind"})
+
+
+def _room_last(words: list[_Word]) -> list[_Word]:
+    """"the mug that's in the study on the desk", "the mug sitting in the study on the desk": a
+    relative whose chain names the room first and then the furniture is the grammar's "the mug on
+    the desk in the study" (the furniture of that room), not a second PP left over for the verb (a
+    path constraint or a destination). Without a relative the seed's greedy reading stands ("the
+    bottle in the kitchen on the counter": the counter a leftover constraint, §10.4.3), and after
+    a placing verb "in the study on the desk" may well be the destination."""
+    w = [x[0] for x in words]
+    for k in range(1, len(w) - 4):
+        relative = w[k - 1] in _PARTICIPLES or (k >= 2 and w[k - 1] in _COPULA and w[k - 2] in _RELATIVE)
+        if w[k] != "in" or w[k + 1] not in ("the", "my", "your") or not relative \
+                or any(v in _PLACING - {"bring"} for v in w[:k]):
+            continue
+        r = next((j for j in range(k + 2, min(k + 5, len(w))) if w[j] in _ROOM_HEADS), None)
+        if r is None or any(_is_p(v) for v in w[k + 2:r]) or r + 2 >= len(w) or w[r + 1] not in _WHERE_P:
+            continue
+        e = r + 3 if w[r + 1] == "next" else r + 2  # "next to"
+        if w[r + 1] == "next" and w[r + 2] != "to":
+            continue
+        start = e
+        while e < len(w) and not _is_p(w[e]) and w[e] not in lx.VERBS and w[e] not in lx.CONJUNCTIONS \
+                and w[e] not in _SEPARATORS | {"!", "?", "please"}:
+            e += 1
+        if e == start:
+            continue
+        return words[:k] + words[r + 1:e] + words[k:r + 1] + _room_last(words[e:])
+    return words
+
+
+def _relatives(words: list[_Word], known_nouns: frozenset[str] = frozenset()) -> list[_Word]:
     """Relative clauses and reduced relatives that restrict a noun, as the PP the grammar reads:
     "the magazine sitting on the sofa" / "the one that's by the window" → "the magazine on the
     sofa" / "the one by the window"; "the shelf (that) the vase is on" → "the shelf with the
@@ -769,7 +920,11 @@ def _relatives(words: list[_Word]) -> list[_Word]:
             out.insert(len(out) - 1, words[k + 2])
             k += 3
             continue
-        # "that is by", "which are on", "that's near"
+        # "that is by", "which are on", "that's near", "that's out in", "that's over by"
+        if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 3 < len(w) \
+                and w[k + 2] in ("out", "over", "up", "down", "back", "still", "just", "now") and _is_p(w[k + 3]):
+            k += 3
+            continue
         if x[0] in _RELATIVE and noun_before and nxt in _COPULA and k + 2 < len(w) and _is_p(w[k + 2]):
             k += 2
             continue
@@ -779,6 +934,23 @@ def _relatives(words: list[_Word]) -> list[_Word]:
             out.append(("nearest to", words[k + 2][1], words[k + 3 if to else k + 2][2]))  # "that's closest to"
             k += 4 if to else 3
             continue
+        # "the jar whose lid is blue": "the jar with the blue lid"
+        if x[0] == "whose" and noun_before and k + 3 < len(w) and w[k + 2] in _COPULA and w[k + 3] in lx.COLORS:
+            out.extend([("with", x[1], x[2]), ("the", x[1], x[2]), words[k + 3], words[k + 1]])
+            k += 4
+            continue
+        # "whichever knife is closer to the sink": "the knife nearest to the sink"
+        if x[0] in ("whichever", "whatever") and nxt not in _COPULA:
+            j = k + 1
+            while j < len(w) and j < k + 4 and w[j] not in _COPULA:
+                j += 1
+            if 1 < j - k < 4 and j + 1 < len(w) and w[j + 1] in ("nearest", "closest", "nearer", "closer"):
+                to = j + 2 < len(w) and w[j + 2] == "to"
+                out.append(("the", x[1], x[2]))
+                out.extend(words[k + 1:j])
+                out.append(("nearest to", words[j + 1][1], words[j + 2 if to else j + 1][2]))
+                k = j + (3 if to else 2)
+                continue
         if x[0] == "whatever" and nxt in _COPULA:  # "bring me whatever is on the armchair"
             out.extend([("the", x[1], x[1]), ("thing", x[1], x[2])])
             k += 2
@@ -821,9 +993,11 @@ def _relatives(words: list[_Word]) -> list[_Word]:
             continue
         # "the cup (that) my daughter left on the coffee table": the place it was left is where it is
         start2 = k + 1 if x[0] in _RELATIVE else k
-        if noun_before and start2 < len(w) and w[start2] in ("the", "my", "a", "your", "his", "her", "our", "i", "you",
-                                                             "she", "he", "we", "they"):
-            j = start2 + (1 if w[start2] in ("i", "you", "she", "he", "we", "they") else 2)
+        name = start2 + 1 < len(w) and w[start2] in known_nouns and w[start2] not in lx.VERBS \
+            and w[start2 + 1] in _LEFT_VERBS - {"keep", "set", "put"}  # "the mug tom left on"
+        if noun_before and start2 < len(w) and (name or w[start2] in ("the", "my", "a", "your", "his", "her", "our",
+                                                                       "i", "you", "she", "he", "we", "they")):
+            j = start2 + (1 if name or w[start2] in ("i", "you", "she", "he", "we", "they") else 2)
             while j < len(w) and j < start2 + 4 and w[j] not in _LEFT_VERBS and not _is_p(w[j]):
                 j += 1
             if j + 1 < len(w) and w[j] in _LEFT_VERBS and _is_p(w[j + 1]) and w[j + 1] not in ("to", "into", "onto"):
