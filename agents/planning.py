@@ -169,16 +169,21 @@ class PlanningAgent(Agent):
             self._running.cancel()
 
     async def run(self) -> None:
-        """Wait for world's map (if ``setup`` did not get it) and build its grid, then execute queued
-        instruction sequences one at a time, in order, while watching the body."""
-        await self._ensure_map(wait_s=None)
-        await self.run_in_thread(self._scene_now)
-        watcher = self.spawn(self._watch_action(), name="watch-action")
+        """Execute queued instruction sequences one at a time, in order, while watching the body, and
+        meanwhile wait for world's map (if ``setup`` did not get it) and build its grid. A sequence that
+        comes while world is away waits ``world_timeout_s`` for the map, then fails with a sentence."""
+        background = [self.spawn(self._prepare(), name="prepare-map"),
+                      self.spawn(self._watch_action(), name="watch-action")]
         try:
             await self._execute_queue()
         finally:
-            watcher.cancel()
-            await asyncio.gather(watcher, return_exceptions=True)
+            for task in background:
+                task.cancel()
+            await asyncio.gather(*background, return_exceptions=True)
+
+    async def _prepare(self) -> None:
+        await self._ensure_map(wait_s=None)
+        await self.run_in_thread(self._scene_now)
 
     async def _watch_action(self) -> None:
         """A step waiting on an action agent that died ends at once, not at ``step_timeout_s``."""
@@ -229,10 +234,7 @@ class PlanningAgent(Agent):
 
     def _put_back_point(self, ins: Instruction, holding: str | None):
         """The spot to return the held object to when the instruction asks to put it back."""
-        if holding is None or holding not in self._origins:
-            return None
-        words = ins.text.lower().replace(",", " ").split()
-        if not ("back" in words or (words[:1] and words[0] in ("return", "replace"))):
+        if not ins.put_back or holding is None or holding not in self._origins:
             return None
         point, support = self._origins[holding]
         if ins.reference and ins.reference[0] not in (support, holding):
@@ -263,16 +265,16 @@ class PlanningAgent(Agent):
     async def _run_sequence(self, seq: P.InstructionSequence) -> None:
         instructions = _hold_between(seq.instructions)
         n = len(instructions)
+        turn = seq.turn_id
         try:
             await self._ensure_map(wait_s=self.config.world_timeout_s)
         except MapUnavailable:
             for i in range(n):
-                self._status(seq.turn, i, "failed", NO_MAP)
+                self._status(turn, i, "failed", "cannot_plan", NO_MAP)
             return
         await self._await_state(lambda st: st.map_revision == self._revision)  # not a state of a replaced map
         failed_reason: str | None = None
         done: list[str] = []
-        turn = seq.turn_id
         for i, ins in enumerate(instructions):
             if turn in self._canceled_turns:
                 self._status(turn, i, "canceled", "stopped", STOPPED)

@@ -45,6 +45,7 @@ class Instruction(msgspec.Struct, frozen=True, kw_only=True):
     alteration: Alteration | None = None  # feedback such as "a little more to the left" (field alteration)
     text: str = ""  # the words this instruction came from
     alteration_amount: float = 0.0  # robot widths to shift by for an alteration ("a little" = 0.5)
+    put_back: bool = False  # "put it back", "return the mug": to where the held object was picked up
 
 
 CANCEL: Alteration = "cancel"  # Instruction.alteration of the first instruction of a turn that calls off the last one

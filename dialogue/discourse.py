@@ -109,6 +109,13 @@ class Dialogue:
         """The meaning of one utterance: instructions to run, or a question to ask first."""
         if not isinstance(text, str):
             raise TypeError(f"utterance must be str, not {type(text).__name__}")
+        interp = self._interpret(text)
+        if not any(normalize.says_put_back(i.text) for i in interp.instructions):
+            return interp
+        marked = tuple(replace(i, put_back=True) if normalize.says_put_back(i.text) else i for i in interp.instructions)
+        return replace(interp, instructions=marked)
+
+    def _interpret(self, text: str) -> Interpretation:
         rest, region = split_region_scope(text, self.kb) if self.pending is None else (text, None)
         if region is not None and rest:  # "... while you are in the kitchen": constraints hold there
             interp = self.interpret(rest)

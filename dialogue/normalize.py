@@ -416,6 +416,14 @@ def indirect_requests(tokens: Sequence[Token], vocab: frozenset[str]) -> list[To
     return out
 
 
+def says_put_back(text: str) -> bool:
+    """Whether an instruction's words ask for the object's old place: "put it back (on the table)",
+    "return the mug", "replace it" (``put_back_phrases`` has already turned "to where it was" into
+    "back"). The planner reads the resulting ``Instruction.put_back``, never the words."""
+    words = text.lower().replace(",", " ").split()
+    return "back" in words or (bool(words) and words[0] in ("return", "replace"))
+
+
 def put_back_phrases(tokens: Sequence[Token], vocab: frozenset[str]) -> list[Token]:
     """"return it to where it was" → "return it back"; "put it back where you found it" → "put it back"."""
     out: list[Token] = []

@@ -53,13 +53,24 @@ def test_bring_me_the_remote_hands_it_over_at_the_armchair():
 def test_put_it_back_returns_the_remote_to_its_spot_on_the_couch_and_says_so():
     go = Instruction(command="robot_movement", dsr="to", ssr="in", reference=("kitchen",), text="go to the kitchen")
     back = Instruction(command="object_movement", dsr="to", ssr="on", figure="R1", reference=("F-couch",),
-                       text="put it back")
+                       put_back=True)  # the typed flag, not the words, makes it a put-back
     (picked, went, (st,)), snap = execute([pick("R1")], [go], [back])
     assert picked[0].status == went[0].status == "succeeded"
     assert st.status == "succeeded", st.reason
     assert "back where it was" in st.reason and "couch" in st.reason
     remote = snap.object("R1")
     assert remote.on == "F-couch" and math.dist(remote.position, (2.5, 0.5)) <= 0.05
+
+
+def test_words_alone_do_not_make_a_put_back_the_flag_does():
+    """The planner reads ``Instruction.put_back``; an instruction saying "back" without it is an
+    ordinary put on the couch, not a return to the remote's old spot."""
+    go = Instruction(command="robot_movement", dsr="to", ssr="in", reference=("kitchen",), text="go to the kitchen")
+    on_couch = Instruction(command="object_movement", dsr="to", ssr="on", figure="R1", reference=("F-couch",),
+                           text="put it back")
+    (_, _, (st,)), snap = execute([pick("R1")], [go], [on_couch])
+    assert st.status == "succeeded", st.reason
+    assert "back where it was" not in (st.reason or "") and snap.object("R1").on == "F-couch"
 
 
 def test_put_it_down_reports_where_it_went():

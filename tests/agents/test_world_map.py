@@ -186,3 +186,21 @@ async def test_over_zenoh_agents_started_before_world_take_its_map_and_a_new_one
         await brain.close()
     assert [i.reference for i in interp.instructions] == [("pen",)]
     assert plan.instruction.reference == ("pen",) and plan.steps
+
+
+def test_instructions_sent_while_world_is_away_fail_with_a_plain_sentence():
+    """No world, no map: every step of the sequence is reported failed (cause ``cannot_plan``) with a
+    sentence to say, and the planner itself keeps running (no handler error, which fails the test)."""
+    go = D.Instruction(command="robot_movement", dsr="to", ssr="in", reference=("kitchen",))
+
+    async def main(clock):
+        async with Harness(MemoryBus("wm-nomap"), clock) as h:
+            await h.start(PlanningAgent(h.bus, clock, PlanningConfig(field_images=False, world_timeout_s=2.0)))
+            h.publish(P.INSTRUCTIONS, P.InstructionSequence(turn_id="t-away", utterance="go to the kitchen",
+                                                            instructions=(go, go)))
+            return [await h.wait_for(P.TASK_STATUS, lambda m, i=i: m.turn_id == "t-away" and m.final and m.index == i,
+                                     timeout_s=60.0) for i in range(2)]
+
+    statuses = run_virtual(main)
+    assert [(s.index, s.status, s.cause) for s in statuses] == [(0, "failed", "cannot_plan"), (1, "failed", "cannot_plan")]
+    assert all("layout of the house" in s.reason for s in statuses)

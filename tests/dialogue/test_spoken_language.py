@@ -313,3 +313,16 @@ def test_correcting_a_pending_request_cancels_nothing_that_runs(kbs, model):
     _, q, out = talk(kbs["flat"], model, "go to the hall", "take the book to the kitchen", "sorry, I meant to say the study")
     assert q.clarification is not None
     assert not any(is_cancel(i) for i in out.instructions)
+
+
+@pytest.mark.parametrize("said, back", [
+    ("put it back", True), ("put the remote back on the couch", True), ("return it to where it was", True),
+    ("put it back on the couch please", True), ("put it on the couch", False), ("take the remote to the kitchen", False),
+])
+def test_the_dialogue_marks_a_put_back_on_the_instruction(kbs, model, said, back):
+    """Whether the object goes back to its old spot is read from the words here, once, and carried as
+    ``Instruction.put_back``: the planner never reads the words."""
+    kb = kbs["home"]
+    (interp,) = talk(kb.with_robot(kb.robot_pose(), "R1"), model, said)
+    assert interp.instructions, interp.reply
+    assert interp.instructions[-1].put_back is back
