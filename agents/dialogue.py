@@ -23,7 +23,7 @@ from bus_schemas import world as W
 from bus_schemas.keys import UTTERANCE_TEXT_MAX_CHARS
 from agents.runtime.agent import Agent, on
 from agents.runtime.turns import mint_turn_id
-from agents.runtime.world_map import MapFollower, MapUnavailable
+from agents.runtime.world_map import MapFollower, MapUnavailable, state_positions
 from skills.scene import Scene
 
 # "wait" alone stops; "wait by the entryway" (Table 9.4) is an instruction. Only a bare stop is
@@ -149,8 +149,7 @@ class DialogueAgent(Agent):
             return SceneKnowledgeBase(base, robot_pose=tuple(current.layout.robot.pose)), current.revision
         if s.map_revision != current.revision:  # a state of some other map is no model of this one
             raise MapUnavailable(f"world's state names map revision {s.map_revision!r}, not {current.revision!r}")
-        moves = {o.id: o.position for o in s.objects if base.has(o.id)}
-        moves.update({p.id: p.position for p in s.people if base.has(p.id)})
+        moves = state_positions(base, s)
         scene = base.with_positions(moves) if moves else base
         return SceneKnowledgeBase(scene, robot_pose=s.robot.pose, holding=s.robot.holding), current.revision
 

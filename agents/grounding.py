@@ -14,7 +14,7 @@ from bus_schemas import grounding as G
 from bus_schemas import world as W
 from bus_schemas.keys import UTTERANCE_TEXT_MAX_CHARS
 from agents.runtime.agent import Agent, on, serves
-from agents.runtime.world_map import MapFollower, MapUnavailable
+from agents.runtime.world_map import MapFollower, MapUnavailable, state_positions
 from skills.scene import Scene
 
 
@@ -59,8 +59,7 @@ class GroundingAgent(Agent):
         pose = tuple(current.layout.robot.pose)
         holding = None
         if s is not None and s.map_revision == current.revision:
-            moves = {o.id: o.position for o in s.objects if scene.has(o.id)}
-            moves.update({p.id: p.position for p in s.people if scene.has(p.id)})
+            moves = state_positions(scene, s)
             pose, holding = s.robot.pose, s.robot.holding
         kb = SceneKnowledgeBase(scene.with_positions(moves) if moves else scene, robot_pose=pose, holding=holding)
         speaker = kb.speaker()

@@ -110,10 +110,11 @@ class Dialogue:
         if not isinstance(text, str):
             raise TypeError(f"utterance must be str, not {type(text).__name__}")
         interp = self._interpret(text)
-        if not any(normalize.says_put_back(i.text) for i in interp.instructions):
+        backs = [normalize.says_put_back(i.text) for i in interp.instructions]
+        if not any(backs):
             return interp
-        marked = tuple(replace(i, put_back=True) if normalize.says_put_back(i.text) else i for i in interp.instructions)
-        return replace(interp, instructions=marked)
+        return replace(interp, instructions=tuple(replace(i, put_back=True) if back else i
+                                                  for i, back in zip(interp.instructions, backs)))
 
     def _interpret(self, text: str) -> Interpretation:
         rest, region = split_region_scope(text, self.kb) if self.pending is None else (text, None)

@@ -9,6 +9,7 @@ import structlog
 
 from bus_schemas._base import Topic
 from agents.runtime.bus import Bus, Sample
+from agents.runtime.tasks import TaskSet
 
 log = structlog.get_logger("hearth.inbox")
 
@@ -20,7 +21,7 @@ class Inbox:
         self.bus, self.exprs = bus, tuple(exprs)
         self._queue: asyncio.Queue[Sample] = asyncio.Queue()
         self._subs: list = []
-        self._tasks: list[asyncio.Task] = []
+        self._pumps = TaskSet()
 
     async def _pump(self, sub) -> None:
         while True:  # one bad delivery must not end the stream (the bus drops undecodable ones itself)
@@ -37,7 +38,7 @@ class Inbox:
         for expr in self.exprs:
             sub = self.bus.subscribe(expr, maxsize=0)
             self._subs.append(sub)
-            self._tasks.append(asyncio.ensure_future(self._pump(sub)))
+            self._pumps.start(self._pump(sub), name=f"inbox:{expr}")
         await asyncio.sleep(0)  # park every pump on its subscription, so they wake in arrival order
         return self
 
@@ -61,6 +62,4 @@ class Inbox:
     async def __aexit__(self, *exc) -> None:
         for sub in self._subs:
             sub.close()
-        for t in self._tasks:
-            t.cancel()
-        await asyncio.gather(*self._tasks, return_exceptions=True)
+        await self._pumps.close()

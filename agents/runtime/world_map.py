@@ -25,6 +25,13 @@ T = TypeVar("T")
 WAIT_LOG_EVERY = 10  # while world is not up: log the first failed fetch, then every tenth
 
 
+def state_positions(scene, state: W.WorldState) -> dict[str, tuple[float, float]]:
+    """Where world ``state`` has the scene's objects and people now (for ``Scene.with_positions``)."""
+    moves = {o.id: o.position for o in state.objects if scene.has(o.id)}
+    moves.update({p.id: p.position for p in state.people if scene.has(p.id)})
+    return moves
+
+
 class MapUnavailable(Exception):
     """``world`` did not serve a usable map in time."""
 
